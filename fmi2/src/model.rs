@@ -1,0 +1,241 @@
+//! The contract between a model and the FMI glue.
+//!
+//! A model declares its variables once, as a `&'static [Variable]` inside a [`ModelInfo`], and
+//! implements [`Model`]. Everything FMI-specific — argument checks, the call-sequence state
+//! machine, value-reference and type validation, causality/variability rules, FMU state framing,
+//! logging categories — is done by the glue before the model is called. The model therefore sees
+//! only value references that exist and have the type of the call, finite reals, and calls in a
+//! legal order.
+
+use std::path::PathBuf;
+
+pub type ValueReference = u32;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum VarType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+    Independent,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Initial {
+    Exact,
+    Approx,
+    Calculated,
+}
+
+/// Start value; its kind must match the variable's [`VarType`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Start {
+    None,
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+    String(&'static str),
+}
+
+/// One scalar variable, declared once; the modelDescription is generated from this.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Variable {
+    pub name: &'static str,
+    pub vr: ValueReference,
+    pub ty: VarType,
+    pub causality: Causality,
+    pub variability: Variability,
+    /// `None` lets the default of the standard apply (and omits the attribute).
+    pub initial: Option<Initial>,
+    pub start: Start,
+    /// Name of a unit declared in [`ModelInfo::units`] (Real only).
+    pub unit: Option<&'static str>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    /// Nominal value (Real only), used for continuous states in Model Exchange.
+    pub nominal: Option<f64>,
+    /// For a state derivative: the value reference of the state it is the derivative of.
+    pub derivative_of: Option<ValueReference>,
+    pub description: &'static str,
+}
+
+impl Variable {
+    /// A Real variable with everything optional left empty; refine with struct update syntax.
+    #[must_use]
+    pub const fn real(
+        name: &'static str,
+        vr: ValueReference,
+        causality: Causality,
+        variability: Variability,
+        description: &'static str,
+    ) -> Self {
+        Self {
+            name,
+            vr,
+            ty: VarType::Real,
+            causality,
+            variability,
+            initial: None,
+            start: Start::None,
+            unit: None,
+            min: None,
+            max: None,
+            nominal: None,
+            derivative_of: None,
+            description,
+        }
+    }
+}
+
+/// A unit for `<UnitDefinitions>`: exponents of the SI base units, factor and offset.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Unit {
+    pub name: &'static str,
+    pub kg: i32,
+    pub m: i32,
+    pub s: i32,
+    pub a: i32,
+    pub k: i32,
+    pub mol: i32,
+    pub cd: i32,
+    pub rad: i32,
+    pub factor: f64,
+    pub offset: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DefaultExperiment {
+    pub start_time: f64,
+    pub stop_time: f64,
+    pub step_size: f64,
+    pub tolerance: Option<f64>,
+}
+
+/// Model Exchange capabilities; `None` in [`ModelInfo::model_exchange`] means CS only.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModelExchangeInfo {
+    pub number_of_event_indicators: usize,
+}
+
+/// Everything the modelDescription says about one FMU.
+#[derive(Clone, Copy, Debug)]
+pub struct ModelInfo {
+    pub model_name: &'static str,
+    pub model_identifier: &'static str,
+    pub description: &'static str,
+    pub author: &'static str,
+    pub version: &'static str,
+    pub variables: &'static [Variable],
+    pub units: &'static [Unit],
+    /// `(name, description)` of each log category.
+    pub log_categories: &'static [(&'static str, &'static str)],
+    pub default_experiment: DefaultExperiment,
+    pub can_handle_variable_communication_step_size: bool,
+    pub model_exchange: Option<ModelExchangeInfo>,
+}
+
+/// Severity of a message sent to the importer's logger.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LogLevel {
+    Ok,
+    Warning,
+    Error,
+}
+
+/// What the glue gives a model for logging: messages go to the importer's logger only when
+/// their category is enabled (errors always go).
+pub trait Logger {
+    fn log(&self, level: LogLevel, category: &str, message: &str);
+}
+
+/// What the glue knows at `fmi2Instantiate`, after checking the GUID and decoding the URI.
+#[derive(Clone, Debug)]
+pub struct Environment {
+    pub instance_name: String,
+    /// The decoded `fmuResourceLocation`, if the importer gave a `file:` URI.
+    pub resource_dir: Option<PathBuf>,
+    pub model_exchange: bool,
+}
+
+/// Result of model calls: an error string becomes `fmi2Error` with that log message.
+pub type ModelResult<T = ()> = Result<T, String>;
+
+/// State needed for Model Exchange event handling, filled by `event_update`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EventUpdate {
+    pub terminate: bool,
+    pub values_of_states_changed: bool,
+    pub next_event_time: Option<f64>,
+}
+
+/// A model the glue can export. `Clone` is used for `fmi2GetFMUstate`.
+///
+/// Call order guaranteed by the glue: `new` → `set_*` of start values → `enter_initialization`
+/// → `set_*`/`get_*` → `exit_initialization` → (`do_step` | ME calls)* → `terminate`.
+/// `fmi2Reset` drops the model and calls `new` again.
+pub trait Model: Clone + Send + Sized + 'static {
+    fn info() -> &'static ModelInfo;
+    fn new(env: &Environment, log: &dyn Logger) -> ModelResult<Self>;
+
+    fn get_real(&self, vr: ValueReference) -> f64;
+    fn get_integer(&self, vr: ValueReference) -> i32;
+    fn get_boolean(&self, vr: ValueReference) -> bool;
+    fn get_string(&self, vr: ValueReference) -> String;
+    fn set_real(&mut self, vr: ValueReference, value: f64) -> ModelResult;
+    fn set_integer(&mut self, vr: ValueReference, value: i32) -> ModelResult;
+    fn set_boolean(&mut self, vr: ValueReference, value: bool) -> ModelResult;
+    fn set_string(&mut self, vr: ValueReference, value: &str) -> ModelResult;
+
+    fn enter_initialization(&mut self, _start_time: f64, _log: &dyn Logger) -> ModelResult {
+        Ok(())
+    }
+    fn exit_initialization(&mut self, log: &dyn Logger) -> ModelResult;
+    /// Advance from `t` to `t + h` (Co-Simulation).
+    fn do_step(&mut self, t: f64, h: f64, log: &dyn Logger) -> ModelResult;
+    fn terminate(&mut self, _log: &dyn Logger) -> ModelResult {
+        Ok(())
+    }
+
+    /// Model payload of a serialized FMU state (the glue adds header, version and length).
+    fn serialize(&self, out: &mut crate::state::Writer);
+    fn deserialize(&mut self, input: &mut crate::state::Reader<'_>) -> ModelResult;
+
+    // ---- Model Exchange (only called when `info().model_exchange` is `Some`) ----
+    fn number_of_states(&self) -> usize {
+        0
+    }
+    fn set_time(&mut self, _t: f64) {}
+    fn get_states(&self, _x: &mut [f64]) {}
+    fn set_states(&mut self, _x: &[f64]) {}
+    fn get_nominals(&self, nominals: &mut [f64]) {
+        nominals.fill(1.0);
+    }
+    fn get_derivatives(&mut self, _dx: &mut [f64]) {}
+    fn get_event_indicators(&mut self, _z: &mut [f64]) {}
+    /// Handle events at the current time (state or time events, or initialization).
+    fn event_update(&mut self, _log: &dyn Logger) -> ModelResult<EventUpdate> {
+        Ok(EventUpdate::default())
+    }
+    /// Called at every `fmi2CompletedIntegratorStep`; return `true` to request event mode.
+    fn completed_integrator_step(&mut self) -> bool {
+        false
+    }
+}
