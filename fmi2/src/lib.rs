@@ -4,7 +4,10 @@
 //! This is the only crate on the FMU side that contains `unsafe`.
 
 pub mod model;
+pub(crate) mod schema;
 pub mod state;
 pub mod types;
+pub mod xml;
 
 pub use model::*;
+pub use xml::validate;

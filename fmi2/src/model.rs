@@ -117,8 +117,18 @@ pub struct Unit {
     pub mol: i32,
     pub cd: i32,
     pub rad: i32,
+    /// Conversion factor to the base units; 1 is the default (0 is read as "not given", so that
+    /// `..Default::default()` works).
     pub factor: f64,
     pub offset: f64,
+}
+
+impl Unit {
+    /// A unit with all exponents 0, factor 1 and offset 0; set exponents with struct update syntax.
+    #[must_use]
+    pub const fn new(name: &'static str) -> Self {
+        Self { name, kg: 0, m: 0, s: 0, a: 0, k: 0, mol: 0, cd: 0, rad: 0, factor: 1.0, offset: 0.0 }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
