@@ -1,0 +1,175 @@
+"""Shared fixtures: paths of the packed FMUs and the master, pythonfmu builds, log capture.
+
+Nothing is skipped: a missing FMU or master binary fails the test that needs it, with the
+command that makes it.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from ctypes import byref
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "scripts"))
+
+from fmpy import extract, read_model_description  # noqa: E402
+from fmpy.fmi2 import (  # noqa: E402
+    FMU2Slave,
+    defaultCallbacks,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
+
+FMU_DIR = REPO / "target" / "fmu"
+PACK = "run `cargo run --release -- pack` (or scripts/test) first"
+FMUS_SRC = Path(__file__).resolve().parent / "fmus"
+
+
+def require(path: Path, how: str = PACK) -> Path:
+    if not path.is_file():
+        pytest.fail(f"{path.relative_to(REPO) if path.is_relative_to(REPO) else path} is missing: {how}")
+    return path
+
+
+@pytest.fixture(scope="session")
+def vehicle_fmu() -> Path:
+    return require(FMU_DIR / "uris_vehicle.fmu")
+
+
+@pytest.fixture(scope="session")
+def controller_fmu() -> Path:
+    return require(FMU_DIR / "uris_controller.fmu")
+
+
+@pytest.fixture(scope="session")
+def uris_bin() -> Path:
+    return require(REPO / "target" / "release" / "uris", "run `cargo build --release` (or scripts/test) first")
+
+
+@pytest.fixture(scope="session")
+def pythonfmu_pair(tmp_path_factory) -> dict[str, Path]:
+    """Builds SignalSource.fmu and FirstOrderLag.fmu from tests/python/fmus with pythonfmu."""
+    out = tmp_path_factory.mktemp("pythonfmu")
+    built = {}
+    for script, ident in (("signal_source.py", "SignalSource"), ("first_order_lag.py", "FirstOrderLag")):
+        r = subprocess.run(
+            [sys.executable, "-m", "pythonfmu", "build", "-f", str(FMUS_SRC / script), "-d", str(out)],
+            capture_output=True,
+            text=True,
+        )
+        assert r.returncode == 0, f"pythonfmu build {script} failed:\n{r.stdout}\n{r.stderr}"
+        built[ident] = require(out / f"{ident}.fmu", f"pythonfmu did not write {ident}.fmu")
+    return built
+
+
+class LogCapture:
+    """FMI callbacks whose logger records (instance, status, category, message).
+
+    fmpy's logger proxy (a small C function) formats the printf-style varargs before the Python
+    callback sees them, so `message` is the final text.
+    """
+
+    def __init__(self) -> None:
+        self.records: list[tuple[str, int, str, str]] = []
+        self._logger = fmi2CallbackLoggerTYPE(self._log)
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = self._logger
+        self.callbacks.allocateMemory = defaultCallbacks.allocateMemory
+        self.callbacks.freeMemory = defaultCallbacks.freeMemory
+        from fmpy.logging import addLoggerProxy
+
+        addLoggerProxy(byref(self.callbacks))
+
+    def _log(self, env, instance, status, category, message) -> None:
+        dec = lambda b: b.decode("utf-8", "replace") if b else ""  # noqa: E731
+        self.records.append((dec(instance), int(status), dec(category), dec(message)))
+
+    def text(self) -> str:
+        return "\n".join(f"[{s}] {i} {c}: {m}" for i, s, c, m in self.records)
+
+
+class Slave:
+    """An FMU2Slave with its model description and name-based typed access."""
+
+    def __init__(self, fmu: Path, name: str = "instance", logging_on: bool = True):
+        self.md = read_model_description(str(fmu))
+        self.vars = {v.name: v for v in self.md.modelVariables}
+        self.unzipdir = extract(str(fmu))
+        self.log = LogCapture()
+        self.fmu = FMU2Slave(
+            guid=self.md.guid,
+            unzipDirectory=self.unzipdir,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=name,
+        )
+        self.fmu.instantiate(callbacks=self.log.callbacks, loggingOn=logging_on)
+        self.freed = False
+
+    def vr(self, name: str) -> int:
+        assert name in self.vars, f"{self.md.coSimulation.modelIdentifier} has no variable {name!r}"
+        return self.vars[name].valueReference
+
+    def set(self, **values) -> None:
+        for name, value in values.items():
+            v = self.vars[name] if name in self.vars else pytest.fail(f"no variable {name!r}")
+            if v.type == "Real":
+                self.fmu.setReal([v.valueReference], [float(value)])
+            elif v.type == "Integer":
+                self.fmu.setInteger([v.valueReference], [int(value)])
+            elif v.type == "Boolean":
+                self.fmu.setBoolean([v.valueReference], [bool(value)])
+            else:
+                self.fmu.setString([v.valueReference], [str(value)])
+
+    def get(self, *names: str) -> list:
+        out = []
+        for name in names:
+            v = self.vars[name] if name in self.vars else pytest.fail(f"no variable {name!r}")
+            if v.type == "Real":
+                out.append(self.fmu.getReal([v.valueReference])[0])
+            elif v.type == "Integer":
+                out.append(self.fmu.getInteger([v.valueReference])[0])
+            elif v.type == "Boolean":
+                out.append(bool(self.fmu.getBoolean([v.valueReference])[0]))
+            else:
+                out.append(self.fmu.getString([v.valueReference])[0].decode())
+        return out
+
+    def outputs(self) -> list[str]:
+        return [v.name for v in self.md.modelVariables if v.causality == "output"]
+
+    def initialize(self, start_time: float = 0.0, **parameters) -> None:
+        self.fmu.setupExperiment(startTime=start_time)
+        self.set(**parameters)
+        self.fmu.enterInitializationMode()
+        self.fmu.exitInitializationMode()
+
+    def free(self) -> None:
+        if not self.freed:
+            self.freed = True
+            try:
+                self.fmu.terminate()
+            except Exception:  # noqa: BLE001 - already terminated or in error: free anyway
+                pass
+            self.fmu.freeInstance()
+            shutil.rmtree(self.unzipdir, ignore_errors=True)
+
+
+@pytest.fixture
+def slave_factory():
+    """Makes `Slave`s and frees them at the end of the test."""
+    made: list[Slave] = []
+
+    def make(fmu: Path, name: str = "instance", logging_on: bool = True) -> Slave:
+        s = Slave(fmu, name, logging_on)
+        made.append(s)
+        return s
+
+    yield make
+    for s in made:
+        s.free()
