@@ -3,10 +3,13 @@
 //!
 //! This is the only crate on the FMU side that contains `unsafe`.
 
+pub mod export;
+pub mod logger;
 pub mod model;
 pub(crate) mod schema;
 pub mod state;
 pub mod types;
+pub mod uri;
 pub mod xml;
 
 pub use model::*;
