@@ -1,1 +1,38 @@
+//! The URIS control architecture of Carreras et al., *Hybrid Coordination of Reinforcement
+//! Learning-based Behaviors for AUV Control*, as a pure library: three behaviors (obstacle
+//! avoidance, target following, target recovery), the hybrid coordinator (and the competitive
+//! and cooperative coordinators it is compared with), and four Q(λ) learners whose learning
+//! rate is scaled by each behavior's control level.
+//!
+//! No `unsafe`, no FMI types. The only file I/O is in [`tables`], which reads and writes the Q
+//! tables at a path it is handed.
+//!
+//! Code map:
+//! - [`sensors`]: the sensor vector the controller reads and the sonar geometry;
+//! - [`coding`]: equal-width bins with edge saturation;
+//! - [`learners`]: the four learned behaviors as data ([`learners::LearnerDef`], Tables 1–2);
+//! - [`recovery`]: the preprogrammed target-recovery behavior;
+//! - [`coordination`]: hybrid nodes, competitive and cooperative coordinators;
+//! - [`qlambda`]: Peng & Williams Q(λ) with sparse eligibility traces;
+//! - [`stats`]: the per-learner performance indexes of the paper's Table 3;
+//! - [`controller`]: [`Controller`], one paper iteration per [`Controller::step`];
+//! - [`tables`]: the versioned Q-table file format.
 
+pub mod codec;
+pub mod coding;
+pub mod controller;
+pub mod coordination;
+pub mod learners;
+pub mod qlambda;
+pub mod recovery;
+pub mod rng;
+pub mod sensors;
+pub mod stats;
+pub mod tables;
+
+pub use controller::{Config, ConfigError, Controller, LearnerOutputs, Outputs};
+pub use coordination::Coordination;
+pub use learners::{LearnerDef, LEARNERS};
+pub use qlambda::{QLambda, QParams, QTable};
+pub use sensors::Sensors;
+pub use tables::TableError;

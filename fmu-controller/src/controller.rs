@@ -1,0 +1,709 @@
+//! The controller: one paper iteration per [`Controller::step`].
+//!
+//! Every step, with the sensors at the start of the step:
+//! 1. each learner codes its new state `x_{t+1}` and the critic's reward `r_t` of its previous
+//!    action; if its control level `c_t` during the previous step was > 0 it updates its table
+//!    with rate `α c_t` (when `learning` is on) and the reward enters its average; if `c_t` was 0
+//!    it neither acted nor learns, and its traces are cleared;
+//! 2. each learner chooses `a_{t+1}` (greedy with seeded random tie-breaking, optional ε);
+//! 3. target recovery updates its memory of where the target was seen;
+//! 4. the coordinator runs once per plane over (obstacle avoidance, target following, target
+//!    recovery) and gives the set-points and the control levels `c_{t+1}` of the learners.
+//!
+//! The set-points are the outputs for the interval that starts now.
+
+use std::path::Path;
+
+use crate::codec::{Dec, Enc};
+use crate::coordination::{coordinate, Coordination, Response};
+use crate::learners::LEARNERS;
+use crate::qlambda::{QLambda, QParams, QTable};
+use crate::recovery::Recovery;
+use crate::rng::{self, Rng};
+use crate::sensors::Sensors;
+use crate::stats::LearnerStats;
+use crate::tables::{self, TableError};
+
+/// Index of each learner in [`LEARNERS`] and in every per-learner array.
+pub const OA_H: usize = 0;
+pub const OA_V: usize = 1;
+pub const TF_H: usize = 2;
+pub const TF_V: usize = 3;
+
+/// Index of each behavior in the per-plane arrays (priority order).
+pub const OA: usize = 0;
+pub const TF: usize = 1;
+pub const TR: usize = 2;
+
+/// Configuration; the defaults are the paper's (Table 3, dominance exponent 2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Config {
+    /// Seed of the controller's one generator (tie-breaking and ε-greedy).
+    pub seed: u64,
+    pub coordination: Coordination,
+    /// Dominance exponent k of the hybrid nodes, ≥ 0.
+    pub dominance_k: f64,
+    /// When false the tables are frozen (no updates, no traces); statistics still run.
+    pub learning: bool,
+    /// Probability of a uniformly random action, in [0, 1].
+    pub epsilon: f64,
+    /// Eligibility traces at or below this are dropped, in [0, 1).
+    pub trace_cutoff: f64,
+    /// λ, γ, α of the learners, in [`LEARNERS`] order.
+    pub learners: [QParams; 4],
+    /// Target recovery's normalized yaw-rate magnitude, in [0, 1].
+    pub recovery_r: f64,
+    /// Target recovery's normalized heave magnitude, in [0, 1].
+    pub recovery_w: f64,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self {
+            seed: 0,
+            coordination: Coordination::Hybrid,
+            dominance_k: 2.0,
+            learning: true,
+            epsilon: 0.0,
+            trace_cutoff: 1e-4,
+            learners: [
+                QParams::OBSTACLE_AVOIDANCE,
+                QParams::OBSTACLE_AVOIDANCE,
+                QParams::TARGET_FOLLOWING,
+                QParams::TARGET_FOLLOWING,
+            ],
+            recovery_r: 0.5,
+            recovery_w: 0.5,
+        }
+    }
+}
+
+/// A configuration value outside its range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("parameter {name} = {value} is outside {range}")]
+pub struct ConfigError {
+    pub name: String,
+    pub value: f64,
+    pub range: &'static str,
+}
+
+impl Config {
+    /// Check every value against its range.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let check = |name: String, value: f64, ok: bool, range: &'static str| {
+            if ok {
+                Ok(())
+            } else {
+                Err(ConfigError { name, value, range })
+            }
+        };
+        let unit = |v: f64| (0.0..=1.0).contains(&v);
+        check(
+            "dominance_k".into(),
+            self.dominance_k,
+            self.dominance_k >= 0.0 && self.dominance_k.is_finite(),
+            "[0, ∞)",
+        )?;
+        check("epsilon".into(), self.epsilon, unit(self.epsilon), "[0, 1]")?;
+        check(
+            "trace_cutoff".into(),
+            self.trace_cutoff,
+            (0.0..1.0).contains(&self.trace_cutoff),
+            "[0, 1)",
+        )?;
+        check(
+            "recovery_r".into(),
+            self.recovery_r,
+            unit(self.recovery_r),
+            "[0, 1]",
+        )?;
+        check(
+            "recovery_w".into(),
+            self.recovery_w,
+            unit(self.recovery_w),
+            "[0, 1]",
+        )?;
+        for (def, p) in LEARNERS.iter().zip(&self.learners) {
+            check(
+                format!("{}_lambda", def.name),
+                p.lambda,
+                unit(p.lambda),
+                "[0, 1]",
+            )?;
+            check(
+                format!("{}_gamma", def.name),
+                p.gamma,
+                unit(p.gamma),
+                "[0, 1]",
+            )?;
+            check(
+                format!("{}_alpha", def.name),
+                p.alpha,
+                unit(p.alpha),
+                "[0, 1]",
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// Per-learner outputs.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LearnerOutputs {
+    /// The critic's reward at this step.
+    pub reward: f64,
+    /// Average reward of the last 500 active iterations.
+    pub avg_reward: f64,
+    /// Share 0..1 of table entries never updated.
+    pub null_q: f64,
+    /// Share 0..1 of iterations in which the learner was active.
+    pub active_share: f64,
+}
+
+/// Everything the controller outputs after a step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Outputs {
+    /// Normalized set-points in [−1, 1].
+    pub u: f64,
+    pub w: f64,
+    pub r: f64,
+    /// Activations of (OA, TF, TR) in the horizontal and the vertical plane.
+    pub act_h: [f64; 3],
+    pub act_v: [f64; 3],
+    /// Control levels of (OA, TF, TR) in the horizontal and the vertical plane.
+    pub cl_h: [f64; 3],
+    pub cl_v: [f64; 3],
+    /// In [`LEARNERS`] order.
+    pub learners: [LearnerOutputs; 4],
+}
+
+impl Outputs {
+    fn to_vec(self) -> Vec<f64> {
+        let mut v = vec![self.u, self.w, self.r];
+        v.extend(
+            self.act_h
+                .iter()
+                .chain(&self.act_v)
+                .chain(&self.cl_h)
+                .chain(&self.cl_v),
+        );
+        for l in &self.learners {
+            v.extend([l.reward, l.avg_reward, l.null_q, l.active_share]);
+        }
+        v
+    }
+
+    fn from_slice(v: &[f64]) -> Result<Self, String> {
+        if v.len() != 3 + 12 + 16 {
+            return Err("controller state corrupt: outputs".into());
+        }
+        let three = |i: usize| [v[i], v[i + 1], v[i + 2]];
+        let mut out = Self {
+            u: v[0],
+            w: v[1],
+            r: v[2],
+            act_h: three(3),
+            act_v: three(6),
+            cl_h: three(9),
+            cl_v: three(12),
+            ..Self::default()
+        };
+        for (k, l) in out.learners.iter_mut().enumerate() {
+            let b = 15 + 4 * k;
+            *l = LearnerOutputs {
+                reward: v[b],
+                avg_reward: v[b + 1],
+                null_q: v[b + 2],
+                active_share: v[b + 3],
+            };
+        }
+        Ok(out)
+    }
+}
+
+/// The action a learner took and its control level while it was applied.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Pending {
+    state: usize,
+    action: usize,
+    control: f64,
+}
+
+/// One learned behavior at run time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Learner {
+    pub q: QLambda,
+    pub stats: LearnerStats,
+    pending: Option<Pending>,
+}
+
+/// The URIS controller.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Controller {
+    config: Config,
+    learners: [Learner; 4],
+    recovery: Recovery,
+    rng: Rng,
+    outputs: Outputs,
+}
+
+const STATE_MAGIC: &[u8; 8] = b"URISCTL\x01";
+
+impl Controller {
+    /// A controller with empty tables. Outputs are 0 until the first step.
+    pub fn new(config: Config) -> Result<Self, ConfigError> {
+        config.validate()?;
+        let learners = std::array::from_fn(|i| {
+            let def = LEARNERS[i];
+            Learner {
+                q: QLambda::new(
+                    def.n_states(),
+                    def.n_actions(),
+                    config.learners[i],
+                    config.trace_cutoff,
+                ),
+                stats: LearnerStats::default(),
+                pending: None,
+            }
+        });
+        let mut c = Self {
+            config,
+            learners,
+            recovery: Recovery::new(config.recovery_r, config.recovery_w),
+            rng: rng::seeded(config.seed),
+            outputs: Outputs::default(),
+        };
+        c.refresh_table_outputs();
+        Ok(c)
+    }
+
+    #[must_use]
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// Switch learning on or off (the tunable parameter); switching off clears the traces.
+    pub fn set_learning(&mut self, on: bool) {
+        self.config.learning = on;
+        if !on {
+            self.learners.iter_mut().for_each(|l| l.q.clear_traces());
+        }
+    }
+
+    #[must_use]
+    pub fn outputs(&self) -> &Outputs {
+        &self.outputs
+    }
+
+    #[must_use]
+    pub fn learners(&self) -> &[Learner; 4] {
+        &self.learners
+    }
+
+    /// The four Q tables in [`LEARNERS`] order.
+    #[must_use]
+    pub fn tables(&self) -> [&QTable; 4] {
+        std::array::from_fn(|i| &self.learners[i].q.table)
+    }
+
+    /// Replace the four tables by those of a table file; traces are cleared.
+    pub fn load_tables(&mut self, path: &Path) -> Result<(), TableError> {
+        let tables = tables::load(path)?;
+        for (l, t) in self.learners.iter_mut().zip(tables) {
+            l.q.set_table(t);
+        }
+        self.refresh_table_outputs();
+        Ok(())
+    }
+
+    /// Write the four tables to a table file.
+    pub fn save_tables(&self, path: &Path) -> Result<(), TableError> {
+        tables::save(path, self.tables())
+    }
+
+    fn refresh_table_outputs(&mut self) {
+        for (o, l) in self.outputs.learners.iter_mut().zip(&self.learners) {
+            o.null_q = l.q.table.null_share();
+        }
+    }
+
+    /// One iteration: learn from the sensors at the start of the step, decide, coordinate.
+    pub fn step(&mut self, s: &Sensors) -> Outputs {
+        let cfg = self.config;
+        let mut actions = [Default::default(); 4];
+        let mut activation = [0.0; 4];
+        let mut next = [(0, 0); 4];
+        for (i, l) in self.learners.iter_mut().enumerate() {
+            let def = LEARNERS[i];
+            let obs = def.observe(s);
+            l.stats.last_reward = obs.reward;
+            if let Some(p) = l.pending.take() {
+                if p.control > 0.0 {
+                    l.stats.push_reward(obs.reward);
+                    if cfg.learning {
+                        l.q.update(p.state, p.action, obs.reward, obs.state, p.control);
+                    }
+                } else {
+                    l.q.clear_traces();
+                }
+            }
+            let a = l.q.table.choose(obs.state, cfg.epsilon, &mut self.rng);
+            actions[i] = def.action(a);
+            activation[i] = obs.activation;
+            next[i] = (obs.state, a);
+        }
+
+        self.recovery.observe(s);
+        let tf = activation[TF_H];
+        let recovery_activation = 1.0 - tf;
+        let rec_h = self.recovery.horizontal();
+        let horizontal = [
+            Response {
+                v: [actions[OA_H].u, actions[OA_H].r],
+                activation: activation[OA_H],
+            },
+            Response {
+                v: [actions[TF_H].u, actions[TF_H].r],
+                activation: tf,
+            },
+            Response {
+                v: rec_h,
+                activation: recovery_activation,
+            },
+        ];
+        let vertical = [
+            Response {
+                v: [actions[OA_V].w],
+                activation: activation[OA_V],
+            },
+            Response {
+                v: [actions[TF_V].w],
+                activation: activation[TF_V],
+            },
+            Response {
+                v: [self.recovery.vertical()],
+                activation: recovery_activation,
+            },
+        ];
+        let (out_h, cl_h) = coordinate(cfg.coordination, &horizontal, cfg.dominance_k);
+        let (out_v, cl_v) = coordinate(cfg.coordination, &vertical, cfg.dominance_k);
+
+        let control = [cl_h[OA], cl_v[OA], cl_h[TF], cl_v[TF]];
+        let mut learner_out = [LearnerOutputs::default(); 4];
+        for (i, l) in self.learners.iter_mut().enumerate() {
+            let (state, action) = next[i];
+            l.pending = Some(Pending {
+                state,
+                action,
+                control: control[i],
+            });
+            l.stats.count_iteration(control[i] > 0.0);
+            learner_out[i] = LearnerOutputs {
+                reward: l.stats.last_reward,
+                avg_reward: l.stats.average_reward(),
+                null_q: l.q.table.null_share(),
+                active_share: l.stats.active_share(),
+            };
+        }
+        self.outputs = Outputs {
+            u: out_h.v[0].clamp(-1.0, 1.0),
+            w: out_v.v[0].clamp(-1.0, 1.0),
+            r: out_h.v[1].clamp(-1.0, 1.0),
+            act_h: horizontal.map(|b| b.activation),
+            act_v: vertical.map(|b| b.activation),
+            cl_h,
+            cl_v,
+            learners: learner_out,
+        };
+        self.outputs
+    }
+
+    /// The complete state (configuration, tables, traces, statistics, pending actions,
+    /// recovery memory, generator, outputs) as bytes.
+    #[must_use]
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut e = Enc::default();
+        e.raw(STATE_MAGIC);
+        let c = &self.config;
+        e.u64(c.seed);
+        e.u8(c.coordination.code() as u8);
+        e.f64(c.dominance_k);
+        e.bool(c.learning);
+        e.f64(c.epsilon);
+        e.f64(c.trace_cutoff);
+        for p in &c.learners {
+            e.f64(p.lambda);
+            e.f64(p.gamma);
+            e.f64(p.alpha);
+        }
+        e.f64(c.recovery_r);
+        e.f64(c.recovery_w);
+        for l in &self.learners {
+            l.q.encode(&mut e);
+            l.stats.encode(&mut e);
+            match l.pending {
+                Some(p) => {
+                    e.bool(true);
+                    e.usize(p.state);
+                    e.usize(p.action);
+                    e.f64(p.control);
+                }
+                None => e.bool(false),
+            }
+        }
+        e.f64(self.recovery.last_side);
+        e.f64(self.recovery.last_vertical);
+        let (seed, stream, pos) = rng::save(&self.rng);
+        e.raw(&seed);
+        e.u64(stream);
+        e.u128(pos);
+        e.f64s(&self.outputs.to_vec());
+        e.bytes
+    }
+
+    /// The controller of bytes made by [`Controller::to_bytes`].
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, String> {
+        let mut d = Dec::new(bytes);
+        if d.take(STATE_MAGIC.len())? != STATE_MAGIC {
+            return Err(
+                "controller state corrupt: not a URIS controller state (bad magic or version)"
+                    .into(),
+            );
+        }
+        let seed = d.u64()?;
+        let coordination = Coordination::from_code(i32::from(d.u8()?))?;
+        let dominance_k = d.f64()?;
+        let learning = d.bool()?;
+        let epsilon = d.f64()?;
+        let trace_cutoff = d.f64()?;
+        let mut learners = [QParams::OBSTACLE_AVOIDANCE; 4];
+        for p in &mut learners {
+            *p = QParams {
+                lambda: d.f64()?,
+                gamma: d.f64()?,
+                alpha: d.f64()?,
+            };
+        }
+        let recovery_r = d.f64()?;
+        let recovery_w = d.f64()?;
+        let config = Config {
+            seed,
+            coordination,
+            dominance_k,
+            learning,
+            epsilon,
+            trace_cutoff,
+            learners,
+            recovery_r,
+            recovery_w,
+        };
+        let mut c = Self::new(config).map_err(|e| format!("controller state corrupt: {e}"))?;
+        for (i, l) in c.learners.iter_mut().enumerate() {
+            l.q.decode_into(&mut d)?;
+            l.stats = LearnerStats::decode(&mut d)?;
+            l.pending = if d.bool()? {
+                let p = Pending {
+                    state: d.usize()?,
+                    action: d.usize()?,
+                    control: d.f64()?,
+                };
+                if p.state >= LEARNERS[i].n_states() || p.action >= LEARNERS[i].n_actions() {
+                    return Err("controller state corrupt: pending action".into());
+                }
+                Some(p)
+            } else {
+                None
+            };
+        }
+        c.recovery.last_side = d.f64()?;
+        c.recovery.last_vertical = d.f64()?;
+        let seed = d.array32()?;
+        let stream = d.u64()?;
+        let pos = d.u128()?;
+        c.rng = rng::restore(seed, stream, pos);
+        c.outputs = Outputs::from_slice(&d.f64s()?)?;
+        if !d.is_empty() {
+            return Err("controller state corrupt: trailing bytes".into());
+        }
+        Ok(c)
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::sensors::SONAR_MAX_RANGE;
+
+    /// A varied, deterministic sensor sequence: obstacles come and go, the target wanders in
+    /// and out of view.
+    pub(crate) fn sensors_at(k: usize) -> Sensors {
+        let t = k as f64;
+        let mut s = Sensors::default();
+        for (i, h) in s.horizontal.iter_mut().enumerate() {
+            let v = 4.0 + 4.0 * (0.013 * t + 0.3 * i as f64).sin();
+            *h = v.min(SONAR_MAX_RANGE);
+        }
+        s.down = (3.5 + 3.5 * (0.007 * t).cos()).min(SONAR_MAX_RANGE);
+        s.target_visible = (0.005 * t).sin() > -0.3;
+        if s.target_visible {
+            s.target = [
+                4.0 + 6.0 * (0.011 * t).sin(),
+                2.0 * (0.017 * t).cos(),
+                1.5 * (0.023 * t).sin(),
+            ];
+        }
+        s
+    }
+
+    #[test]
+    fn set_points_stay_in_range_and_levels_are_consistent() {
+        for coordination in [
+            Coordination::Hybrid,
+            Coordination::Competitive,
+            Coordination::Cooperative,
+        ] {
+            let mut c = Controller::new(Config {
+                coordination,
+                ..Config::default()
+            })
+            .unwrap();
+            for k in 0..5000 {
+                let o = c.step(&sensors_at(k));
+                for v in [o.u, o.w, o.r] {
+                    assert!(
+                        (-1.0..=1.0).contains(&v),
+                        "{coordination:?} step {k}: {o:?}"
+                    );
+                }
+                for (act, cl) in [(o.act_h, o.cl_h), (o.act_v, o.cl_v)] {
+                    let sum: f64 = cl.iter().sum();
+                    if act.iter().any(|&a| a > 0.0) {
+                        assert!((sum - 1.0).abs() < 1e-12, "{o:?}");
+                    }
+                    assert!(act.iter().all(|a| (0.0..=1.0).contains(a)));
+                }
+                // Target recovery is the complement of target following.
+                assert_eq!(o.act_h[TR], 1.0 - o.act_h[TF]);
+            }
+            let o = c.outputs();
+            for l in &o.learners {
+                assert!((0.0..1.0).contains(&l.null_q), "{coordination:?}: {o:?}");
+                assert!(
+                    l.active_share > 0.0 && l.active_share <= 1.0,
+                    "{coordination:?}: {o:?}"
+                );
+                assert!(l.avg_reward <= 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn same_seed_same_decisions_other_seed_other_decisions() {
+        let run = |seed| {
+            let mut c = Controller::new(Config {
+                seed,
+                ..Config::default()
+            })
+            .unwrap();
+            (0..500).map(|k| c.step(&sensors_at(k))).collect::<Vec<_>>()
+        };
+        assert_eq!(run(1), run(1));
+        assert_ne!(run(1), run(2));
+    }
+
+    #[test]
+    fn inactive_learner_neither_learns_nor_keeps_traces() {
+        let mut c = Controller::new(Config::default()).unwrap();
+        // Nothing near, no target: OA and TF inactive; only recovery acts.
+        for _ in 0..10 {
+            let o = c.step(&Sensors::default());
+            assert_eq!(o.cl_h, [0.0, 0.0, 1.0]);
+            assert_eq!((o.u, o.r, o.w), (0.0, 0.5, 0.0));
+        }
+        for l in c.learners() {
+            assert_eq!(l.q.table.null_share(), 1.0);
+            assert!(l.q.traces().is_empty());
+            assert_eq!(l.stats.active_share(), 0.0);
+        }
+        // An obstacle ahead: OA-h becomes active and learns from the next step on.
+        let mut s = Sensors::default();
+        s.horizontal[0] = 2.0;
+        c.step(&s);
+        c.step(&s);
+        assert!(c.learners()[OA_H].q.table.null_share() < 1.0);
+        assert_eq!(c.learners()[OA_H].q.traces().len(), 1);
+        // The obstacle disappears: OA-h's level is 0 during that step, so at the next step its
+        // traces are cleared.
+        c.step(&Sensors::default());
+        assert!(!c.learners()[OA_H].q.traces().is_empty());
+        c.step(&Sensors::default());
+        assert!(c.learners()[OA_H].q.traces().is_empty());
+    }
+
+    #[test]
+    fn learning_off_freezes_the_tables() {
+        let mut c = Controller::new(Config::default()).unwrap();
+        for k in 0..300 {
+            c.step(&sensors_at(k));
+        }
+        c.set_learning(false);
+        let before: Vec<QTable> = c.tables().iter().map(|&t| t.clone()).collect();
+        for k in 300..800 {
+            c.step(&sensors_at(k));
+        }
+        let after: Vec<QTable> = c.tables().iter().map(|&t| t.clone()).collect();
+        assert_eq!(before, after);
+        c.set_learning(true);
+        for k in 800..900 {
+            c.step(&sensors_at(k));
+        }
+        assert_ne!(
+            before,
+            c.tables().iter().map(|&t| t.clone()).collect::<Vec<_>>()
+        );
+    }
+
+    #[test]
+    fn state_bytes_round_trip_continue_identically() {
+        let mut a = Controller::new(Config {
+            seed: 3,
+            epsilon: 0.1,
+            ..Config::default()
+        })
+        .unwrap();
+        for k in 0..700 {
+            a.step(&sensors_at(k));
+        }
+        let bytes = a.to_bytes();
+        let mut b = Controller::from_bytes(&bytes).unwrap();
+        assert_eq!(a, b);
+        for k in 700..1500 {
+            assert_eq!(a.step(&sensors_at(k)), b.step(&sensors_at(k)));
+        }
+        assert!(Controller::from_bytes(&bytes[..bytes.len() - 3]).is_err());
+        let mut bad = bytes.clone();
+        bad[0] ^= 1;
+        assert!(Controller::from_bytes(&bad).is_err());
+        let mut longer = bytes;
+        longer.push(0);
+        assert!(Controller::from_bytes(&longer).is_err());
+    }
+
+    #[test]
+    fn config_is_validated() {
+        assert!(Controller::new(Config {
+            epsilon: 1.5,
+            ..Config::default()
+        })
+        .is_err());
+        let mut cfg = Config::default();
+        cfg.learners[TF_V].gamma = -0.1;
+        let e = Controller::new(cfg).unwrap_err();
+        assert_eq!(e.name, "tf_v_gamma");
+        assert!(Controller::new(Config {
+            trace_cutoff: 1.0,
+            ..Config::default()
+        })
+        .is_err());
+    }
+}

@@ -1,0 +1,510 @@
+//! The four learned behaviors of the paper's Tables 1 and 2, written as data.
+//!
+//! Each [`LearnerDef`] says what it perceives, how the perception is coded into a state, which
+//! set-points its actions drive and with which values, its critic (reward) thresholds and its
+//! activation rule. The controller is written against these definitions only; no other file
+//! holds a bin count, a range, an action value or a reward threshold.
+//!
+//! Readings made where the paper is terse (also in `documentation/index.html`):
+//! - bins are equal-width over the stated range, values outside fall into the edge bin
+//!   ([`crate::coding::Bins`]);
+//! - OA-h codes the nearest echo among the six horizontal sonars as its body-frame (X, Y);
+//!   with no echo the state is (6, 0) m, which has activation 0;
+//! - OA-v activation is `clamp((6 − Z)/3, 0, 1)` like its horizontal twin (the paper prints
+//!   `Z/3`, which contradicts "proportional to the proximity of obstacles");
+//! - TF-h's critic distance is that of the target from the desired position (4, 0, 0) in the
+//!   horizontal plane, `√((X − 4)² + Y²)`; TF-v's critic is on `|Z|`;
+//! - angles are coded in degrees; `yaw = atan2(Y, X)`, `pitch = atan2(Z, X)`;
+//! - an action index is mixed radix over the action variables in the order listed (u before
+//!   r), a state index likewise over the state variables (X before Y / yaw).
+
+use crate::coding::{mixed_index, Bins};
+use crate::sensors::{Sensors, SONAR_MAX_RANGE};
+
+/// The desired position of the target in the body frame (m), Table 2.
+pub const TARGET_DESIRED: [f64; 3] = [4.0, 0.0, 0.0];
+
+/// Which coordination plane a learner answers in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Plane {
+    /// Set-points (u, r).
+    Horizontal,
+    /// Set-point w.
+    Vertical,
+}
+
+/// A normalized set-point of the vehicle's velocity controller.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Setpoint {
+    U,
+    W,
+    R,
+}
+
+/// What a learner perceives: the quantities coded into its state, judged by its critic and
+/// driving its activation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Percept {
+    /// State (X, Y) of the nearest horizontal echo; critic and activation on `d = √(X² + Y²)`.
+    NearestEcho,
+    /// State Z = the down sonar's range; critic and activation on Z.
+    DownSonar,
+    /// State (X, yaw = atan2(Y, X) in °) of the target; critic on the horizontal distance from
+    /// [`TARGET_DESIRED`]; activation from visibility.
+    TargetHorizontal,
+    /// State pitch = atan2(Z, X) in ° of the target; critic on |Z − Z_desired|; activation
+    /// from visibility.
+    TargetVertical,
+}
+
+/// One coded state variable.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StateVar {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub bins: Bins,
+}
+
+/// One action variable: the set-point it drives and its discrete values.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ActionVar {
+    pub setpoint: Setpoint,
+    pub values: &'static [f64],
+}
+
+/// Reward rule: the first `(threshold, reward)` with `quantity > threshold` gives the reward,
+/// else `otherwise`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Critic {
+    pub steps: &'static [(f64, f64)],
+    pub otherwise: f64,
+}
+
+impl Critic {
+    #[must_use]
+    pub fn reward(&self, quantity: f64) -> f64 {
+        self.steps
+            .iter()
+            .find(|&&(threshold, _)| quantity > threshold)
+            .map_or(self.otherwise, |&(_, r)| r)
+    }
+}
+
+/// Activation rule.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Activation {
+    /// `clamp((range − quantity)/span, 0, 1)`: proportional to the proximity of obstacles.
+    Proximity { range: f64, span: f64 },
+    /// 1 when the target is visible, else 0.
+    TargetVisible,
+}
+
+/// One learned behavior in one plane.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LearnerDef {
+    /// Prefix of its FMI variables and its name in table files: `oa_h`, `oa_v`, `tf_h`, `tf_v`.
+    pub name: &'static str,
+    pub title: &'static str,
+    pub plane: Plane,
+    pub percept: Percept,
+    pub state: &'static [StateVar],
+    pub actions: &'static [ActionVar],
+    pub critic: Critic,
+    pub activation: Activation,
+}
+
+/// The result of perceiving the sensors through one learner.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Observation {
+    pub state: usize,
+    /// The critic's reward for being here (the reward of the previous action).
+    pub reward: f64,
+    pub activation: f64,
+}
+
+/// A learner's chosen action as set-point values (only those of its plane are meaningful).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ActionValue {
+    pub u: f64,
+    pub w: f64,
+    pub r: f64,
+}
+
+const OA_SPEEDS: &[f64] = &[-1.0, -0.5, 0.0, 0.5, 1.0];
+const OA_HEAVE: &[f64] = &[-1.0, -0.6, -0.3, 0.0, 0.3, 0.6, 1.0];
+const TF_SURGE: &[f64] = &[-1.0, -0.5, 0.0, 0.5, 1.0];
+const TF_YAW: &[f64] = &[-1.0, -0.75, -0.5, -0.25, 0.0, 0.25, 0.5, 0.75, 1.0];
+const TF_HEAVE: &[f64] = &[-1.0, -0.8, -0.6, -0.4, -0.2, 0.0, 0.2, 0.4, 0.6, 0.8, 1.0];
+
+const OA_CRITIC: Critic = Critic {
+    steps: &[(4.0, 0.0), (2.5, -1.0)],
+    otherwise: -3.0,
+};
+const TF_CRITIC: Critic = Critic {
+    steps: &[(9.0, -7.0), (5.0, -5.0), (1.0, -3.0)],
+    otherwise: 0.0,
+};
+const OA_ACTIVATION: Activation = Activation::Proximity {
+    range: SONAR_MAX_RANGE,
+    span: 3.0,
+};
+
+/// Obstacle avoidance, horizontal (Table 1): 143 states × 25 actions = 3575.
+pub const OA_H: LearnerDef = LearnerDef {
+    name: "oa_h",
+    title: "obstacle avoidance, horizontal",
+    plane: Plane::Horizontal,
+    percept: Percept::NearestEcho,
+    state: &[
+        StateVar {
+            name: "X",
+            unit: "m",
+            bins: Bins::new(13, -6.0, 6.0),
+        },
+        StateVar {
+            name: "Y",
+            unit: "m",
+            bins: Bins::new(11, -5.0, 5.0),
+        },
+    ],
+    actions: &[
+        ActionVar {
+            setpoint: Setpoint::U,
+            values: OA_SPEEDS,
+        },
+        ActionVar {
+            setpoint: Setpoint::R,
+            values: OA_SPEEDS,
+        },
+    ],
+    critic: OA_CRITIC,
+    activation: OA_ACTIVATION,
+};
+
+/// Obstacle avoidance, vertical (Table 1): 13 states × 7 actions = 91.
+pub const OA_V: LearnerDef = LearnerDef {
+    name: "oa_v",
+    title: "obstacle avoidance, vertical",
+    plane: Plane::Vertical,
+    percept: Percept::DownSonar,
+    state: &[StateVar {
+        name: "Z",
+        unit: "m",
+        bins: Bins::new(13, 0.0, 6.0),
+    }],
+    actions: &[ActionVar {
+        setpoint: Setpoint::W,
+        values: OA_HEAVE,
+    }],
+    critic: OA_CRITIC,
+    activation: OA_ACTIVATION,
+};
+
+/// Target following, horizontal (Table 2): 220 states × 45 actions = 9900.
+pub const TF_H: LearnerDef = LearnerDef {
+    name: "tf_h",
+    title: "target following, horizontal",
+    plane: Plane::Horizontal,
+    percept: Percept::TargetHorizontal,
+    state: &[
+        StateVar {
+            name: "X",
+            unit: "m",
+            bins: Bins::new(20, 0.0, 20.0),
+        },
+        StateVar {
+            name: "yaw",
+            unit: "deg",
+            bins: Bins::new(11, -30.0, 30.0),
+        },
+    ],
+    actions: &[
+        ActionVar {
+            setpoint: Setpoint::U,
+            values: TF_SURGE,
+        },
+        ActionVar {
+            setpoint: Setpoint::R,
+            values: TF_YAW,
+        },
+    ],
+    critic: TF_CRITIC,
+    activation: Activation::TargetVisible,
+};
+
+/// Target following, vertical (Table 2): 11 states × 11 actions = 121.
+pub const TF_V: LearnerDef = LearnerDef {
+    name: "tf_v",
+    title: "target following, vertical",
+    plane: Plane::Vertical,
+    percept: Percept::TargetVertical,
+    state: &[StateVar {
+        name: "pitch",
+        unit: "deg",
+        bins: Bins::new(11, -22.5, 22.5),
+    }],
+    actions: &[ActionVar {
+        setpoint: Setpoint::W,
+        values: TF_HEAVE,
+    }],
+    critic: TF_CRITIC,
+    activation: Activation::TargetVisible,
+};
+
+/// The four learners, in the order used everywhere (outputs, table files, RNG use).
+pub const LEARNERS: [&LearnerDef; 4] = [&OA_H, &OA_V, &TF_H, &TF_V];
+
+impl LearnerDef {
+    #[must_use]
+    pub fn n_states(&self) -> usize {
+        self.state.iter().map(|s| s.bins.n).product()
+    }
+
+    #[must_use]
+    pub fn n_actions(&self) -> usize {
+        self.actions.iter().map(|a| a.values.len()).product()
+    }
+
+    #[must_use]
+    pub fn table_size(&self) -> usize {
+        self.n_states() * self.n_actions()
+    }
+
+    /// The state index of raw state values (one per [`LearnerDef::state`] entry).
+    #[must_use]
+    pub fn state_index(&self, values: &[f64]) -> usize {
+        mixed_index(
+            self.state
+                .iter()
+                .zip(values)
+                .map(|(s, &v)| (s.bins.index(v), s.bins.n)),
+        )
+    }
+
+    /// The set-point values of action `a`.
+    #[must_use]
+    pub fn action(&self, a: usize) -> ActionValue {
+        let mut out = ActionValue::default();
+        let mut rest = a;
+        for var in self.actions.iter().rev() {
+            let n = var.values.len();
+            let v = var.values[rest % n];
+            rest /= n;
+            match var.setpoint {
+                Setpoint::U => out.u = v,
+                Setpoint::W => out.w = v,
+                Setpoint::R => out.r = v,
+            }
+        }
+        out
+    }
+
+    /// The raw state values, the critic quantity and the activation of the sensors.
+    #[must_use]
+    pub fn perceive(&self, s: &Sensors) -> ([f64; 2], f64, f64) {
+        let (state, quantity) = match self.percept {
+            Percept::NearestEcho => {
+                let [x, y] = s.nearest_echo();
+                ([x, y], x.hypot(y))
+            }
+            Percept::DownSonar => {
+                let z = s.down.max(0.0);
+                ([z, 0.0], z)
+            }
+            Percept::TargetHorizontal => {
+                let [x, y, _] = s.target;
+                (
+                    [x, y.atan2(x).to_degrees()],
+                    (x - TARGET_DESIRED[0]).hypot(y - TARGET_DESIRED[1]),
+                )
+            }
+            Percept::TargetVertical => {
+                let [x, _, z] = s.target;
+                (
+                    [z.atan2(x).to_degrees(), 0.0],
+                    (z - TARGET_DESIRED[2]).abs(),
+                )
+            }
+        };
+        let activation = match self.activation {
+            Activation::Proximity { range, span } => ((range - quantity) / span).clamp(0.0, 1.0),
+            Activation::TargetVisible => f64::from(u8::from(s.target_visible)),
+        };
+        (state, quantity, activation)
+    }
+
+    /// State index, reward and activation of the sensors.
+    #[must_use]
+    pub fn observe(&self, s: &Sensors) -> Observation {
+        let (values, quantity, activation) = self.perceive(s);
+        Observation {
+            state: self.state_index(&values[..self.state.len()]),
+            reward: self.critic.reward(quantity),
+            activation,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_sizes() {
+        let sizes: Vec<_> = LEARNERS
+            .iter()
+            .map(|d| (d.n_states(), d.n_actions(), d.table_size()))
+            .collect();
+        assert_eq!(
+            sizes,
+            [(143, 25, 3575), (13, 7, 91), (220, 45, 9900), (11, 11, 121)]
+        );
+    }
+
+    #[test]
+    fn action_decoding() {
+        assert_eq!(
+            OA_H.action(0),
+            ActionValue {
+                u: -1.0,
+                w: 0.0,
+                r: -1.0
+            }
+        );
+        assert_eq!(
+            OA_H.action(24),
+            ActionValue {
+                u: 1.0,
+                w: 0.0,
+                r: 1.0
+            }
+        );
+        assert_eq!(
+            OA_H.action(1),
+            ActionValue {
+                u: -1.0,
+                w: 0.0,
+                r: -0.5
+            }
+        );
+        assert_eq!(
+            TF_H.action(44),
+            ActionValue {
+                u: 1.0,
+                w: 0.0,
+                r: 1.0
+            }
+        );
+        assert_eq!(
+            TF_H.action(9 * 2 + 4),
+            ActionValue {
+                u: 0.0,
+                w: 0.0,
+                r: 0.0
+            }
+        );
+        assert_eq!(OA_V.action(3).w, 0.0);
+        assert_eq!(TF_V.action(10).w, 1.0);
+        for d in LEARNERS {
+            for a in 0..d.n_actions() {
+                let v = d.action(a);
+                assert!([v.u, v.w, v.r].iter().all(|x| (-1.0..=1.0).contains(x)));
+            }
+        }
+    }
+
+    fn sensors() -> Sensors {
+        Sensors::default()
+    }
+
+    #[test]
+    fn oa_h_coding_on_edges() {
+        let check =
+            |sonar: usize, range: f64, want: (usize, usize), reward: f64, activation: f64| {
+                let mut s = sensors();
+                s.horizontal[sonar] = range;
+                let o = OA_H.observe(&s);
+                assert_eq!(o.state, want.0 * 11 + want.1, "sonar {sonar} at {range}");
+                assert_eq!(o.reward, reward);
+                assert!(
+                    (o.activation - activation).abs() < 1e-12,
+                    "{} vs {activation}",
+                    o.activation
+                );
+            };
+        check(0, 0.0, (6, 5), -3.0, 1.0); // touching, straight ahead
+        check(0, 5.99, (12, 5), 0.0, 0.01 / 3.0); // X edge bin
+        check(5, 5.99, (0, 5), 0.0, 0.01 / 3.0); // astern: X = −5.99 → bin 0
+        check(3, 5.5, (6, 10), 0.0, 0.5 / 3.0); // starboard, Y = 5.5 > 5 → edge bin 10
+        check(4, 5.5, (6, 0), 0.0, 0.5 / 3.0); // port, Y = −5.5 → edge bin 0
+        check(0, 2.5, (9, 5), -3.0, 1.0); // d = 2.5 is not > 2.5
+        check(0, 2.6, (9, 5), -1.0, 1.0);
+        check(0, 4.0, (10, 5), -1.0, 2.0 / 3.0);
+        check(0, 4.1, (10, 5), 0.0, 1.9 / 3.0);
+        // No echo at all: (6, 0), reward 0, activation 0.
+        let o = OA_H.observe(&sensors());
+        assert_eq!((o.state, o.reward, o.activation), (12 * 11 + 5, 0.0, 0.0));
+    }
+
+    #[test]
+    fn oa_v_coding_on_edges() {
+        for (z, bin, reward, act) in [
+            (-0.1, 0, -3.0, 1.0),
+            (0.0, 0, -3.0, 1.0),
+            (2.5, 5, -3.0, 1.0),
+            (3.0, 6, -1.0, 1.0),
+            (4.5, 9, 0.0, 0.5),
+            (6.0, 12, 0.0, 0.0),
+            (9.0, 12, 0.0, 0.0),
+        ] {
+            let mut s = sensors();
+            s.down = z;
+            let o = OA_V.observe(&s);
+            assert_eq!((o.state, o.reward), (bin, reward), "z = {z}");
+            assert!((o.activation - act).abs() < 1e-12, "z = {z}");
+        }
+    }
+
+    #[test]
+    fn tf_coding_on_edges() {
+        let check = |target: [f64; 3], h: (usize, usize, f64), v: (usize, f64)| {
+            let s = Sensors {
+                target_visible: true,
+                target,
+                ..sensors()
+            };
+            let oh = TF_H.observe(&s);
+            let ov = TF_V.observe(&s);
+            assert_eq!(
+                (oh.state, oh.reward, oh.activation),
+                (h.0 * 11 + h.1, h.2, 1.0),
+                "{target:?}"
+            );
+            assert_eq!(
+                (ov.state, ov.reward, ov.activation),
+                (v.0, v.1, 1.0),
+                "{target:?}"
+            );
+        };
+        check([4.0, 0.0, 0.0], (4, 5, 0.0), (5, 0.0)); // at the desired position
+        check([4.5, 0.2, -0.3], (4, 5, 0.0), (4, 0.0)); // d = 0.54: reward 0
+        check([25.0, 0.0, 0.0], (19, 5, -7.0), (5, 0.0)); // beyond 20 m → edge bin
+        check([-1.0, 0.0, 0.0], (0, 10, -3.0), (10, 0.0)); // behind: X bin 0, yaw 180° → edge; d = 5 is not > 5
+        check([10.0, 10.0, 10.0], (10, 10, -7.0), (10, -7.0)); // yaw 45° → edge, |Z| > 9
+        check([10.0, -10.0, -6.0], (10, 0, -7.0), (0, -5.0));
+        check([6.0, 0.0, 1.5], (6, 5, -3.0), (8, -3.0)); // pitch 14.0° → bin 8
+                                                         // Not visible: activation 0.
+        let o = TF_H.observe(&sensors());
+        assert_eq!(o.activation, 0.0);
+        assert_eq!(TF_V.observe(&sensors()).activation, 0.0);
+    }
+
+    #[test]
+    fn critic_thresholds_are_strict() {
+        assert_eq!(TF_CRITIC.reward(9.0), -5.0);
+        assert_eq!(TF_CRITIC.reward(9.000001), -7.0);
+        assert_eq!(TF_CRITIC.reward(5.0), -3.0);
+        assert_eq!(TF_CRITIC.reward(1.0), 0.0);
+        assert_eq!(OA_CRITIC.reward(4.0), -1.0);
+    }
+}
