@@ -1,1 +1,30 @@
+//! The URIS AUV as a pure library: 4-DOF hydrodynamics, four thrusters, the onboard velocity
+//! controller, a pool with obstacles and a moving target, seven sonars and a tracking camera
+//! with seeded Gaussian noise.
+//!
+//! No `unsafe`, no FMI types and no I/O except [`scenario::Scenario::from_file`], which reads
+//! the scenario file it is handed. The FMI face is the `uris_vehicle` crate.
+//!
+//! Map: [`params`] (every number), [`dynamics`] (the one derivative function over the full
+//! state), [`rk4`], [`thrusters`], [`control`], [`scenario`], [`geometry`], [`sensors`],
+//! [`rng`], and [`vehicle`] (the simulator that sub-steps, resolves contacts and samples sensors).
 
+#![forbid(unsafe_code)]
+
+pub mod control;
+pub mod dynamics;
+pub mod geometry;
+pub mod params;
+pub mod rk4;
+pub mod rng;
+pub mod scenario;
+pub mod sensors;
+pub mod thrusters;
+pub mod vehicle;
+
+pub use control::Setpoints;
+pub use dynamics::{derivatives, Drive, State, N_STATES};
+pub use params::VehicleParams;
+pub use scenario::{Scenario, ScenarioError};
+pub use sensors::SensorReadings;
+pub use vehicle::{Vehicle, VehicleConfig, VehicleSnapshot};

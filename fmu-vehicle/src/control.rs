@@ -1,0 +1,81 @@
+//! The onboard low-level velocity controller (surge, heave, yaw), as on the real robot.
+//!
+//! Set-points are normalized to [−1, 1] and scale to `u_max`, `w_max`, `r_max`. Each axis is a
+//! PI loop with feed-forward of the damping at the desired velocity (and of the buoyancy in
+//! heave), allocated to the thrusters through the inverse thrust map. Anti-windup is by
+//! back-calculation: while a thruster saturates, the integrator is pulled towards the value that
+//! the achievable force corresponds to, with time constant `aw_tau`. Sway is not actuated.
+
+use crate::params::VehicleParams;
+use crate::thrusters::{command_for_thrust, saturate, PORT, STBD, VERT_PORT, VERT_STBD};
+
+/// Normalized velocity set-points, each in [−1, 1] (values outside are clamped).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Setpoints {
+    /// Surge: 1 = `u_max` forward.
+    pub u: f64,
+    /// Heave: 1 = `w_max` downwards (NED).
+    pub w: f64,
+    /// Yaw rate: 1 = `r_max` clockwise seen from above (towards starboard).
+    pub r: f64,
+}
+
+/// What the controller decides for one state: thruster commands and integrator rates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControlOutput {
+    /// Commands in [−1, 1], indexed by `thrusters::PORT` etc.
+    pub commands: [f64; 4],
+    /// Time derivative of the integrators (surge, heave, yaw).
+    pub integrator_rates: [f64; 3],
+}
+
+/// The controller law; `nu` = (u, v, w, r), `integ` = the three integrator states.
+#[must_use]
+#[inline]
+pub fn control(p: &VehicleParams, sp: &Setpoints, nu: [f64; 4], integ: [f64; 3]) -> ControlOutput {
+    let u_d = p.u_max * sp.u.clamp(-1.0, 1.0);
+    let w_d = p.w_max * sp.w.clamp(-1.0, 1.0);
+    let r_d = p.r_max * sp.r.clamp(-1.0, 1.0);
+    let (e_u, e_w, e_r) = (u_d - nu[0], w_d - nu[2], r_d - nu[3]);
+
+    let ff_u = -(p.x_u + p.x_uu * u_d.abs()) * u_d;
+    let ff_w = -(p.z_w + p.z_ww * w_d.abs()) * w_d + p.buoyancy_margin;
+    let ff_r = -(p.n_r + p.n_rr * r_d.abs()) * r_d;
+
+    let f_u = ff_u + p.kp_u * e_u + p.ki_u * integ[0];
+    let f_w = ff_w + p.kp_w * e_w + p.ki_w * integ[1];
+    let n_r = ff_r + p.kp_r * e_r + p.ki_r * integ[2];
+
+    let half_moment = n_r / (2.0 * p.thruster_arm);
+    let wanted = [
+        f_u / 2.0 + half_moment,
+        f_u / 2.0 - half_moment,
+        f_w / 2.0,
+        f_w / 2.0,
+    ];
+    let mut commands = [0.0; 4];
+    let mut achieved = [0.0; 4];
+    for i in 0..4 {
+        commands[i] = command_for_thrust(p, wanted[i]);
+        achieved[i] = saturate(p, wanted[i]);
+    }
+    let f_u_sat = achieved[PORT] + achieved[STBD];
+    let n_r_sat = p.thruster_arm * (achieved[PORT] - achieved[STBD]);
+    let f_w_sat = achieved[VERT_PORT] + achieved[VERT_STBD];
+
+    let back = |e: f64, ki: f64, sat: f64, raw: f64| {
+        if ki > 0.0 {
+            e + (sat - raw) / (ki * p.aw_tau)
+        } else {
+            0.0
+        }
+    };
+    ControlOutput {
+        commands,
+        integrator_rates: [
+            back(e_u, p.ki_u, f_u_sat, f_u),
+            back(e_w, p.ki_w, f_w_sat, f_w),
+            back(e_r, p.ki_r, n_r_sat, n_r),
+        ],
+    }
+}

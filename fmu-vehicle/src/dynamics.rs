@@ -1,0 +1,177 @@
+//! The continuous-time model: one derivative function over the full state, used by the RK4
+//! co-simulation stepper and by Model Exchange alike.
+//!
+//! Equations (Fossen 1995, 4 DOF, diagonal inertia):
+//!
+//! ```text
+//! η̇ = J(ψ) ν:   ẋ = u cosψ − v sinψ,  ẏ = u sinψ + v cosψ,  ż = w,  ψ̇ = r
+//! M ν̇ + C(ν) ν + D(ν) ν + g = τ
+//!   M = diag(m11, m22, m33, m66) = diag(m − X_u̇, m − Y_v̇, m − Z_ẇ, I_z − N_ṙ)
+//!   C(ν) ν = (−m22 v r,  m11 u r,  0,  (m22 − m11) u v)
+//!   D(ν) ν = −((X_u + X_u|u||u|) u, (Y_v + Y_v|v||v|) v, (Z_w + Z_w|w||w|) w, (N_r + N_r|r||r|) r)
+//!   g = (0, 0, B − W, 0)   (restoring term on the left-hand side: the net weight W − B acts
+//!                           along +z, so a positive margin B − W makes the vehicle rise)
+//!   τ = (T_port + T_stbd, 0, T_vert_port + T_vert_stbd, a·(T_port − T_stbd))
+//! Ṫ_i = (T(c_i) − T_i) / τ_T          (first-order thrust lag, T(c) the dead-zone map)
+//! İ   = controller integrator rates   (see `control`)
+//! ```
+//!
+//! Positive vertical thrust pushes the vehicle down (+z). The port thruster sits at body
+//! y = −a, the starboard one at y = +a, so more port thrust turns the vehicle to starboard
+//! (positive r).
+
+use crate::control::{control, Setpoints};
+use crate::params::VehicleParams;
+use crate::thrusters::{thrust_of_command, PORT, STBD, VERT_PORT, VERT_STBD};
+
+/// Number of continuous states.
+pub const N_STATES: usize = 15;
+
+/// The full continuous state. World frame NED (z down, z = 0 at the surface), body frame
+/// (+X prow, +Y starboard, +Z down). A derivative is the same struct holding rates.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct State {
+    /// North position (m).
+    pub x: f64,
+    /// East position (m).
+    pub y: f64,
+    /// Depth (m, positive down).
+    pub z: f64,
+    /// Heading (rad), 0 = north, positive towards east. Not wrapped.
+    pub psi: f64,
+    /// Surge velocity (m/s).
+    pub u: f64,
+    /// Sway velocity (m/s).
+    pub v: f64,
+    /// Heave velocity (m/s, positive down).
+    pub w: f64,
+    /// Yaw rate (rad/s).
+    pub r: f64,
+    /// Actual thrust of each thruster (N), indexed by `thrusters::PORT` etc.
+    pub thrust: [f64; 4],
+    /// Integrators of the onboard controller: surge (m), heave (m), yaw (rad).
+    pub integ: [f64; 3],
+}
+
+impl State {
+    /// The state as a flat array, in the order of the struct fields.
+    #[must_use]
+    #[inline]
+    pub fn to_array(&self) -> [f64; N_STATES] {
+        let t = self.thrust;
+        let i = self.integ;
+        [
+            self.x, self.y, self.z, self.psi, self.u, self.v, self.w, self.r, t[0], t[1], t[2],
+            t[3], i[0], i[1], i[2],
+        ]
+    }
+
+    /// Inverse of [`State::to_array`].
+    #[must_use]
+    #[inline]
+    pub fn from_array(a: &[f64; N_STATES]) -> Self {
+        Self {
+            x: a[0],
+            y: a[1],
+            z: a[2],
+            psi: a[3],
+            u: a[4],
+            v: a[5],
+            w: a[6],
+            r: a[7],
+            thrust: [a[8], a[9], a[10], a[11]],
+            integ: [a[12], a[13], a[14]],
+        }
+    }
+
+    /// `self + k·d`, field by field.
+    #[must_use]
+    #[inline]
+    pub fn add_scaled(&self, k: f64, d: &State) -> State {
+        let a = self.to_array();
+        let b = d.to_array();
+        let mut out = [0.0; N_STATES];
+        for i in 0..N_STATES {
+            out[i] = a[i] + k * b[i];
+        }
+        State::from_array(&out)
+    }
+
+    /// Body velocity ν = (u, v, w, r).
+    #[must_use]
+    #[inline]
+    pub fn nu(&self) -> [f64; 4] {
+        [self.u, self.v, self.w, self.r]
+    }
+}
+
+/// What drives the thrusters during an interval.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Drive {
+    /// The onboard velocity controller follows these normalized set-points (normal operation).
+    Setpoints(Setpoints),
+    /// Thruster commands in [−1, 1] given directly, bypassing the controller (its integrators
+    /// are frozen). Used to check the physics against closed forms.
+    Commands([f64; 4]),
+}
+
+/// Body-frame generalized forces τ = (X, Y, Z, N) of the four thrust values.
+#[must_use]
+#[inline]
+pub fn thruster_forces(p: &VehicleParams, thrust: &[f64; 4]) -> [f64; 4] {
+    [
+        thrust[PORT] + thrust[STBD],
+        0.0,
+        thrust[VERT_PORT] + thrust[VERT_STBD],
+        p.thruster_arm * (thrust[PORT] - thrust[STBD]),
+    ]
+}
+
+/// ν̇ from M ν̇ + C(ν) ν + D(ν) ν + g = τ.
+#[must_use]
+#[inline]
+pub fn body_acceleration(p: &VehicleParams, nu: [f64; 4], tau: [f64; 4]) -> [f64; 4] {
+    let [u, v, w, r] = nu;
+    let m11 = p.mass - p.x_udot;
+    let m22 = p.mass - p.y_vdot;
+    let m33 = p.mass - p.z_wdot;
+    let m66 = p.i_z - p.n_rdot;
+    [
+        (tau[0] + m22 * v * r + (p.x_u + p.x_uu * u.abs()) * u) / m11,
+        (tau[1] - m11 * u * r + (p.y_v + p.y_vv * v.abs()) * v) / m22,
+        (tau[2] + (p.z_w + p.z_ww * w.abs()) * w - p.buoyancy_margin) / m33,
+        (tau[3] - (m22 - m11) * u * v + (p.n_r + p.n_rr * r.abs()) * r) / m66,
+    ]
+}
+
+/// The time derivative of the full state. Pure, allocation-free; time does not appear.
+#[must_use]
+#[inline]
+pub fn derivatives(p: &VehicleParams, s: &State, drive: &Drive) -> State {
+    let (commands, integ_rates) = match drive {
+        Drive::Setpoints(sp) => {
+            let out = control(p, sp, s.nu(), s.integ);
+            (out.commands, out.integrator_rates)
+        }
+        Drive::Commands(c) => (*c, [0.0; 3]),
+    };
+    let mut thrust_rates = [0.0; 4];
+    for i in 0..4 {
+        thrust_rates[i] = (thrust_of_command(p, commands[i]) - s.thrust[i]) / p.thruster_tau;
+    }
+    let tau = thruster_forces(p, &s.thrust);
+    let acc = body_acceleration(p, s.nu(), tau);
+    let (sin, cos) = s.psi.sin_cos();
+    State {
+        x: s.u * cos - s.v * sin,
+        y: s.u * sin + s.v * cos,
+        z: s.w,
+        psi: s.r,
+        u: acc[0],
+        v: acc[1],
+        w: acc[2],
+        r: acc[3],
+        thrust: thrust_rates,
+        integ: integ_rates,
+    }
+}

@@ -1,0 +1,129 @@
+//! Seven sonars and the tracking camera, sampled from the vehicle's pose and the scenario.
+
+use crate::geometry::{cast_ray, segment_blocked, V3};
+use crate::params::VehicleParams;
+use crate::rng::NoiseRng;
+use crate::scenario::Scenario;
+
+/// Body bearings of the six horizontal sonars (degrees), in output order
+/// `sonar_0, sonar_40, sonar_m40, sonar_90, sonar_m90, sonar_180`; the seventh points down.
+pub const SONAR_BEARINGS_DEG: [f64; 6] = [0.0, 40.0, -40.0, 90.0, -90.0, 180.0];
+/// Number of sonars; index 6 is the downward one.
+pub const N_SONARS: usize = 7;
+/// Index of the downward sonar.
+pub const SONAR_DOWN: usize = 6;
+
+/// One sample of every sensor, held until the next sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SensorReadings {
+    /// Sonar ranges (m), in [0, max range]; exactly the max range when there is no echo.
+    pub sonar: [f64; N_SONARS],
+    pub target_visible: bool,
+    /// Target position in the body frame (m), 0 when not visible.
+    pub target_body: [f64; 3],
+}
+
+/// The world-frame direction of sonar `i` for heading `psi`.
+#[must_use]
+pub fn sonar_direction(i: usize, psi: f64) -> V3 {
+    if i == SONAR_DOWN {
+        V3::new(0.0, 0.0, 1.0)
+    } else {
+        let a = psi + SONAR_BEARINGS_DEG[i].to_radians();
+        V3::new(a.cos(), a.sin(), 0.0)
+    }
+}
+
+/// Range to the nearest surface in the beam of sonar `i`, capped at the maximum range, without
+/// noise. The beam is its centre ray plus four rays on a cone of half-angle `sonar_half_angle`
+/// (left, right, up, down of the centre); the nearest echo wins.
+#[must_use]
+pub fn sonar_range(p: &VehicleParams, scenario: &Scenario, pos: &V3, psi: f64, i: usize) -> f64 {
+    let d = sonar_direction(i, psi);
+    let (e1, e2) = if i == SONAR_DOWN {
+        (
+            V3::new(psi.cos(), psi.sin(), 0.0),
+            V3::new(-psi.sin(), psi.cos(), 0.0),
+        )
+    } else {
+        (V3::new(-d.y, d.x, 0.0), V3::new(0.0, 0.0, 1.0))
+    };
+    let cast = |dir: &V3| cast_ray(&scenario.pool, &scenario.obstacles, pos, dir);
+    let mut range = cast(&d);
+    if p.sonar_half_angle > 0.0 {
+        let (s, c) = p.sonar_half_angle.sin_cos();
+        for e in [e1, -e1, e2, -e2] {
+            range = range.min(cast(&(d * c + e * s)));
+        }
+    }
+    range.min(p.sonar_max_range)
+}
+
+/// Target position in the body frame if the camera sees it (no noise): within range, inside the
+/// field of view, and no obstacle on the line of sight.
+#[must_use]
+pub fn camera_view(
+    p: &VehicleParams,
+    scenario: &Scenario,
+    pos: &V3,
+    psi: f64,
+    target: &V3,
+) -> Option<V3> {
+    let rel = target - pos;
+    let (s, c) = psi.sin_cos();
+    let body = V3::new(c * rel.x + s * rel.y, -s * rel.x + c * rel.y, rel.z);
+    let dist = body.norm();
+    if body.x <= 0.0 || dist > p.camera_range {
+        return None;
+    }
+    if body.y.atan2(body.x).abs() > p.camera_fov_h || body.z.atan2(body.x).abs() > p.camera_fov_v {
+        return None;
+    }
+    if segment_blocked(&scenario.obstacles, pos, target) {
+        return None;
+    }
+    Some(body)
+}
+
+/// Samples every sensor. Exactly ten Gaussian values are drawn per call (seven sonars, three
+/// camera coordinates), whatever the geometry, so the generator's position depends only on the
+/// number of samples taken.
+pub fn sample(
+    p: &VehicleParams,
+    scenario: &Scenario,
+    pos: &V3,
+    psi: f64,
+    target: &V3,
+    rng: &mut NoiseRng,
+) -> SensorReadings {
+    let mut sonar = [0.0; N_SONARS];
+    for (i, reading) in sonar.iter_mut().enumerate() {
+        let exact = sonar_range(p, scenario, pos, psi, i);
+        let n = rng.normal();
+        *reading = if exact >= p.sonar_max_range {
+            p.sonar_max_range
+        } else {
+            (exact + p.sonar_noise_sd * n).clamp(0.0, p.sonar_max_range)
+        };
+    }
+    let noise = [rng.normal(), rng.normal(), rng.normal()];
+    match camera_view(p, scenario, pos, psi, target) {
+        Some(b) => {
+            let sd = p.camera_noise_rel * b.norm();
+            SensorReadings {
+                sonar,
+                target_visible: true,
+                target_body: [
+                    b.x + sd * noise[0],
+                    b.y + sd * noise[1],
+                    b.z + sd * noise[2],
+                ],
+            }
+        }
+        None => SensorReadings {
+            sonar,
+            target_visible: false,
+            target_body: [0.0; 3],
+        },
+    }
+}

@@ -1,0 +1,341 @@
+//! The vehicle simulator: state, parameters, scenario, time, sensors and contacts.
+
+use std::sync::Arc;
+
+use crate::control::Setpoints;
+use crate::dynamics::{Drive, State};
+use crate::geometry::V3;
+use crate::params::VehicleParams;
+use crate::rk4::rk4_step;
+use crate::rng::NoiseRng;
+use crate::scenario::Scenario;
+use crate::sensors::{self, SensorReadings};
+use crate::thrusters::{VERT_PORT, VERT_STBD};
+
+/// A contact ends when the clearance grows beyond this (m); a new contact then counts again.
+pub const CONTACT_RELEASE: f64 = 0.01;
+
+/// Simulation settings besides the physical parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VehicleConfig {
+    pub params: VehicleParams,
+    /// Internal RK4 step (s).
+    pub internal_step: f64,
+    /// Sensors are sampled at t0 + k·sensor_period (s) and held in between.
+    pub sensor_period: f64,
+    /// Seed of the noise generator.
+    pub seed: i32,
+}
+
+impl Default for VehicleConfig {
+    fn default() -> Self {
+        Self {
+            params: VehicleParams::default(),
+            internal_step: 0.01,
+            sensor_period: 1.0,
+            seed: 0,
+        }
+    }
+}
+
+impl VehicleConfig {
+    pub fn validate(&self) -> Result<(), String> {
+        self.params.validate()?;
+        if !(self.internal_step > 0.0 && self.internal_step.is_finite()) {
+            return Err(format!(
+                "internal_step must be positive, got {}",
+                self.internal_step
+            ));
+        }
+        if !(self.sensor_period > 0.0 && self.sensor_period.is_finite()) {
+            return Err(format!(
+                "sensor_period must be positive, got {}",
+                self.sensor_period
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Everything that changes during a simulation; restoring it continues bit-identically.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VehicleSnapshot {
+    pub state: State,
+    pub t0: f64,
+    pub time: f64,
+    pub drive: Drive,
+    pub rng_word_pos: u128,
+    pub sensors: SensorReadings,
+    pub next_sample: u64,
+    pub contacts: u64,
+    pub collisions: u32,
+}
+
+/// The URIS vehicle in its pool.
+#[derive(Clone, Debug)]
+pub struct Vehicle {
+    config: VehicleConfig,
+    scenario: Arc<Scenario>,
+    state: State,
+    t0: f64,
+    time: f64,
+    drive: Drive,
+    rng: NoiseRng,
+    sensors: SensorReadings,
+    /// Index k of the next sensor sample, taken at t0 + k·sensor_period.
+    next_sample: u64,
+    /// Bit i set: in contact with surface i (0..6 the pool faces x−, x+, y−, y+, surface,
+    /// bottom; 6 + j obstacle j).
+    contacts: u64,
+    collisions: u32,
+}
+
+impl Vehicle {
+    /// A vehicle at the scenario's initial pose at time `t0`, at rest and in trim (the vertical
+    /// thrusters already balance the buoyancy), with the first sensor sample taken.
+    pub fn new(config: VehicleConfig, scenario: Arc<Scenario>, t0: f64) -> Result<Self, String> {
+        config.validate()?;
+        if !t0.is_finite() {
+            return Err(format!("start time must be finite, got {t0}"));
+        }
+        let p = &config.params;
+        let mut state = State {
+            x: scenario.start_position.x,
+            y: scenario.start_position.y,
+            z: scenario.start_position.z,
+            psi: scenario.start_heading,
+            ..State::default()
+        };
+        state.thrust[VERT_PORT] = 0.5 * p.buoyancy_margin;
+        state.thrust[VERT_STBD] = 0.5 * p.buoyancy_margin;
+        let mut v = Self {
+            rng: NoiseRng::new(config.seed),
+            config,
+            scenario,
+            state,
+            t0,
+            time: t0,
+            drive: Drive::Setpoints(Setpoints::default()),
+            sensors: SensorReadings {
+                sonar: [0.0; sensors::N_SONARS],
+                target_visible: false,
+                target_body: [0.0; 3],
+            },
+            next_sample: 0,
+            contacts: 0,
+            collisions: 0,
+        };
+        // Start outside every surface; touching at the start is not a collision.
+        v.resolve_contacts();
+        v.collisions = 0;
+        v.sample_sensors(t0);
+        v.next_sample = 1;
+        Ok(v)
+    }
+
+    #[must_use]
+    pub fn config(&self) -> &VehicleConfig {
+        &self.config
+    }
+    #[must_use]
+    pub fn scenario(&self) -> &Arc<Scenario> {
+        &self.scenario
+    }
+    #[must_use]
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+    /// Replaces the continuous state (e.g. by a Model Exchange solver).
+    pub fn set_state(&mut self, s: State) {
+        self.state = s;
+    }
+    #[must_use]
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    #[must_use]
+    pub fn start_time(&self) -> f64 {
+        self.t0
+    }
+    #[must_use]
+    pub fn drive(&self) -> Drive {
+        self.drive
+    }
+    /// Normal operation: the onboard controller follows these set-points.
+    pub fn set_setpoints(&mut self, sp: Setpoints) {
+        self.drive = Drive::Setpoints(sp);
+    }
+    /// Bypass the controller and command the thrusters directly.
+    pub fn set_commands(&mut self, c: [f64; 4]) {
+        self.drive = Drive::Commands(c);
+    }
+    /// The latest sensor sample.
+    #[must_use]
+    pub fn sensors(&self) -> &SensorReadings {
+        &self.sensors
+    }
+    /// Number of contacts so far (a contact counts once, however long it lasts).
+    #[must_use]
+    pub fn collisions(&self) -> u32 {
+        self.collisions
+    }
+    /// The target's world position at the current time.
+    #[must_use]
+    pub fn target_position(&self) -> V3 {
+        self.scenario.target.position_at(self.time - self.t0)
+    }
+
+    #[must_use]
+    pub fn snapshot(&self) -> VehicleSnapshot {
+        VehicleSnapshot {
+            state: self.state,
+            t0: self.t0,
+            time: self.time,
+            drive: self.drive,
+            rng_word_pos: self.rng.word_pos(),
+            sensors: self.sensors,
+            next_sample: self.next_sample,
+            contacts: self.contacts,
+            collisions: self.collisions,
+        }
+    }
+
+    pub fn restore(&mut self, s: &VehicleSnapshot) {
+        self.state = s.state;
+        self.t0 = s.t0;
+        self.time = s.time;
+        self.drive = s.drive;
+        self.rng = NoiseRng::at_position(self.config.seed, s.rng_word_pos);
+        self.sensors = s.sensors;
+        self.next_sample = s.next_sample;
+        self.contacts = s.contacts;
+        self.collisions = s.collisions;
+    }
+
+    /// Advances from communication point `t` to `t + h`: RK4 sub-steps of about the internal
+    /// step (round(length / internal_step) of them per interval, the last ending exactly on the
+    /// interval's end), split at the sensor sample instants t0 + k·sensor_period that fall in
+    /// (t, t + h], with contacts resolved after every sub-step.
+    pub fn step(&mut self, t: f64, h: f64) -> Result<(), String> {
+        if !(h > 0.0 && h.is_finite() && t.is_finite()) {
+            return Err(format!(
+                "step from t = {t} with h = {h}: need finite t and h > 0"
+            ));
+        }
+        let end = t + h;
+        let eps = 1e-9 * end.abs().max(1.0);
+        let period = self.config.sensor_period;
+        // A master that starts the step later than where the vehicle stopped skips the samples
+        // in between.
+        let first = ((t - self.t0) / period - 1e-9).ceil().max(0.0) as u64;
+        self.next_sample = self.next_sample.max(first);
+        let mut cur = t;
+        loop {
+            let ts = self.t0 + self.next_sample as f64 * period;
+            if ts > end + eps {
+                break;
+            }
+            let to = ts.clamp(cur, end);
+            self.integrate(cur, to);
+            cur = to;
+            self.sample_sensors(cur);
+            self.next_sample += 1;
+        }
+        self.integrate(cur, end);
+        self.time = end;
+        Ok(())
+    }
+
+    fn integrate(&mut self, a: f64, b: f64) {
+        let len = b - a;
+        if len <= 1e-12 * b.abs().max(1.0) {
+            return;
+        }
+        let n = ((len / self.config.internal_step).round() as u64).max(1);
+        let p = self.config.params;
+        let drive = self.drive;
+        let mut ta = a;
+        for i in 1..=n {
+            let tb = if i == n {
+                b
+            } else {
+                a + i as f64 * len / n as f64
+            };
+            self.state = rk4_step(&p, &self.state, &drive, tb - ta);
+            self.resolve_contacts();
+            ta = tb;
+        }
+        self.time = b;
+    }
+
+    fn sample_sensors(&mut self, t: f64) {
+        let pos = V3::new(self.state.x, self.state.y, self.state.z);
+        let target = self.scenario.target.position_at(t - self.t0);
+        self.sensors = sensors::sample(
+            &self.config.params,
+            &self.scenario,
+            &pos,
+            self.state.psi,
+            &target,
+            &mut self.rng,
+        );
+    }
+
+    /// Keeps the sphere inside the pool and outside every obstacle: a penetrating sphere is
+    /// moved back along the surface normal and loses its inward velocity component. Obstacles
+    /// are resolved first, the pool faces last, so the pool is never left.
+    fn resolve_contacts(&mut self) {
+        let r = self.config.params.radius;
+        let release = r + CONTACT_RELEASE;
+        let sc = &*self.scenario;
+        let s = &mut self.state;
+        let mut pos = V3::new(s.x, s.y, s.z);
+        let (sin, cos) = s.psi.sin_cos();
+        let mut vel: Option<V3> = None;
+        let mut touching = 0u64;
+        let n_surfaces = 6 + sc.obstacles.len();
+        for k in 0..n_surfaces {
+            // Surface k: obstacles first (bit 6 + j), then the pool faces (bits 0..6).
+            let (bit, dist, normal) = if k < sc.obstacles.len() {
+                let sd = sc.obstacles[k].surface_distance(&pos);
+                (6 + k, sd.distance, sd.normal)
+            } else {
+                let i = k - sc.obstacles.len();
+                let (lo, hi) = (sc.pool.min, sc.pool.max);
+                let (d, n) = match i {
+                    0 => (pos.x - lo.x, V3::new(1.0, 0.0, 0.0)),
+                    1 => (hi.x - pos.x, V3::new(-1.0, 0.0, 0.0)),
+                    2 => (pos.y - lo.y, V3::new(0.0, 1.0, 0.0)),
+                    3 => (hi.y - pos.y, V3::new(0.0, -1.0, 0.0)),
+                    4 => (pos.z - lo.z, V3::new(0.0, 0.0, 1.0)),
+                    _ => (hi.z - pos.z, V3::new(0.0, 0.0, -1.0)),
+                };
+                (i, d, n)
+            };
+            let bit = 1u64 << bit;
+            if dist < r {
+                let v = vel.get_or_insert_with(|| {
+                    V3::new(s.u * cos - s.v * sin, s.u * sin + s.v * cos, s.w)
+                });
+                pos += normal * (r - dist);
+                let vn = v.dot(&normal);
+                if vn < 0.0 {
+                    *v -= normal * vn;
+                }
+                touching |= bit;
+            } else if dist < release {
+                touching |= bit & self.contacts;
+            }
+        }
+        self.collisions += (touching & !self.contacts).count_ones();
+        self.contacts = touching;
+        if let Some(v) = vel {
+            s.x = pos.x;
+            s.y = pos.y;
+            s.z = pos.z;
+            s.u = v.x * cos + v.y * sin;
+            s.v = -v.x * sin + v.y * cos;
+            s.w = v.z;
+        }
+    }
+}
