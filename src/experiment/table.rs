@@ -1,0 +1,312 @@
+//! The experiment's Table 3: per learner and coordinator, the average reward at convergence, the
+//! share of never-updated Q entries and the share of active iterations, as mean ± sd over the
+//! episodes, beside the paper's published row.
+
+use serde::Serialize;
+
+use super::record::{Coordinator, EpisodeMetrics, LEARNERS};
+use super::stats::{mean_sd, MeanSd};
+
+/// One column of the paper's Table 3 (Carreras, Batlle, Ridao, Pagès). These published values are
+/// the only numbers typed into the experiment; they are printed as the paper's, for comparison.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct PaperColumn {
+    pub avg_reward: f64,
+    pub null_q_pct: f64,
+    pub iterations_pct: f64,
+}
+
+/// The paper's Table 3, in the order of [`LEARNERS`] (OA h, OA v, TF h, TF v).
+pub const PAPER_TABLE3: [PaperColumn; 4] = [
+    PaperColumn { avg_reward: -0.35, null_q_pct: 32.0, iterations_pct: 42.0 },
+    PaperColumn { avg_reward: -0.06, null_q_pct: 17.0, iterations_pct: 36.0 },
+    PaperColumn { avg_reward: -3.43, null_q_pct: 27.0, iterations_pct: 31.0 },
+    PaperColumn { avg_reward: -0.97, null_q_pct: 22.0, iterations_pct: 31.0 },
+];
+
+/// Our indexes of one learner under one coordinator, over the episodes.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Indexes {
+    pub coordinator: Coordinator,
+    /// `None` when the learner was never active in any episode's convergence window.
+    pub avg_reward: Option<MeanSd>,
+    pub null_q_pct: Option<MeanSd>,
+    pub iterations_pct: Option<MeanSd>,
+}
+
+/// One learner's column: the paper's values and ours for each coordinator run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LearnerColumn {
+    pub learner: &'static str,
+    pub label: &'static str,
+    pub paper: PaperColumn,
+    /// Our indexes per coordinator, in the order of [`Table3::coordinators`].
+    pub ours: Vec<Indexes>,
+}
+
+/// The whole table, serialized as `table3.json`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Table3 {
+    pub definitions: Definitions,
+    pub iterations_per_episode: usize,
+    pub step_s: f64,
+    pub convergence_window: usize,
+    pub coordinators: Vec<CoordinatorRun>,
+    pub learners: Vec<LearnerColumn>,
+}
+
+/// A coordinator and how many episodes were run with it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct CoordinatorRun {
+    pub coordinator: Coordinator,
+    pub episodes: usize,
+}
+
+/// What each index means (copied into both the Markdown and the JSON file).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Definitions {
+    pub avg_reward: String,
+    pub null_q: String,
+    pub iterations: String,
+    pub spread: String,
+    pub paper: String,
+}
+
+impl Definitions {
+    fn new(window: usize) -> Self {
+        Definitions {
+            avg_reward: format!(
+                "Average reward at convergence: the mean of the learner's reward `{{p}}_reward` over the \
+                 iterations among the last {window} of the episode in which the learner was active \
+                 (its behavior's control level in its plane was > 0 when the rewarded action was taken)."
+            ),
+            null_q: "Null Q values: `{p}_null_q` at the end of the episode, the share of the learner's \
+                     Q-table entries never updated, in %."
+                .to_string(),
+            iterations: "Number of iter.: `{p}_active_share` at the end of the episode, the share of \
+                         the episode's iterations in which the learner was active, in %."
+                .to_string(),
+            spread: "Each of our values is the mean ± sample standard deviation over the episodes."
+                .to_string(),
+            paper: "Paper: Table 3 of Carreras, Batlle, Ridao, Pagès, \"Hybrid Coordination of \
+                    Reinforcement Learning-based Behaviors for AUV Control\" (4 episodes of \
+                    100,000 iterations, hybrid coordinator, their simulator)."
+                .to_string(),
+        }
+    }
+}
+
+/// Builds the table from per-episode metrics (in any order; grouped by coordinator, in the order of
+/// first appearance).
+#[must_use]
+pub fn table3(metrics: &[EpisodeMetrics], window: usize, step_s: f64) -> Table3 {
+    let mut coordinators: Vec<CoordinatorRun> = Vec::new();
+    for m in metrics {
+        match coordinators.iter_mut().find(|r| r.coordinator == m.id.coordinator) {
+            Some(r) => r.episodes += 1,
+            None => coordinators.push(CoordinatorRun { coordinator: m.id.coordinator, episodes: 1 }),
+        }
+    }
+    let learners = LEARNERS
+        .iter()
+        .enumerate()
+        .map(|(j, l)| {
+            let ours = coordinators
+                .iter()
+                .map(|run| {
+                    let c = run.coordinator;
+                    let of_c: Vec<&EpisodeMetrics> =
+                        metrics.iter().filter(|m| m.id.coordinator == c).collect();
+                    let pick = |f: &dyn Fn(&EpisodeMetrics) -> Option<f64>| {
+                        let v: Vec<f64> = of_c.iter().filter_map(|m| f(m)).collect();
+                        mean_sd(&v)
+                    };
+                    Indexes {
+                        coordinator: c,
+                        avg_reward: pick(&|m| m.learners[j].avg_reward),
+                        null_q_pct: pick(&|m| Some(m.learners[j].null_q_pct)),
+                        iterations_pct: pick(&|m| Some(m.learners[j].iterations_pct)),
+                    }
+                })
+                .collect();
+            LearnerColumn { learner: l.prefix, label: l.label, paper: PAPER_TABLE3[j], ours }
+        })
+        .collect();
+    Table3 {
+        definitions: Definitions::new(window),
+        iterations_per_episode: metrics.iter().map(|m| m.iterations).max().unwrap_or(0),
+        step_s,
+        convergence_window: window,
+        coordinators,
+        learners,
+    }
+}
+
+fn fmt_ms(v: &Option<MeanSd>, decimals: usize, unit: &str) -> String {
+    match v {
+        Some(s) => format!("{:.d$} ± {:.d$}{unit}", s.mean, s.sd, d = decimals),
+        None => "n/a".to_string(),
+    }
+}
+
+fn fmt_paper(v: f64, decimals: usize, unit: &str) -> String {
+    format!("{v:.decimals$}{unit}")
+}
+
+impl Table3 {
+    /// The table as Markdown (`table3.md`).
+    #[must_use]
+    pub fn to_markdown(&self) -> String {
+        let mut s = String::new();
+        s.push_str("# Table 3: Q(λ) performance indexes\n\n");
+        let runs: Vec<String> =
+            self.coordinators.iter().map(|r| format!("{} {} episodes", r.episodes, r.coordinator.name())).collect();
+        s.push_str(&format!(
+            "This run: {} of {} iterations of {} s each.\n\n",
+            runs.join(" and "),
+            self.iterations_per_episode,
+            self.step_s
+        ));
+        let header: Vec<&str> = self.learners.iter().map(|l| l.label).collect();
+        s.push_str(&format!("| Index | Source | {} |\n", header.join(" | ")));
+        s.push_str(&format!("|---|---|{}\n", "---|".repeat(header.len())));
+        type Ours = fn(&Indexes) -> &Option<MeanSd>;
+        let rows: [(&str, fn(&PaperColumn) -> f64, Ours, usize, &str); 3] = [
+            ("Average reward", |p| p.avg_reward, |i| &i.avg_reward, 2, ""),
+            ("Null Q values", |p| p.null_q_pct, |i| &i.null_q_pct, 0, " %"),
+            ("Number of iter.", |p| p.iterations_pct, |i| &i.iterations_pct, 0, " %"),
+        ];
+        for (name, paper, ours, decimals, unit) in rows {
+            let cells: Vec<String> =
+                self.learners.iter().map(|l| fmt_paper(paper(&l.paper), decimals, unit)).collect();
+            s.push_str(&format!("| {name} | paper (hybrid) | {} |\n", cells.join(" | ")));
+            for (k, run) in self.coordinators.iter().enumerate() {
+                let d = decimals + 1;
+                let cells: Vec<String> =
+                    self.learners.iter().map(|l| fmt_ms(ours(&l.ours[k]), d, unit)).collect();
+                s.push_str(&format!("| | ours, {} | {} |\n", run.coordinator.name(), cells.join(" | ")));
+            }
+        }
+        s.push_str("\nDefinitions:\n\n");
+        for d in [
+            &self.definitions.avg_reward,
+            &self.definitions.null_q,
+            &self.definitions.iterations,
+            &self.definitions.spread,
+            &self.definitions.paper,
+        ] {
+            s.push_str(&format!("- {d}\n"));
+        }
+        s
+    }
+
+    /// The table as pretty-printed JSON (`table3.json`).
+    #[must_use]
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("the table serializes")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::record::{EpisodeId, LearnerIndexes};
+    use crate::experiment::stats::MissionBlock;
+
+    fn fake(c: Coordinator, index: usize, reward: f64, null_q: f64, iters: f64) -> EpisodeMetrics {
+        let block = MissionBlock {
+            start: 0,
+            iterations: 10,
+            collisions: 0,
+            collisions_per_1000: 0.0,
+            visible_share: 1.0,
+            mean_distance: Some(1.0),
+        };
+        EpisodeMetrics {
+            id: EpisodeId { coordinator: c, index, seed: index as i32 },
+            iterations: 10,
+            learners: LEARNERS
+                .iter()
+                .enumerate()
+                .map(|(j, l)| LearnerIndexes {
+                    learner: l.prefix,
+                    // The TF vertical learner was never active in the window of competitive runs.
+                    avg_reward: if j == 3 && c == Coordinator::Competitive {
+                        None
+                    } else {
+                        Some(reward * (j + 1) as f64)
+                    },
+                    null_q_pct: null_q,
+                    iterations_pct: iters,
+                    active_in_window: 5,
+                })
+                .collect(),
+            blocks: vec![block.clone()],
+            last_window: block,
+            total_collisions: 0,
+        }
+    }
+
+    fn fake_table() -> Table3 {
+        let metrics = vec![
+            fake(Coordinator::Hybrid, 0, -0.5, 30.0, 40.0),
+            fake(Coordinator::Competitive, 0, -1.0, 50.0, 20.0),
+            fake(Coordinator::Hybrid, 1, -0.3, 34.0, 44.0),
+            fake(Coordinator::Competitive, 1, -1.0, 52.0, 22.0),
+        ];
+        table3(&metrics, 10_000, 1.0)
+    }
+
+    #[test]
+    fn table_groups_by_coordinator_and_averages_over_episodes() {
+        let t = fake_table();
+        let runs: Vec<(Coordinator, usize)> =
+            t.coordinators.iter().map(|r| (r.coordinator, r.episodes)).collect();
+        assert_eq!(runs, vec![(Coordinator::Hybrid, 2), (Coordinator::Competitive, 2)]);
+        let oa_h = &t.learners[0];
+        assert_eq!(oa_h.paper, PAPER_TABLE3[0]);
+        let hyb = &oa_h.ours[0];
+        assert_eq!(hyb.coordinator, Coordinator::Hybrid);
+        let r = hyb.avg_reward.unwrap();
+        assert!((r.mean + 0.4).abs() < 1e-12 && (r.sd - 0.02f64.sqrt()).abs() < 1e-12);
+        assert_eq!(hyb.null_q_pct.unwrap().mean, 32.0);
+        assert_eq!(t.learners[0].ours[1].iterations_pct.unwrap().mean, 21.0);
+        assert_eq!(t.learners[3].ours[1].avg_reward, None);
+    }
+
+    #[test]
+    fn markdown_has_the_paper_row_beside_ours() {
+        let md = fake_table().to_markdown();
+        let lines: Vec<&str> = md.lines().collect();
+        let header = lines.iter().position(|l| l.starts_with("| Index")).unwrap();
+        assert_eq!(lines[header], "| Index | Source | OA horiz. | OA vert. | TF horiz. | TF vert. |");
+        assert_eq!(lines[header + 1], "|---|---|---|---|---|---|");
+        assert_eq!(
+            lines[header + 2],
+            "| Average reward | paper (hybrid) | -0.35 | -0.06 | -3.43 | -0.97 |"
+        );
+        assert_eq!(lines[header + 3], "| | ours, hybrid | -0.400 ± 0.141 | -0.800 ± 0.283 | -1.200 ± 0.424 | -1.600 ± 0.566 |");
+        assert_eq!(lines[header + 4], "| | ours, competitive | -1.000 ± 0.000 | -2.000 ± 0.000 | -3.000 ± 0.000 | n/a |");
+        assert_eq!(lines[header + 5], "| Null Q values | paper (hybrid) | 32 % | 17 % | 27 % | 22 % |");
+        assert_eq!(lines[header + 6], "| | ours, hybrid | 32.0 ± 2.8 % | 32.0 ± 2.8 % | 32.0 ± 2.8 % | 32.0 ± 2.8 % |");
+        assert_eq!(lines[header + 8], "| Number of iter. | paper (hybrid) | 42 % | 36 % | 31 % | 31 % |");
+        assert!(md.contains("last 10000 of the episode"));
+        assert!(md.contains("2 hybrid episodes and 2 competitive episodes of 10 iterations of 1 s"));
+    }
+
+    #[test]
+    fn json_round_trips_the_numbers() {
+        let v: serde_json::Value = serde_json::from_str(&fake_table().to_json()).unwrap();
+        assert_eq!(v["convergence_window"], 10_000);
+        assert_eq!(v["coordinators"][0]["coordinator"], "hybrid");
+        assert_eq!(v["coordinators"][1]["episodes"], 2);
+        let oa_h = &v["learners"][0];
+        assert_eq!(oa_h["learner"], "oa_h");
+        assert_eq!(oa_h["paper"]["avg_reward"], -0.35);
+        assert_eq!(oa_h["ours"][0]["coordinator"], "hybrid");
+        assert!((oa_h["ours"][0]["avg_reward"]["mean"].as_f64().unwrap() + 0.4).abs() < 1e-12);
+        assert_eq!(oa_h["ours"][0]["avg_reward"]["n"], 2);
+        assert!(v["learners"][3]["ours"][1]["avg_reward"].is_null());
+        assert!(v["definitions"]["avg_reward"].as_str().unwrap().contains("last 10000"));
+    }
+}
