@@ -127,19 +127,27 @@ class Instance:
     # -- values ------------------------------------------------------------------------------
 
     def get(self, names: Sequence[str]) -> list:
-        return [self._get_one(self.variable(n)) for n in names]
-
-    def _get_one(self, v):
-        vr = [v.valueReference]
-        if v.type == "Real":
-            return self.slave.getReal(vr)[0]
-        if v.type in ("Integer", "Enumeration"):
-            return self.slave.getInteger(vr)[0]
-        if v.type == "Boolean":
-            return bool(self.slave.getBoolean(vr)[0])
-        if v.type == "String":
-            return self.slave.getString(vr)[0].decode("utf-8")
-        raise TypeError(f"{self.name}.{v.name}: unsupported type {v.type}")
+        """Values of `names`, read with one get call per type."""
+        groups: dict[str, list[tuple[int, int]]] = {}
+        for k, n in enumerate(names):
+            v = self.variable(n)
+            groups.setdefault(v.type, []).append((k, v.valueReference))
+        out: list = [None] * len(names)
+        for ty, items in groups.items():
+            vrs = [vr for _, vr in items]
+            if ty == "Real":
+                values = self.slave.getReal(vrs)
+            elif ty in ("Integer", "Enumeration"):
+                values = self.slave.getInteger(vrs)
+            elif ty == "Boolean":
+                values = [bool(b) for b in self.slave.getBoolean(vrs)]
+            elif ty == "String":
+                values = [b.decode("utf-8") for b in self.slave.getString(vrs)]
+            else:
+                raise TypeError(f"{self.name}: unsupported type {ty}")
+            for (k, _), value in zip(items, values):
+                out[k] = value
+        return out
 
     def set(self, names: Sequence[str], values: Sequence) -> None:
         for n, value in zip(names, values):
