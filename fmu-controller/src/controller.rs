@@ -88,6 +88,70 @@ pub struct ConfigError {
 }
 
 impl Config {
+    /// The configuration as bytes (for FMU state serialization).
+    #[must_use]
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut e = Enc::default();
+        self.encode(&mut e);
+        e.bytes
+    }
+
+    /// The configuration of bytes made by [`Config::to_bytes`] (not validated).
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, String> {
+        let mut d = Dec::new(bytes);
+        let c = Self::decode(&mut d)?;
+        if !d.is_empty() {
+            return Err("configuration state corrupt: trailing bytes".into());
+        }
+        Ok(c)
+    }
+
+    fn encode(&self, e: &mut Enc) {
+        e.u64(self.seed);
+        e.u8(self.coordination.code() as u8);
+        e.f64(self.dominance_k);
+        e.bool(self.learning);
+        e.f64(self.epsilon);
+        e.f64(self.trace_cutoff);
+        for p in &self.learners {
+            e.f64(p.lambda);
+            e.f64(p.gamma);
+            e.f64(p.alpha);
+        }
+        e.f64(self.recovery_r);
+        e.f64(self.recovery_w);
+    }
+
+    fn decode(d: &mut Dec<'_>) -> Result<Self, String> {
+        let seed = d.u64()?;
+        let coordination = Coordination::from_code(i32::from(d.u8()?))?;
+        let dominance_k = d.f64()?;
+        let learning = d.bool()?;
+        let epsilon = d.f64()?;
+        let trace_cutoff = d.f64()?;
+        let mut learners = [QParams::OBSTACLE_AVOIDANCE; 4];
+        for p in &mut learners {
+            *p = QParams {
+                lambda: d.f64()?,
+                gamma: d.f64()?,
+                alpha: d.f64()?,
+            };
+        }
+        let recovery_r = d.f64()?;
+        let recovery_w = d.f64()?;
+        Ok(Config {
+            seed,
+            coordination,
+            dominance_k,
+            learning,
+            epsilon,
+            trace_cutoff,
+            learners,
+            recovery_r,
+            recovery_w,
+        })
+    }
+
     /// Check every value against its range.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let check = |name: String, value: f64, ok: bool, range: &'static str| {
@@ -424,20 +488,7 @@ impl Controller {
     pub fn to_bytes(&self) -> Vec<u8> {
         let mut e = Enc::default();
         e.raw(STATE_MAGIC);
-        let c = &self.config;
-        e.u64(c.seed);
-        e.u8(c.coordination.code() as u8);
-        e.f64(c.dominance_k);
-        e.bool(c.learning);
-        e.f64(c.epsilon);
-        e.f64(c.trace_cutoff);
-        for p in &c.learners {
-            e.f64(p.lambda);
-            e.f64(p.gamma);
-            e.f64(p.alpha);
-        }
-        e.f64(c.recovery_r);
-        e.f64(c.recovery_w);
+        self.config.encode(&mut e);
         for l in &self.learners {
             l.q.encode(&mut e);
             l.stats.encode(&mut e);
@@ -470,33 +521,7 @@ impl Controller {
                     .into(),
             );
         }
-        let seed = d.u64()?;
-        let coordination = Coordination::from_code(i32::from(d.u8()?))?;
-        let dominance_k = d.f64()?;
-        let learning = d.bool()?;
-        let epsilon = d.f64()?;
-        let trace_cutoff = d.f64()?;
-        let mut learners = [QParams::OBSTACLE_AVOIDANCE; 4];
-        for p in &mut learners {
-            *p = QParams {
-                lambda: d.f64()?,
-                gamma: d.f64()?,
-                alpha: d.f64()?,
-            };
-        }
-        let recovery_r = d.f64()?;
-        let recovery_w = d.f64()?;
-        let config = Config {
-            seed,
-            coordination,
-            dominance_k,
-            learning,
-            epsilon,
-            trace_cutoff,
-            learners,
-            recovery_r,
-            recovery_w,
-        };
+        let config = Config::decode(&mut d)?;
         let mut c = Self::new(config).map_err(|e| format!("controller state corrupt: {e}"))?;
         for (i, l) in c.learners.iter_mut().enumerate() {
             l.q.decode_into(&mut d)?;

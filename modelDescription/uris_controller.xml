@@ -1,0 +1,367 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription
+  fmiVersion="2.0"
+  modelName="uris_controller"
+  guid="{b2d4b169-5eaa-e6f5-56db-5c64940a4120}"
+  description="URIS AUV control architecture: obstacle avoidance, target following and target recovery behaviors, hybrid coordination, Q(lambda) learning"
+  author="URIS co-simulation project"
+  version="0.1.0"
+  generationTool="uris fmi2"
+  variableNamingConvention="flat">
+
+  <CoSimulation
+    modelIdentifier="uris_controller"
+    needsExecutionTool="false"
+    canHandleVariableCommunicationStepSize="true"
+    canInterpolateInputs="false"
+    maxOutputDerivativeOrder="0"
+    canRunAsynchronuously="false"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"
+    providesDirectionalDerivative="false"/>
+
+  <UnitDefinitions>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+  </UnitDefinitions>
+
+  <LogCategories>
+    <Category name="logTables" description="Loading and saving of Q-table files"/>
+    <Category name="logStatusWarning" description="Warnings of the FMI interface"/>
+    <Category name="logStatusError" description="Errors of the FMI interface (always sent)"/>
+  </LogCategories>
+
+  <DefaultExperiment startTime="0" stopTime="100000" stepSize="1"/>
+
+  <ModelVariables>
+    <!-- 1 -->
+    <ScalarVariable name="sonar_0" valueReference="0" description="Sonar range at bearing 0° (prow); 6 m = no echo" causality="input" variability="continuous">
+      <Real unit="m" start="6"/>
+    </ScalarVariable>
+    <!-- 2 -->
+    <ScalarVariable name="sonar_40" valueReference="1" description="Sonar range at bearing +40° (starboard); 6 m = no echo" causality="input" variability="continuous">
+      <Real unit="m" start="6"/>
+    </ScalarVariable>
+    <!-- 3 -->
+    <ScalarVariable name="sonar_m40" valueReference="2" description="Sonar range at bearing −40° (port); 6 m = no echo" causality="input" variability="continuous">
+      <Real unit="m" start="6"/>
+    </ScalarVariable>
+    <!-- 4 -->
+    <ScalarVariable name="sonar_90" valueReference="3" description="Sonar range at bearing +90° (starboard); 6 m = no echo" causality="input" variability="continuous">
+      <Real unit="m" start="6"/>
+    </ScalarVariable>
+    <!-- 5 -->
+    <ScalarVariable name="sonar_m90" valueReference="4" description="Sonar range at bearing −90° (port); 6 m = no echo" causality="input" variability="continuous">
+      <Real unit="m" start="6"/>
+    </ScalarVariable>
+    <!-- 6 -->
+    <ScalarVariable name="sonar_180" valueReference="5" description="Sonar range at bearing 180° (stern); 6 m = no echo" causality="input" variability="continuous">
+      <Real unit="m" start="6"/>
+    </ScalarVariable>
+    <!-- 7 -->
+    <ScalarVariable name="sonar_down" valueReference="6" description="Downward sonar range; 6 m = no echo" causality="input" variability="continuous">
+      <Real unit="m" start="6"/>
+    </ScalarVariable>
+    <!-- 8 -->
+    <ScalarVariable name="target_visible" valueReference="7" description="The tracking board sees the target" causality="input" variability="discrete">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- 9 -->
+    <ScalarVariable name="target_x" valueReference="8" description="Target X in the body frame (+ ahead)" causality="input" variability="continuous">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <!-- 10 -->
+    <ScalarVariable name="target_y" valueReference="9" description="Target Y in the body frame (+ starboard)" causality="input" variability="continuous">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <!-- 11 -->
+    <ScalarVariable name="target_z" valueReference="10" description="Target Z in the body frame (+ down)" causality="input" variability="continuous">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <!-- 12 -->
+    <ScalarVariable name="u_setpoint" valueReference="100" description="Normalized surge set-point in [−1, 1] for the coming interval" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 13 -->
+    <ScalarVariable name="w_setpoint" valueReference="101" description="Normalized heave set-point in [−1, 1] (+ down) for the coming interval" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 14 -->
+    <ScalarVariable name="r_setpoint" valueReference="102" description="Normalized yaw-rate set-point in [−1, 1] (+ to starboard) for the coming interval" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 15 -->
+    <ScalarVariable name="act_oa_h" valueReference="103" description="Activation of obstacle avoidance, horizontal plane" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 16 -->
+    <ScalarVariable name="act_oa_v" valueReference="104" description="Activation of obstacle avoidance, vertical plane" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 17 -->
+    <ScalarVariable name="act_tf_h" valueReference="105" description="Activation of target following, horizontal plane" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 18 -->
+    <ScalarVariable name="act_tf_v" valueReference="106" description="Activation of target following, vertical plane" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 19 -->
+    <ScalarVariable name="act_tr_h" valueReference="107" description="Activation of target recovery, horizontal plane" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 20 -->
+    <ScalarVariable name="act_tr_v" valueReference="108" description="Activation of target recovery, vertical plane" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 21 -->
+    <ScalarVariable name="cl_oa_h" valueReference="109" description="Control level of obstacle avoidance, horizontal plane" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 22 -->
+    <ScalarVariable name="cl_oa_v" valueReference="110" description="Control level of obstacle avoidance, vertical plane" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 23 -->
+    <ScalarVariable name="cl_tf_h" valueReference="111" description="Control level of target following, horizontal plane" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 24 -->
+    <ScalarVariable name="cl_tf_v" valueReference="112" description="Control level of target following, vertical plane" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 25 -->
+    <ScalarVariable name="cl_tr_h" valueReference="113" description="Control level of target recovery, horizontal plane" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 26 -->
+    <ScalarVariable name="cl_tr_v" valueReference="114" description="Control level of target recovery, vertical plane" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 27 -->
+    <ScalarVariable name="oa_h_reward" valueReference="115" description="Obstacle avoidance (h): reward at this step" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 28 -->
+    <ScalarVariable name="oa_h_avg_reward" valueReference="116" description="Obstacle avoidance (h): average reward of the last 500 active iterations" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 29 -->
+    <ScalarVariable name="oa_h_null_q" valueReference="117" description="Obstacle avoidance (h): share 0..1 of Q entries never updated" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 30 -->
+    <ScalarVariable name="oa_h_active_share" valueReference="118" description="Obstacle avoidance (h): share 0..1 of iterations active" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 31 -->
+    <ScalarVariable name="oa_v_reward" valueReference="119" description="Obstacle avoidance (v): reward at this step" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 32 -->
+    <ScalarVariable name="oa_v_avg_reward" valueReference="120" description="Obstacle avoidance (v): average reward of the last 500 active iterations" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 33 -->
+    <ScalarVariable name="oa_v_null_q" valueReference="121" description="Obstacle avoidance (v): share 0..1 of Q entries never updated" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 34 -->
+    <ScalarVariable name="oa_v_active_share" valueReference="122" description="Obstacle avoidance (v): share 0..1 of iterations active" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 35 -->
+    <ScalarVariable name="tf_h_reward" valueReference="123" description="Target following (h): reward at this step" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 36 -->
+    <ScalarVariable name="tf_h_avg_reward" valueReference="124" description="Target following (h): average reward of the last 500 active iterations" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 37 -->
+    <ScalarVariable name="tf_h_null_q" valueReference="125" description="Target following (h): share 0..1 of Q entries never updated" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 38 -->
+    <ScalarVariable name="tf_h_active_share" valueReference="126" description="Target following (h): share 0..1 of iterations active" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 39 -->
+    <ScalarVariable name="tf_v_reward" valueReference="127" description="Target following (v): reward at this step" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 40 -->
+    <ScalarVariable name="tf_v_avg_reward" valueReference="128" description="Target following (v): average reward of the last 500 active iterations" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 41 -->
+    <ScalarVariable name="tf_v_null_q" valueReference="129" description="Target following (v): share 0..1 of Q entries never updated" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 42 -->
+    <ScalarVariable name="tf_v_active_share" valueReference="130" description="Target following (v): share 0..1 of iterations active" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 43 -->
+    <ScalarVariable name="seed" valueReference="200" description="Seed of the controller&apos;s random generator (tie-breaking, ε-greedy)" causality="parameter" variability="fixed">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <!-- 44 -->
+    <ScalarVariable name="coordination" valueReference="201" description="Coordinator: 0 hybrid, 1 competitive, 2 cooperative" causality="parameter" variability="fixed">
+      <Integer min="0" max="2" start="0"/>
+    </ScalarVariable>
+    <!-- 45 -->
+    <ScalarVariable name="dominance_k" valueReference="202" description="Dominance exponent k of the hybrid nodes" causality="parameter" variability="fixed">
+      <Real min="0" start="2"/>
+    </ScalarVariable>
+    <!-- 46 -->
+    <ScalarVariable name="learning" valueReference="203" description="Update the Q tables (false freezes them)" causality="parameter" variability="tunable">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <!-- 47 -->
+    <ScalarVariable name="epsilon" valueReference="204" description="Probability of a random action (ε-greedy)" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0"/>
+    </ScalarVariable>
+    <!-- 48 -->
+    <ScalarVariable name="trace_cutoff" valueReference="205" description="Eligibility traces at or below this are dropped (&lt; 1)" causality="parameter" variability="fixed">
+      <Real min="0" start="0.0001"/>
+    </ScalarVariable>
+    <!-- 49 -->
+    <ScalarVariable name="oa_h_lambda" valueReference="206" description="Obstacle avoidance (h): trace decay λ" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.8"/>
+    </ScalarVariable>
+    <!-- 50 -->
+    <ScalarVariable name="oa_h_gamma" valueReference="207" description="Obstacle avoidance (h): discount γ" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.7"/>
+    </ScalarVariable>
+    <!-- 51 -->
+    <ScalarVariable name="oa_h_alpha" valueReference="208" description="Obstacle avoidance (h): learning rate α" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.2"/>
+    </ScalarVariable>
+    <!-- 52 -->
+    <ScalarVariable name="oa_v_lambda" valueReference="209" description="Obstacle avoidance (v): trace decay λ" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.8"/>
+    </ScalarVariable>
+    <!-- 53 -->
+    <ScalarVariable name="oa_v_gamma" valueReference="210" description="Obstacle avoidance (v): discount γ" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.7"/>
+    </ScalarVariable>
+    <!-- 54 -->
+    <ScalarVariable name="oa_v_alpha" valueReference="211" description="Obstacle avoidance (v): learning rate α" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.2"/>
+    </ScalarVariable>
+    <!-- 55 -->
+    <ScalarVariable name="tf_h_lambda" valueReference="212" description="Target following (h): trace decay λ" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.4"/>
+    </ScalarVariable>
+    <!-- 56 -->
+    <ScalarVariable name="tf_h_gamma" valueReference="213" description="Target following (h): discount γ" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.3"/>
+    </ScalarVariable>
+    <!-- 57 -->
+    <ScalarVariable name="tf_h_alpha" valueReference="214" description="Target following (h): learning rate α" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.1"/>
+    </ScalarVariable>
+    <!-- 58 -->
+    <ScalarVariable name="tf_v_lambda" valueReference="215" description="Target following (v): trace decay λ" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.4"/>
+    </ScalarVariable>
+    <!-- 59 -->
+    <ScalarVariable name="tf_v_gamma" valueReference="216" description="Target following (v): discount γ" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.3"/>
+    </ScalarVariable>
+    <!-- 60 -->
+    <ScalarVariable name="tf_v_alpha" valueReference="217" description="Target following (v): learning rate α" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.1"/>
+    </ScalarVariable>
+    <!-- 61 -->
+    <ScalarVariable name="recovery_r" valueReference="218" description="Target recovery: normalized yaw-rate magnitude of the spin" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.5"/>
+    </ScalarVariable>
+    <!-- 62 -->
+    <ScalarVariable name="recovery_w" valueReference="219" description="Target recovery: normalized heave magnitude" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.5"/>
+    </ScalarVariable>
+    <!-- 63 -->
+    <ScalarVariable name="q_load_file" valueReference="220" description="Q-table file loaded at initialization (&quot;&quot; = start from empty tables)" causality="parameter" variability="fixed">
+      <String start=""/>
+    </ScalarVariable>
+    <!-- 64 -->
+    <ScalarVariable name="q_save_file" valueReference="221" description="Q-table file written at termination (&quot;&quot; = none)" causality="parameter" variability="fixed">
+      <String start=""/>
+    </ScalarVariable>
+  </ModelVariables>
+
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
+      <Unknown index="16"/>
+      <Unknown index="17"/>
+      <Unknown index="18"/>
+      <Unknown index="19"/>
+      <Unknown index="20"/>
+      <Unknown index="21"/>
+      <Unknown index="22"/>
+      <Unknown index="23"/>
+      <Unknown index="24"/>
+      <Unknown index="25"/>
+      <Unknown index="26"/>
+      <Unknown index="27"/>
+      <Unknown index="28"/>
+      <Unknown index="29"/>
+      <Unknown index="30"/>
+      <Unknown index="31"/>
+      <Unknown index="32"/>
+      <Unknown index="33"/>
+      <Unknown index="34"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
+      <Unknown index="37"/>
+      <Unknown index="38"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
+      <Unknown index="42"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
+      <Unknown index="16"/>
+      <Unknown index="17"/>
+      <Unknown index="18"/>
+      <Unknown index="19"/>
+      <Unknown index="20"/>
+      <Unknown index="21"/>
+      <Unknown index="22"/>
+      <Unknown index="23"/>
+      <Unknown index="24"/>
+      <Unknown index="25"/>
+      <Unknown index="26"/>
+      <Unknown index="27"/>
+      <Unknown index="28"/>
+      <Unknown index="29"/>
+      <Unknown index="30"/>
+      <Unknown index="31"/>
+      <Unknown index="32"/>
+      <Unknown index="33"/>
+      <Unknown index="34"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
+      <Unknown index="37"/>
+      <Unknown index="38"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
+      <Unknown index="42"/>
+    </InitialUnknowns>
+  </ModelStructure>
+
+</fmiModelDescription>
