@@ -97,7 +97,8 @@ mod mask {
     pub const SETUP_EXPERIMENT: u32 = m(Instantiated);
     pub const ENTER_INITIALIZATION_MODE: u32 = m(Instantiated);
     pub const EXIT_INITIALIZATION_MODE: u32 = m(InitializationMode);
-    pub const TERMINATE: u32 = m(EventMode) | m(ContinuousTimeMode) | m(StepComplete) | m(StepFailed);
+    pub const TERMINATE: u32 =
+        m(EventMode) | m(ContinuousTimeMode) | m(StepComplete) | m(StepFailed);
     pub const RESET: u32 = FREE_INSTANCE;
     pub const GET: u32 = m(InitializationMode)
         | m(EventMode)
@@ -107,9 +108,13 @@ mod mask {
         | m(StepCanceled)
         | m(Terminated)
         | m(Error);
-    pub const SET_REAL: u32 =
-        m(Instantiated) | m(InitializationMode) | m(EventMode) | m(ContinuousTimeMode) | m(StepComplete);
-    pub const SET_OTHER: u32 = m(Instantiated) | m(InitializationMode) | m(EventMode) | m(StepComplete);
+    pub const SET_REAL: u32 = m(Instantiated)
+        | m(InitializationMode)
+        | m(EventMode)
+        | m(ContinuousTimeMode)
+        | m(StepComplete);
+    pub const SET_OTHER: u32 =
+        m(Instantiated) | m(InitializationMode) | m(EventMode) | m(StepComplete);
     pub const FMU_STATE: u32 = FREE_INSTANCE;
     pub const GET_DIRECTIONAL_DERIVATIVE: u32 = GET;
     // Model Exchange
@@ -122,11 +127,13 @@ mod mask {
     pub const GET_EVENT_INDICATORS: u32 =
         m(InitializationMode) | m(EventMode) | m(ContinuousTimeMode) | m(Terminated) | m(Error);
     pub const GET_CONTINUOUS_STATES: u32 = GET_EVENT_INDICATORS;
-    pub const GET_DERIVATIVES: u32 = m(EventMode) | m(ContinuousTimeMode) | m(Terminated) | m(Error);
+    pub const GET_DERIVATIVES: u32 =
+        m(EventMode) | m(ContinuousTimeMode) | m(Terminated) | m(Error);
     pub const GET_NOMINALS: u32 =
         m(Instantiated) | m(EventMode) | m(ContinuousTimeMode) | m(Terminated) | m(Error);
     // Co-Simulation
-    pub const SET_REAL_INPUT_DERIVATIVES: u32 = m(Instantiated) | m(InitializationMode) | m(StepComplete);
+    pub const SET_REAL_INPUT_DERIVATIVES: u32 =
+        m(Instantiated) | m(InitializationMode) | m(StepComplete);
     pub const GET_REAL_OUTPUT_DERIVATIVES: u32 =
         m(StepComplete) | m(StepFailed) | m(StepCanceled) | m(Terminated) | m(Error);
     pub const DO_STEP: u32 = m(StepComplete);
@@ -151,13 +158,25 @@ struct Func {
 }
 
 const fn f(name: &'static str, mask: u32) -> Func {
-    Func { name, mask, iface: Iface::Both }
+    Func {
+        name,
+        mask,
+        iface: Iface::Both,
+    }
 }
 const fn cs(name: &'static str, mask: u32) -> Func {
-    Func { name, mask, iface: Iface::Cs }
+    Func {
+        name,
+        mask,
+        iface: Iface::Cs,
+    }
 }
 const fn me(name: &'static str, mask: u32) -> Func {
-    Func { name, mask, iface: Iface::Me }
+    Func {
+        name,
+        mask,
+        iface: Iface::Me,
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -174,17 +193,30 @@ struct Table {
 impl Table {
     fn new<M: Model>() -> Self {
         let vars = M::info().variables;
-        let mut by_ref: Vec<_> = vars.iter().enumerate().map(|(i, v)| (v.ty as u8, v.vr, i as u32)).collect();
+        let mut by_ref: Vec<_> = vars
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (v.ty as u8, v.vr, i as u32))
+            .collect();
         by_ref.sort_unstable();
-        Self { by_ref, settable: vars.iter().map(settable).collect() }
+        Self {
+            by_ref,
+            settable: vars.iter().map(settable).collect(),
+        }
     }
 
     /// Index of the variable of type `ty` with reference `vr`; the error names the problem.
     fn find<M: Model>(&self, ty: VarType, vr: ValueReference) -> Result<usize, String> {
-        match self.by_ref.binary_search_by(|&(t, r, _)| (t, r).cmp(&(ty as u8, vr))) {
+        match self
+            .by_ref
+            .binary_search_by(|&(t, r, _)| (t, r).cmp(&(ty as u8, vr)))
+        {
             Ok(k) => Ok(self.by_ref[k].2 as usize),
             Err(_) => Err(match M::info().variables.iter().find(|v| v.vr == vr) {
-                Some(v) => format!("value reference {vr} ({}) is a {:?}, not a {ty:?}", v.name, v.ty),
+                Some(v) => format!(
+                    "value reference {vr} ({}) is a {:?}, not a {ty:?}",
+                    v.name, v.ty
+                ),
                 None => format!("unknown value reference {vr} for type {ty:?}"),
             }),
         }
@@ -265,7 +297,8 @@ unsafe fn guard<M: Model>(c: fmi2Component, func: Func, body: Body<'_, M>) -> fm
             return fmi2Status::fmi2Error;
         }
         if phase.bit() & func.mask == 0 {
-            inst.log.error(&format!("{}: Illegal call sequence.", func.name));
+            inst.log
+                .error(&format!("{}: Illegal call sequence.", func.name));
             inst.glue.phase = Phase::Error;
             return fmi2Status::fmi2Error;
         }
@@ -275,8 +308,15 @@ unsafe fn guard<M: Model>(c: fmi2Component, func: Func, body: Body<'_, M>) -> fm
             Iface::Me => inst.env.model_exchange,
         };
         if !iface_ok {
-            let kind = if inst.env.model_exchange { "Model Exchange" } else { "Co-Simulation" };
-            inst.log.error(&format!("{}: not available in an instance for {kind}.", func.name));
+            let kind = if inst.env.model_exchange {
+                "Model Exchange"
+            } else {
+                "Co-Simulation"
+            };
+            inst.log.error(&format!(
+                "{}: not available in an instance for {kind}.",
+                func.name
+            ));
             inst.glue.phase = Phase::Error;
             return fmi2Status::fmi2Error;
         }
@@ -354,7 +394,9 @@ unsafe fn c_str<'a>(p: fmi2String, what: &str) -> Result<&'a str, String> {
         return Err(format!("argument {what} is NULL"));
     }
     // SAFETY: non-null, and the importer passes a NUL-terminated string.
-    unsafe { CStr::from_ptr(p) }.to_str().map_err(|_| format!("argument {what} is not valid UTF-8"))
+    unsafe { CStr::from_ptr(p) }
+        .to_str()
+        .map_err(|_| format!("argument {what} is not valid UTF-8"))
 }
 
 fn finite(name: &str, v: f64) -> Result<f64, String> {
@@ -419,7 +461,13 @@ pub unsafe fn instantiate<M: Model>(
             t => return fail(&log, format!("unknown fmuType {t}")),
         };
         if model_exchange && info.model_exchange.is_none() {
-            return fail(&log, format!("{} does not implement Model Exchange", info.model_identifier));
+            return fail(
+                &log,
+                format!(
+                    "{} does not implement Model Exchange",
+                    info.model_identifier
+                ),
+            );
         }
         let expected = guid(info);
         // SAFETY: as above.
@@ -428,7 +476,9 @@ pub unsafe fn instantiate<M: Model>(
             Ok(g) => {
                 return fail(
                     &log,
-                    format!("GUID {g:?} does not match {expected:?} of this FMU's modelDescription.xml"),
+                    format!(
+                        "GUID {g:?} does not match {expected:?} of this FMU's modelDescription.xml"
+                    ),
                 )
             }
             Err(e) => return fail(&log, e),
@@ -438,7 +488,8 @@ pub unsafe fn instantiate<M: Model>(
             None
         } else {
             // SAFETY: as above.
-            match unsafe { c_str(resource_location, "fmuResourceLocation") }.and_then(resource_dir) {
+            match unsafe { c_str(resource_location, "fmuResourceLocation") }.and_then(resource_dir)
+            {
                 Ok(dir) => Some(dir),
                 Err(e) => {
                     log.warning(&format!("fmi2Instantiate: {e}; no resources available"));
@@ -446,7 +497,11 @@ pub unsafe fn instantiate<M: Model>(
                 }
             }
         };
-        let env = Environment { instance_name: name, resource_dir, model_exchange };
+        let env = Environment {
+            instance_name: name,
+            resource_dir,
+            model_exchange,
+        };
         let model = match M::new(&env, &log) {
             Ok(m) => m,
             Err(e) => return fail(&log, e),
@@ -465,12 +520,21 @@ pub unsafe fn instantiate<M: Model>(
     match result {
         Ok(c) => c,
         Err(payload) => {
-            let log = FmiLogger::new(callbacks.logger, callbacks.componentEnvironment, "?", false, Vec::new());
+            let log = FmiLogger::new(
+                callbacks.logger,
+                callbacks.componentEnvironment,
+                "?",
+                false,
+                Vec::new(),
+            );
             let _ = catch_unwind(AssertUnwindSafe(|| {
                 log.send(
                     fmi2Status::fmi2Fatal,
                     crate::logger::CATEGORY_ERROR,
-                    &format!("fmi2Instantiate: panic in the model: {}", panic_message(payload.as_ref())),
+                    &format!(
+                        "fmi2Instantiate: panic in the model: {}",
+                        panic_message(payload.as_ref())
+                    ),
                 );
             }));
             std::ptr::null_mut()
@@ -494,15 +558,20 @@ pub unsafe fn set_debug_logging<M: Model>(
     categories: *const fmi2String,
 ) -> fmi2Status {
     unsafe {
-        guard::<M>(c, f("fmi2SetDebugLogging", mask::SET_DEBUG_LOGGING), &mut |inst| {
-            let ptrs = slice_in(categories, n, "categories[]")?;
-            let mut names = Vec::with_capacity(n);
-            for (i, &p) in ptrs.iter().enumerate() {
-                names.push(c_str(p, &format!("categories[{i}]"))?);
-            }
-            inst.log.set_debug_logging(logging_on != fmi2False, &names)?;
-            Ok(fmi2Status::fmi2OK)
-        })
+        guard::<M>(
+            c,
+            f("fmi2SetDebugLogging", mask::SET_DEBUG_LOGGING),
+            &mut |inst| {
+                let ptrs = slice_in(categories, n, "categories[]")?;
+                let mut names = Vec::with_capacity(n);
+                for (i, &p) in ptrs.iter().enumerate() {
+                    names.push(c_str(p, &format!("categories[{i}]"))?);
+                }
+                inst.log
+                    .set_debug_logging(logging_on != fmi2False, &names)?;
+                Ok(fmi2Status::fmi2OK)
+            },
+        )
     }
 }
 
@@ -515,37 +584,63 @@ pub unsafe fn setup_experiment<M: Model>(
     stop_time: fmi2Real,
 ) -> fmi2Status {
     unsafe {
-        guard::<M>(c, f("fmi2SetupExperiment", mask::SETUP_EXPERIMENT), &mut |inst| {
-            let start = finite("startTime", start_time)?;
-            let stop = if stop_time_defined != fmi2False { Some(finite("stopTime", stop_time)?) } else { None };
-            if stop.is_some_and(|s| s < start) {
-                return Err(format!("stopTime {stop_time} is before startTime {start_time}"));
-            }
-            inst.glue.start_time = start;
-            inst.glue.time = start;
-            inst.glue.stop_time = stop;
-            Ok(fmi2Status::fmi2OK)
-        })
+        guard::<M>(
+            c,
+            f("fmi2SetupExperiment", mask::SETUP_EXPERIMENT),
+            &mut |inst| {
+                let start = finite("startTime", start_time)?;
+                let stop = if stop_time_defined != fmi2False {
+                    Some(finite("stopTime", stop_time)?)
+                } else {
+                    None
+                };
+                if stop.is_some_and(|s| s < start) {
+                    return Err(format!(
+                        "stopTime {stop_time} is before startTime {start_time}"
+                    ));
+                }
+                inst.glue.start_time = start;
+                inst.glue.time = start;
+                inst.glue.stop_time = stop;
+                Ok(fmi2Status::fmi2OK)
+            },
+        )
     }
 }
 
 pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
-        guard::<M>(c, f("fmi2EnterInitializationMode", mask::ENTER_INITIALIZATION_MODE), &mut |inst| {
-            inst.model.enter_initialization(inst.glue.start_time, &inst.log)?;
-            inst.glue.phase = Phase::InitializationMode;
-            Ok(fmi2Status::fmi2OK)
-        })
+        guard::<M>(
+            c,
+            f(
+                "fmi2EnterInitializationMode",
+                mask::ENTER_INITIALIZATION_MODE,
+            ),
+            &mut |inst| {
+                inst.model
+                    .enter_initialization(inst.glue.start_time, &inst.log)?;
+                inst.glue.phase = Phase::InitializationMode;
+                Ok(fmi2Status::fmi2OK)
+            },
+        )
     }
 }
 
 pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
-        guard::<M>(c, f("fmi2ExitInitializationMode", mask::EXIT_INITIALIZATION_MODE), &mut |inst| {
-            inst.model.exit_initialization(&inst.log)?;
-            inst.glue.phase = if inst.env.model_exchange { Phase::EventMode } else { Phase::StepComplete };
-            Ok(fmi2Status::fmi2OK)
-        })
+        guard::<M>(
+            c,
+            f("fmi2ExitInitializationMode", mask::EXIT_INITIALIZATION_MODE),
+            &mut |inst| {
+                inst.model.exit_initialization(&inst.log)?;
+                inst.glue.phase = if inst.env.model_exchange {
+                    Phase::EventMode
+                } else {
+                    Phase::StepComplete
+                };
+                Ok(fmi2Status::fmi2OK)
+            },
+        )
     }
 }
 
@@ -624,7 +719,11 @@ pub unsafe fn get_boolean<M: Model>(
             let out = slice_out(value, nvr, "value[]")?;
             for (r, o) in refs.iter().zip(out.iter_mut()) {
                 inst.table.find::<M>(VarType::Boolean, *r)?;
-                *o = if inst.model.get_boolean(*r) { fmi2True } else { fmi2False };
+                *o = if inst.model.get_boolean(*r) {
+                    fmi2True
+                } else {
+                    fmi2False
+                };
             }
             Ok(fmi2Status::fmi2OK)
         })
@@ -647,7 +746,8 @@ pub unsafe fn get_string<M: Model>(
             inst.strings.clear();
             for (r, o) in refs.iter().zip(out.iter_mut()) {
                 let s = inst.model.get_string(*r);
-                let s = CString::new(s).map_err(|_| format!("string value of vr {r} contains a NUL byte"))?;
+                let s = CString::new(s)
+                    .map_err(|_| format!("string value of vr {r} contains a NUL byte"))?;
                 // The heap buffer of a CString does not move when the Vec grows.
                 *o = s.as_ptr();
                 inst.strings.push(s);
@@ -763,7 +863,8 @@ pub unsafe fn set_string<M: Model>(
                 c_str(p, &format!("value[{i}]"))?;
             }
             for (i, (&r, &p)) in refs.iter().zip(vals).enumerate() {
-                inst.model.set_string(r, c_str(p, &format!("value[{i}]"))?)?;
+                inst.model
+                    .set_string(r, c_str(p, &format!("value[{i}]"))?)?;
             }
             Ok(fmi2Status::fmi2OK)
         })
@@ -872,24 +973,32 @@ fn serialize<M: Model>(guid: &str, snap: &Snapshot<M>) -> Vec<u8> {
 
 fn deserialize<M: Model>(inst: &Instance<M>, data: &[u8]) -> Result<Snapshot<M>, String> {
     let mut r = Reader::new(data);
-    let magic = r.u64().map_err(|_| format!("serialized state too short ({} bytes)", data.len()))?;
+    let magic = r
+        .u64()
+        .map_err(|_| format!("serialized state too short ({} bytes)", data.len()))?;
     if magic.to_le_bytes() != SERIALIZED_MAGIC {
         return Err("not a serialized FMU state of this FMU (wrong magic bytes)".into());
     }
     let version = r.u32()?;
     if version != SERIALIZED_VERSION {
-        return Err(format!("serialized state has format version {version}, this FMU reads {SERIALIZED_VERSION}"));
+        return Err(format!(
+            "serialized state has format version {version}, this FMU reads {SERIALIZED_VERSION}"
+        ));
     }
     let g = r.str()?;
     if g != inst.guid {
-        return Err(format!("serialized state is for GUID {g}, this FMU is {}", inst.guid));
+        return Err(format!(
+            "serialized state is for GUID {g}, this FMU is {}",
+            inst.guid
+        ));
     }
     let model_exchange = r.bool()?;
     if model_exchange != inst.env.model_exchange {
         return Err("serialized state belongs to an instance of the other interface type".into());
     }
     let phase_bits = r.u32()?;
-    let phase = Phase::from_bits(phase_bits).ok_or_else(|| format!("serialized state corrupt: state {phase_bits}"))?;
+    let phase = Phase::from_bits(phase_bits)
+        .ok_or_else(|| format!("serialized state corrupt: state {phase_bits}"))?;
     let time = r.f64()?;
     let start_time = r.f64()?;
     let has_stop = r.bool()?;
@@ -903,10 +1012,16 @@ fn deserialize<M: Model>(inst: &Instance<M>, data: &[u8]) -> Result<Snapshot<M>,
     let payload = r.raw()?;
     let total = r.u64()?;
     if r.remaining() != 0 {
-        return Err(format!("serialized state has {} bytes after its end", r.remaining()));
+        return Err(format!(
+            "serialized state has {} bytes after its end",
+            r.remaining()
+        ));
     }
     if total != data.len() as u64 {
-        return Err(format!("serialized state length field {total} does not match the buffer size {}", data.len()));
+        return Err(format!(
+            "serialized state length field {total} does not match the buffer size {}",
+            data.len()
+        ));
     }
     let mut model = inst.model.clone();
     let mut pr = Reader::new(payload);
@@ -929,14 +1044,22 @@ fn deserialize<M: Model>(inst: &Instance<M>, data: &[u8]) -> Result<Snapshot<M>,
     })
 }
 
-pub unsafe fn serialized_fmu_state_size<M: Model>(c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
     unsafe {
-        guard::<M>(c, f("fmi2SerializedFMUstateSize", mask::FMU_STATE), &mut |inst| {
-            let size = out_ref(size, "size")?;
-            let snap = snapshot_ref::<M>(state)?;
-            *size = serialize(&inst.guid, snap).len();
-            Ok(fmi2Status::fmi2OK)
-        })
+        guard::<M>(
+            c,
+            f("fmi2SerializedFMUstateSize", mask::FMU_STATE),
+            &mut |inst| {
+                let size = out_ref(size, "size")?;
+                let snap = snapshot_ref::<M>(state)?;
+                *size = serialize(&inst.guid, snap).len();
+                Ok(fmi2Status::fmi2OK)
+            },
+        )
     }
 }
 
@@ -947,19 +1070,23 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     size: usize,
 ) -> fmi2Status {
     unsafe {
-        guard::<M>(c, f("fmi2SerializeFMUstate", mask::FMU_STATE), &mut |inst| {
-            let snap = snapshot_ref::<M>(state)?;
-            let bytes = serialize(&inst.guid, snap);
-            if size != bytes.len() {
-                return Err(format!(
+        guard::<M>(
+            c,
+            f("fmi2SerializeFMUstate", mask::FMU_STATE),
+            &mut |inst| {
+                let snap = snapshot_ref::<M>(state)?;
+                let bytes = serialize(&inst.guid, snap);
+                if size != bytes.len() {
+                    return Err(format!(
                     "size is {size} but the serialized state has {} bytes (see fmi2SerializedFMUstateSize)",
                     bytes.len()
                 ));
-            }
-            let out = slice_out(buffer.cast::<u8>(), size, "serializedState[]")?;
-            out.copy_from_slice(&bytes);
-            Ok(fmi2Status::fmi2OK)
-        })
+                }
+                let out = slice_out(buffer.cast::<u8>(), size, "serializedState[]")?;
+                out.copy_from_slice(&bytes);
+                Ok(fmi2Status::fmi2OK)
+            },
+        )
     }
 }
 
@@ -970,21 +1097,30 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
     unsafe {
-        guard::<M>(c, f("fmi2DeSerializeFMUstate", mask::FMU_STATE), &mut |inst| {
-            let slot = out_ref(state, "FMUstate")?;
-            let data = slice_in(buffer.cast::<u8>(), size, "serializedState[]")?;
-            let snap = deserialize(inst, data)?;
-            store_snapshot(slot, snap)?;
-            Ok(fmi2Status::fmi2OK)
-        })
+        guard::<M>(
+            c,
+            f("fmi2DeSerializeFMUstate", mask::FMU_STATE),
+            &mut |inst| {
+                let slot = out_ref(state, "FMUstate")?;
+                let data = slice_in(buffer.cast::<u8>(), size, "serializedState[]")?;
+                let snap = deserialize(inst, data)?;
+                store_snapshot(slot, snap)?;
+                Ok(fmi2Status::fmi2OK)
+            },
+        )
     }
 }
 
 pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
-        guard::<M>(c, f("fmi2GetDirectionalDerivative", mask::GET_DIRECTIONAL_DERIVATIVE), &mut |_| {
-            Err("not supported: providesDirectionalDerivative is false".into())
-        })
+        guard::<M>(
+            c,
+            f(
+                "fmi2GetDirectionalDerivative",
+                mask::GET_DIRECTIONAL_DERIVATIVE,
+            ),
+            &mut |_| Err("not supported: providesDirectionalDerivative is false".into()),
+        )
     }
 }
 
@@ -994,17 +1130,27 @@ pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Stat
 
 pub unsafe fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
-        guard::<M>(c, cs("fmi2SetRealInputDerivatives", mask::SET_REAL_INPUT_DERIVATIVES), &mut |_| {
-            Err("not supported: canInterpolateInputs is false".into())
-        })
+        guard::<M>(
+            c,
+            cs(
+                "fmi2SetRealInputDerivatives",
+                mask::SET_REAL_INPUT_DERIVATIVES,
+            ),
+            &mut |_| Err("not supported: canInterpolateInputs is false".into()),
+        )
     }
 }
 
 pub unsafe fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
-        guard::<M>(c, cs("fmi2GetRealOutputDerivatives", mask::GET_REAL_OUTPUT_DERIVATIVES), &mut |_| {
-            Err("not supported: maxOutputDerivativeOrder is 0".into())
-        })
+        guard::<M>(
+            c,
+            cs(
+                "fmi2GetRealOutputDerivatives",
+                mask::GET_REAL_OUTPUT_DERIVATIVES,
+            ),
+            &mut |_| Err("not supported: maxOutputDerivativeOrder is 0".into()),
+        )
     }
 }
 
@@ -1019,11 +1165,15 @@ pub unsafe fn do_step<M: Model>(
             let t = current_communication_point;
             let h = communication_step_size;
             if !(h > 0.0 && h.is_finite()) {
-                return Err(format!("communicationStepSize must be > 0 and finite but was {h}"));
+                return Err(format!(
+                    "communicationStepSize must be > 0 and finite but was {h}"
+                ));
             }
             let now = inst.glue.time;
             if !t.is_finite() || (t - now).abs() > 1e-9 * now.abs().max(1.0) {
-                return Err(format!("currentCommunicationPoint {t} is not the time of the FMU {now}"));
+                return Err(format!(
+                    "currentCommunicationPoint {t} is not the time of the FMU {now}"
+                ));
             }
             inst.glue.last_step = fmi2Status::fmi2Error;
             inst.model.do_step(t, h, &inst.log)?;
@@ -1054,8 +1204,15 @@ fn status_kind(kind: c_int) -> Result<fmi2StatusKind, String> {
 }
 
 /// The answer for a status kind that this getter does not provide.
-fn not_available<M: Model>(inst: &Instance<M>, func: &str, kind: fmi2StatusKind) -> Result<fmi2Status, String> {
-    if inst.log.wants(fmi2Status::fmi2Discard, crate::logger::CATEGORY_WARNING) {
+fn not_available<M: Model>(
+    inst: &Instance<M>,
+    func: &str,
+    kind: fmi2StatusKind,
+) -> Result<fmi2Status, String> {
+    if inst
+        .log
+        .wants(fmi2Status::fmi2Discard, crate::logger::CATEGORY_WARNING)
+    {
         inst.log.send(
             fmi2Status::fmi2Discard,
             crate::logger::CATEGORY_WARNING,
@@ -1065,7 +1222,11 @@ fn not_available<M: Model>(inst: &Instance<M>, func: &str, kind: fmi2StatusKind)
     Ok(fmi2Status::fmi2Discard)
 }
 
-pub unsafe fn get_status<M: Model>(c: fmi2Component, kind: c_int, value: *mut fmi2Status) -> fmi2Status {
+pub unsafe fn get_status<M: Model>(
+    c: fmi2Component,
+    kind: c_int,
+    value: *mut fmi2Status,
+) -> fmi2Status {
     unsafe {
         guard::<M>(c, cs("fmi2GetStatus", mask::GET_STATUS), &mut |inst| {
             let kind = status_kind(kind)?;
@@ -1081,7 +1242,11 @@ pub unsafe fn get_status<M: Model>(c: fmi2Component, kind: c_int, value: *mut fm
     }
 }
 
-pub unsafe fn get_real_status<M: Model>(c: fmi2Component, kind: c_int, value: *mut fmi2Real) -> fmi2Status {
+pub unsafe fn get_real_status<M: Model>(
+    c: fmi2Component,
+    kind: c_int,
+    value: *mut fmi2Real,
+) -> fmi2Status {
     unsafe {
         guard::<M>(c, cs("fmi2GetRealStatus", mask::GET_STATUS), &mut |inst| {
             let kind = status_kind(kind)?;
@@ -1097,39 +1262,67 @@ pub unsafe fn get_real_status<M: Model>(c: fmi2Component, kind: c_int, value: *m
     }
 }
 
-pub unsafe fn get_integer_status<M: Model>(c: fmi2Component, kind: c_int, value: *mut fmi2Integer) -> fmi2Status {
+pub unsafe fn get_integer_status<M: Model>(
+    c: fmi2Component,
+    kind: c_int,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
     unsafe {
-        guard::<M>(c, cs("fmi2GetIntegerStatus", mask::GET_STATUS), &mut |inst| {
-            let kind = status_kind(kind)?;
-            out_ref(value, "value")?;
-            not_available(inst, "fmi2GetIntegerStatus", kind)
-        })
+        guard::<M>(
+            c,
+            cs("fmi2GetIntegerStatus", mask::GET_STATUS),
+            &mut |inst| {
+                let kind = status_kind(kind)?;
+                out_ref(value, "value")?;
+                not_available(inst, "fmi2GetIntegerStatus", kind)
+            },
+        )
     }
 }
 
-pub unsafe fn get_boolean_status<M: Model>(c: fmi2Component, kind: c_int, value: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe fn get_boolean_status<M: Model>(
+    c: fmi2Component,
+    kind: c_int,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
     unsafe {
-        guard::<M>(c, cs("fmi2GetBooleanStatus", mask::GET_STATUS), &mut |inst| {
-            let kind = status_kind(kind)?;
-            let value = out_ref(value, "value")?;
-            match kind {
-                fmi2StatusKind::fmi2Terminated => {
-                    *value = if inst.glue.terminate_requested { fmi2True } else { fmi2False };
-                    Ok(fmi2Status::fmi2OK)
+        guard::<M>(
+            c,
+            cs("fmi2GetBooleanStatus", mask::GET_STATUS),
+            &mut |inst| {
+                let kind = status_kind(kind)?;
+                let value = out_ref(value, "value")?;
+                match kind {
+                    fmi2StatusKind::fmi2Terminated => {
+                        *value = if inst.glue.terminate_requested {
+                            fmi2True
+                        } else {
+                            fmi2False
+                        };
+                        Ok(fmi2Status::fmi2OK)
+                    }
+                    k => not_available(inst, "fmi2GetBooleanStatus", k),
                 }
-                k => not_available(inst, "fmi2GetBooleanStatus", k),
-            }
-        })
+            },
+        )
     }
 }
 
-pub unsafe fn get_string_status<M: Model>(c: fmi2Component, kind: c_int, value: *mut fmi2String) -> fmi2Status {
+pub unsafe fn get_string_status<M: Model>(
+    c: fmi2Component,
+    kind: c_int,
+    value: *mut fmi2String,
+) -> fmi2Status {
     unsafe {
-        guard::<M>(c, cs("fmi2GetStringStatus", mask::GET_STATUS), &mut |inst| {
-            let kind = status_kind(kind)?;
-            out_ref(value, "value")?;
-            not_available(inst, "fmi2GetStringStatus", kind)
-        })
+        guard::<M>(
+            c,
+            cs("fmi2GetStringStatus", mask::GET_STATUS),
+            &mut |inst| {
+                let kind = status_kind(kind)?;
+                out_ref(value, "value")?;
+                not_available(inst, "fmi2GetStringStatus", kind)
+            },
+        )
     }
 }
 
@@ -1139,41 +1332,71 @@ pub unsafe fn get_string_status<M: Model>(c: fmi2Component, kind: c_int, value: 
 
 pub unsafe fn enter_event_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
-        guard::<M>(c, me("fmi2EnterEventMode", mask::ENTER_EVENT_MODE), &mut |inst| {
-            inst.glue.phase = Phase::EventMode;
-            Ok(fmi2Status::fmi2OK)
-        })
+        guard::<M>(
+            c,
+            me("fmi2EnterEventMode", mask::ENTER_EVENT_MODE),
+            &mut |inst| {
+                inst.glue.phase = Phase::EventMode;
+                Ok(fmi2Status::fmi2OK)
+            },
+        )
     }
 }
 
-pub unsafe fn new_discrete_states<M: Model>(c: fmi2Component, event_info: *mut fmi2EventInfo) -> fmi2Status {
+pub unsafe fn new_discrete_states<M: Model>(
+    c: fmi2Component,
+    event_info: *mut fmi2EventInfo,
+) -> fmi2Status {
     unsafe {
-        guard::<M>(c, me("fmi2NewDiscreteStates", mask::NEW_DISCRETE_STATES), &mut |inst| {
-            let out = out_ref(event_info, "eventInfo")?;
-            let update = inst.model.event_update(&inst.log)?;
-            if let Some(t) = update.next_event_time {
-                finite("nextEventTime", t)?;
-            }
-            inst.glue.terminate_requested |= update.terminate;
-            *out = fmi2EventInfo {
-                newDiscreteStatesNeeded: fmi2False,
-                terminateSimulation: if update.terminate { fmi2True } else { fmi2False },
-                nominalsOfContinuousStatesChanged: fmi2False,
-                valuesOfContinuousStatesChanged: if update.values_of_states_changed { fmi2True } else { fmi2False },
-                nextEventTimeDefined: if update.next_event_time.is_some() { fmi2True } else { fmi2False },
-                nextEventTime: update.next_event_time.unwrap_or(0.0),
-            };
-            Ok(fmi2Status::fmi2OK)
-        })
+        guard::<M>(
+            c,
+            me("fmi2NewDiscreteStates", mask::NEW_DISCRETE_STATES),
+            &mut |inst| {
+                let out = out_ref(event_info, "eventInfo")?;
+                let update = inst.model.event_update(&inst.log)?;
+                if let Some(t) = update.next_event_time {
+                    finite("nextEventTime", t)?;
+                }
+                inst.glue.terminate_requested |= update.terminate;
+                *out = fmi2EventInfo {
+                    newDiscreteStatesNeeded: fmi2False,
+                    terminateSimulation: if update.terminate {
+                        fmi2True
+                    } else {
+                        fmi2False
+                    },
+                    nominalsOfContinuousStatesChanged: fmi2False,
+                    valuesOfContinuousStatesChanged: if update.values_of_states_changed {
+                        fmi2True
+                    } else {
+                        fmi2False
+                    },
+                    nextEventTimeDefined: if update.next_event_time.is_some() {
+                        fmi2True
+                    } else {
+                        fmi2False
+                    },
+                    nextEventTime: update.next_event_time.unwrap_or(0.0),
+                };
+                Ok(fmi2Status::fmi2OK)
+            },
+        )
     }
 }
 
 pub unsafe fn enter_continuous_time_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
-        guard::<M>(c, me("fmi2EnterContinuousTimeMode", mask::ENTER_CONTINUOUS_TIME_MODE), &mut |inst| {
-            inst.glue.phase = Phase::ContinuousTimeMode;
-            Ok(fmi2Status::fmi2OK)
-        })
+        guard::<M>(
+            c,
+            me(
+                "fmi2EnterContinuousTimeMode",
+                mask::ENTER_CONTINUOUS_TIME_MODE,
+            ),
+            &mut |inst| {
+                inst.glue.phase = Phase::ContinuousTimeMode;
+                Ok(fmi2Status::fmi2OK)
+            },
+        )
     }
 }
 
@@ -1184,13 +1407,28 @@ pub unsafe fn completed_integrator_step<M: Model>(
     terminate_simulation: *mut fmi2Boolean,
 ) -> fmi2Status {
     unsafe {
-        guard::<M>(c, me("fmi2CompletedIntegratorStep", mask::COMPLETED_INTEGRATOR_STEP), &mut |inst| {
-            let enter = out_ref(enter_event_mode, "enterEventMode")?;
-            let term = out_ref(terminate_simulation, "terminateSimulation")?;
-            *enter = if inst.model.completed_integrator_step() { fmi2True } else { fmi2False };
-            *term = if inst.glue.terminate_requested { fmi2True } else { fmi2False };
-            Ok(fmi2Status::fmi2OK)
-        })
+        guard::<M>(
+            c,
+            me(
+                "fmi2CompletedIntegratorStep",
+                mask::COMPLETED_INTEGRATOR_STEP,
+            ),
+            &mut |inst| {
+                let enter = out_ref(enter_event_mode, "enterEventMode")?;
+                let term = out_ref(terminate_simulation, "terminateSimulation")?;
+                *enter = if inst.model.completed_integrator_step() {
+                    fmi2True
+                } else {
+                    fmi2False
+                };
+                *term = if inst.glue.terminate_requested {
+                    fmi2True
+                } else {
+                    fmi2False
+                };
+                Ok(fmi2Status::fmi2OK)
+            },
+        )
     }
 }
 
@@ -1214,64 +1452,106 @@ fn check_len(what: &str, n: usize, expected: usize) -> Result<(), String> {
 }
 
 fn number_of_event_indicators<M: Model>() -> usize {
-    M::info().model_exchange.map_or(0, |m| m.number_of_event_indicators)
+    M::info()
+        .model_exchange
+        .map_or(0, |m| m.number_of_event_indicators)
 }
 
-pub unsafe fn set_continuous_states<M: Model>(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status {
+pub unsafe fn set_continuous_states<M: Model>(
+    c: fmi2Component,
+    x: *const fmi2Real,
+    nx: usize,
+) -> fmi2Status {
     unsafe {
-        guard::<M>(c, me("fmi2SetContinuousStates", mask::SET_CONTINUOUS_STATES), &mut |inst| {
-            check_len("nx", nx, inst.model.number_of_states())?;
-            let x = slice_in(x, nx, "x[]")?;
-            if let Some(i) = x.iter().position(|v| !v.is_finite()) {
-                return Err(format!("x[{i}] = {} is not finite", x[i]));
-            }
-            inst.model.set_states(x);
-            Ok(fmi2Status::fmi2OK)
-        })
+        guard::<M>(
+            c,
+            me("fmi2SetContinuousStates", mask::SET_CONTINUOUS_STATES),
+            &mut |inst| {
+                check_len("nx", nx, inst.model.number_of_states())?;
+                let x = slice_in(x, nx, "x[]")?;
+                if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+                    return Err(format!("x[{i}] = {} is not finite", x[i]));
+                }
+                inst.model.set_states(x);
+                Ok(fmi2Status::fmi2OK)
+            },
+        )
     }
 }
 
-pub unsafe fn get_derivatives<M: Model>(c: fmi2Component, dx: *mut fmi2Real, nx: usize) -> fmi2Status {
+pub unsafe fn get_derivatives<M: Model>(
+    c: fmi2Component,
+    dx: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
     unsafe {
-        guard::<M>(c, me("fmi2GetDerivatives", mask::GET_DERIVATIVES), &mut |inst| {
-            check_len("nx", nx, inst.model.number_of_states())?;
-            let dx = slice_out(dx, nx, "derivatives[]")?;
-            inst.model.get_derivatives(dx);
-            Ok(fmi2Status::fmi2OK)
-        })
+        guard::<M>(
+            c,
+            me("fmi2GetDerivatives", mask::GET_DERIVATIVES),
+            &mut |inst| {
+                check_len("nx", nx, inst.model.number_of_states())?;
+                let dx = slice_out(dx, nx, "derivatives[]")?;
+                inst.model.get_derivatives(dx);
+                Ok(fmi2Status::fmi2OK)
+            },
+        )
     }
 }
 
-pub unsafe fn get_event_indicators<M: Model>(c: fmi2Component, z: *mut fmi2Real, ni: usize) -> fmi2Status {
+pub unsafe fn get_event_indicators<M: Model>(
+    c: fmi2Component,
+    z: *mut fmi2Real,
+    ni: usize,
+) -> fmi2Status {
     unsafe {
-        guard::<M>(c, me("fmi2GetEventIndicators", mask::GET_EVENT_INDICATORS), &mut |inst| {
-            check_len("ni", ni, number_of_event_indicators::<M>())?;
-            let z = slice_out(z, ni, "eventIndicators[]")?;
-            inst.model.get_event_indicators(z);
-            Ok(fmi2Status::fmi2OK)
-        })
+        guard::<M>(
+            c,
+            me("fmi2GetEventIndicators", mask::GET_EVENT_INDICATORS),
+            &mut |inst| {
+                check_len("ni", ni, number_of_event_indicators::<M>())?;
+                let z = slice_out(z, ni, "eventIndicators[]")?;
+                inst.model.get_event_indicators(z);
+                Ok(fmi2Status::fmi2OK)
+            },
+        )
     }
 }
 
-pub unsafe fn get_continuous_states<M: Model>(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status {
+pub unsafe fn get_continuous_states<M: Model>(
+    c: fmi2Component,
+    x: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
     unsafe {
-        guard::<M>(c, me("fmi2GetContinuousStates", mask::GET_CONTINUOUS_STATES), &mut |inst| {
-            check_len("nx", nx, inst.model.number_of_states())?;
-            let x = slice_out(x, nx, "x[]")?;
-            inst.model.get_states(x);
-            Ok(fmi2Status::fmi2OK)
-        })
+        guard::<M>(
+            c,
+            me("fmi2GetContinuousStates", mask::GET_CONTINUOUS_STATES),
+            &mut |inst| {
+                check_len("nx", nx, inst.model.number_of_states())?;
+                let x = slice_out(x, nx, "x[]")?;
+                inst.model.get_states(x);
+                Ok(fmi2Status::fmi2OK)
+            },
+        )
     }
 }
 
-pub unsafe fn get_nominals_of_continuous_states<M: Model>(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status {
+pub unsafe fn get_nominals_of_continuous_states<M: Model>(
+    c: fmi2Component,
+    x: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
     unsafe {
-        guard::<M>(c, me("fmi2GetNominalsOfContinuousStates", mask::GET_NOMINALS), &mut |inst| {
-            check_len("nx", nx, inst.model.number_of_states())?;
-            let x = slice_out(x, nx, "x_nominal[]")?;
-            inst.model.get_nominals(x);
-            Ok(fmi2Status::fmi2OK)
-        })
+        guard::<M>(
+            c,
+            me("fmi2GetNominalsOfContinuousStates", mask::GET_NOMINALS),
+            &mut |inst| {
+                check_len("nx", nx, inst.model.number_of_states())?;
+                let x = slice_out(x, nx, "x_nominal[]")?;
+                inst.model.get_nominals(x);
+                Ok(fmi2Status::fmi2OK)
+            },
+        )
     }
 }
 
@@ -1313,7 +1593,13 @@ macro_rules! export_fmu {
         ) -> $crate::types::fmi2Component {
             unsafe {
                 $crate::export::instantiate::<$model>(
-                    instance_name, fmu_type, guid, resource_location, functions, visible, logging_on,
+                    instance_name,
+                    fmu_type,
+                    guid,
+                    resource_location,
+                    functions,
+                    visible,
+                    logging_on,
                 )
             }
         }
@@ -1332,24 +1618,37 @@ macro_rules! export_fmu {
         ) -> $crate::types::fmi2Status {
             unsafe {
                 $crate::export::setup_experiment::<$model>(
-                    c, tolerance_defined, tolerance, start_time, stop_time_defined, stop_time,
+                    c,
+                    tolerance_defined,
+                    tolerance,
+                    start_time,
+                    stop_time_defined,
+                    stop_time,
                 )
             }
         }
         #[no_mangle]
-        pub unsafe extern "C" fn fmi2EnterInitializationMode(c: $crate::types::fmi2Component) -> $crate::types::fmi2Status {
+        pub unsafe extern "C" fn fmi2EnterInitializationMode(
+            c: $crate::types::fmi2Component,
+        ) -> $crate::types::fmi2Status {
             unsafe { $crate::export::enter_initialization_mode::<$model>(c) }
         }
         #[no_mangle]
-        pub unsafe extern "C" fn fmi2ExitInitializationMode(c: $crate::types::fmi2Component) -> $crate::types::fmi2Status {
+        pub unsafe extern "C" fn fmi2ExitInitializationMode(
+            c: $crate::types::fmi2Component,
+        ) -> $crate::types::fmi2Status {
             unsafe { $crate::export::exit_initialization_mode::<$model>(c) }
         }
         #[no_mangle]
-        pub unsafe extern "C" fn fmi2Terminate(c: $crate::types::fmi2Component) -> $crate::types::fmi2Status {
+        pub unsafe extern "C" fn fmi2Terminate(
+            c: $crate::types::fmi2Component,
+        ) -> $crate::types::fmi2Status {
             unsafe { $crate::export::terminate::<$model>(c) }
         }
         #[no_mangle]
-        pub unsafe extern "C" fn fmi2Reset(c: $crate::types::fmi2Component) -> $crate::types::fmi2Status {
+        pub unsafe extern "C" fn fmi2Reset(
+            c: $crate::types::fmi2Component,
+        ) -> $crate::types::fmi2Status {
             unsafe { $crate::export::reset::<$model>(c) }
         }
         #[no_mangle]
@@ -1511,11 +1810,18 @@ macro_rules! export_fmu {
             no_set_prior: $crate::types::fmi2Boolean,
         ) -> $crate::types::fmi2Status {
             unsafe {
-                $crate::export::do_step::<$model>(c, current_communication_point, communication_step_size, no_set_prior)
+                $crate::export::do_step::<$model>(
+                    c,
+                    current_communication_point,
+                    communication_step_size,
+                    no_set_prior,
+                )
             }
         }
         #[no_mangle]
-        pub unsafe extern "C" fn fmi2CancelStep(c: $crate::types::fmi2Component) -> $crate::types::fmi2Status {
+        pub unsafe extern "C" fn fmi2CancelStep(
+            c: $crate::types::fmi2Component,
+        ) -> $crate::types::fmi2Status {
             unsafe { $crate::export::cancel_step::<$model>(c) }
         }
         #[no_mangle]
@@ -1559,7 +1865,9 @@ macro_rules! export_fmu {
             unsafe { $crate::export::get_string_status::<$model>(c, kind, value) }
         }
         #[no_mangle]
-        pub unsafe extern "C" fn fmi2EnterEventMode(c: $crate::types::fmi2Component) -> $crate::types::fmi2Status {
+        pub unsafe extern "C" fn fmi2EnterEventMode(
+            c: $crate::types::fmi2Component,
+        ) -> $crate::types::fmi2Status {
             unsafe { $crate::export::enter_event_mode::<$model>(c) }
         }
         #[no_mangle]
@@ -1570,7 +1878,9 @@ macro_rules! export_fmu {
             unsafe { $crate::export::new_discrete_states::<$model>(c, event_info) }
         }
         #[no_mangle]
-        pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: $crate::types::fmi2Component) -> $crate::types::fmi2Status {
+        pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(
+            c: $crate::types::fmi2Component,
+        ) -> $crate::types::fmi2Status {
             unsafe { $crate::export::enter_continuous_time_mode::<$model>(c) }
         }
         #[no_mangle]
@@ -1581,7 +1891,12 @@ macro_rules! export_fmu {
             terminate_simulation: *mut $crate::types::fmi2Boolean,
         ) -> $crate::types::fmi2Status {
             unsafe {
-                $crate::export::completed_integrator_step::<$model>(c, no_set_prior, enter_event_mode, terminate_simulation)
+                $crate::export::completed_integrator_step::<$model>(
+                    c,
+                    no_set_prior,
+                    enter_event_mode,
+                    terminate_simulation,
+                )
             }
         }
         #[no_mangle]

@@ -104,7 +104,9 @@ impl FmiLogger {
         if !self.wants(status, category) {
             return;
         }
-        let Some(callback) = self.callback else { return };
+        let Some(callback) = self.callback else {
+            return;
+        };
         let category = to_cstring(category);
         let message = to_cstring(message);
         const FORMAT: &CStr = c"%s";
@@ -146,5 +148,6 @@ impl Logger for FmiLogger {
 
 /// A C string of `s`, with interior NULs replaced so that nothing is cut off silently.
 fn to_cstring(s: &str) -> CString {
-    CString::new(s).unwrap_or_else(|_| CString::new(s.replace('\0', "\u{FFFD}")).unwrap_or_default())
+    CString::new(s)
+        .unwrap_or_else(|_| CString::new(s.replace('\0', "\u{FFFD}")).unwrap_or_default())
 }

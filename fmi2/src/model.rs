@@ -127,7 +127,19 @@ impl Unit {
     /// A unit with all exponents 0, factor 1 and offset 0; set exponents with struct update syntax.
     #[must_use]
     pub const fn new(name: &'static str) -> Self {
-        Self { name, kg: 0, m: 0, s: 0, a: 0, k: 0, mol: 0, cd: 0, rad: 0, factor: 1.0, offset: 0.0 }
+        Self {
+            name,
+            kg: 0,
+            m: 0,
+            s: 0,
+            a: 0,
+            k: 0,
+            mol: 0,
+            cd: 0,
+            rad: 0,
+            factor: 1.0,
+            offset: 0.0,
+        }
     }
 }
 

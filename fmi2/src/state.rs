@@ -55,23 +55,34 @@ impl<'a> Reader<'a> {
     }
     fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
         if self.data.len() < n {
-            return Err(format!("serialized state truncated: needed {n} more bytes, {} left", self.data.len()));
+            return Err(format!(
+                "serialized state truncated: needed {n} more bytes, {} left",
+                self.data.len()
+            ));
         }
         let (head, tail) = self.data.split_at(n);
         self.data = tail;
         Ok(head)
     }
     pub fn f64(&mut self) -> Result<f64, String> {
-        Ok(f64::from_le_bytes(self.take(8)?.try_into().expect("8 bytes")))
+        Ok(f64::from_le_bytes(
+            self.take(8)?.try_into().expect("8 bytes"),
+        ))
     }
     pub fn u64(&mut self) -> Result<u64, String> {
-        Ok(u64::from_le_bytes(self.take(8)?.try_into().expect("8 bytes")))
+        Ok(u64::from_le_bytes(
+            self.take(8)?.try_into().expect("8 bytes"),
+        ))
     }
     pub fn u32(&mut self) -> Result<u32, String> {
-        Ok(u32::from_le_bytes(self.take(4)?.try_into().expect("4 bytes")))
+        Ok(u32::from_le_bytes(
+            self.take(4)?.try_into().expect("4 bytes"),
+        ))
     }
     pub fn i32(&mut self) -> Result<i32, String> {
-        Ok(i32::from_le_bytes(self.take(4)?.try_into().expect("4 bytes")))
+        Ok(i32::from_le_bytes(
+            self.take(4)?.try_into().expect("4 bytes"),
+        ))
     }
     pub fn bool(&mut self) -> Result<bool, String> {
         match self.take(1)?[0] {
@@ -94,7 +105,8 @@ impl<'a> Reader<'a> {
     }
     pub fn str(&mut self) -> Result<String, String> {
         let n = self.len(1)?;
-        String::from_utf8(self.take(n)?.to_vec()).map_err(|_| "serialized state corrupt: string".to_string())
+        String::from_utf8(self.take(n)?.to_vec())
+            .map_err(|_| "serialized state corrupt: string".to_string())
     }
     pub fn raw(&mut self) -> Result<&'a [u8], String> {
         let n = self.len(1)?;

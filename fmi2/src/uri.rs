@@ -6,7 +6,9 @@ use std::path::PathBuf;
 /// `file://localhost/a/b`, with or without a trailing slash. Percent escapes are decoded; any
 /// other scheme, a remote host or a malformed escape is an error.
 pub fn resource_dir(uri: &str) -> Result<PathBuf, String> {
-    let scheme_end = uri.find(':').ok_or_else(|| format!("{uri:?} is not a URI"))?;
+    let scheme_end = uri
+        .find(':')
+        .ok_or_else(|| format!("{uri:?} is not a URI"))?;
     if !uri[..scheme_end].eq_ignore_ascii_case("file") {
         return Err(format!("{uri:?} is not a file: URI"));
     }
@@ -45,7 +47,12 @@ fn percent_decode(s: &str) -> Result<Vec<u8>, String> {
             let lo = (hex[1] as char).to_digit(16);
             match (hi, lo) {
                 (Some(hi), Some(lo)) => out.push((hi * 16 + lo) as u8),
-                _ => return Err(format!("bad percent escape %{}", String::from_utf8_lossy(hex))),
+                _ => {
+                    return Err(format!(
+                        "bad percent escape %{}",
+                        String::from_utf8_lossy(hex)
+                    ))
+                }
             }
             i += 3;
         } else {

@@ -6,7 +6,8 @@ use std::fmt::Write as _;
 
 use crate::model::{Causality, Initial, ModelInfo, Start, VarType, Variable};
 use crate::schema::{
-    causality_name, effective_initial, initial_allowed, initial_name, initial_rule, variability_name,
+    causality_name, effective_initial, initial_allowed, initial_name, initial_rule,
+    variability_name,
 };
 
 /// The tool name written into `generationTool`.
@@ -16,7 +17,10 @@ pub const GENERATION_TOOL: &str = "uris fmi2";
 /// modelDescription (after the model's own categories, unless the model declares them itself).
 pub const GLUE_LOG_CATEGORIES: &[(&str, &str)] = &[
     ("logStatusWarning", "Warnings of the FMI interface"),
-    ("logStatusError", "Errors of the FMI interface (always sent)"),
+    (
+        "logStatusError",
+        "Errors of the FMI interface (always sent)",
+    ),
 ];
 
 /// The model's log categories followed by those of [`GLUE_LOG_CATEGORIES`] it does not declare.
@@ -51,7 +55,11 @@ pub fn model_description(info: &ModelInfo) -> String {
     attr_nl(&mut x, "generationTool", GENERATION_TOOL);
     attr_nl(&mut x, "variableNamingConvention", "flat");
     if let Some(me) = info.model_exchange {
-        attr_nl(&mut x, "numberOfEventIndicators", &me.number_of_event_indicators.to_string());
+        attr_nl(
+            &mut x,
+            "numberOfEventIndicators",
+            &me.number_of_event_indicators.to_string(),
+        );
     }
     x.push_str(">\n\n");
 
@@ -74,7 +82,11 @@ pub fn model_description(info: &ModelInfo) -> String {
 
     x.push_str("  <CoSimulation");
     attr_nl4(&mut x, "modelIdentifier", info.model_identifier);
-    let variable_step = if info.can_handle_variable_communication_step_size { "true" } else { "false" };
+    let variable_step = if info.can_handle_variable_communication_step_size {
+        "true"
+    } else {
+        "false"
+    };
     for (name, value) in [
         ("needsExecutionTool", "false"),
         ("canHandleVariableCommunicationStepSize", variable_step),
@@ -240,7 +252,12 @@ impl ModelStructure {
         let vars = info.variables;
         let states: HashSet<u32> = vars.iter().filter_map(|v| v.derivative_of).collect();
         let is_state = |v: &Variable| v.ty == VarType::Real && states.contains(&v.vr);
-        let not_exact = |v: &Variable| matches!(effective_initial(v), Some(Initial::Approx | Initial::Calculated));
+        let not_exact = |v: &Variable| {
+            matches!(
+                effective_initial(v),
+                Some(Initial::Approx | Initial::Calculated)
+            )
+        };
         let mut s = Self::default();
         for (i, v) in vars.iter().enumerate() {
             let idx = i + 1;
@@ -302,7 +319,14 @@ pub fn guid(info: &ModelInfo) -> String {
     }
     let d = h.0;
     let hex = format!("{d:032x}");
-    format!("{{{}-{}-{}-{}-{}}}", &hex[0..8], &hex[8..12], &hex[12..16], &hex[16..20], &hex[20..32])
+    format!(
+        "{{{}-{}-{}-{}-{}}}",
+        &hex[0..8],
+        &hex[8..12],
+        &hex[12..16],
+        &hex[16..20],
+        &hex[20..32]
+    )
 }
 
 /// FNV-1a, 128 bit; each field is followed by its length so that concatenations cannot collide.
@@ -344,16 +368,29 @@ pub fn validate(info: &ModelInfo) -> Result<(), String> {
         errors.push("unit names are not unique".into());
     }
     if info.model_identifier.is_empty()
-        || !info.model_identifier.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
-        || info.model_identifier.starts_with(|c: char| c.is_ascii_digit())
+        || !info
+            .model_identifier
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_')
+        || info
+            .model_identifier
+            .starts_with(|c: char| c.is_ascii_digit())
     {
-        errors.push(format!("modelIdentifier {:?} is not a C identifier", info.model_identifier));
+        errors.push(format!(
+            "modelIdentifier {:?} is not a C identifier",
+            info.model_identifier
+        ));
     }
-    let reals: HashMap<u32, &Variable> =
-        info.variables.iter().filter(|v| v.ty == VarType::Real).map(|v| (v.vr, v)).collect();
+    let reals: HashMap<u32, &Variable> = info
+        .variables
+        .iter()
+        .filter(|v| v.ty == VarType::Real)
+        .map(|v| (v.vr, v))
+        .collect();
     let mut independents = 0;
     for v in info.variables {
-        let mut err = |msg: String| errors.push(format!("variable {:?} (vr {}): {msg}", v.name, v.vr));
+        let mut err =
+            |msg: String| errors.push(format!("variable {:?} (vr {}): {msg}", v.name, v.vr));
         if v.name.is_empty() {
             err("empty name".into());
         }
@@ -361,7 +398,10 @@ pub fn validate(info: &ModelInfo) -> Result<(), String> {
             err("duplicate name".into());
         }
         if !refs.insert((v.ty, v.vr)) {
-            err(format!("duplicate value reference for type {}", type_name(v.ty)));
+            err(format!(
+                "duplicate value reference for type {}",
+                type_name(v.ty)
+            ));
         }
         let kind_ok = matches!(
             (v.ty, v.start),
@@ -372,7 +412,11 @@ pub fn validate(info: &ModelInfo) -> Result<(), String> {
                 | (VarType::String, Start::String(_))
         );
         if !kind_ok {
-            err(format!("start value {:?} does not match type {}", v.start, type_name(v.ty)));
+            err(format!(
+                "start value {:?} does not match type {}",
+                v.start,
+                type_name(v.ty)
+            ));
         }
         if let Start::Real(s) = v.start {
             if !s.is_finite() {
@@ -416,7 +460,9 @@ pub fn validate(info: &ModelInfo) -> Result<(), String> {
         }
         match v.unit {
             Some(u) if v.ty != VarType::Real => err(format!("unit {u:?} on a non-Real variable")),
-            Some(u) if !units.contains(u) => err(format!("unit {u:?} is not declared in UnitDefinitions")),
+            Some(u) if !units.contains(u) => {
+                err(format!("unit {u:?} is not declared in UnitDefinitions"))
+            }
             _ => {}
         }
         match v.ty {
@@ -464,11 +510,18 @@ pub fn validate(info: &ModelInfo) -> Result<(), String> {
                 err("a derivative must be a continuous Real".into());
             }
             match reals.get(&of) {
-                None => err(format!("derivative_of {of} is not the value reference of a Real variable")),
+                None => err(format!(
+                    "derivative_of {of} is not the value reference of a Real variable"
+                )),
                 Some(state) if state.variability != crate::model::Variability::Continuous => {
-                    err(format!("derivative_of {of} ({:?}) is not a continuous state", state.name));
+                    err(format!(
+                        "derivative_of {of} ({:?}) is not a continuous state",
+                        state.name
+                    ));
                 }
-                Some(state) if state.vr == v.vr => err("a variable cannot be its own derivative".into()),
+                Some(state) if state.vr == v.vr => {
+                    err("a variable cannot be its own derivative".into())
+                }
                 Some(_) => {}
             }
         }
@@ -480,7 +533,9 @@ pub fn validate(info: &ModelInfo) -> Result<(), String> {
     for v in info.variables {
         if let Some(of) = v.derivative_of {
             if !seen_states.insert(of) {
-                errors.push(format!("two derivatives declared for the state with vr {of}"));
+                errors.push(format!(
+                    "two derivatives declared for the state with vr {of}"
+                ));
             }
         }
     }
@@ -544,20 +599,26 @@ fn integer(v: f64) -> String {
 
 fn attr(x: &mut String, name: &str, value: &str) {
     x.push(' ');
+    attr_bare(x, name, value);
+}
+
+fn attr_bare(x: &mut String, name: &str, value: &str) {
     x.push_str(name);
     x.push_str("=\"");
     escape_into(x, value);
     x.push('"');
 }
 
+/// An attribute on its own line, indented for the root element.
 fn attr_nl(x: &mut String, name: &str, value: &str) {
     x.push_str("\n  ");
-    attr(x, name, value);
+    attr_bare(x, name, value);
 }
 
+/// An attribute on its own line, indented for a child of the root.
 fn attr_nl4(x: &mut String, name: &str, value: &str) {
-    x.push_str("\n   ");
-    attr(x, name, value);
+    x.push_str("\n    ");
+    attr_bare(x, name, value);
 }
 
 /// Escapes text for a double-quoted attribute; characters XML 1.0 cannot carry are dropped.
