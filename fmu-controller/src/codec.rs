@@ -97,7 +97,10 @@ impl<'a> Dec<'a> {
     /// A length prefix for `elem`-byte items, checked against the bytes left.
     fn len(&mut self, elem: usize) -> Result<usize, String> {
         let n = self.usize()?;
-        if n.checked_mul(elem).map_or(true, |b| b > self.data.len()) {
+        if n.checked_mul(elem)
+            .filter(|&b| b <= self.data.len())
+            .is_none()
+        {
             return Err(format!("controller state truncated: sequence of {n} items"));
         }
         Ok(n)

@@ -23,7 +23,7 @@ impl Bins {
     pub fn index(&self, v: f64) -> usize {
         let w = (self.hi - self.lo) / self.n as f64;
         let i = ((v - self.lo) / w).floor();
-        if !(i >= 0.0) {
+        if i.is_nan() || i < 0.0 {
             0
         } else if i >= self.n as f64 {
             self.n - 1

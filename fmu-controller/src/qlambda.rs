@@ -427,6 +427,7 @@ mod tests {
         assert!((l.table.q[0] - want).abs() < 1e-15);
     }
 
+    #[allow(clippy::too_many_arguments)]
     /// Plain one-step Q-learning: Q(x,a) += α c (r + γ max Q(x') − Q(x,a)).
     fn q_learning(
         q: &mut [f64],

@@ -4,6 +4,7 @@
 //! target was last seen (the sign of its last seen body-frame Y: + is starboard, so a positive
 //! yaw rate) and moves vertically towards where it was last seen (the sign of its last seen Z:
 //! + is down). Before the target has ever been seen it spins to starboard and holds depth.
+//!
 //! Its activation is `1 − a_TF` (computed by the controller).
 
 use crate::sensors::Sensors;

@@ -53,7 +53,7 @@ impl Sensors {
         let mut best: Option<(f64, f64)> = None;
         for (&range, &(_, bearing)) in self.horizontal.iter().zip(HORIZONTAL_SONARS.iter()) {
             let range = range.max(0.0);
-            if range < SONAR_MAX_RANGE && best.map_or(true, |(r, _)| range < r) {
+            if range < SONAR_MAX_RANGE && best.map(|(r, _)| range < r).unwrap_or(true) {
                 best = Some((range, bearing));
             }
         }
@@ -92,8 +92,10 @@ mod tests {
         // No echo anywhere: straight ahead at maximum range.
         assert_eq!(Sensors::default().nearest_echo(), [SONAR_MAX_RANGE, 0.0]);
         // The nearest wins.
-        let mut s = Sensors::default();
-        s.horizontal = [4.0, 3.0, 5.0, 2.5, 5.5, 1.5];
+        let s = Sensors {
+            horizontal: [4.0, 3.0, 5.0, 2.5, 5.5, 1.5],
+            ..Sensors::default()
+        };
         assert_eq!(s.nearest_echo(), [-1.5, 1.5 * 180f64.to_radians().sin()]);
     }
 }

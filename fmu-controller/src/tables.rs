@@ -210,7 +210,7 @@ pub fn from_text(text: &str) -> Result<Vec<QTable>, String> {
     if got != want {
         return Err(format!("line {n}: checksum mismatch (file says {want:016x}, content hashes to {got:016x}): the file is corrupt or was edited"));
     }
-    if let Some((n, _)) = next("nothing").ok() {
+    if let Ok((n, _)) = next("nothing") {
         return Err(format!("line {n}: unexpected content after the end line"));
     }
     Ok(tables)
