@@ -1,7 +1,7 @@
 //! The generic FMI 2.0 glue behind [`export_fmu!`](crate::export_fmu): one function per `fmi2*`
 //! entry point, generic over the [`Model`].
 //!
-//! Every entry point that takes an instance runs through [`guard`]: NULL instance, the
+//! Every entry point that takes an instance runs through one guard (`guard`): NULL instance, the
 //! allowed-state mask of the function (as Reference-FMUs' `fmi2Functions.c`, with separate
 //! Co-Simulation and Model Exchange states), and `catch_unwind`. A body returns
 //! `Err(message)` for every bad argument; the guard logs `"<function>: <message>"` and moves the

@@ -2,6 +2,19 @@
 //! `modelDescription.xml`, and the export glue that turns a [`Model`] into the `fmi2*` C ABI.
 //!
 //! This is the only crate on the FMU side that contains `unsafe`.
+//!
+//! - [`model`]: the contract a model implements ([`Model`], [`ModelInfo`], [`Variable`]).
+//! - [`xml`]: [`xml::model_description`], [`xml::guid`] and [`validate`], all computed from the
+//!   [`ModelInfo`]; a face crate's test compares the generated text with the committed file.
+//! - [`export`] and [`export_fmu!`]: all FMI 2.0 functions (common, Co-Simulation, Model
+//!   Exchange) for one `Model` type, with the call-sequence state machine of the standard, the
+//!   argument checks, FMU state get/set/serialize, and panics contained as `fmi2Fatal`.
+//! - [`logger`]: the importer's logger with category filtering, always called with `"%s"`.
+//! - [`uri`]: `fmuResourceLocation` decoding.
+//! - [`state`]: the byte format of a model's part of a serialized FMU state.
+//!
+//! In Model Exchange the continuous state vector is ordered as the variables that declare
+//! `derivative_of` appear in [`ModelInfo::variables`] (the order of `<Derivatives>`).
 
 pub mod export;
 pub mod logger;
