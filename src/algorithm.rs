@@ -1,0 +1,1104 @@
+//! The fixed-step master algorithm: communication points, Gauss-Seidel and Jacobi, episodes in
+//! parallel threads, recording, and error handling as FMI 2.0 prescribes.
+//!
+//! Data flow of one step `[t_n, t_n+1]` (inputs are never set during initialization: they keep
+//! their start values until the first step):
+//! - **Gauss-Seidel**, in [`Plan::order`]: just before a component steps, its inputs are set from
+//!   the current outputs of their sources, so a component later in the order sees what the
+//!   earlier ones computed for `t_n+1`, an earlier one sees the outputs at `t_n`.
+//! - **Jacobi**: every input is set from the outputs at `t_n`, then every component steps.
+//!
+//! Failures: the first `fmi2Discard`, `fmi2Error` or `fmi2Fatal` stops the episode with an error
+//! naming instance, call and time. The other instances are terminated and freed; the failing one
+//! is terminated and freed after Discard, only freed after Error (the standard allows nothing
+//! else), and not called at all after Fatal.
+
+use std::collections::HashMap;
+use std::fs;
+use std::io::{BufWriter, IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use fmi2::{Causality, VarType};
+use serde::Serialize;
+
+use crate::error::{Error, Result, SystemError};
+use crate::import::{ErrorStatus, FmiError, Fmu, Instance, InstanceOptions, Status, Verbosity};
+use crate::record::{format_summary, CsvWriter, EpisodeSummary, LearnerProbe, Probe, SummaryAccumulator};
+use crate::system::{self, LoadedSystem, ParamOverride, Plan};
+use crate::value::Value;
+
+/// Fixed-step algorithm.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algorithm {
+    #[default]
+    GaussSeidel,
+    Jacobi,
+}
+
+/// Communication points `t_n = t0 + n·h`; the last step ends exactly at `stop` (shorter when
+/// `stop − t0` is not a multiple of `h`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Schedule {
+    pub t0: f64,
+    pub h: f64,
+    pub stop: f64,
+    steps: u64,
+}
+
+impl Schedule {
+    /// Relative tolerance under which `t0 + n·h` counts as landing on `stop`.
+    const EPS: f64 = 1e-9;
+
+    pub fn new(t0: f64, h: f64, stop: f64) -> Result<Self, String> {
+        if !(t0.is_finite() && h.is_finite() && stop.is_finite()) {
+            return Err(format!("start time {t0}, step {h} and stop time {stop} must be finite"));
+        }
+        if h <= 0.0 {
+            return Err(format!("step size {h} must be positive"));
+        }
+        if stop - t0 <= Self::EPS * h {
+            return Err(format!("stop time {stop} must be after the start time {t0}"));
+        }
+        let r = (stop - t0) / h;
+        let mut n = r.floor();
+        if r - n > 1.0 - Self::EPS {
+            n += 1.0;
+        }
+        if n > 1e15 {
+            return Err(format!("{r} steps are too many"));
+        }
+        let tn = t0 + n * h;
+        let steps = if n >= 1.0 && (stop - tn).abs() <= Self::EPS * h { n as u64 } else { n as u64 + 1 };
+        Ok(Self { t0, h, stop, steps })
+    }
+
+    /// Number of steps.
+    #[must_use]
+    pub fn len(&self) -> u64 {
+        self.steps
+    }
+
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.steps == 0
+    }
+
+    /// `(t_k, step size)` of step `k`: `t_k = t0 + k·h`; the size is `h`, except for the last
+    /// step, which is `stop − t_k` when that differs from `h`.
+    #[must_use]
+    pub fn step(&self, k: u64) -> (f64, f64) {
+        let t = self.t0 + k as f64 * self.h;
+        if k + 1 == self.steps {
+            let end = self.t0 + (k + 1) as f64 * self.h;
+            if end == self.stop {
+                (t, self.h)
+            } else {
+                (t, self.stop - t)
+            }
+        } else {
+            (t, self.h)
+        }
+    }
+
+    /// The time at the end of step `k` (`stop` exactly for the last step).
+    #[must_use]
+    pub fn end(&self, k: u64) -> f64 {
+        if k + 1 == self.steps {
+            self.stop
+        } else {
+            self.t0 + (k + 1) as f64 * self.h
+        }
+    }
+}
+
+/// Where the system comes from.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum SystemSource {
+    /// The compiled-in URIS system.
+    #[default]
+    DefaultUris,
+    /// A `.ssd`, a directory holding `SystemStructure.ssd`, or an `.ssp`.
+    Path(PathBuf),
+}
+
+/// Everything a run needs, validated by [`RunConfig::validate`] before anything runs.
+#[derive(Clone, Debug)]
+pub struct RunConfig {
+    pub system: SystemSource,
+    /// Directories where component sources are looked up after the `.ssd`'s own directory.
+    pub fmu_dirs: Vec<PathBuf>,
+    /// `None`: the system's DefaultExperiment, else the first FMU's, else 0.
+    pub start_time: Option<f64>,
+    /// `None`: the system's DefaultExperiment, else the first FMU's.
+    pub stop_time: Option<f64>,
+    /// `None`: the system's `baseStepSize`, else the first FMU's default step size.
+    pub step: Option<f64>,
+    /// Base seed: episode `k` sets `seed = base + k` on every component with an Integer
+    /// parameter `seed`. `None`: the system's value (or the FMU's start value) `+ k`.
+    pub seed: Option<i32>,
+    pub episodes: usize,
+    /// Worker threads; `None`: min(episodes, available cores).
+    pub jobs: Option<usize>,
+    pub algorithm: Algorithm,
+    /// Value of every Integer parameter `coordination` (0 hybrid, 1 competitive, 2 cooperative).
+    pub coordination: Option<i32>,
+    pub params: Vec<ParamOverride>,
+    /// `component.variable` to record; `None`: every output.
+    pub variables: Option<Vec<String>>,
+    /// Record every N-th communication point (t0 and the last point are always recorded).
+    pub decimate: u64,
+    /// Directory for `episode_<k>.csv` and `summary.json`; `None`: nothing written.
+    pub output: Option<PathBuf>,
+    /// Keep the recorded series in memory in [`RunResult`].
+    pub keep_series: bool,
+    pub log_fmi_calls: bool,
+    pub verbosity: Verbosity,
+    /// Show a progress bar (only if stderr is a terminal).
+    pub progress: bool,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        Self {
+            system: SystemSource::DefaultUris,
+            fmu_dirs: Vec::new(),
+            start_time: None,
+            stop_time: None,
+            step: None,
+            seed: None,
+            episodes: 1,
+            jobs: None,
+            algorithm: Algorithm::GaussSeidel,
+            coordination: None,
+            params: Vec::new(),
+            variables: None,
+            decimate: 1,
+            output: None,
+            keep_series: false,
+            log_fmi_calls: false,
+            verbosity: Verbosity::Warning,
+            progress: false,
+        }
+    }
+}
+
+impl RunConfig {
+    /// Checks what can be checked without opening anything.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |m: String| Err(Error::Config(m));
+        if self.episodes == 0 {
+            return bad("--episodes must be at least 1".into());
+        }
+        if self.jobs == Some(0) {
+            return bad("--jobs must be at least 1".into());
+        }
+        if self.decimate == 0 {
+            return bad("--decimate must be at least 1".into());
+        }
+        for (name, v) in [("--start-time", self.start_time), ("--stop-time", self.stop_time), ("--step", self.step)] {
+            if let Some(v) = v {
+                if !v.is_finite() {
+                    return bad(format!("{name} {v} is not a finite number"));
+                }
+            }
+        }
+        if let Some(h) = self.step {
+            if h <= 0.0 {
+                return bad(format!("--step {h} must be positive"));
+            }
+        }
+        if let Some(c) = self.coordination {
+            if !(0..=2).contains(&c) {
+                return bad(format!("coordination {c} must be 0, 1 or 2"));
+            }
+        }
+        if let Some(vars) = &self.variables {
+            for v in vars {
+                if v.split_once('.').is_none_or(|(a, b)| a.is_empty() || b.is_empty()) {
+                    return bad(format!("--variables: {v:?} is not component.variable"));
+                }
+            }
+        }
+        if let Some(seed) = self.seed {
+            if i32::try_from(self.episodes - 1).ok().and_then(|e| seed.checked_add(e)).is_none() {
+                return bad(format!("--seed {seed} + {} episodes overflows an Integer", self.episodes));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What one episode produced.
+#[derive(Clone, Debug, Serialize)]
+pub struct EpisodeResult {
+    pub episode: usize,
+    /// The `seed` set on the components (`None` when none has one, or it was left as is).
+    pub seed: Option<i32>,
+    pub wall_seconds: f64,
+    pub summary: EpisodeSummary,
+    /// Recorded times (only with `keep_series`).
+    #[serde(skip)]
+    pub times: Vec<f64>,
+    /// One series per recorded column, same length as `times` (only with `keep_series`).
+    #[serde(skip)]
+    pub series: Vec<Vec<f64>>,
+}
+
+/// What a run produced.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunResult {
+    pub system: String,
+    pub algorithm: Algorithm,
+    pub start_time: f64,
+    pub stop_time: f64,
+    pub step: f64,
+    pub steps: u64,
+    /// Gauss-Seidel order (component names).
+    pub order: Vec<String>,
+    /// Connections whose destination steps first, as `from -> to`.
+    pub delayed_connections: Vec<String>,
+    pub warnings: Vec<String>,
+    /// Recorded columns, `component.variable`.
+    pub columns: Vec<String>,
+    pub wall_seconds: f64,
+    pub episodes: Vec<EpisodeResult>,
+}
+
+impl RunResult {
+    /// The text summary printed by the CLI.
+    #[must_use]
+    pub fn summary_text(&self) -> String {
+        let eps: Vec<(usize, &EpisodeSummary)> = self.episodes.iter().map(|e| (e.episode, &e.summary)).collect();
+        let mut s = format!(
+            "{}: {} episode(s) x {} steps of {} s ({}), {:.2} s wall\n",
+            self.system,
+            self.episodes.len(),
+            self.steps,
+            self.step,
+            match self.algorithm {
+                Algorithm::GaussSeidel => format!("Gauss-Seidel: {}", self.order.join(", ")),
+                Algorithm::Jacobi => "Jacobi".to_owned(),
+            },
+            self.wall_seconds
+        );
+        s.push_str(&format_summary(&eps));
+        s
+    }
+}
+
+/// Per-component sample buffers: the variables read after every step.
+struct Sample {
+    real_vrs: Vec<u32>,
+    real: Vec<f64>,
+    int_vrs: Vec<u32>,
+    int: Vec<i32>,
+    bool_vrs: Vec<u32>,
+    bools: Vec<bool>,
+    /// Slot -> (type, position in the typed buffer).
+    slots: Vec<(VarType, usize)>,
+    /// Variable index -> slot.
+    slot_of: HashMap<usize, usize>,
+}
+
+impl Sample {
+    fn new() -> Self {
+        Self {
+            real_vrs: Vec::new(),
+            real: Vec::new(),
+            int_vrs: Vec::new(),
+            int: Vec::new(),
+            bool_vrs: Vec::new(),
+            bools: Vec::new(),
+            slots: Vec::new(),
+            slot_of: HashMap::new(),
+        }
+    }
+
+    /// Adds variable `vi` (value reference `vr`, type `ty`); returns its slot.
+    fn watch(&mut self, vi: usize, vr: u32, ty: VarType) -> Option<usize> {
+        if let Some(&s) = self.slot_of.get(&vi) {
+            return Some(s);
+        }
+        let pos = match ty {
+            VarType::Real => {
+                self.real_vrs.push(vr);
+                self.real.push(0.0);
+                self.real.len() - 1
+            }
+            VarType::Integer => {
+                self.int_vrs.push(vr);
+                self.int.push(0);
+                self.int.len() - 1
+            }
+            VarType::Boolean => {
+                self.bool_vrs.push(vr);
+                self.bools.push(false);
+                self.bools.len() - 1
+            }
+            VarType::String => return None,
+        };
+        self.slots.push((ty, pos));
+        self.slot_of.insert(vi, self.slots.len() - 1);
+        Some(self.slots.len() - 1)
+    }
+
+    fn value(&self, slot: usize) -> f64 {
+        let (ty, pos) = self.slots[slot];
+        match ty {
+            VarType::Real => self.real[pos],
+            VarType::Integer => f64::from(self.int[pos]),
+            VarType::Boolean => f64::from(u8::from(self.bools[pos])),
+            VarType::String => f64::NAN,
+        }
+    }
+
+    fn read(&mut self, inst: &mut Instance) -> Result<(), FmiError> {
+        inst.get_real(&self.real_vrs, &mut self.real)?;
+        inst.get_integer(&self.int_vrs, &mut self.int)?;
+        inst.get_boolean(&self.bool_vrs, &mut self.bools)?;
+        Ok(())
+    }
+}
+
+/// Per-component input bindings: destination value references and the source sample slots.
+#[derive(Default)]
+struct Inputs {
+    real_vrs: Vec<u32>,
+    real_src: Vec<(usize, usize)>,
+    real: Vec<f64>,
+    int_vrs: Vec<u32>,
+    int_src: Vec<(usize, usize)>,
+    int: Vec<i32>,
+    bool_vrs: Vec<u32>,
+    bool_src: Vec<(usize, usize)>,
+    bools: Vec<bool>,
+}
+
+impl Inputs {
+    fn gather(&mut self, samples: &[Sample]) {
+        for (dst, &(c, p)) in self.real.iter_mut().zip(&self.real_src) {
+            *dst = samples[c].real[p];
+        }
+        for (dst, &(c, p)) in self.int.iter_mut().zip(&self.int_src) {
+            *dst = samples[c].int[p];
+        }
+        for (dst, &(c, p)) in self.bools.iter_mut().zip(&self.bool_src) {
+            *dst = samples[c].bools[p];
+        }
+    }
+
+    fn apply(&self, inst: &mut Instance) -> Result<(), FmiError> {
+        inst.set_real(&self.real_vrs, &self.real)?;
+        inst.set_integer(&self.int_vrs, &self.int)?;
+        inst.set_boolean(&self.bool_vrs, &self.bools)?;
+        Ok(())
+    }
+}
+
+/// Everything shared (read-only) by the episode threads.
+struct Engine<'a> {
+    plan: &'a Plan,
+    schedule: Schedule,
+    algorithm: Algorithm,
+    /// Sample layout per component (cloned per episode).
+    layout: Vec<Vec<(usize, u32, VarType)>>,
+    /// Typed positions of each connection's source, per destination component.
+    input_sources: Vec<Vec<(VarType, u32, usize, usize)>>,
+    columns: Vec<Probe>,
+    learners: Vec<LearnerProbe>,
+    integers: Vec<(String, Probe)>,
+    booleans: Vec<(String, Probe)>,
+    /// Components with an Integer parameter `seed`: (component, variable index, base value).
+    seeds: Vec<(usize, usize, i32)>,
+    seed_base: Option<i32>,
+    decimate: u64,
+    output: Option<PathBuf>,
+    column_names: Vec<String>,
+    keep_series: bool,
+    log_fmi_calls: bool,
+    verbosity: Verbosity,
+}
+
+/// A `Write` shared by the instances of one episode (the `--log-fmi-calls` file).
+#[derive(Clone)]
+struct SharedWriter(Arc<Mutex<Box<dyn Write + Send>>>);
+
+impl Write for SharedWriter {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.0.lock().map_or(Ok(buf.len()), |mut w| w.write(buf))
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.0.lock().map_or(Ok(()), |mut w| w.flush())
+    }
+}
+
+impl Engine<'_> {
+    fn samples(&self) -> Vec<Sample> {
+        self.layout
+            .iter()
+            .map(|vars| {
+                let mut s = Sample::new();
+                for &(vi, vr, ty) in vars {
+                    s.watch(vi, vr, ty);
+                }
+                s
+            })
+            .collect()
+    }
+
+    fn inputs(&self, samples: &[Sample]) -> Vec<Inputs> {
+        self.input_sources
+            .iter()
+            .map(|list| {
+                let mut inp = Inputs::default();
+                for &(ty, vr, c, slot) in list {
+                    let (_, pos) = samples[c].slots[slot];
+                    match ty {
+                        VarType::Real => {
+                            inp.real_vrs.push(vr);
+                            inp.real_src.push((c, pos));
+                            inp.real.push(0.0);
+                        }
+                        VarType::Integer => {
+                            inp.int_vrs.push(vr);
+                            inp.int_src.push((c, pos));
+                            inp.int.push(0);
+                        }
+                        VarType::Boolean => {
+                            inp.bool_vrs.push(vr);
+                            inp.bool_src.push((c, pos));
+                            inp.bools.push(false);
+                        }
+                        VarType::String => {}
+                    }
+                }
+                inp
+            })
+            .collect()
+    }
+
+    fn episode_seed(&self, episode: usize) -> Option<i32> {
+        let k = i32::try_from(episode).ok()?;
+        match self.seed_base {
+            Some(b) => b.checked_add(k),
+            None => self.seeds.first().and_then(|&(_, _, base)| base.checked_add(k)),
+        }
+    }
+
+    fn run_episode(&self, episode: usize, cancel: &AtomicBool, progress: Option<&indicatif::ProgressBar>) -> Result<EpisodeResult> {
+        let started = Instant::now();
+        let call_log = if self.log_fmi_calls {
+            let w: Box<dyn Write + Send> = match &self.output {
+                Some(dir) => {
+                    let path = dir.join(format!("fmi_calls_{episode}.log"));
+                    Box::new(BufWriter::new(fs::File::create(&path).map_err(|e| Error::io(&path, e))?))
+                }
+                None => Box::new(std::io::stderr()),
+            };
+            Some(SharedWriter(Arc::new(Mutex::new(w))))
+        } else {
+            None
+        };
+        let mut csv = match &self.output {
+            Some(dir) => {
+                let path = dir.join(format!("episode_{episode}.csv"));
+                let f = fs::File::create(&path).map_err(|e| Error::io(&path, e))?;
+                Some((path, CsvWriter::new(BufWriter::with_capacity(1 << 20, f), &self.column_names).map_err(|e| Error::io(dir, e))?))
+            }
+            None => None,
+        };
+
+        let plan = self.plan;
+        let mut insts: Vec<Instance> = Vec::with_capacity(plan.components.len());
+        for c in &plan.components {
+            let options = InstanceOptions {
+                verbosity: self.verbosity,
+                call_log: call_log.clone().map(|w| Box::new(w) as Box<dyn Write + Send>),
+            };
+            match c.fmu.instantiate(&c.name, options) {
+                Ok(i) => insts.push(i),
+                Err(e) => {
+                    drop(insts);
+                    return Err(e.into());
+                }
+            }
+        }
+        let mut initialized = vec![false; insts.len()];
+        let seed = if self.seed_base.is_some() || episode > 0 { self.episode_seed(episode) } else { None };
+        let mut times = Vec::new();
+        let mut series: Vec<Vec<f64>> = vec![Vec::new(); self.columns.len()];
+        let mut acc = SummaryAccumulator::new(self.learners.clone(), self.integers.clone(), self.booleans.clone());
+
+        let outcome = self.simulate(&mut insts, &mut initialized, seed, cancel, progress, &mut |t, samples: &[Sample], after_step: bool, k: u64| -> Result<()> {
+            if after_step {
+                acc.step(|p| samples[p.component].value(p.slot));
+            }
+            let last = after_step && k + 1 == self.schedule.len();
+            let index = if after_step { k + 1 } else { 0 };
+            if index % self.decimate == 0 || last {
+                let row: Vec<f64> = self.columns.iter().map(|p| samples[p.component].value(p.slot)).collect();
+                if let Some((path, w)) = csv.as_mut() {
+                    w.row(t, &row).map_err(|e| Error::io(path.as_path(), e))?;
+                }
+                if self.keep_series {
+                    times.push(t);
+                    for (s, v) in series.iter_mut().zip(&row) {
+                        s.push(*v);
+                    }
+                }
+            }
+            Ok(())
+        });
+
+        let summary_samples = match outcome {
+            Ok(samples) => samples,
+            Err(e) => {
+                let failing = match &e {
+                    Error::Fmi(f) => Some((f.instance.clone(), f.status)),
+                    _ => None,
+                };
+                for (i, inst) in insts.iter_mut().enumerate() {
+                    let is_failing = failing.as_ref().is_some_and(|(n, _)| n == inst.name());
+                    let may_terminate = initialized[i]
+                        && !inst.is_fatal()
+                        && (!is_failing || failing.as_ref().is_some_and(|(_, s)| *s == ErrorStatus::Discard));
+                    if may_terminate {
+                        let _ = inst.terminate();
+                    }
+                }
+                drop(insts);
+                return Err(e);
+            }
+        };
+        let summary = acc.finish(|p| summary_samples[p.component].value(p.slot));
+        let mut first_err = None;
+        for inst in &mut insts {
+            if let Err(e) = inst.terminate() {
+                first_err.get_or_insert(e);
+            }
+        }
+        drop(insts);
+        if let Some(e) = first_err {
+            return Err(e.into());
+        }
+        if let Some((path, w)) = csv.take() {
+            w.finish().map_err(|e| Error::io(path, e))?;
+        }
+        Ok(EpisodeResult {
+            episode,
+            seed,
+            wall_seconds: started.elapsed().as_secs_f64(),
+            summary,
+            times,
+            series,
+        })
+    }
+
+    /// Instantiated instances → initialized → stepped to the stop time. Returns the last samples.
+    #[allow(clippy::too_many_arguments)]
+    fn simulate(
+        &self,
+        insts: &mut [Instance],
+        initialized: &mut [bool],
+        seed: Option<i32>,
+        cancel: &AtomicBool,
+        progress: Option<&indicatif::ProgressBar>,
+        record: &mut dyn FnMut(f64, &[Sample], bool, u64) -> Result<()>,
+    ) -> Result<Vec<Sample>> {
+        let sch = self.schedule;
+        let plan = self.plan;
+        for (ci, inst) in insts.iter_mut().enumerate() {
+            inst.setup_experiment(None, sch.t0, Some(sch.stop))?;
+            let md = plan.components[ci].fmu.model_description();
+            for (vi, value) in &plan.components[ci].parameters {
+                set_value(inst, md.variables[*vi].value_reference, value)?;
+            }
+            if let Some(s) = seed {
+                for &(c, vi, _) in &self.seeds {
+                    if c == ci {
+                        inst.set_integer(&[md.variables[vi].value_reference], &[s])?;
+                    }
+                }
+            }
+        }
+        for inst in insts.iter_mut() {
+            inst.enter_initialization_mode()?;
+        }
+        for (i, inst) in insts.iter_mut().enumerate() {
+            inst.exit_initialization_mode()?;
+            initialized[i] = true;
+        }
+        let mut samples = self.samples();
+        let mut inputs = self.inputs(&samples);
+        for (s, inst) in samples.iter_mut().zip(insts.iter_mut()) {
+            s.read(inst)?;
+        }
+        record(sch.t0, &samples, false, 0)?;
+        let n = sch.len();
+        for k in 0..n {
+            let (t, h) = sch.step(k);
+            match self.algorithm {
+                Algorithm::GaussSeidel => {
+                    for &ci in &plan.order {
+                        inputs[ci].gather(&samples);
+                        inputs[ci].apply(&mut insts[ci])?;
+                        step(&mut insts[ci], t, h)?;
+                        samples[ci].read(&mut insts[ci])?;
+                    }
+                }
+                Algorithm::Jacobi => {
+                    for inp in &mut inputs {
+                        inp.gather(&samples);
+                    }
+                    for &ci in &plan.order {
+                        inputs[ci].apply(&mut insts[ci])?;
+                        step(&mut insts[ci], t, h)?;
+                    }
+                    for (s, inst) in samples.iter_mut().zip(insts.iter_mut()) {
+                        s.read(inst)?;
+                    }
+                }
+            }
+            record(sch.end(k), &samples, true, k)?;
+            if k % 256 == 255 {
+                if let Some(p) = progress {
+                    p.inc(256);
+                }
+                if cancel.load(Ordering::Relaxed) {
+                    return Err(Error::Other("cancelled because another episode failed".into()));
+                }
+            }
+        }
+        if let Some(p) = progress {
+            p.inc(n % 256);
+        }
+        Ok(samples)
+    }
+}
+
+fn step(inst: &mut Instance, t: f64, h: f64) -> Result<(), FmiError> {
+    match inst.do_step(t, h, true)? {
+        Status::Ok | Status::Warning => Ok(()),
+        Status::Pending => Err(FmiError {
+            status: ErrorStatus::Error,
+            call: "fmi2DoStep",
+            instance: inst.name().to_owned(),
+            time: t,
+            message: Some("returned fmi2Pending, but asynchronous steps are not supported".into()),
+        }),
+    }
+}
+
+fn set_value(inst: &mut Instance, vr: u32, value: &Value) -> Result<Status, FmiError> {
+    match value {
+        Value::Real(v) => inst.set_real(&[vr], &[*v]),
+        Value::Integer(v) => inst.set_integer(&[vr], &[*v]),
+        Value::Boolean(v) => inst.set_boolean(&[vr], &[*v]),
+        Value::String(v) => inst.set_string(&[vr], &[v.as_str()]),
+    }
+}
+
+/// Opens each distinct FMU of the system once (components naming the same file share it).
+fn open_fmus(loaded: &LoadedSystem, fmu_dirs: &[PathBuf]) -> Result<Vec<Arc<Fmu>>> {
+    let mut by_path: HashMap<PathBuf, Arc<Fmu>> = HashMap::new();
+    let mut out = Vec::new();
+    for comp in &loaded.description.components {
+        let path = loaded.resolve_source(comp, fmu_dirs)?;
+        let key = fs::canonicalize(&path).unwrap_or_else(|_| path.clone());
+        let fmu = match by_path.get(&key) {
+            Some(f) => Arc::clone(f),
+            None => {
+                let f = Arc::new(Fmu::open(&path)?);
+                by_path.insert(key, Arc::clone(&f));
+                f
+            }
+        };
+        out.push(fmu);
+    }
+    Ok(out)
+}
+
+/// Default FMU directories: `target/fmu` under the current directory and under the workspace.
+#[must_use]
+pub fn default_fmu_dirs() -> Vec<PathBuf> {
+    let mut v = vec![PathBuf::from("target/fmu")];
+    let ws = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fmu");
+    if !v.contains(&ws) {
+        v.push(ws);
+    }
+    v
+}
+
+/// Loads, binds and runs a system for every episode; writes results when `output` is set.
+pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
+    cfg.validate()?;
+    let started = Instant::now();
+    let loaded = match &cfg.system {
+        SystemSource::DefaultUris => LoadedSystem::default_uris()?,
+        SystemSource::Path(p) => LoadedSystem::load(p)?,
+    };
+    let fmu_dirs = if cfg.fmu_dirs.is_empty() { default_fmu_dirs() } else { cfg.fmu_dirs.clone() };
+    let fmus = open_fmus(&loaded, &fmu_dirs)?;
+
+    let mut overrides = cfg.params.clone();
+    if let Some(c) = cfg.coordination {
+        let mut any = false;
+        for (comp, fmu) in loaded.description.components.iter().zip(&fmus) {
+            let v = fmu.model_description().variable("coordination");
+            if v.is_some_and(|v| v.ty == VarType::Integer && v.causality == Causality::Parameter) {
+                any = true;
+                overrides.insert(
+                    0,
+                    ParamOverride {
+                        component: comp.name.clone(),
+                        variable: "coordination".into(),
+                        value: c.to_string(),
+                    },
+                );
+            }
+        }
+        if !any {
+            return Err(Error::Config("--coordination: no component has an Integer parameter `coordination`".into()));
+        }
+    }
+    let plan = system::bind(&loaded.description, &loaded.origin, fmus, &overrides)?;
+    if cfg.algorithm == Algorithm::GaussSeidel {
+        if let Some(cycle) = &plan.algebraic_loop {
+            return Err(SystemError::AlgebraicLoop { cycle: cycle.clone() }.into());
+        }
+    }
+    if cfg.verbosity >= Verbosity::Warning {
+        for w in &plan.warnings {
+            eprintln!("warning: {w}");
+        }
+    }
+
+    // Experiment: command line, then the system, then the first FMU's DefaultExperiment.
+    let fmu_de = plan.components.iter().find_map(|c| c.fmu.model_description().default_experiment);
+    let de = loaded.description.default_experiment;
+    let t0 = cfg.start_time.or(de.start_time).or(fmu_de.and_then(|d| d.start_time)).unwrap_or(0.0);
+    let stop = cfg
+        .stop_time
+        .or(de.stop_time)
+        .or(fmu_de.and_then(|d| d.stop_time))
+        .ok_or_else(|| Error::Config("no stop time: give --stop-time (neither the system nor the FMUs define one)".into()))?;
+    let h = cfg
+        .step
+        .or(de.step_size)
+        .or(fmu_de.and_then(|d| d.step_size))
+        .ok_or_else(|| Error::Config("no step size: give --step (neither the system nor the FMUs define one)".into()))?;
+    let schedule = Schedule::new(t0, h, stop).map_err(Error::Config)?;
+
+    for c in &plan.components {
+        let cs = c.fmu.model_description().co_simulation.as_ref();
+        if cs.is_some_and(|cs| !cs.can_handle_variable_communication_step_size) && schedule.step(schedule.len() - 1).1 != h {
+            eprintln!(
+                "warning: {} cannot handle variable communication step sizes, but the last step is shorter ({})",
+                c.name,
+                schedule.step(schedule.len() - 1).1
+            );
+        }
+    }
+
+    // Sample layout: every non-String output, connection sources, recorded variables.
+    let n = plan.components.len();
+    let mut layout: Vec<Vec<(usize, u32, VarType)>> = vec![Vec::new(); n];
+    let mut slot_of: Vec<HashMap<usize, usize>> = vec![HashMap::new(); n];
+    let mut watch = |c: usize, vi: usize, layout: &mut Vec<Vec<(usize, u32, VarType)>>| -> Option<usize> {
+        if let Some(&s) = slot_of[c].get(&vi) {
+            return Some(s);
+        }
+        let v = &plan.components[c].fmu.model_description().variables[vi];
+        if v.ty == VarType::String {
+            return None;
+        }
+        layout[c].push((vi, v.value_reference, v.ty));
+        slot_of[c].insert(vi, layout[c].len() - 1);
+        Some(layout[c].len() - 1)
+    };
+    let mut output_columns = Vec::new();
+    for (ci, c) in plan.components.iter().enumerate() {
+        for (vi, v) in c.fmu.model_description().variables.iter().enumerate() {
+            if v.causality == Causality::Output {
+                if let Some(slot) = watch(ci, vi, &mut layout) {
+                    output_columns.push((format!("{}.{}", c.name, v.name), Probe { component: ci, slot }));
+                }
+            }
+        }
+    }
+    let mut input_sources: Vec<Vec<(VarType, u32, usize, usize)>> = vec![Vec::new(); n];
+    for conn in &plan.connections {
+        let (sc, sv) = conn.from;
+        let (dc, dv) = conn.to;
+        let Some(slot) = watch(sc, sv, &mut layout) else {
+            return Err(Error::Config(format!(
+                "connection {} -> {}: String connections are not supported",
+                plan.endpoint_name(conn.from),
+                plan.endpoint_name(conn.to)
+            )));
+        };
+        let vr = plan.components[dc].fmu.model_description().variables[dv].value_reference;
+        input_sources[dc].push((conn.ty, vr, sc, slot));
+    }
+    let (column_names, columns): (Vec<String>, Vec<Probe>) = match &cfg.variables {
+        None => output_columns.iter().cloned().unzip(),
+        Some(list) => {
+            let mut names = Vec::new();
+            let mut probes = Vec::new();
+            for item in list {
+                let (comp, var) = item.split_once('.').unwrap_or((item.as_str(), ""));
+                let ci = plan.component_index(comp).ok_or_else(|| SystemError::UnknownComponent {
+                    source_name: loaded.origin.clone(),
+                    component: comp.to_owned(),
+                    context: "--variables".into(),
+                })?;
+                let md = plan.components[ci].fmu.model_description();
+                let vi = md.variables.iter().position(|v| v.name == var).ok_or_else(|| SystemError::UnknownVariable {
+                    component: comp.to_owned(),
+                    fmu: plan.components[ci].fmu.path().display().to_string(),
+                    variable: var.to_owned(),
+                    context: "--variables".into(),
+                })?;
+                let slot = watch(ci, vi, &mut layout)
+                    .ok_or_else(|| Error::Config(format!("--variables {item}: String variables cannot be recorded")))?;
+                names.push(item.clone());
+                probes.push(Probe { component: ci, slot });
+            }
+            (names, probes)
+        }
+    };
+
+    // Summary probes, found by output names.
+    let mut learners = Vec::new();
+    let mut integers = Vec::new();
+    let mut booleans = Vec::new();
+    for (ci, c) in plan.components.iter().enumerate() {
+        let md = c.fmu.model_description();
+        let output_slot = |name: &str| -> Option<usize> {
+            let vi = md.variables.iter().position(|v| v.name == name && v.causality == Causality::Output)?;
+            slot_of_get(&layout[ci], vi)
+        };
+        for v in &md.variables {
+            if v.causality != Causality::Output {
+                continue;
+            }
+            if let Some(p) = v.name.strip_suffix("_avg_reward") {
+                let probe = |slot| Probe { component: ci, slot };
+                if let (Some(a), Some(nq), Some(act)) = (
+                    output_slot(&v.name),
+                    output_slot(&format!("{p}_null_q")),
+                    output_slot(&format!("{p}_active_share")),
+                ) {
+                    learners.push(LearnerProbe {
+                        component: c.name.clone(),
+                        prefix: p.to_owned(),
+                        avg_reward: probe(a),
+                        null_q: probe(nq),
+                        active_share: probe(act),
+                        reward: output_slot(&format!("{p}_reward")).map(probe),
+                        control_level: output_slot(&format!("cl_{p}")).map(probe),
+                    });
+                }
+            }
+            match v.ty {
+                VarType::Integer if !v.is_enumeration => {
+                    if let Some(s) = output_slot(&v.name) {
+                        integers.push((format!("{}.{}", c.name, v.name), Probe { component: ci, slot: s }));
+                    }
+                }
+                VarType::Boolean => {
+                    if let Some(s) = output_slot(&v.name) {
+                        booleans.push((format!("{}.{}", c.name, v.name), Probe { component: ci, slot: s }));
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+
+    // Seeds: every Integer parameter named `seed`.
+    let mut seeds = Vec::new();
+    for (ci, c) in plan.components.iter().enumerate() {
+        let md = c.fmu.model_description();
+        if let Some(vi) = md
+            .variables
+            .iter()
+            .position(|v| v.name == "seed" && v.ty == VarType::Integer && v.causality == Causality::Parameter)
+        {
+            let base = c
+                .parameters
+                .iter()
+                .find(|(i, _)| *i == vi)
+                .and_then(|(_, v)| match v {
+                    Value::Integer(s) => Some(*s),
+                    _ => None,
+                })
+                .or_else(|| match md.variables[vi].start {
+                    Some(Value::Integer(s)) => Some(s),
+                    _ => None,
+                })
+                .unwrap_or(0);
+            seeds.push((ci, vi, base));
+        }
+    }
+
+    if let Some(dir) = &cfg.output {
+        fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    }
+
+    let engine = Engine {
+        plan: &plan,
+        schedule,
+        algorithm: cfg.algorithm,
+        layout,
+        input_sources,
+        columns,
+        learners,
+        integers,
+        booleans,
+        seeds,
+        seed_base: cfg.seed,
+        decimate: cfg.decimate,
+        output: cfg.output.clone(),
+        column_names: column_names.clone(),
+        keep_series: cfg.keep_series,
+        log_fmi_calls: cfg.log_fmi_calls,
+        verbosity: cfg.verbosity,
+    };
+
+    let once_per_process = plan.components.iter().any(|c| {
+        c.fmu
+            .model_description()
+            .co_simulation
+            .as_ref()
+            .is_some_and(|cs| cs.can_be_instantiated_only_once_per_process)
+    });
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    let mut jobs = cfg.jobs.unwrap_or(cores).min(cfg.episodes).max(1);
+    if once_per_process && jobs > 1 {
+        eprintln!("warning: an FMU can be instantiated only once per process: episodes run one after another");
+        jobs = 1;
+    }
+    let progress = (cfg.progress && std::io::stderr().is_terminal()).then(|| {
+        let bar = indicatif::ProgressBar::new(schedule.len() * cfg.episodes as u64);
+        if let Ok(style) = indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% {pos}/{len} steps, eta {eta}") {
+            bar.set_style(style);
+        }
+        bar
+    });
+
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let cancel = AtomicBool::new(false);
+    let results: Mutex<Vec<Result<EpisodeResult>>> = Mutex::new(Vec::new());
+    std::thread::scope(|s| {
+        for _ in 0..jobs {
+            s.spawn(|| loop {
+                let e = next.fetch_add(1, Ordering::SeqCst);
+                if e >= cfg.episodes || cancel.load(Ordering::Relaxed) {
+                    break;
+                }
+                let r = engine.run_episode(e, &cancel, progress.as_ref());
+                if r.is_err() {
+                    cancel.store(true, Ordering::Relaxed);
+                }
+                if let Ok(mut g) = results.lock() {
+                    g.push(r);
+                }
+            });
+        }
+    });
+    if let Some(p) = &progress {
+        p.finish_and_clear();
+    }
+    let mut episodes = Vec::new();
+    let mut first_err: Option<Error> = None;
+    for r in results.into_inner().unwrap_or_default() {
+        match r {
+            Ok(ep) => episodes.push(ep),
+            Err(Error::Other(m)) if m.starts_with("cancelled") => {}
+            Err(e) => {
+                first_err.get_or_insert(e);
+            }
+        }
+    }
+    if let Some(e) = first_err {
+        return Err(e);
+    }
+    episodes.sort_by_key(|e| e.episode);
+
+    let result = RunResult {
+        system: loaded.description.name.clone(),
+        algorithm: cfg.algorithm,
+        start_time: t0,
+        stop_time: stop,
+        step: h,
+        steps: schedule.len(),
+        order: plan.order.iter().map(|&i| plan.components[i].name.clone()).collect(),
+        delayed_connections: plan
+            .delayed
+            .iter()
+            .map(|&i| {
+                let c = plan.connections[i];
+                format!("{} -> {}", plan.endpoint_name(c.from), plan.endpoint_name(c.to))
+            })
+            .collect(),
+        warnings: plan.warnings.clone(),
+        columns: column_names,
+        wall_seconds: started.elapsed().as_secs_f64(),
+        episodes,
+    };
+    if let Some(dir) = &cfg.output {
+        let path = dir.join("summary.json");
+        let text = serde_json::to_string_pretty(&result).map_err(|e| Error::Other(format!("summary.json: {e}")))?;
+        fs::write(&path, text + "\n").map_err(|e| Error::io(&path, e))?;
+    }
+    Ok(result)
+}
+
+fn slot_of_get(layout: &[(usize, u32, VarType)], vi: usize) -> Option<usize> {
+    layout.iter().position(|&(v, _, _)| v == vi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Schedule;
+
+    fn check(t0: f64, h: f64, stop: f64, steps: u64, last: f64) {
+        let s = Schedule::new(t0, h, stop).unwrap();
+        assert_eq!(s.len(), steps, "({t0}, {h}, {stop})");
+        let (t, size) = s.step(steps - 1);
+        assert_eq!(s.end(steps - 1), stop, "the last step ends exactly at the stop time");
+        assert!((size - last).abs() < 1e-12, "last step {size}, want {last}");
+        assert!((t + size - stop).abs() < 1e-12);
+        for k in 0..steps.saturating_sub(1) {
+            assert_eq!(s.step(k), (t0 + k as f64 * h, h), "t_k = t0 + k·h exactly");
+        }
+    }
+
+    #[test]
+    fn step_points() {
+        check(0.0, 1.0, 10.0, 10, 1.0);
+        check(0.0, 1.0, 100_000.0, 100_000, 1.0);
+        check(0.0, 0.1, 1.0, 10, 0.1);
+        check(0.0, 0.1, 0.3, 3, 0.1);
+        check(0.0, 0.3, 1.0, 4, 0.1);
+        check(2.0, 0.5, 3.2, 3, 0.2);
+        check(0.0, 2.0, 1.0, 1, 1.0);
+        check(5.0, 0.25, 6.0, 4, 0.25);
+        assert!(Schedule::new(0.0, 0.0, 1.0).is_err());
+        assert!(Schedule::new(0.0, -1.0, 1.0).is_err());
+        assert!(Schedule::new(1.0, 0.1, 1.0).is_err());
+        assert!(Schedule::new(0.0, f64::NAN, 1.0).is_err());
+    }
+
+    #[test]
+    fn exact_multiples_pass_the_nominal_step() {
+        // 100 steps of 0.01: every step, the last one included, gets h itself when t0 + n·h == stop.
+        let s = Schedule::new(0.0, 0.5, 50.0).unwrap();
+        assert_eq!(s.step(99), (49.5, 0.5));
+    }
+}

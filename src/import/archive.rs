@@ -1,0 +1,128 @@
+//! Safe extraction of an FMU (or SSP) zip archive into a private temporary directory.
+
+use std::fs;
+use std::io;
+use std::path::{Component, Path, PathBuf};
+
+use tempfile::TempDir;
+
+use crate::error::ImportError;
+
+/// Validates one entry name of an archive and returns the relative path it may be extracted to.
+///
+/// Rejected: absolute names (`/x`, `C:\x`, `\\server`), any `..` component, backslashes (the FMI
+/// standard requires forward slashes), and empty or NUL-containing names. `.` components are
+/// dropped.
+pub fn checked_entry_path(name: &str) -> Result<PathBuf, String> {
+    if name.is_empty() {
+        return Err("empty entry name".into());
+    }
+    if name.contains('\0') {
+        return Err(format!("entry name {name:?} contains a NUL byte"));
+    }
+    if name.contains('\\') {
+        return Err(format!("entry name {name:?} contains a backslash"));
+    }
+    let bytes = name.as_bytes();
+    if name.starts_with('/') || (bytes.len() >= 2 && bytes[1] == b':') {
+        return Err(format!("entry name {name:?} is an absolute path"));
+    }
+    let mut out = PathBuf::new();
+    for comp in Path::new(name).components() {
+        match comp {
+            Component::Normal(c) => out.push(c),
+            Component::CurDir => {}
+            Component::ParentDir => {
+                return Err(format!("entry name {name:?} leaves the archive (`..`)"));
+            }
+            Component::RootDir | Component::Prefix(_) => {
+                return Err(format!("entry name {name:?} is an absolute path"));
+            }
+        }
+    }
+    if out.as_os_str().is_empty() {
+        return Err(format!("entry name {name:?} names no file"));
+    }
+    Ok(out)
+}
+
+/// Extracts `archive` into a new temporary directory (removed when the returned value drops).
+pub fn extract(archive: &Path) -> Result<TempDir, ImportError> {
+    let file = fs::File::open(archive).map_err(|e| ImportError::Io {
+        path: archive.to_owned(),
+        source: e,
+    })?;
+    let mut zip = zip::ZipArchive::new(io::BufReader::new(file)).map_err(|e| ImportError::NotZip {
+        path: archive.to_owned(),
+        reason: e.to_string(),
+    })?;
+    let dir = tempfile::Builder::new()
+        .prefix("uris-fmu-")
+        .tempdir()
+        .map_err(|e| ImportError::Io {
+            path: std::env::temp_dir(),
+            source: e,
+        })?;
+    let bad = |reason: String| ImportError::BadArchive {
+        path: archive.to_owned(),
+        reason,
+    };
+    for i in 0..zip.len() {
+        let mut entry = zip.by_index(i).map_err(|e| bad(e.to_string()))?;
+        let name = entry.name().to_owned();
+        let rel = checked_entry_path(&name).map_err(bad)?;
+        if entry.is_symlink() {
+            return Err(bad(format!("entry {name:?} is a symbolic link")));
+        }
+        let target = dir.path().join(&rel);
+        if entry.is_dir() {
+            fs::create_dir_all(&target).map_err(|e| ImportError::Io {
+                path: target.clone(),
+                source: e,
+            })?;
+            continue;
+        }
+        if let Some(parent) = target.parent() {
+            fs::create_dir_all(parent).map_err(|e| ImportError::Io {
+                path: parent.to_owned(),
+                source: e,
+            })?;
+        }
+        let mut out = fs::File::create(&target).map_err(|e| ImportError::Io {
+            path: target.clone(),
+            source: e,
+        })?;
+        io::copy(&mut entry, &mut out).map_err(|e| bad(format!("entry {name:?}: {e}")))?;
+    }
+    Ok(dir)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::checked_entry_path;
+
+    fn check(name: &str, ok: Option<&str>) {
+        let got = checked_entry_path(name);
+        match ok {
+            Some(p) => assert_eq!(got.as_deref().ok(), Some(std::path::Path::new(p)), "{name}"),
+            None => assert!(got.is_err(), "{name} should be rejected, got {got:?}"),
+        }
+    }
+
+    #[test]
+    fn entry_names() {
+        check("modelDescription.xml", Some("modelDescription.xml"));
+        check("binaries/linux64/a.so", Some("binaries/linux64/a.so"));
+        check("./resources/x.json", Some("resources/x.json"));
+        check("resources/", Some("resources"));
+        check("../evil.so", None);
+        check("resources/../../evil", None);
+        check("a/..", None);
+        check("/etc/passwd", None);
+        check("C:/windows", None);
+        check("binaries\\win64\\a.dll", None);
+        check("", None);
+        check(".", None);
+        check("a\0b", None);
+    }
+}

@@ -1,0 +1,130 @@
+//! `dlopen` of an FMU binary and the table of its `fmi2*` functions.
+
+use std::ffi::{CStr, CString};
+use std::os::raw::{c_char, c_int, c_void};
+use std::path::Path;
+
+use fmi2::types::*;
+
+/// Why a library could not be used.
+pub enum LoadError {
+    Open(String),
+    MissingSymbol(&'static str),
+}
+
+macro_rules! fmi2_functions {
+    ($( $field:ident : $sym:literal => fn($($arg:ty),*) $(-> $ret:ty)? ; )*) => {
+        /// Every function of the FMI 2.0 common and Co-Simulation sets. Statuses are returned as
+        /// `c_int` (converted with [`fmi2Status::from_raw`]) so that an out-of-range value from a
+        /// faulty FMU is not undefined behaviour.
+        #[allow(non_snake_case)]
+        pub struct Functions {
+            $( pub $field: unsafe extern "C" fn($($arg),*) $(-> $ret)?, )*
+        }
+
+        impl Functions {
+            /// Resolves every symbol; the first missing one is named in the error.
+            ///
+            /// # Safety
+            /// `handle` must be a live handle returned by `dlopen`.
+            unsafe fn resolve(handle: *mut c_void) -> Result<Self, LoadError> {
+                Ok(Self {
+                    $( $field: {
+                        let name = concat!($sym, "\0");
+                        let p = libc::dlsym(handle, name.as_ptr().cast::<c_char>());
+                        if p.is_null() {
+                            return Err(LoadError::MissingSymbol($sym));
+                        }
+                        std::mem::transmute::<*mut c_void, unsafe extern "C" fn($($arg),*) $(-> $ret)?>(p)
+                    }, )*
+                })
+            }
+        }
+    };
+}
+
+fmi2_functions! {
+    get_types_platform: "fmi2GetTypesPlatform" => fn() -> *const c_char;
+    get_version: "fmi2GetVersion" => fn() -> *const c_char;
+    set_debug_logging: "fmi2SetDebugLogging" => fn(fmi2Component, fmi2Boolean, usize, *const fmi2String) -> c_int;
+    instantiate: "fmi2Instantiate" => fn(fmi2String, c_int, fmi2String, fmi2String, *const fmi2CallbackFunctions, fmi2Boolean, fmi2Boolean) -> fmi2Component;
+    free_instance: "fmi2FreeInstance" => fn(fmi2Component);
+    setup_experiment: "fmi2SetupExperiment" => fn(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean, fmi2Real) -> c_int;
+    enter_initialization_mode: "fmi2EnterInitializationMode" => fn(fmi2Component) -> c_int;
+    exit_initialization_mode: "fmi2ExitInitializationMode" => fn(fmi2Component) -> c_int;
+    terminate: "fmi2Terminate" => fn(fmi2Component) -> c_int;
+    reset: "fmi2Reset" => fn(fmi2Component) -> c_int;
+    get_real: "fmi2GetReal" => fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2Real) -> c_int;
+    get_integer: "fmi2GetInteger" => fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2Integer) -> c_int;
+    get_boolean: "fmi2GetBoolean" => fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2Boolean) -> c_int;
+    get_string: "fmi2GetString" => fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2String) -> c_int;
+    set_real: "fmi2SetReal" => fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Real) -> c_int;
+    set_integer: "fmi2SetInteger" => fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Integer) -> c_int;
+    set_boolean: "fmi2SetBoolean" => fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Boolean) -> c_int;
+    set_string: "fmi2SetString" => fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2String) -> c_int;
+    get_fmu_state: "fmi2GetFMUstate" => fn(fmi2Component, *mut fmi2FMUstate) -> c_int;
+    set_fmu_state: "fmi2SetFMUstate" => fn(fmi2Component, fmi2FMUstate) -> c_int;
+    free_fmu_state: "fmi2FreeFMUstate" => fn(fmi2Component, *mut fmi2FMUstate) -> c_int;
+    serialized_fmu_state_size: "fmi2SerializedFMUstateSize" => fn(fmi2Component, fmi2FMUstate, *mut usize) -> c_int;
+    serialize_fmu_state: "fmi2SerializeFMUstate" => fn(fmi2Component, fmi2FMUstate, *mut fmi2Byte, usize) -> c_int;
+    deserialize_fmu_state: "fmi2DeSerializeFMUstate" => fn(fmi2Component, *const fmi2Byte, usize, *mut fmi2FMUstate) -> c_int;
+    get_directional_derivative: "fmi2GetDirectionalDerivative" => fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2ValueReference, usize, *const fmi2Real, *mut fmi2Real) -> c_int;
+    set_real_input_derivatives: "fmi2SetRealInputDerivatives" => fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Integer, *const fmi2Real) -> c_int;
+    get_real_output_derivatives: "fmi2GetRealOutputDerivatives" => fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Integer, *mut fmi2Real) -> c_int;
+    do_step: "fmi2DoStep" => fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> c_int;
+    cancel_step: "fmi2CancelStep" => fn(fmi2Component) -> c_int;
+    get_status: "fmi2GetStatus" => fn(fmi2Component, c_int, *mut c_int) -> c_int;
+    get_real_status: "fmi2GetRealStatus" => fn(fmi2Component, c_int, *mut fmi2Real) -> c_int;
+    get_integer_status: "fmi2GetIntegerStatus" => fn(fmi2Component, c_int, *mut fmi2Integer) -> c_int;
+    get_boolean_status: "fmi2GetBooleanStatus" => fn(fmi2Component, c_int, *mut fmi2Boolean) -> c_int;
+    get_string_status: "fmi2GetStringStatus" => fn(fmi2Component, c_int, *mut fmi2String) -> c_int;
+}
+
+/// A loaded FMU binary; `dlclose`d on drop (after every instance, which hold an `Arc` to it).
+pub struct Library {
+    handle: *mut c_void,
+    pub functions: Functions,
+}
+
+// SAFETY: the handle is only used by `dlclose` on drop; the function pointers are plain code
+// addresses. Whether the FMU itself may be called from several threads is the FMU's contract
+// (FMI 2.0 requires independent instances to be usable concurrently unless
+// canBeInstantiatedOnlyOncePerProcess); each `Instance` is used by one thread at a time.
+unsafe impl Send for Library {}
+unsafe impl Sync for Library {}
+
+impl Library {
+    pub fn open(path: &Path) -> Result<Self, LoadError> {
+        let c_path = CString::new(path.as_os_str().as_encoded_bytes())
+            .map_err(|_| LoadError::Open("path contains a NUL byte".into()))?;
+        // SAFETY: a valid NUL-terminated path; dlerror is read immediately after.
+        unsafe {
+            let handle = libc::dlopen(c_path.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL);
+            if handle.is_null() {
+                let err = libc::dlerror();
+                let msg = if err.is_null() {
+                    "dlopen failed".to_owned()
+                } else {
+                    CStr::from_ptr(err).to_string_lossy().into_owned()
+                };
+                return Err(LoadError::Open(msg));
+            }
+            match Functions::resolve(handle) {
+                Ok(functions) => Ok(Self { handle, functions }),
+                Err(e) => {
+                    libc::dlclose(handle);
+                    Err(e)
+                }
+            }
+        }
+    }
+}
+
+impl Drop for Library {
+    fn drop(&mut self) {
+        // SAFETY: the handle came from dlopen and no instance is alive (they own an Arc).
+        unsafe {
+            libc::dlclose(self.handle);
+        }
+    }
+}

@@ -1,0 +1,252 @@
+//! Recording: the CSV of selected variables, the per-episode statistics behind the run summary.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::io::Write;
+
+use serde::Serialize;
+
+/// Where a recorded or summarised value lives: component and position in its sample buffer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Probe {
+    pub component: usize,
+    pub slot: usize,
+}
+
+/// Appends `v` to `line` as the shortest text that parses back to the same double.
+pub fn push_f64(line: &mut String, v: f64) {
+    let integral = v.is_finite() && v == v.trunc() && v.abs() < 1e15 && !(v == 0.0 && v.is_sign_negative());
+    if integral {
+        let _ = write!(line, "{}", v as i64);
+    } else {
+        let _ = write!(line, "{v:?}");
+    }
+}
+
+/// Streaming CSV writer: a `time` column then one column per recorded variable.
+pub struct CsvWriter<W: Write> {
+    out: W,
+    line: String,
+    cell: String,
+}
+
+impl<W: Write> CsvWriter<W> {
+    pub fn new(mut out: W, columns: &[String]) -> std::io::Result<Self> {
+        let mut header = String::from("time");
+        for c in columns {
+            header.push(',');
+            header.push_str(c);
+        }
+        header.push('\n');
+        out.write_all(header.as_bytes())?;
+        Ok(Self {
+            out,
+            line: String::with_capacity(64 * (columns.len() + 1)),
+            cell: String::new(),
+        })
+    }
+
+    pub fn row(&mut self, time: f64, values: &[f64]) -> std::io::Result<()> {
+        self.line.clear();
+        for (i, &v) in std::iter::once(&time).chain(values).enumerate() {
+            if i > 0 {
+                self.line.push(',');
+            }
+            self.cell.clear();
+            push_f64(&mut self.cell, v);
+            self.line.push_str(&self.cell);
+        }
+        self.line.push('\n');
+        self.out.write_all(self.line.as_bytes())
+    }
+
+    pub fn finish(mut self) -> std::io::Result<W> {
+        self.out.flush()?;
+        Ok(self.out)
+    }
+}
+
+/// One learner found by its output names: `{p}_avg_reward`, `{p}_null_q`, `{p}_active_share`,
+/// with `{p}_reward` and, when present, the control level `cl_{p}` (a step counts as active when
+/// it is > 0).
+#[derive(Clone, Debug)]
+pub struct LearnerProbe {
+    pub component: String,
+    pub prefix: String,
+    pub avg_reward: Probe,
+    pub null_q: Probe,
+    pub active_share: Probe,
+    pub reward: Option<Probe>,
+    pub control_level: Option<Probe>,
+}
+
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct LearnerSummary {
+    /// `{p}_avg_reward` at the end of the run (average over its last active iterations).
+    pub avg_reward: f64,
+    /// `{p}_null_q` at the end: share of table entries never updated.
+    pub null_q: f64,
+    /// `{p}_active_share` at the end: share of iterations in which the learner was active.
+    pub active_share: f64,
+    /// Mean of `{p}_reward` over the steps in which the learner was active (`cl_{p}` > 0).
+    pub mean_reward_active: Option<f64>,
+    pub active_steps: u64,
+}
+
+/// Statistics of one episode, from variable names only.
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct EpisodeSummary {
+    pub steps: u64,
+    /// `component.prefix` -> learner figures.
+    pub learners: BTreeMap<String, LearnerSummary>,
+    /// Final value of every Integer output (`vehicle.collisions`).
+    pub integers_final: BTreeMap<String, i64>,
+    /// Share of steps (after each step, t0 excluded) in which each Boolean output was true.
+    pub booleans_true_share: BTreeMap<String, f64>,
+}
+
+/// Accumulates an [`EpisodeSummary`] step by step.
+pub struct SummaryAccumulator {
+    pub learners: Vec<LearnerProbe>,
+    pub integers: Vec<(String, Probe)>,
+    pub booleans: Vec<(String, Probe)>,
+    reward_sum: Vec<f64>,
+    reward_n: Vec<u64>,
+    true_n: Vec<u64>,
+    steps: u64,
+}
+
+impl SummaryAccumulator {
+    #[must_use]
+    pub fn new(learners: Vec<LearnerProbe>, integers: Vec<(String, Probe)>, booleans: Vec<(String, Probe)>) -> Self {
+        Self {
+            reward_sum: vec![0.0; learners.len()],
+            reward_n: vec![0; learners.len()],
+            true_n: vec![0; booleans.len()],
+            learners,
+            integers,
+            booleans,
+            steps: 0,
+        }
+    }
+
+    /// Called after every step with a reader of the current sample values.
+    pub fn step(&mut self, value: impl Fn(Probe) -> f64) {
+        self.steps += 1;
+        for (i, l) in self.learners.iter().enumerate() {
+            let active = l.control_level.is_none_or(|p| value(p) > 0.0);
+            if let (true, Some(r)) = (active, l.reward) {
+                self.reward_sum[i] += value(r);
+                self.reward_n[i] += 1;
+            }
+        }
+        for (i, (_, p)) in self.booleans.iter().enumerate() {
+            if value(*p) != 0.0 {
+                self.true_n[i] += 1;
+            }
+        }
+    }
+
+    #[must_use]
+    pub fn finish(&self, value: impl Fn(Probe) -> f64) -> EpisodeSummary {
+        let mut s = EpisodeSummary {
+            steps: self.steps,
+            ..EpisodeSummary::default()
+        };
+        for (i, l) in self.learners.iter().enumerate() {
+            s.learners.insert(
+                format!("{}.{}", l.component, l.prefix),
+                LearnerSummary {
+                    avg_reward: value(l.avg_reward),
+                    null_q: value(l.null_q),
+                    active_share: value(l.active_share),
+                    mean_reward_active: (self.reward_n[i] > 0).then(|| self.reward_sum[i] / self.reward_n[i] as f64),
+                    active_steps: self.reward_n[i],
+                },
+            );
+        }
+        for (name, p) in &self.integers {
+            s.integers_final.insert(name.clone(), value(*p) as i64);
+        }
+        for (i, (name, _)) in self.booleans.iter().enumerate() {
+            let share = if self.steps == 0 { 0.0 } else { self.true_n[i] as f64 / self.steps as f64 };
+            s.booleans_true_share.insert(name.clone(), share);
+        }
+        s
+    }
+}
+
+/// The short text summary printed at the end of a run.
+#[must_use]
+pub fn format_summary(episodes: &[(usize, &EpisodeSummary)]) -> String {
+    let mut out = String::new();
+    for (k, s) in episodes {
+        let _ = writeln!(out, "episode {k}: {} steps", s.steps);
+        if !s.learners.is_empty() {
+            let _ = writeln!(out, "  {:<18} {:>11} {:>12} {:>8} {:>10}", "learner", "avg reward", "mean reward", "null Q", "active");
+            for (name, l) in &s.learners {
+                let mean = l.mean_reward_active.map_or_else(|| "-".to_owned(), |m| format!("{m:.3}"));
+                let _ = writeln!(
+                    out,
+                    "  {:<18} {:>11.3} {:>12} {:>7.1}% {:>9.1}%",
+                    name,
+                    l.avg_reward,
+                    mean,
+                    100.0 * l.null_q,
+                    100.0 * l.active_share
+                );
+            }
+        }
+        for (name, v) in &s.integers_final {
+            let _ = writeln!(out, "  {name} = {v}");
+        }
+        for (name, v) in &s.booleans_true_share {
+            let _ = writeln!(out, "  {name}: true {:.1}% of steps", 100.0 * v);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn floats_round_trip() {
+        for v in [0.0, 1.0, -2.0, 0.1, 1e-300, 123456.789, 1e20, f64::MIN_POSITIVE, -0.0] {
+            let mut s = String::new();
+            push_f64(&mut s, v);
+            let back: f64 = s.parse().unwrap();
+            assert_eq!(back.to_bits(), v.to_bits(), "{v} -> {s}");
+        }
+    }
+
+    #[test]
+    fn summary_counts_active_rewards_and_true_shares() {
+        let p = |slot| Probe { component: 0, slot };
+        let learner = LearnerProbe {
+            component: "c".into(),
+            prefix: "oa_h".into(),
+            avg_reward: p(0),
+            null_q: p(1),
+            active_share: p(2),
+            reward: Some(p(3)),
+            control_level: Some(p(4)),
+        };
+        let mut acc = SummaryAccumulator::new(vec![learner], vec![("v.collisions".into(), p(5))], vec![("v.seen".into(), p(6))]);
+        // (reward, control level, seen)
+        for (r, cl, seen) in [(-1.0, 1.0, 1.0), (-3.0, 0.0, 0.0), (-2.0, 0.5, 1.0), (0.0, 0.0, 0.0)] {
+            let row = [0.0, 0.0, 0.0, r, cl, 0.0, seen];
+            acc.step(|q| row[q.slot]);
+        }
+        let last = [-1.5, 0.25, 0.5, 0.0, 0.0, 3.0, 0.0];
+        let s = acc.finish(|q| last[q.slot]);
+        let l = &s.learners["c.oa_h"];
+        assert_eq!(l.mean_reward_active, Some(-1.5));
+        assert_eq!(l.active_steps, 2);
+        assert_eq!((l.avg_reward, l.null_q, l.active_share), (-1.5, 0.25, 0.5));
+        assert_eq!(s.integers_final["v.collisions"], 3);
+        assert_eq!(s.booleans_true_share["v.seen"], 0.5);
+        assert_eq!(s.steps, 4);
+    }
+}

@@ -1,0 +1,79 @@
+//! A typed scalar value: start values, parameter values, command-line `--param` values.
+
+use std::fmt;
+
+use fmi2::VarType;
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+    String(String),
+}
+
+impl Value {
+    #[must_use]
+    pub fn ty(&self) -> VarType {
+        match self {
+            Self::Real(_) => VarType::Real,
+            Self::Integer(_) => VarType::Integer,
+            Self::Boolean(_) => VarType::Boolean,
+            Self::String(_) => VarType::String,
+        }
+    }
+
+    /// Parses `text` as a value of type `ty` (`true`/`false`/`1`/`0` for Boolean).
+    pub fn parse(ty: VarType, text: &str) -> Result<Self, String> {
+        let t = text.trim();
+        match ty {
+            VarType::Real => t
+                .parse::<f64>()
+                .map(Self::Real)
+                .map_err(|_| format!("{text:?} is not a Real")),
+            VarType::Integer => t
+                .parse::<i32>()
+                .map(Self::Integer)
+                .map_err(|_| format!("{text:?} is not an Integer")),
+            VarType::Boolean => match t {
+                "true" | "1" => Ok(Self::Boolean(true)),
+                "false" | "0" => Ok(Self::Boolean(false)),
+                _ => Err(format!("{text:?} is not a Boolean (true/false)")),
+            },
+            VarType::String => Ok(Self::String(text.to_owned())),
+        }
+    }
+
+    /// The value as f64 for recording (Boolean 0/1); `None` for strings.
+    #[must_use]
+    pub fn as_f64(&self) -> Option<f64> {
+        match self {
+            Self::Real(v) => Some(*v),
+            Self::Integer(v) => Some(f64::from(*v)),
+            Self::Boolean(v) => Some(if *v { 1.0 } else { 0.0 }),
+            Self::String(_) => None,
+        }
+    }
+}
+
+impl fmt::Display for Value {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Real(v) => write!(f, "{v}"),
+            Self::Integer(v) => write!(f, "{v}"),
+            Self::Boolean(v) => write!(f, "{v}"),
+            Self::String(v) => write!(f, "{v:?}"),
+        }
+    }
+}
+
+/// Lower-case FMI name of a type, for messages.
+#[must_use]
+pub fn type_name(ty: VarType) -> &'static str {
+    match ty {
+        VarType::Real => "Real",
+        VarType::Integer => "Integer",
+        VarType::Boolean => "Boolean",
+        VarType::String => "String",
+    }
+}
