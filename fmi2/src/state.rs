@@ -94,7 +94,7 @@ impl<'a> Reader<'a> {
     fn len(&mut self, elem: usize) -> Result<usize, String> {
         let n = self.u64()?;
         let n = usize::try_from(n).map_err(|_| "serialized state corrupt: length".to_string())?;
-        if n.checked_mul(elem).map_or(true, |b| b > self.data.len()) {
+        if !matches!(n.checked_mul(elem), Some(b) if b <= self.data.len()) {
             return Err(format!("serialized state truncated: sequence of {n} items"));
         }
         Ok(n)
