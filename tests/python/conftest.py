@@ -6,6 +6,7 @@ command that makes it.
 
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
 import sys
@@ -25,7 +26,8 @@ from fmpy.fmi2 import (  # noqa: E402
     fmi2CallbackLoggerTYPE,
 )
 
-FMU_DIR = REPO / "target" / "fmu"
+# URIS_FMU_DIR points the tests at other archives (default: what `uris pack` writes)
+FMU_DIR = Path(os.environ.get("URIS_FMU_DIR", REPO / "target" / "fmu"))
 PACK = "run `cargo run --release -- pack` (or scripts/test) first"
 FMUS_SRC = Path(__file__).resolve().parent / "fmus"
 

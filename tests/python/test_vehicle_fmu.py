@@ -202,12 +202,16 @@ def test_damaged_serialized_state_is_an_error(slave_factory, vehicle_fmu, damage
 
 
 def test_same_seed_bit_identical_different_seeds_differ(slave_factory, vehicle_fmu):
-    runs = {}
+    runs, names = {}, None
     for name, seed in (("a", 11), ("b", 11), ("c", 12)):
         s = slave_factory(vehicle_fmu, name)
         s.initialize(seed=seed)
         runs[name] = run_steps(s, 0.0, 60)
+        names = s.outputs()
     assert runs["a"] == runs["b"]
-    sonars = [s.outputs().index(n) for n in ("sonar_0", "sonar_90", "sonar_down")]
-    differ = sum(runs["a"][k][i] != runs["c"][k][i] for k in range(60) for i in sonars)
-    assert differ > 0.5 * 60 * len(sonars), "noise of another seed must change most sonar samples"
+    # sonars with an echo carry noise; without one they read exactly the 6 m maximum range
+    sonars = [names.index(n) for n in ("sonar_0", "sonar_40", "sonar_m40", "sonar_90", "sonar_m90", "sonar_180", "sonar_down")]
+    echoes = [(k, i) for k in range(60) for i in sonars if struct.unpack("<d", runs["a"][k][i])[0] < 5.9]
+    assert len(echoes) >= 60, "too few echoes to see the noise"
+    differ = sum(runs["a"][k][i] != runs["c"][k][i] for k, i in echoes)
+    assert differ >= 0.9 * len(echoes), f"another seed changed only {differ} of {len(echoes)} echo samples"
