@@ -589,7 +589,8 @@ pub unsafe fn setup_experiment<M: Model>(
             f("fmi2SetupExperiment", mask::SETUP_EXPERIMENT),
             &mut |inst| {
                 let start = finite("startTime", start_time)?;
-                let stop = if stop_time_defined != fmi2False {
+                // Some importers say "defined" with +inf to mean "no stop time".
+                let stop = if stop_time_defined != fmi2False && stop_time != f64::INFINITY {
                     Some(finite("stopTime", stop_time)?)
                 } else {
                     None
