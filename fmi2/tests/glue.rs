@@ -135,7 +135,7 @@ impl Fmu {
         }
     }
     fn new(kind: c_int) -> Self {
-        Self::try_new(kind, &the_guid(), Some("file:///tmp/res"), true)
+        Self::try_new(kind, &the_guid(), Some("file:///fmu/resources"), true)
             .0
             .expect("instantiates")
     }
@@ -435,7 +435,7 @@ fn instantiate_checks() {
 #[test]
 fn resource_location() {
     // A file: URI reaches the model, anything else is a warning and no resource directory.
-    let (f, _) = Fmu::try_new(CS, &the_guid(), Some("file:///tmp/a%20b/"), true);
+    let (f, _) = Fmu::try_new(CS, &the_guid(), Some("file:///fmu/a%20b/"), true);
     let f = f.unwrap();
     assert!(f.messages().is_empty(), "{:?}", f.messages());
     let (f, _) = Fmu::try_new(CS, &the_guid(), Some("http://example.org/r"), true);
