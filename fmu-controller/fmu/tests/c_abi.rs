@@ -3,7 +3,6 @@
 //! a corrupt table file is an error and not a crash, FMU state round trips.
 
 use std::ffi::{CStr, CString};
-use std::path::PathBuf;
 use std::ptr::{null, null_mut};
 
 use fmi2::types::*;
@@ -119,10 +118,9 @@ fn sensors_at(k: usize) -> ([f64; 10], bool) {
     (r, visible)
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("uris-controller-cabi-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+/// A fresh directory, removed when the returned guard drops.
+fn scratch_dir() -> tempfile::TempDir {
+    tempfile::tempdir().expect("temporary directory")
 }
 
 #[test]
@@ -158,6 +156,8 @@ fn constant_sensors_give_set_points_in_range() {
 
 #[test]
 fn saved_tables_reload_to_identical_decisions() {
+    let dir = scratch_dir();
+    let scratch = |name: &str| dir.path().join(name);
     let path = scratch("trained.qtables");
     let trainer = Fmu::new("trainer");
     trainer.set_string(vr::Q_SAVE_FILE, path.to_str().unwrap());
@@ -198,6 +198,8 @@ fn saved_tables_reload_to_identical_decisions() {
 
 #[test]
 fn corrupt_or_missing_table_file_is_an_error_not_a_crash() {
+    let dir = scratch_dir();
+    let scratch = |name: &str| dir.path().join(name);
     let bad = scratch("corrupt.qtables");
     std::fs::write(&bad, "URIS-QTABLES 1\ntable oa_h 143 25\n1 2 3\n").unwrap();
     let missing = scratch("does-not-exist.qtables");

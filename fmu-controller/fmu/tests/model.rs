@@ -25,10 +25,9 @@ fn env() -> Environment {
     }
 }
 
-fn scratch(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("uris-controller-model-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+/// A fresh directory, removed when the returned guard drops.
+fn scratch_dir() -> tempfile::TempDir {
+    tempfile::tempdir().expect("temporary directory")
 }
 
 fn trained(steps: usize, save: &str) -> ControllerFmu {
@@ -57,6 +56,8 @@ fn trained(steps: usize, save: &str) -> ControllerFmu {
 
 #[test]
 fn load_reproduces_the_saved_tables_exactly() {
+    let dir = scratch_dir();
+    let scratch = |name: &str| dir.path().join(name);
     let path = scratch("exact.qtables");
     let path = path.to_str().unwrap();
     let log = Recorder::default();
@@ -78,6 +79,8 @@ fn load_reproduces_the_saved_tables_exactly() {
 
 #[test]
 fn load_errors_name_the_file_and_the_problem() {
+    let dir = scratch_dir();
+    let scratch = |name: &str| dir.path().join(name);
     let log = Recorder::default();
     let check = |path: &std::path::Path, want: &str| {
         let mut m = ControllerFmu::new(&env(), &log).unwrap();
