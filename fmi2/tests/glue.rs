@@ -437,9 +437,10 @@ fn resource_location() {
     // A file: URI reaches the model, anything else is a warning and no resource directory.
     let (f, _) = Fmu::try_new(CS, &the_guid(), Some("file:///fmu/a%20b/"), true);
     let f = f.unwrap();
-    assert!(f.messages().is_empty(), "{:?}", f.messages());
+    assert_eq!(f.messages(), ["resources in /fmu/a b"]);
     let (f, _) = Fmu::try_new(CS, &the_guid(), Some("http://example.org/r"), true);
     let f = f.unwrap();
+    assert!(!f.logged("resources in"));
     assert!(
         f.logged("is not a file: URI; no resources available"),
         "{:?}",

@@ -201,7 +201,14 @@ impl Model for Dummy {
     fn info() -> &'static ModelInfo {
         &INFO
     }
-    fn new(env: &Environment, _log: &dyn Logger) -> ModelResult<Self> {
+    fn new(env: &Environment, log: &dyn Logger) -> ModelResult<Self> {
+        if let Some(dir) = &env.resource_dir {
+            log.log(
+                LogLevel::Ok,
+                "logModel",
+                &format!("resources in {}", dir.display()),
+            );
+        }
         Ok(Self {
             tau: 1.0,
             k: 2.0,
