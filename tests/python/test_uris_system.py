@@ -14,6 +14,7 @@ from __future__ import annotations
 import csv
 import os
 import subprocess
+import sys
 import sysconfig
 from pathlib import Path
 
@@ -23,7 +24,7 @@ import pytest
 import ecos_run
 import libcosim_run
 import systems
-from fmpy_master import CoSimulation, Instance, run_uris
+from fmpy_master import REPO, CoSimulation, Instance, run_uris
 
 STEPS = 1000
 SEED = 7
@@ -100,19 +101,34 @@ def uris_jacobi(uris_bin, tmp_path_factory):
     )
 
 
-def test_jacobi_differs_from_gauss_seidel(uris_jacobi, fmpy_gauss_seidel):
-    """Otherwise the Jacobi comparisons below could not tell the data flows apart."""
-    n = min(len(uris_jacobi["time"]), len(fmpy_gauss_seidel["time"]))
-    assert np.any(uris_jacobi["vehicle.x"][:n] != fmpy_gauss_seidel["vehicle.x"][:n])
-
-
-def test_fmpy_jacobi_equals_uris_jacobi(uris_jacobi, vehicle_fmu, controller_fmu):
+@pytest.fixture(scope="module")
+def fmpy_jacobi(vehicle_fmu, controller_fmu):
     s = systems.uris(SEED, vehicle_fmu, controller_fmu)
     insts = [Instance(n, c.fmu, c.start_values) for n, c in s.components.items()]
     header, rows = CoSimulation(insts, s.connections, order=s.order, algorithm="jacobi").run(
         0.0, 1.0, STEPS, s.outputs()
     )
-    assert_same_trajectory(as_columns(header, rows), uris_jacobi, "fmpy (Jacobi) vs uris run --algorithm jacobi")
+    return as_columns(header, rows)
+
+
+def test_libcosim_and_ecos_equal_fmpy_jacobi(fmpy_jacobi, fmpy_gauss_seidel, vehicle_fmu, controller_fmu):
+    """The peers among themselves, whatever the master does."""
+    s = systems.uris(SEED, vehicle_fmu, controller_fmu)
+    header, rows = libcosim_run.run(s, 1.0, STEPS)
+    lc = as_columns(header, rows)
+    assert len(lc["time"]) == STEPS
+    assert_same_trajectory(lc, fmpy_jacobi, "libcosim vs fmpy (Jacobi)", first_row_b=1)
+    header, rows = ecos_run.run(s, 1.0, STEPS)
+    ec = as_columns(header, rows)
+    assert len(ec["time"]) == STEPS + 1
+    assert_same_trajectory(ec, fmpy_jacobi, "ecos vs fmpy (Jacobi)")
+    # Jacobi and Gauss-Seidel really differ, so these comparisons can tell the data flows apart
+    assert np.any(fmpy_jacobi["vehicle.x"] != fmpy_gauss_seidel["vehicle.x"])
+    assert np.ptp(fmpy_jacobi["vehicle.x"]) > 1.0
+
+
+def test_fmpy_jacobi_equals_uris_jacobi(uris_jacobi, fmpy_jacobi):
+    assert_same_trajectory(fmpy_jacobi, uris_jacobi, "fmpy (Jacobi) vs uris run --algorithm jacobi")
 
 
 def test_libcosim_equals_uris_jacobi(uris_jacobi, vehicle_fmu, controller_fmu):
@@ -124,6 +140,20 @@ def test_libcosim_equals_uris_jacobi(uris_jacobi, vehicle_fmu, controller_fmu):
 def test_ecos_equals_uris_jacobi(uris_jacobi, vehicle_fmu, controller_fmu):
     header, rows = ecos_run.run(systems.uris(SEED, vehicle_fmu, controller_fmu), 1.0, STEPS)
     assert_same_trajectory(as_columns(header, rows), uris_jacobi, "ecos vs uris run --algorithm jacobi")
+
+
+def test_fmpy_master_cli_writes_the_csv(vehicle_fmu, controller_fmu, fmpy_gauss_seidel, tmp_path):
+    out = tmp_path / "cli.csv"
+    r = subprocess.run(
+        [sys.executable, str(REPO / "scripts" / "fmpy_master.py"), "--steps", "50", "--step", "1",
+         "--seed", str(SEED), "--out", str(out), "--vehicle", str(vehicle_fmu), "--controller", str(controller_fmu)],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    assert r.returncode == 0, r.stdout + r.stderr
+    got = read_csv(out)
+    assert len(got["time"]) == 51
+    for k in KEY:
+        np.testing.assert_array_equal(got[k], fmpy_gauss_seidel[k][:51], err_msg=k)
 
 
 def libpython() -> str:
