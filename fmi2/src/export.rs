@@ -998,7 +998,9 @@ fn deserialize<M: Model>(inst: &Instance<M>, data: &[u8]) -> Result<Snapshot<M>,
         return Err("serialized state belongs to an instance of the other interface type".into());
     }
     let phase_bits = r.u32()?;
+    // A state is never taken in the Fatal state, so such bytes are corrupt too.
     let phase = Phase::from_bits(phase_bits)
+        .filter(|&p| p != Phase::Fatal)
         .ok_or_else(|| format!("serialized state corrupt: state {phase_bits}"))?;
     let time = r.f64()?;
     let start_time = r.f64()?;
