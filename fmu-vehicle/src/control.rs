@@ -6,8 +6,8 @@
 //! back-calculation: while a thruster saturates, the integrator is pulled towards the value that
 //! the achievable force corresponds to, with time constant `aw_tau`. Sway is not actuated.
 
-use crate::params::VehicleParams;
-use crate::thrusters::{command_for_thrust, saturate, PORT, STBD, VERT_PORT, VERT_STBD};
+use crate::params::Coefficients;
+use crate::thrusters::{saturate, thrust_for_force, PORT, STBD, VERT_PORT, VERT_STBD};
 
 /// Normalized velocity set-points, each in [−1, 1] (values outside are clamped).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -20,11 +20,12 @@ pub struct Setpoints {
     pub r: f64,
 }
 
-/// What the controller decides for one state: thruster commands and integrator rates.
+/// What the controller decides for one state: the steady thrust its commands ask of each
+/// thruster, and the integrator rates.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ControlOutput {
-    /// Commands in [−1, 1], indexed by `thrusters::PORT` etc.
-    pub commands: [f64; 4],
+    /// `thrust_of_command(command_i)` (N), indexed by `thrusters::PORT` etc.
+    pub thrust_targets: [f64; 4],
     /// Time derivative of the integrators (surge, heave, yaw).
     pub integrator_rates: [f64; 3],
 }
@@ -32,7 +33,8 @@ pub struct ControlOutput {
 /// The controller law; `nu` = (u, v, w, r), `integ` = the three integrator states.
 #[must_use]
 #[inline]
-pub fn control(p: &VehicleParams, sp: &Setpoints, nu: [f64; 4], integ: [f64; 3]) -> ControlOutput {
+pub fn control(c: &Coefficients, sp: &Setpoints, nu: [f64; 4], integ: [f64; 3]) -> ControlOutput {
+    let p = &c.p;
     let u_d = p.u_max * sp.u.clamp(-1.0, 1.0);
     let w_d = p.w_max * sp.w.clamp(-1.0, 1.0);
     let r_d = p.r_max * sp.r.clamp(-1.0, 1.0);
@@ -46,36 +48,29 @@ pub fn control(p: &VehicleParams, sp: &Setpoints, nu: [f64; 4], integ: [f64; 3])
     let f_w = ff_w + p.kp_w * e_w + p.ki_w * integ[1];
     let n_r = ff_r + p.kp_r * e_r + p.ki_r * integ[2];
 
-    let half_moment = n_r / (2.0 * p.thruster_arm);
+    let half_moment = n_r * c.inv_two_arm;
     let wanted = [
         f_u / 2.0 + half_moment,
         f_u / 2.0 - half_moment,
         f_w / 2.0,
         f_w / 2.0,
     ];
-    let mut commands = [0.0; 4];
+    let mut thrust_targets = [0.0; 4];
     let mut achieved = [0.0; 4];
     for i in 0..4 {
-        commands[i] = command_for_thrust(p, wanted[i]);
+        thrust_targets[i] = thrust_for_force(p, wanted[i]);
         achieved[i] = saturate(p, wanted[i]);
     }
     let f_u_sat = achieved[PORT] + achieved[STBD];
     let n_r_sat = p.thruster_arm * (achieved[PORT] - achieved[STBD]);
     let f_w_sat = achieved[VERT_PORT] + achieved[VERT_STBD];
 
-    let back = |e: f64, ki: f64, sat: f64, raw: f64| {
-        if ki > 0.0 {
-            e + (sat - raw) / (ki * p.aw_tau)
-        } else {
-            0.0
-        }
-    };
     ControlOutput {
-        commands,
+        thrust_targets,
         integrator_rates: [
-            back(e_u, p.ki_u, f_u_sat, f_u),
-            back(e_w, p.ki_w, f_w_sat, f_w),
-            back(e_r, p.ki_r, n_r_sat, n_r),
+            e_u + (f_u_sat - f_u) * c.aw_gain[0],
+            e_w + (f_w_sat - f_w) * c.aw_gain[1],
+            e_r + (n_r_sat - n_r) * c.aw_gain[2],
         ],
     }
 }

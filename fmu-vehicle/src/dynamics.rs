@@ -21,7 +21,7 @@
 //! (positive r).
 
 use crate::control::{control, Setpoints};
-use crate::params::VehicleParams;
+use crate::params::{Coefficients, VehicleParams};
 use crate::thrusters::{thrust_of_command, PORT, STBD, VERT_PORT, VERT_STBD};
 
 /// Number of continuous states.
@@ -130,37 +130,37 @@ pub fn thruster_forces(p: &VehicleParams, thrust: &[f64; 4]) -> [f64; 4] {
 /// ν̇ from M ν̇ + C(ν) ν + D(ν) ν + g = τ.
 #[must_use]
 #[inline]
-pub fn body_acceleration(p: &VehicleParams, nu: [f64; 4], tau: [f64; 4]) -> [f64; 4] {
+pub fn body_acceleration(c: &Coefficients, nu: [f64; 4], tau: [f64; 4]) -> [f64; 4] {
+    let p = &c.p;
     let [u, v, w, r] = nu;
-    let m11 = p.mass - p.x_udot;
-    let m22 = p.mass - p.y_vdot;
-    let m33 = p.mass - p.z_wdot;
-    let m66 = p.i_z - p.n_rdot;
+    let [m11, m22, _, _] = c.m;
     [
-        (tau[0] + m22 * v * r + (p.x_u + p.x_uu * u.abs()) * u) / m11,
-        (tau[1] - m11 * u * r + (p.y_v + p.y_vv * v.abs()) * v) / m22,
-        (tau[2] + (p.z_w + p.z_ww * w.abs()) * w - p.buoyancy_margin) / m33,
-        (tau[3] - (m22 - m11) * u * v + (p.n_r + p.n_rr * r.abs()) * r) / m66,
+        (tau[0] + m22 * v * r + (p.x_u + p.x_uu * u.abs()) * u) * c.inv_m[0],
+        (tau[1] - m11 * u * r + (p.y_v + p.y_vv * v.abs()) * v) * c.inv_m[1],
+        (tau[2] + (p.z_w + p.z_ww * w.abs()) * w - p.buoyancy_margin) * c.inv_m[2],
+        (tau[3] - (m22 - m11) * u * v + (p.n_r + p.n_rr * r.abs()) * r) * c.inv_m[3],
     ]
 }
 
 /// The time derivative of the full state. Pure, allocation-free; time does not appear.
+/// `c` holds the parameters with their derived values ([`Coefficients::new`]).
 #[must_use]
 #[inline]
-pub fn derivatives(p: &VehicleParams, s: &State, drive: &Drive) -> State {
-    let (commands, integ_rates) = match drive {
+pub fn derivatives(c: &Coefficients, s: &State, drive: &Drive) -> State {
+    let p: &VehicleParams = &c.p;
+    let (targets, integ_rates) = match drive {
         Drive::Setpoints(sp) => {
-            let out = control(p, sp, s.nu(), s.integ);
-            (out.commands, out.integrator_rates)
+            let out = control(c, sp, s.nu(), s.integ);
+            (out.thrust_targets, out.integrator_rates)
         }
-        Drive::Commands(c) => (*c, [0.0; 3]),
+        Drive::Commands(cmd) => (cmd.map(|x| thrust_of_command(p, x)), [0.0; 3]),
     };
     let mut thrust_rates = [0.0; 4];
     for i in 0..4 {
-        thrust_rates[i] = (thrust_of_command(p, commands[i]) - s.thrust[i]) / p.thruster_tau;
+        thrust_rates[i] = (targets[i] - s.thrust[i]) * c.inv_thruster_tau;
     }
     let tau = thruster_forces(p, &s.thrust);
-    let acc = body_acceleration(p, s.nu(), tau);
+    let acc = body_acceleration(c, s.nu(), tau);
     let (sin, cos) = s.psi.sin_cos();
     State {
         x: s.u * cos - s.v * sin,

@@ -185,6 +185,21 @@ impl Cylinder {
 }
 
 impl Obstacle {
+    /// `true` when `p` is farther than `margin` from the obstacle's bounding box (a cheap test
+    /// that lets contact checks skip the exact distance).
+    #[must_use]
+    #[inline]
+    pub fn far_from(&self, p: &V3, margin: f64) -> bool {
+        let (lo, hi) = match self {
+            Obstacle::Box(b) => (b.min, b.max),
+            Obstacle::Cylinder(c) => (
+                V3::new(c.cx - c.radius, c.cy - c.radius, c.z_min),
+                V3::new(c.cx + c.radius, c.cy + c.radius, c.z_max),
+            ),
+        };
+        (0..3).any(|i| p[i] < lo[i] - margin || p[i] > hi[i] + margin)
+    }
+
     #[must_use]
     pub fn ray_hit(&self, o: &V3, d: &V3) -> Option<f64> {
         match self {

@@ -24,7 +24,7 @@ pub mod vehicle;
 
 pub use control::Setpoints;
 pub use dynamics::{derivatives, Drive, State, N_STATES};
-pub use params::VehicleParams;
+pub use params::{Coefficients, VehicleParams};
 pub use scenario::{Scenario, ScenarioError};
 pub use sensors::SensorReadings;
 pub use vehicle::{Vehicle, VehicleConfig, VehicleSnapshot};

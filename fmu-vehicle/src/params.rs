@@ -198,3 +198,49 @@ impl VehicleParams {
         Ok(())
     }
 }
+
+/// Values derived once from [`VehicleParams`] for the inner loop: the diagonal of M and the
+/// reciprocals the derivative function multiplies by (it divides by nothing).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Coefficients {
+    pub p: VehicleParams,
+    /// M = diag(m − X_u̇, m − Y_v̇, m − Z_ẇ, I_z − N_ṙ).
+    pub m: [f64; 4],
+    pub inv_m: [f64; 4],
+    pub inv_thruster_tau: f64,
+    /// 1 / (2·thruster_arm).
+    pub inv_two_arm: f64,
+    pub inv_thrust_fwd: f64,
+    pub inv_thrust_rev: f64,
+    /// Back-calculation gains 1 / (K_i·aw_tau) for surge, heave, yaw (0 when K_i = 0).
+    pub aw_gain: [f64; 3],
+}
+
+impl Coefficients {
+    #[must_use]
+    pub fn new(p: &VehicleParams) -> Self {
+        let m = [
+            p.mass - p.x_udot,
+            p.mass - p.y_vdot,
+            p.mass - p.z_wdot,
+            p.i_z - p.n_rdot,
+        ];
+        let aw = |ki: f64| if ki > 0.0 { 1.0 / (ki * p.aw_tau) } else { 0.0 };
+        Self {
+            p: *p,
+            m,
+            inv_m: m.map(|x| 1.0 / x),
+            inv_thruster_tau: 1.0 / p.thruster_tau,
+            inv_two_arm: 1.0 / (2.0 * p.thruster_arm),
+            inv_thrust_fwd: 1.0 / p.thrust_fwd,
+            inv_thrust_rev: 1.0 / p.thrust_rev,
+            aw_gain: [aw(p.ki_u), aw(p.ki_w), aw(p.ki_r)],
+        }
+    }
+}
+
+impl From<&VehicleParams> for Coefficients {
+    fn from(p: &VehicleParams) -> Self {
+        Self::new(p)
+    }
+}

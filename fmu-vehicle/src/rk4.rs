@@ -1,12 +1,12 @@
 //! Classical fourth-order Runge–Kutta over [`State`], one fixed step.
 
 use crate::dynamics::{derivatives, Drive, State};
-use crate::params::VehicleParams;
+use crate::params::Coefficients;
 
 /// One RK4 step of length `h` with the drive held constant over the step.
 #[must_use]
 #[inline]
-pub fn rk4_step(p: &VehicleParams, s: &State, drive: &Drive, h: f64) -> State {
+pub fn rk4_step(p: &Coefficients, s: &State, drive: &Drive, h: f64) -> State {
     let k1 = derivatives(p, s, drive);
     let k2 = derivatives(p, &s.add_scaled(0.5 * h, &k1), drive);
     let k3 = derivatives(p, &s.add_scaled(0.5 * h, &k2), drive);

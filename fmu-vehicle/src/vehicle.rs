@@ -5,7 +5,7 @@ use std::sync::Arc;
 use crate::control::Setpoints;
 use crate::dynamics::{Drive, State};
 use crate::geometry::V3;
-use crate::params::VehicleParams;
+use crate::params::{Coefficients, VehicleParams};
 use crate::rk4::rk4_step;
 use crate::rng::NoiseRng;
 use crate::scenario::Scenario;
@@ -75,6 +75,7 @@ pub struct VehicleSnapshot {
 #[derive(Clone, Debug)]
 pub struct Vehicle {
     config: VehicleConfig,
+    coefficients: Coefficients,
     scenario: Arc<Scenario>,
     state: State,
     t0: f64,
@@ -110,6 +111,7 @@ impl Vehicle {
         state.thrust[VERT_STBD] = 0.5 * p.buoyancy_margin;
         let mut v = Self {
             rng: NoiseRng::new(config.seed),
+            coefficients: Coefficients::new(&config.params),
             config,
             scenario,
             state,
@@ -252,7 +254,7 @@ impl Vehicle {
             return;
         }
         let n = ((len / self.config.internal_step).round() as u64).max(1);
-        let p = self.config.params;
+        let c = self.coefficients;
         let drive = self.drive;
         let mut ta = a;
         for i in 1..=n {
@@ -261,7 +263,7 @@ impl Vehicle {
             } else {
                 a + i as f64 * len / n as f64
             };
-            self.state = rk4_step(&p, &self.state, &drive, tb - ta);
+            self.state = rk4_step(&c, &self.state, &drive, tb - ta);
             self.resolve_contacts();
             ta = tb;
         }
@@ -293,40 +295,37 @@ impl Vehicle {
         let (sin, cos) = s.psi.sin_cos();
         let mut vel: Option<V3> = None;
         let mut touching = 0u64;
-        let n_surfaces = 6 + sc.obstacles.len();
-        for k in 0..n_surfaces {
-            // Surface k: obstacles first (bit 6 + j), then the pool faces (bits 0..6).
-            let (bit, dist, normal) = if k < sc.obstacles.len() {
-                let sd = sc.obstacles[k].surface_distance(&pos);
-                (6 + k, sd.distance, sd.normal)
-            } else {
-                let i = k - sc.obstacles.len();
-                let (lo, hi) = (sc.pool.min, sc.pool.max);
-                let (d, n) = match i {
-                    0 => (pos.x - lo.x, V3::new(1.0, 0.0, 0.0)),
-                    1 => (hi.x - pos.x, V3::new(-1.0, 0.0, 0.0)),
-                    2 => (pos.y - lo.y, V3::new(0.0, 1.0, 0.0)),
-                    3 => (hi.y - pos.y, V3::new(0.0, -1.0, 0.0)),
-                    4 => (pos.z - lo.z, V3::new(0.0, 0.0, 1.0)),
-                    _ => (hi.z - pos.z, V3::new(0.0, 0.0, -1.0)),
-                };
-                (i, d, n)
-            };
+        let contacts = self.contacts;
+        let mut touch = |bit: u64, dist: f64, normal: V3, pos: &mut V3| {
             let bit = 1u64 << bit;
             if dist < r {
                 let v = vel.get_or_insert_with(|| {
                     V3::new(s.u * cos - s.v * sin, s.u * sin + s.v * cos, s.w)
                 });
-                pos += normal * (r - dist);
+                *pos += normal * (r - dist);
                 let vn = v.dot(&normal);
                 if vn < 0.0 {
                     *v -= normal * vn;
                 }
                 touching |= bit;
             } else if dist < release {
-                touching |= bit & self.contacts;
+                touching |= bit & contacts;
+            }
+        };
+        // Obstacles first (bits 6 + j), then the pool faces (bits 0..6), so the pool is never left.
+        for (j, ob) in sc.obstacles.iter().enumerate() {
+            if !ob.far_from(&pos, release) {
+                let sd = ob.surface_distance(&pos);
+                touch(6 + j as u64, sd.distance, sd.normal, &mut pos);
             }
         }
+        let (lo, hi) = (sc.pool.min, sc.pool.max);
+        touch(0, pos.x - lo.x, V3::new(1.0, 0.0, 0.0), &mut pos);
+        touch(1, hi.x - pos.x, V3::new(-1.0, 0.0, 0.0), &mut pos);
+        touch(2, pos.y - lo.y, V3::new(0.0, 1.0, 0.0), &mut pos);
+        touch(3, hi.y - pos.y, V3::new(0.0, -1.0, 0.0), &mut pos);
+        touch(4, pos.z - lo.z, V3::new(0.0, 0.0, 1.0), &mut pos);
+        touch(5, hi.z - pos.z, V3::new(0.0, 0.0, -1.0), &mut pos);
         self.collisions += (touching & !self.contacts).count_ones();
         self.contacts = touching;
         if let Some(v) = vel {
