@@ -4,7 +4,8 @@
 //! 1. each learner codes its new state `x_{t+1}` and the critic's reward `r_t` of its previous
 //!    action; if its control level `c_t` during the previous step was > 0 it updates its table
 //!    with rate `α c_t` (when `learning` is on) and the reward enters its average; if `c_t` was 0
-//!    it neither acted nor learns, and its traces are cleared;
+//!    it neither acted nor learns, and its traces are cleared; losing the target is a
+//!    terminal transition for the target-following learners (see [`crate::learners`]);
 //! 2. each learner chooses `a_{t+1}` (greedy with seeded random tie-breaking, optional ε);
 //! 3. target recovery updates its memory of where the target was seen;
 //! 4. the coordinator runs once per plane over (obstacle avoidance, target following, target
@@ -404,7 +405,10 @@ impl Controller {
             if let Some(p) = l.pending.take() {
                 if p.control > 0.0 {
                     l.stats.push_reward(obs.reward);
-                    if cfg.learning {
+                    if !cfg.learning {
+                    } else if obs.lost {
+                        l.q.update_terminal(p.state, p.action, obs.reward, p.control);
+                    } else {
                         l.q.update(p.state, p.action, obs.reward, obs.state, p.control);
                     }
                 } else {
@@ -663,6 +667,40 @@ pub(crate) mod tests {
         assert!(!c.learners()[OA_H].q.traces().is_empty());
         c.step(&Sensors::default());
         assert!(c.learners()[OA_H].q.traces().is_empty());
+    }
+
+    #[test]
+    fn losing_the_target_is_a_terminal_worst_reward() {
+        let mut c = Controller::new(Config::default()).unwrap();
+        let seen = Sensors {
+            target_visible: true,
+            target: [6.0, 0.5, 0.3],
+            ..Sensors::default()
+        };
+        let o = c.step(&seen);
+        assert_eq!((o.cl_h[TF], o.cl_v[TF]), (1.0, 1.0));
+        let o = c.step(&Sensors::default());
+        assert_eq!(o.learners[TF_H].reward, -7.0);
+        assert_eq!((o.cl_h[TF], o.cl_h[TR]), (0.0, 1.0));
+        for i in [TF_H, TF_V] {
+            let t = &c.learners()[i].q.table;
+            let updated: Vec<f64> =
+                t.q.iter()
+                    .zip(&t.updated)
+                    .filter(|(_, &u)| u)
+                    .map(|(&q, _)| q)
+                    .collect();
+            // e' = r + γ·0 − Q = −7: Q = α·c·(−7) with α = 0.1, c = 1.
+            assert_eq!(updated.len(), 1);
+            assert!((updated[0] - 0.1 * -7.0).abs() < 1e-15, "{updated:?}");
+        }
+        // Seen again: not terminal, rewarded by distance.
+        let o = c.step(&Sensors {
+            target_visible: true,
+            target: [4.5, 0.0, 0.0],
+            ..Sensors::default()
+        });
+        assert_eq!(o.learners[TF_H].reward, 0.0);
     }
 
     #[test]

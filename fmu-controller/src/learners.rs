@@ -14,6 +14,11 @@
 //!   `Z/3`, which contradicts "proportional to the proximity of obstacles");
 //! - TF-h's critic distance is that of the target from the desired position (4, 0, 0) in the
 //!   horizontal plane, `√((X − 4)² + Y²)`; TF-v's critic is on `|Z|`;
+//! - when the target is not visible the camera gives no position (the inputs read 0): target
+//!   following's critic then gives its worst reward (−7, the target is beyond every threshold)
+//!   and the transition into "lost" is terminal for its learner (`V(x_{t+1}) = 0`, see
+//!   [`crate::qlambda::QLambda::update_terminal`]); its control level is 0 from then on, so it
+//!   neither acts nor learns until the target is seen again;
 //! - angles are coded in degrees; `yaw = atan2(Y, X)`, `pitch = atan2(Z, X)`;
 //! - an action index is mixed radix over the action variables in the order listed (u before
 //!   r), a state index likewise over the state variables (X before Y / yaw).
@@ -81,6 +86,15 @@ pub struct Critic {
 }
 
 impl Critic {
+    /// The lowest reward the critic gives.
+    #[must_use]
+    pub fn worst(&self) -> f64 {
+        self.steps
+            .iter()
+            .map(|&(_, r)| r)
+            .fold(self.otherwise, f64::min)
+    }
+
     #[must_use]
     pub fn reward(&self, quantity: f64) -> f64 {
         self.steps
@@ -120,6 +134,9 @@ pub struct Observation {
     /// The critic's reward for being here (the reward of the previous action).
     pub reward: f64,
     pub activation: f64,
+    /// The percept is gone (target following without a visible target): the reward is the
+    /// critic's worst and the transition into this observation ends the learner's episode.
+    pub lost: bool,
 }
 
 /// A learner's chosen action as set-point values (only those of its plane are meaningful).
@@ -337,10 +354,16 @@ impl LearnerDef {
     #[must_use]
     pub fn observe(&self, s: &Sensors) -> Observation {
         let (values, quantity, activation) = self.perceive(s);
+        let lost = self.activation == Activation::TargetVisible && !s.target_visible;
         Observation {
             state: self.state_index(&values[..self.state.len()]),
-            reward: self.critic.reward(quantity),
+            reward: if lost {
+                self.critic.worst()
+            } else {
+                self.critic.reward(quantity)
+            },
             activation,
+            lost,
         }
     }
 }

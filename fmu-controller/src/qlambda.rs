@@ -249,6 +249,17 @@ impl QLambda {
 
     /// One learning update for `(x0, a0) → r, x1` at control level `c` (rate α·c).
     pub fn update(&mut self, x0: usize, a0: usize, r: f64, x1: usize, c: f64) {
+        let v1 = self.table.value(x1);
+        self.update_with(x0, a0, r, v1, c);
+    }
+
+    /// The update for a transition that ends the learner's episode: as [`QLambda::update`]
+    /// with `V(x_{t+1}) = 0` (there is no next state to bootstrap from).
+    pub fn update_terminal(&mut self, x0: usize, a0: usize, r: f64, c: f64) {
+        self.update_with(x0, a0, r, 0.0, c);
+    }
+
+    fn update_with(&mut self, x0: usize, a0: usize, r: f64, v1: f64, c: f64) {
         let QParams {
             lambda,
             gamma,
@@ -256,7 +267,6 @@ impl QLambda {
         } = self.params;
         let na = self.table.n_actions;
         let i0 = x0 * na + a0;
-        let v1 = self.table.value(x1);
         let v0 = self.table.value(x0);
         let e_prime = r + gamma * v1 - self.table.q[i0];
         let e = r + gamma * v1 - v0;
@@ -412,6 +422,20 @@ mod tests {
         tr.sort_by_key(|t| t.0);
         assert_eq!(tr[0], (0, 1.0));
         assert!((tr[1].1 - 0.56 * 0.56).abs() < 1e-15 && (tr[2].1 - 0.56).abs() < 1e-15);
+    }
+
+    #[test]
+    fn terminal_update_bootstraps_from_zero() {
+        let mut l = QLambda::new(2, 2, P, 0.0);
+        l.update(0, 1, -1.0, 1, 1.0); // Q(0,1) = −0.2
+        l.update(1, 0, -3.0, 0, 1.0); // Q(1,0) = −0.6, Q(0,1) = −0.2 − 0.2·0.56·3
+        let (q01, q10) = (l.table.q[1], l.table.q[2]);
+        // Terminal from (0, 0), r = −7, c = 0.5: V(x_{t+1}) = 0, V(0) = max(0, q01) = 0,
+        // e' = e = −7; rate 0.1.
+        l.update_terminal(0, 0, -7.0, 0.5);
+        assert!((l.table.q[0] - 0.1 * -7.0).abs() < 1e-15);
+        assert!((l.table.q[1] - (q01 + 0.1 * 0.56 * 0.56 * -7.0)).abs() < 1e-15);
+        assert!((l.table.q[2] - (q10 + 0.1 * 0.56 * -7.0)).abs() < 1e-15);
     }
 
     #[test]
