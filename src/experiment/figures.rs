@@ -411,6 +411,8 @@ pub struct PlanScene {
     pub boxes: Vec<(f64, f64, f64, f64, String)>,
     /// Vertical cylinders: (x, y, radius, label).
     pub cylinders: Vec<(f64, f64, f64, String)>,
+    /// The target's closed path, (x, y) points, drawn thin.
+    pub loop_path: Vec<(f64, f64)>,
 }
 
 /// A path in the plan view: world (x, y) points.
@@ -480,6 +482,16 @@ pub fn plan_view(path: &Path, title: &str, scene: &PlanScene, tracks: &[Track], 
             s.label("obstacle").legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], obstacle.mix(0.55).filled()));
             labelled = true;
         }
+    }
+    if !scene.loop_path.is_empty() {
+        let mut pts: Vec<(f64, f64)> = scene.loop_path.iter().map(|(x, y)| (*y, *x)).collect();
+        pts.push(pts[0]);
+        let c = RED.mix(0.35);
+        chart
+            .draw_series(std::iter::once(PathElement::new(pts, c.stroke_width(1))))
+            .map_err(&e)?
+            .label("target's path")
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(1)));
     }
     for t in tracks {
         let pts: Vec<(f64, f64)> = t.y.iter().zip(&t.x).map(|(y, x)| (*y, *x)).collect();
@@ -597,6 +609,7 @@ pub(crate) mod tests {
             pool: (0.0, 30.0, 0.0, 20.0),
             boxes: vec![(10.0, 12.0, 4.0, 7.0, "block".into())],
             cylinders: vec![(20.0, 14.0, 0.5, "pillar".into())],
+            loop_path: vec![(5.0, 5.0), (25.0, 5.0), (25.0, 15.0), (5.0, 15.0)],
         };
         let t: Vec<f64> = (0..100).map(|i| i as f64 / 10.0).collect();
         let track = Track { label: "vehicle".into(), color: BLUE, x: t.iter().map(|a| 15.0 + 5.0 * a.cos()).collect(), y: t.iter().map(|a| 10.0 + 5.0 * a.sin()).collect() };

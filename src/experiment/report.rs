@@ -355,6 +355,7 @@ mod tests {
             pool: (0.0, 30.0, 0.0, 20.0),
             boxes: vec![(14.0, 17.0, 9.0, 12.0, "block".into())],
             cylinders: vec![(10.0, 7.0, 0.6, "pillar".into())],
+            loop_path: Vec::new(),
         };
         let cfg = ReportConfig {
             metrics: MetricsConfig { window: 1000, block: 1000 },
