@@ -747,4 +747,31 @@ mod tests {
             "a VehicleParams field is not a parameter"
         );
     }
+
+    #[test]
+    fn documentation_lists_every_parameter_with_its_start_value() {
+        let html = include_str!("../../documentation/index.html");
+        for v in VARIABLES
+            .iter()
+            .filter(|v| v.causality == Causality::Parameter && v.ty == VarType::Real)
+        {
+            let Start::Real(start) = v.start else {
+                panic!("{} has no start", v.name)
+            };
+            let key = format!("<tr><td><code>{}</code></td><td>", v.name);
+            let at = html
+                .find(&key)
+                .unwrap_or_else(|| panic!("documentation/index.html lacks {}", v.name));
+            let cell = &html[at + key.len()..];
+            let text = cell[..cell.find(['<', ' ']).unwrap()].trim();
+            let documented: f64 = text
+                .parse()
+                .unwrap_or_else(|_| panic!("{}: start {text:?}", v.name));
+            assert!(
+                (documented - start).abs() <= 1e-6 * start.abs(),
+                "{}: documented {documented}, declared {start}",
+                v.name
+            );
+        }
+    }
 }
