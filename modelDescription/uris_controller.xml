@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="uris_controller"
-  guid="{b2d4b169-5eaa-e6f5-56db-5c64940a4120}"
+  guid="{e7234aa8-a8fb-a32e-5c7e-bca17aa43c10}"
   description="URIS AUV control architecture: obstacle avoidance, target following and target recovery behaviors, hybrid coordination, Q(lambda) learning"
   author="URIS co-simulation project"
   version="0.1.0"
@@ -279,7 +279,7 @@
     </ScalarVariable>
     <!-- 61 -->
     <ScalarVariable name="recovery_r" valueReference="218" description="Target recovery: normalized yaw-rate magnitude of the spin" causality="parameter" variability="fixed">
-      <Real min="0" max="1" start="0.5"/>
+      <Real min="0" max="1" start="1"/>
     </ScalarVariable>
     <!-- 62 -->
     <ScalarVariable name="recovery_w" valueReference="219" description="Target recovery: normalized heave magnitude" causality="parameter" variability="fixed">

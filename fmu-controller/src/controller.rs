@@ -52,7 +52,11 @@ pub struct Config {
     pub trace_cutoff: f64,
     /// λ, γ, α of the learners, in [`LEARNERS`] order.
     pub learners: [QParams; 4],
-    /// Target recovery's normalized yaw-rate magnitude, in [0, 1].
+    /// Target recovery's normalized yaw-rate magnitude, in [0, 1]. Default 1 (the full
+    /// 0.5 rad/s, i.e. 29° per 1 s iteration, less than the camera's 60° field of view): at
+    /// full magnitude a partially active obstacle avoidance, whose yaw actions are at most 1,
+    /// cannot cancel the spin while recovery holds the larger control level; at 0.5 it can, and
+    /// the vehicle was seen to stall with the target out of view.
     pub recovery_r: f64,
     /// Target recovery's normalized heave magnitude, in [0, 1].
     pub recovery_w: f64,
@@ -73,7 +77,7 @@ impl Default for Config {
                 QParams::TARGET_FOLLOWING,
                 QParams::TARGET_FOLLOWING,
             ],
-            recovery_r: 0.5,
+            recovery_r: 1.0,
             recovery_w: 0.5,
         }
     }
@@ -647,7 +651,7 @@ pub(crate) mod tests {
         for _ in 0..10 {
             let o = c.step(&Sensors::default());
             assert_eq!(o.cl_h, [0.0, 0.0, 1.0]);
-            assert_eq!((o.u, o.r, o.w), (0.0, 0.5, 0.0));
+            assert_eq!((o.u, o.r, o.w), (0.0, 1.0, 0.0));
         }
         for l in c.learners() {
             assert_eq!(l.q.table.null_share(), 1.0);

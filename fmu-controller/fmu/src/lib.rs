@@ -486,7 +486,7 @@ pub static VARIABLES: &[Variable] = &[
     param(
         "recovery_r",
         vr::RECOVERY_R,
-        0.5,
+        1.0,
         "Target recovery: normalized yaw-rate magnitude of the spin",
     ),
     param(
