@@ -3,8 +3,11 @@
 //! and record the results ([`record`]).
 
 pub mod algorithm;
+pub mod bench;
 pub mod error;
 pub mod import;
+pub mod info;
+pub mod pack;
 pub mod record;
 pub mod system;
 pub mod value;

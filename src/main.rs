@@ -1,1 +1,253 @@
-fn main() {}
+//! `uris`: the command-line face of the master. Flags are parsed into a validated config; every
+//! error becomes one line on stderr and a non-zero exit code.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use uris::algorithm::{Algorithm, RunConfig, SystemSource};
+use uris::import::{Fmu, Verbosity};
+use uris::system::ParamOverride;
+
+#[derive(Parser)]
+#[command(name = "uris", version, about = "FMI 2.0 co-simulation master and the URIS AUV mission")]
+struct Cli {
+    #[command(subcommand)]
+    command: Cmd,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum CoordinationArg {
+    Hybrid,
+    Competitive,
+    Cooperative,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum AlgorithmArg {
+    GaussSeidel,
+    Jacobi,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum VerbosityArg {
+    Quiet,
+    Error,
+    Warning,
+    Info,
+}
+
+#[derive(clap::Args)]
+struct RunArgs {
+    /// System: a .ssd file, a directory with SystemStructure.ssd, or an .ssp archive
+    /// (default: the built-in URIS system)
+    system: Option<PathBuf>,
+    /// Stop time in s (default: the system's, else the first FMU's DefaultExperiment)
+    #[arg(long)]
+    stop_time: Option<f64>,
+    /// Communication step size in s (default: the system's baseStepSize, else the FMU's)
+    #[arg(long)]
+    step: Option<f64>,
+    /// Start time in s (default: the system's, else 0)
+    #[arg(long)]
+    start_time: Option<f64>,
+    /// Base seed: episode k sets `seed` = base + k on every component that has one
+    #[arg(long)]
+    seed: Option<i32>,
+    /// Number of episodes (run in parallel threads)
+    #[arg(long, default_value_t = 1)]
+    episodes: usize,
+    /// Worker threads (default: min(episodes, cores))
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Output directory for episode_<k>.csv and summary.json
+    #[arg(long, short, default_value = "results/run")]
+    output: PathBuf,
+    /// Sets every Integer parameter `coordination`
+    #[arg(long, value_enum)]
+    coordination: Option<CoordinationArg>,
+    #[arg(long, value_enum, default_value = "gauss-seidel")]
+    algorithm: AlgorithmArg,
+    /// Where component FMUs are looked up after the system's own directory (repeatable;
+    /// default: target/fmu)
+    #[arg(long)]
+    fmu_dir: Vec<PathBuf>,
+    /// Variables to record, comma separated `component.variable` (default: all outputs)
+    #[arg(long, value_delimiter = ',')]
+    variables: Option<Vec<String>>,
+    /// Record every N-th communication point
+    #[arg(long, default_value_t = 1)]
+    decimate: u64,
+    /// Log every FMI call to <output>/fmi_calls_<episode>.log
+    #[arg(long)]
+    log_fmi_calls: bool,
+    /// Start value `component.variable=value` (repeatable; wins over the system's)
+    #[arg(long = "param", value_name = "COMP.VAR=VALUE")]
+    params: Vec<ParamOverride>,
+    /// Which FMU log messages are shown (info also switches FMU debug logging on)
+    #[arg(long, value_enum, default_value = "warning")]
+    verbosity: VerbosityArg,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Run a system of FMUs
+    Run(RunArgs),
+    /// Show what an FMU declares: identity, capabilities, variables
+    Info {
+        fmu: PathBuf,
+    },
+    /// Build uris_vehicle and uris_controller in release mode and write their .fmu archives
+    Pack {
+        /// Output directory (default: target/fmu)
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Pack, then run the URIS mission through the packed FMUs: one episode of 100,000 s
+    Mission {
+        #[arg(long, short, default_value = "results/mission")]
+        output: PathBuf,
+        #[arg(long, default_value_t = 1)]
+        seed: i32,
+        #[arg(long, default_value_t = 100_000.0)]
+        stop_time: f64,
+        #[arg(long, value_enum, default_value = "hybrid")]
+        coordination: CoordinationArg,
+        /// Skip building and packing (use the FMUs already in target/fmu)
+        #[arg(long)]
+        no_pack: bool,
+    },
+    /// Time the URIS system through the .fmu archives and in-process against the Rust libraries
+    Bench {
+        /// Steps per episode
+        #[arg(long, default_value_t = 100_000)]
+        steps: u64,
+        /// Parallel episodes for the parallel measurement
+        #[arg(long, default_value_t = 4)]
+        episodes: usize,
+        #[arg(long)]
+        fmu_dir: Option<PathBuf>,
+    },
+}
+
+fn coordination(c: CoordinationArg) -> i32 {
+    match c {
+        CoordinationArg::Hybrid => 0,
+        CoordinationArg::Competitive => 1,
+        CoordinationArg::Cooperative => 2,
+    }
+}
+
+fn run_config(a: RunArgs) -> RunConfig {
+    RunConfig {
+        system: a.system.map_or(SystemSource::DefaultUris, SystemSource::Path),
+        fmu_dirs: a.fmu_dir,
+        start_time: a.start_time,
+        stop_time: a.stop_time,
+        step: a.step,
+        seed: a.seed,
+        episodes: a.episodes,
+        jobs: a.jobs,
+        algorithm: match a.algorithm {
+            AlgorithmArg::GaussSeidel => Algorithm::GaussSeidel,
+            AlgorithmArg::Jacobi => Algorithm::Jacobi,
+        },
+        coordination: a.coordination.map(coordination),
+        params: a.params,
+        variables: a.variables,
+        decimate: a.decimate,
+        output: Some(a.output),
+        keep_series: false,
+        log_fmi_calls: a.log_fmi_calls,
+        verbosity: match a.verbosity {
+            VerbosityArg::Quiet => Verbosity::Quiet,
+            VerbosityArg::Error => Verbosity::Error,
+            VerbosityArg::Warning => Verbosity::Warning,
+            VerbosityArg::Info => Verbosity::Info,
+        },
+        progress: true,
+    }
+}
+
+fn run(cfg: &RunConfig) -> uris::Result<()> {
+    let result = uris::run_system(cfg)?;
+    print!("{}", result.summary_text());
+    if let Some(dir) = &cfg.output {
+        println!("results in {}", dir.display());
+    }
+    Ok(())
+}
+
+fn info(path: &std::path::Path) -> uris::Result<()> {
+    let fmu = Fmu::open(path)?;
+    print!("{}", uris::info::describe(&fmu));
+    Ok(())
+}
+
+fn main_inner(cli: Cli) -> uris::Result<()> {
+    match cli.command {
+        Cmd::Run(a) => {
+            let cfg = run_config(a);
+            cfg.validate()?;
+            run(&cfg)
+        }
+        Cmd::Info { fmu } => info(&fmu),
+        Cmd::Pack { out } => {
+            let out = out.unwrap_or_else(uris::pack::default_out_dir);
+            for p in uris::pack::pack(&out)? {
+                println!("wrote {}", p.display());
+            }
+            Ok(())
+        }
+        Cmd::Mission {
+            output,
+            seed,
+            stop_time,
+            coordination: c,
+            no_pack,
+        } => {
+            let out = uris::pack::default_out_dir();
+            if !no_pack {
+                for p in uris::pack::pack(&out)? {
+                    println!("wrote {}", p.display());
+                }
+            }
+            let cfg = RunConfig {
+                fmu_dirs: vec![out],
+                stop_time: Some(stop_time),
+                step: Some(1.0),
+                start_time: Some(0.0),
+                seed: Some(seed),
+                coordination: Some(coordination(c)),
+                params: vec![ParamOverride {
+                    component: "controller".into(),
+                    variable: "learning".into(),
+                    value: "true".into(),
+                }],
+                decimate: 10,
+                output: Some(output),
+                progress: true,
+                ..RunConfig::default()
+            };
+            cfg.validate()?;
+            run(&cfg)
+        }
+        Cmd::Bench { steps, episodes, fmu_dir } => {
+            let dir = fmu_dir.unwrap_or_else(uris::pack::default_out_dir);
+            print!("{}", uris::bench::run(&dir, steps, episodes)?);
+            Ok(())
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match main_inner(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            let line = e.to_string().replace('\n', " ");
+            eprintln!("uris: error: {line}");
+            ExitCode::FAILURE
+        }
+    }
+}

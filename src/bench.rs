@@ -1,0 +1,108 @@
+//! `uris bench`: wall-clock figures for the URIS system (not a test).
+//!
+//! 1. one episode through the two `.fmu` archives (unzip, dlopen, FMI calls, all outputs read
+//!    every step, summary statistics; no files written);
+//! 2. `episodes` such episodes in parallel threads;
+//! 3. the same episode in-process against the Rust libraries (`fmu_vehicle::Vehicle`,
+//!    `fmu_controller::Controller`), with the same data flow: controller on the sensors at t,
+//!    then the vehicle on the new set-points. Its final vehicle position is compared with the
+//!    FMI run's, which shows the two loops compute the same trajectory.
+
+use std::fmt::Write as _;
+use std::path::Path;
+use std::sync::Arc;
+use std::time::Instant;
+
+use fmu_controller::{Config, Controller, Sensors};
+use fmu_vehicle::{Scenario, Setpoints, Vehicle, VehicleConfig};
+
+use crate::algorithm::{run_system, RunConfig};
+use crate::error::{Error, Result};
+
+const SEED: i32 = 1;
+
+fn fmi_config(fmu_dir: &Path, steps: u64, episodes: usize) -> RunConfig {
+    RunConfig {
+        fmu_dirs: vec![fmu_dir.to_owned()],
+        start_time: Some(0.0),
+        stop_time: Some(steps as f64),
+        step: Some(1.0),
+        seed: Some(SEED),
+        episodes,
+        jobs: Some(episodes),
+        variables: Some(vec!["vehicle.x".into(), "vehicle.y".into(), "vehicle.z".into()]),
+        keep_series: true,
+        decimate: steps.max(1),
+        ..RunConfig::default()
+    }
+}
+
+/// Runs the in-process loop; returns the final (x, y, z).
+pub fn in_process(steps: u64, scenario: &Path) -> Result<[f64; 3]> {
+    let scenario = if scenario.is_file() {
+        Arc::new(Scenario::from_file(scenario).map_err(|e| Error::Other(e.to_string()))?)
+    } else {
+        Scenario::default_shared()
+    };
+    let config = VehicleConfig {
+        seed: SEED,
+        ..VehicleConfig::default()
+    };
+    let mut vehicle = Vehicle::new(config, scenario, 0.0).map_err(Error::Other)?;
+    let mut controller = Controller::new(Config {
+        seed: i64::from(SEED) as u64,
+        ..Config::default()
+    })
+    .map_err(|e| Error::Other(e.to_string()))?;
+    for k in 0..steps {
+        let t = k as f64;
+        let s = vehicle.sensors();
+        let mut horizontal = [0.0; 6];
+        horizontal.copy_from_slice(&s.sonar[..6]);
+        let sensors = Sensors {
+            horizontal,
+            down: s.sonar[6],
+            target_visible: s.target_visible,
+            target: s.target_body,
+        };
+        let out = controller.step(&sensors);
+        vehicle.set_setpoints(Setpoints { u: out.u, w: out.w, r: out.r });
+        vehicle.step(t, 1.0).map_err(Error::Other)?;
+    }
+    let p = vehicle.state();
+    Ok([p.x, p.y, p.z])
+}
+
+/// All three measurements, as a text report.
+pub fn run(fmu_dir: &Path, steps: u64, episodes: usize) -> Result<String> {
+    let mut out = String::new();
+    let t = Instant::now();
+    let one = run_system(&fmi_config(fmu_dir, steps, 1))?;
+    let t_one = t.elapsed().as_secs_f64();
+    let fmi_end: Vec<f64> = one.episodes[0].series.iter().map(|s| *s.last().unwrap_or(&f64::NAN)).collect();
+    let _ = writeln!(out, "FMI, 1 episode of {steps} steps:      {t_one:.3} s wall");
+
+    let t = Instant::now();
+    run_system(&fmi_config(fmu_dir, steps, episodes))?;
+    let t_par = t.elapsed().as_secs_f64();
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    let _ = writeln!(
+        out,
+        "FMI, {episodes} episodes in parallel:    {t_par:.3} s wall ({:.2}x one episode; {cores} cores)",
+        t_par / t_one
+    );
+
+    let scenario = crate::pack::workspace_root().join("fmu-vehicle/resources/scenario.json");
+    let t = Instant::now();
+    let end = in_process(steps, &scenario)?;
+    let t_lib = t.elapsed().as_secs_f64();
+    let _ = writeln!(out, "in-process libraries, 1 episode:  {t_lib:.3} s wall");
+    let _ = writeln!(out, "FMI path overhead: {:+.1} %", 100.0 * (t_one / t_lib - 1.0));
+    let same = fmi_end.len() == 3 && fmi_end.iter().zip(&end).all(|(a, b)| a.to_bits() == b.to_bits());
+    let _ = writeln!(
+        out,
+        "final vehicle position: FMI {fmi_end:?}, in-process {end:?} ({})",
+        if same { "bit-identical" } else { "DIFFERENT" }
+    );
+    Ok(out)
+}
