@@ -37,39 +37,9 @@ from typing import Iterable, Sequence
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
-REPO = Path(__file__).resolve().parent.parent
-FMU_DIR = REPO / "target" / "fmu"
-VEHICLE_FMU = FMU_DIR / "uris_vehicle.fmu"
-CONTROLLER_FMU = FMU_DIR / "uris_controller.fmu"
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-# The contract between the two FMUs (same names on both sides).
-SENSORS = (
-    "sonar_0",
-    "sonar_40",
-    "sonar_m40",
-    "sonar_90",
-    "sonar_m90",
-    "sonar_180",
-    "sonar_down",
-    "target_visible",
-    "target_x",
-    "target_y",
-    "target_z",
-)
-SETPOINTS = ("u_setpoint", "w_setpoint", "r_setpoint")
-
-
-def uris_connections() -> list[tuple[str, str, str, str]]:
-    """(source instance, output, destination instance, input) of the default URIS system."""
-    return [("vehicle", s, "controller", s) for s in SENSORS] + [
-        ("controller", s, "vehicle", s) for s in SETPOINTS
-    ]
-
-
-def uris_seeds(seed: int) -> dict[str, int]:
-    """The `seed` parameter of each instance for a run seed, as the `uris` master assigns them."""
-    return {"vehicle": seed, "controller": seed}
-
+from systems import CONTROLLER_FMU, REPO, SENSORS, SETPOINTS, VEHICLE_FMU, uris  # noqa: E402,F401
 
 class FmuError(RuntimeError):
     """An FMU call failed; the message names the instance, the call and the time."""
@@ -303,17 +273,20 @@ def run_uris(
     start_time: float = 0.0,
     record: Sequence[tuple[str, str]] | None = None,
 ) -> tuple[list[str], list[list]]:
-    """The URIS system, controller then vehicle (Gauss-Seidel); returns (header, rows)."""
-    seeds = uris_seeds(seed)
-    vehicle = Instance("vehicle", vehicle_fmu, {"seed": seeds["vehicle"], **(vehicle_params or {})})
+    """The URIS system, controller then vehicle (Gauss-Seidel); returns (header, rows).
+
+    Start values are those of the default system (systems/uris.ssd), `seed` set on both FMUs,
+    then `vehicle_params` / `controller_params`."""
+    system = uris(seed, vehicle_fmu, controller_fmu)
+    vehicle = Instance("vehicle", vehicle_fmu, {**system.components["vehicle"].start_values, **(vehicle_params or {})})
     controller = Instance(
-        "controller", controller_fmu, {"seed": seeds["controller"], **(controller_params or {})}
+        "controller", controller_fmu, {**system.components["controller"].start_values, **(controller_params or {})}
     )
     if record is None:
         record = [("vehicle", v) for v in outputs_of(vehicle)] + [
             ("controller", v) for v in outputs_of(controller)
         ]
-    sim = CoSimulation([vehicle, controller], uris_connections(), order=["controller", "vehicle"])
+    sim = CoSimulation([vehicle, controller], system.connections, order=system.order)
     header, rows = sim.run(start_time, step, steps, record)
     if out is not None:
         write_csv(out, header, rows)

@@ -16,7 +16,40 @@ from pathlib import Path
 
 from fmpy import read_model_description
 
-from fmpy_master import CONTROLLER_FMU, SENSORS, SETPOINTS, VEHICLE_FMU, uris_connections, uris_seeds
+REPO = Path(__file__).resolve().parent.parent
+FMU_DIR = REPO / "target" / "fmu"
+VEHICLE_FMU = FMU_DIR / "uris_vehicle.fmu"
+CONTROLLER_FMU = FMU_DIR / "uris_controller.fmu"
+
+# The contract between the two FMUs (same names on both sides).
+SENSORS = (
+    "sonar_0",
+    "sonar_40",
+    "sonar_m40",
+    "sonar_90",
+    "sonar_m90",
+    "sonar_180",
+    "sonar_down",
+    "target_visible",
+    "target_x",
+    "target_y",
+    "target_z",
+)
+SETPOINTS = ("u_setpoint", "w_setpoint", "r_setpoint")
+
+
+def uris_connections() -> list[tuple[str, str, str, str]]:
+    """(source instance, output, destination instance, input) of the default URIS system."""
+    return [("vehicle", s, "controller", s) for s in SENSORS] + [
+        ("controller", s, "vehicle", s) for s in SETPOINTS
+    ]
+
+
+def uris_seeds(seed: int) -> dict[str, int]:
+    """The `seed` parameter of each instance for a run seed, as the `uris` master assigns them."""
+    return {"vehicle": seed, "controller": seed}
+
+
 
 # Name of the one inline parameter set of every component in the .ssd files written here; ecos
 # applies parameter sets only when `init` names them.
@@ -65,14 +98,24 @@ def source_lag(source_fmu: Path, lag_fmu: Path, amplitude: float = 2.0, time_con
     )
 
 
+DEFAULT_SSD = REPO / "systems" / "uris.ssd"
+
+
 def uris(seed: int = 1, vehicle_fmu: Path = VEHICLE_FMU, controller_fmu: Path = CONTROLLER_FMU) -> System:
-    """The default URIS system: controller first, then vehicle."""
+    """The default URIS system: controller first, then vehicle, with the start values of
+    systems/uris.ssd (the system the `uris` master compiles in) and `seed` on both FMUs."""
+    defaults = read_ssd(DEFAULT_SSD).components if DEFAULT_SSD.is_file() else {}
     seeds = uris_seeds(seed)
+
+    def values(name: str) -> dict:
+        base = dict(defaults[name].start_values) if name in defaults else {}
+        return {**base, "seed": seeds[name]}
+
     return System(
         name="uris",
         components={
-            "vehicle": Component(Path(vehicle_fmu), {"seed": seeds["vehicle"]}),
-            "controller": Component(Path(controller_fmu), {"seed": seeds["controller"]}),
+            "vehicle": Component(Path(vehicle_fmu), values("vehicle")),
+            "controller": Component(Path(controller_fmu), values("controller")),
         },
         connections=uris_connections(),
         order=["controller", "vehicle"],

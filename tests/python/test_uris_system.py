@@ -85,8 +85,13 @@ def fmpy_gauss_seidel(vehicle_fmu, controller_fmu):
     return as_columns(header, rows)
 
 
-def test_fmpy_master_and_uris_master_bit_identical(fmpy_gauss_seidel, uris_bin, tmp_path):
-    got = master(uris_bin, tmp_path / "gs", "--stop-time", str(float(STEPS)), "--step", "1", "--seed", str(SEED))
+def uris_args(vehicle_fmu: Path) -> list[str]:
+    """The default system over STEPS steps of 1 s, with the archives the fmpy side uses."""
+    return ["--fmu-dir", str(vehicle_fmu.parent), "--stop-time", str(float(STEPS)), "--step", "1", "--seed", str(SEED)]
+
+
+def test_fmpy_master_and_uris_master_bit_identical(fmpy_gauss_seidel, uris_bin, vehicle_fmu, tmp_path):
+    got = master(uris_bin, tmp_path / "gs", *uris_args(vehicle_fmu))
     assert len(got["time"]) == STEPS + 1
     assert_same_trajectory(fmpy_gauss_seidel, got, "fmpy (Gauss-Seidel) vs uris run")
     # the trajectory is not trivial
@@ -94,11 +99,9 @@ def test_fmpy_master_and_uris_master_bit_identical(fmpy_gauss_seidel, uris_bin, 
 
 
 @pytest.fixture(scope="module")
-def uris_jacobi(uris_bin, tmp_path_factory):
+def uris_jacobi(uris_bin, vehicle_fmu, tmp_path_factory):
     out = tmp_path_factory.mktemp("jacobi")
-    return master(
-        uris_bin, out, "--stop-time", str(float(STEPS)), "--step", "1", "--seed", str(SEED), "--algorithm", "jacobi"
-    )
+    return master(uris_bin, out, *uris_args(vehicle_fmu), "--algorithm", "jacobi")
 
 
 @pytest.fixture(scope="module")
