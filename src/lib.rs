@@ -5,6 +5,7 @@
 pub mod algorithm;
 pub mod bench;
 pub mod error;
+pub mod experiment;
 pub mod import;
 pub mod info;
 pub mod pack;

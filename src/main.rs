@@ -89,6 +89,80 @@ struct RunArgs {
     verbosity: VerbosityArg,
 }
 
+#[derive(clap::Args)]
+struct ExperimentArgs {
+    /// Output directory: table3.md, table3.json, the figures, summary.json, q_tables/
+    #[arg(long, short, default_value = "results/experiment")]
+    output: PathBuf,
+    /// Episodes per coordinator
+    #[arg(long, default_value_t = 4)]
+    episodes: usize,
+    /// Iterations (communication steps) per episode
+    #[arg(long, default_value_t = 100_000)]
+    iterations: usize,
+    /// Communication step in s
+    #[arg(long, default_value_t = 1.0)]
+    step: f64,
+    /// Seed of the first episode; every episode of the run gets its own (seed, seed + 1, ...)
+    #[arg(long, default_value_t = 1)]
+    seed: i32,
+    /// Coordinators to compare, comma separated
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "hybrid,competitive")]
+    coordinators: Vec<CoordinationArg>,
+    /// Convergence window and block length of the mission indexes, in iterations
+    #[arg(long, default_value_t = 10_000)]
+    window: usize,
+    /// Scenario file for the vehicle (default: the FMU's resources/scenario.json)
+    #[arg(long)]
+    scenario: Option<PathBuf>,
+    /// Directory holding uris_vehicle.fmu and uris_controller.fmu (then nothing is packed)
+    #[arg(long)]
+    fmu_dir: Option<PathBuf>,
+    /// Skip building and packing (use the FMUs already in target/fmu)
+    #[arg(long)]
+    no_pack: bool,
+}
+
+fn experiment(a: ExperimentArgs) -> uris::Result<()> {
+    use uris::experiment::{self, Coordinator, ExperimentConfig};
+    let mut cfg = ExperimentConfig::new(a.output);
+    cfg.episodes = a.episodes;
+    cfg.iterations = a.iterations;
+    cfg.step = a.step;
+    cfg.seed = a.seed;
+    cfg.scenario = a.scenario;
+    cfg.coordinators = a
+        .coordinators
+        .iter()
+        .map(|c| match c {
+            CoordinationArg::Hybrid => Coordinator::Hybrid,
+            CoordinationArg::Competitive => Coordinator::Competitive,
+            CoordinationArg::Cooperative => Coordinator::Cooperative,
+        })
+        .collect();
+    cfg.coordinators.dedup();
+    cfg.report.metrics.window = a.window;
+    cfg.report.metrics.block = a.window;
+    cfg.validate().map_err(|e| uris::Error::Config(e.to_string()))?;
+    cfg.fmu_dir = match a.fmu_dir {
+        Some(d) => d,
+        None => {
+            let out = uris::pack::default_out_dir();
+            if !a.no_pack {
+                for p in uris::pack::pack(&out)? {
+                    println!("wrote {}", p.display());
+                }
+            }
+            out
+        }
+    };
+    let started = std::time::Instant::now();
+    let summary = experiment::run(&cfg).map_err(|e| uris::Error::Other(e.to_string()))?;
+    print!("{}", experiment::summary_text(&summary, started.elapsed().as_secs_f64()));
+    println!("results in {}", cfg.output.display());
+    Ok(())
+}
+
 #[derive(Subcommand)]
 enum Cmd {
     /// Run a system of FMUs
@@ -117,6 +191,8 @@ enum Cmd {
         #[arg(long)]
         no_pack: bool,
     },
+    /// The paper's experiment: episodes of every coordinator in parallel, Table 3 and the figures
+    Experiment(ExperimentArgs),
     /// Time the URIS system through the .fmu archives and in-process against the Rust libraries
     Bench {
         /// Steps per episode
@@ -232,6 +308,7 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
             cfg.validate()?;
             run(&cfg)
         }
+        Cmd::Experiment(a) => experiment(a),
         Cmd::Bench { steps, episodes, fmu_dir } => {
             let dir = fmu_dir.unwrap_or_else(uris::pack::default_out_dir);
             print!("{}", uris::bench::run(&dir, steps, episodes)?);

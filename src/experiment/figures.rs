@@ -32,7 +32,10 @@ fn register_font() {
 }
 
 fn err<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> FigureError + '_ {
-    move |e| FigureError { path: path.display().to_string(), message: e.to_string() }
+    move |e| FigureError {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
 }
 
 /// Colours of the coordinators and of the vehicle / target in every figure.
@@ -58,7 +61,14 @@ pub struct Curve {
 impl Curve {
     #[must_use]
     pub fn new(label: impl Into<String>, color: RGBColor, x: Vec<f64>, y: Vec<f64>) -> Self {
-        Curve { label: label.into(), color, x, y, band: None, markers: false }
+        Curve {
+            label: label.into(),
+            color,
+            x,
+            y,
+            band: None,
+            markers: false,
+        }
     }
     #[must_use]
     pub fn with_band(mut self, band: Vec<f64>) -> Self {
@@ -89,7 +99,11 @@ pub struct Panel {
 
 impl Panel {
     #[must_use]
-    pub fn new(title: impl Into<String>, x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+    ) -> Self {
         Panel {
             title: title.into(),
             x_label: x_label.into(),
@@ -139,7 +153,11 @@ fn segments(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
     out
 }
 
-fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel, path: &Path) -> Result<()> {
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+    path: &Path,
+) -> Result<()> {
     let e = err(path);
     let sign = if panel.y_down { -1.0 } else { 1.0 };
     let (x0, x1) = finite_range(panel.curves.iter().flat_map(|c| c.x.iter().copied()))
@@ -152,8 +170,15 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel, 
             .flat_map(|(y, b)| [y - b.max(0.0), y + b.max(0.0)])
             .collect::<Vec<_>>()
     });
-    let (ylo, yhi) = panel.y_range.or_else(|| finite_range(y_data).map(|r| padded(r, 0.05))).unwrap_or((0.0, 1.0));
-    let (ya, mut yb) = if panel.y_down { (-yhi, -ylo) } else { (ylo, yhi) };
+    let (ylo, yhi) = panel
+        .y_range
+        .or_else(|| finite_range(y_data).map(|r| padded(r, 0.05)))
+        .unwrap_or((0.0, 1.0));
+    let (ya, mut yb) = if panel.y_down {
+        (-yhi, -ylo)
+    } else {
+        (ylo, yhi)
+    };
     let has_legend = panel.curves.iter().any(|c| !c.label.is_empty()) || panel.shade.is_some();
     if has_legend {
         // Room above the data for the legend.
@@ -181,9 +206,15 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel, 
     if let Some((label, intervals)) = &panel.shade {
         let fill = GREEN.mix(0.15).filled();
         let series = chart
-            .draw_series(intervals.iter().map(|(a, b)| Rectangle::new([(*a, ya), (*b, yb)], fill)))
+            .draw_series(
+                intervals
+                    .iter()
+                    .map(|(a, b)| Rectangle::new([(*a, ya), (*b, yb)], fill)),
+            )
             .map_err(&e)?;
-        series.label(label.clone()).legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], fill));
+        series
+            .label(label.clone())
+            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], fill));
     }
     for c in &panel.curves {
         if let Some(band) = &c.band {
@@ -192,19 +223,26 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel, 
             for (su, sd) in segments(&c.x, &up).into_iter().zip(segments(&c.x, &down)) {
                 let mut poly = su.clone();
                 poly.extend(sd.iter().rev());
-                chart.draw_series(std::iter::once(Polygon::new(poly, c.color.mix(0.18).filled()))).map_err(&e)?;
+                chart
+                    .draw_series(std::iter::once(Polygon::new(
+                        poly,
+                        c.color.mix(0.18).filled(),
+                    )))
+                    .map_err(&e)?;
             }
         }
         let ys: Vec<f64> = c.y.iter().map(|y| sign * y).collect();
         let style = c.color.stroke_width(2);
         let mut first = true;
         for seg in segments(&c.x, &ys) {
-            let series = chart.draw_series(LineSeries::new(seg.clone(), style)).map_err(&e)?;
+            let series = chart
+                .draw_series(LineSeries::new(seg.clone(), style))
+                .map_err(&e)?;
             if first && !c.label.is_empty() {
                 let color = c.color;
-                series
-                    .label(c.label.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3)));
+                series.label(c.label.clone()).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3))
+                });
                 first = false;
             }
             if c.markers {
@@ -237,7 +275,10 @@ fn tick_decimals(span: f64) -> usize {
 
 fn format_tick(v: f64, decimals: usize) -> String {
     let s = format!("{v:.decimals$}");
-    if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
         "0".to_string()
     } else {
         s
@@ -245,8 +286,22 @@ fn format_tick(v: f64, decimals: usize) -> String {
 }
 
 /// Draws `panels` in a grid of `rows` × `cols` with an overall title, into a PNG of `size` pixels.
-pub fn panels(path: &Path, title: &str, panels: &[Panel], rows: usize, cols: usize, size: (u32, u32)) -> Result<()> {
-    render_panels(BitMapBackend::new(path, size).into_drawing_area(), path, title, panels, rows, cols)
+pub fn panels(
+    path: &Path,
+    title: &str,
+    panels: &[Panel],
+    rows: usize,
+    cols: usize,
+    size: (u32, u32),
+) -> Result<()> {
+    render_panels(
+        BitMapBackend::new(path, size).into_drawing_area(),
+        path,
+        title,
+        panels,
+        rows,
+        cols,
+    )
 }
 
 fn render_panels<DB: DrawingBackend>(
@@ -297,7 +352,11 @@ pub fn viridis(t: f64) -> RGBColor {
         (170, 220, 50),
         (253, 231, 37),
     ];
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     let f = t * (STOPS.len() - 1) as f64;
     let i = (f.floor() as usize).min(STOPS.len() - 2);
     let w = f - i as f64;
@@ -314,7 +373,11 @@ fn draw_grid(area: &DrawingArea<BitMapBackend<'_>, Shift>, g: &Grid, path: &Path
         (b, m)
     };
     let (lo, hi) = finite_range(g.values.iter().flatten().copied()).unwrap_or((0.0, 1.0));
-    let (lo, hi) = if hi > lo { (lo, hi) } else { padded((lo, hi), 0.0) };
+    let (lo, hi) = if hi > lo {
+        (lo, hi)
+    } else {
+        padded((lo, hi), 0.0)
+    };
     let norm = |v: f64| (v - lo) / (hi - lo);
     let mut chart = ChartBuilder::on(&main)
         .caption(&g.title, (FONT, 20))
@@ -340,24 +403,41 @@ fn draw_grid(area: &DrawingArea<BitMapBackend<'_>, Shift>, g: &Grid, path: &Path
             let cell = [(h0, v0), (h0 + dh, v0 + dv)];
             match g.values.get(iv * g.h_bins + ih).copied().flatten() {
                 Some(v) => {
-                    chart.draw_series(std::iter::once(Rectangle::new(cell, viridis(norm(v)).filled()))).map_err(&e)?;
+                    chart
+                        .draw_series(std::iter::once(Rectangle::new(
+                            cell,
+                            viridis(norm(v)).filled(),
+                        )))
+                        .map_err(&e)?;
                 }
                 None => {
                     chart
-                        .draw_series(std::iter::once(Rectangle::new(cell, RGBColor(225, 225, 225).filled())))
+                        .draw_series(std::iter::once(Rectangle::new(
+                            cell,
+                            RGBColor(225, 225, 225).filled(),
+                        )))
                         .map_err(&e)?;
                     let cross = [(h0, v0), (h0 + dh, v0 + dv)];
-                    chart.draw_series(std::iter::once(PathElement::new(cross.to_vec(), GREY))).map_err(&e)?;
+                    chart
+                        .draw_series(std::iter::once(PathElement::new(cross.to_vec(), GREY)))
+                        .map_err(&e)?;
                 }
             }
             chart
-                .draw_series(std::iter::once(Rectangle::new(cell, WHITE.mix(0.6).stroke_width(1))))
+                .draw_series(std::iter::once(Rectangle::new(
+                    cell,
+                    WHITE.mix(0.6).stroke_width(1),
+                )))
                 .map_err(&e)?;
         }
     }
     // The vehicle at the origin of its body frame.
     chart
-        .draw_series(std::iter::once(TriangleMarker::new((0.0, 0.0), 9, RED.filled())))
+        .draw_series(std::iter::once(TriangleMarker::new(
+            (0.0, 0.0),
+            9,
+            RED.filled(),
+        )))
         .map_err(&e)?;
     // Colour bar.
     let mut cb = ChartBuilder::on(&bar)
@@ -381,7 +461,10 @@ fn draw_grid(area: &DrawingArea<BitMapBackend<'_>, Shift>, g: &Grid, path: &Path
     cb.draw_series((0..steps).map(|k| {
         let a = lo + (hi - lo) * k as f64 / steps as f64;
         let b = lo + (hi - lo) * (k + 1) as f64 / steps as f64;
-        Rectangle::new([(0.0, a), (1.0, b)], viridis(k as f64 / (steps - 1) as f64).filled())
+        Rectangle::new(
+            [(0.0, a), (1.0, b)],
+            viridis(k as f64 / (steps - 1) as f64).filled(),
+        )
     }))
     .map_err(&e)?;
     Ok(())
@@ -426,13 +509,24 @@ pub struct Track {
 
 /// Plan view (seen from above, north up, east to the right) of the pool, the obstacles and tracks.
 /// The image height follows from `width` and the pool's aspect ratio.
-pub fn plan_view(path: &Path, title: &str, scene: &PlanScene, tracks: &[Track], width: u32) -> Result<()> {
+pub fn plan_view(
+    path: &Path,
+    title: &str,
+    scene: &PlanScene,
+    tracks: &[Track],
+    width: u32,
+) -> Result<()> {
     register_font();
     let e = err(path);
     let (x0, x1, y0, y1) = scene.pool;
     // 1 m around the pool, and room for the legend at the north end.
     let margin = 1.0;
-    let (h0, h1, v0, v1) = (y0 - margin, y1 + margin, x0 - margin, x1 + margin + 0.15 * (x1 - x0));
+    let (h0, h1, v0, v1) = (
+        y0 - margin,
+        y1 + margin,
+        x0 - margin,
+        x1 + margin + 0.15 * (x1 - x0),
+    );
     let plot_w = width.saturating_sub(110).max(100) as f64;
     let height = ((plot_w * (v1 - v0) / (h1 - h0)) as u32 + 120).clamp(200, 3000);
     let root = BitMapBackend::new(path, (width, height)).into_drawing_area();
@@ -455,7 +549,10 @@ pub fn plan_view(path: &Path, title: &str, scene: &PlanScene, tracks: &[Track], 
         .map_err(&e)?;
     let outline = vec![(y0, x0), (y1, x0), (y1, x1), (y0, x1), (y0, x0)];
     chart
-        .draw_series(std::iter::once(PathElement::new(outline, BLACK.stroke_width(3))))
+        .draw_series(std::iter::once(PathElement::new(
+            outline,
+            BLACK.stroke_width(3),
+        )))
         .map_err(&e)?
         .label("pool wall")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(3)));
@@ -463,10 +560,15 @@ pub fn plan_view(path: &Path, title: &str, scene: &PlanScene, tracks: &[Track], 
     let mut labelled = false;
     for (bx0, bx1, by0, by1, _) in &scene.boxes {
         let s = chart
-            .draw_series(std::iter::once(Rectangle::new([(*by0, *bx0), (*by1, *bx1)], obstacle.mix(0.55).filled())))
+            .draw_series(std::iter::once(Rectangle::new(
+                [(*by0, *bx0), (*by1, *bx1)],
+                obstacle.mix(0.55).filled(),
+            )))
             .map_err(&e)?;
         if !labelled {
-            s.label("obstacle").legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], obstacle.mix(0.55).filled()));
+            s.label("obstacle").legend(move |(x, y)| {
+                Rectangle::new([(x, y - 6), (x + 20, y + 6)], obstacle.mix(0.55).filled())
+            });
             labelled = true;
         }
     }
@@ -477,9 +579,16 @@ pub fn plan_view(path: &Path, title: &str, scene: &PlanScene, tracks: &[Track], 
                 (cy + r * a.sin(), cx + r * a.cos())
             })
             .collect();
-        let s = chart.draw_series(std::iter::once(Polygon::new(pts, obstacle.mix(0.55).filled()))).map_err(&e)?;
+        let s = chart
+            .draw_series(std::iter::once(Polygon::new(
+                pts,
+                obstacle.mix(0.55).filled(),
+            )))
+            .map_err(&e)?;
         if !labelled {
-            s.label("obstacle").legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], obstacle.mix(0.55).filled()));
+            s.label("obstacle").legend(move |(x, y)| {
+                Rectangle::new([(x, y - 6), (x + 20, y + 6)], obstacle.mix(0.55).filled())
+            });
             labelled = true;
         }
     }
@@ -500,10 +609,20 @@ pub fn plan_view(path: &Path, title: &str, scene: &PlanScene, tracks: &[Track], 
             .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
             .map_err(&e)?
             .label(t.label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3)));
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3))
+            });
         if let (Some(first), Some(last)) = (pts.first(), pts.last()) {
-            chart.draw_series(std::iter::once(Circle::new(*first, 5, color.filled()))).map_err(&e)?;
-            chart.draw_series(std::iter::once(TriangleMarker::new(*last, 8, color.filled()))).map_err(&e)?;
+            chart
+                .draw_series(std::iter::once(Circle::new(*first, 5, color.filled())))
+                .map_err(&e)?;
+            chart
+                .draw_series(std::iter::once(TriangleMarker::new(
+                    *last,
+                    8,
+                    color.filled(),
+                )))
+                .map_err(&e)?;
         }
     }
     chart
@@ -527,7 +646,11 @@ pub(crate) mod tests {
         for b in data {
             crc ^= u32::from(*b);
             for _ in 0..8 {
-                crc = if crc & 1 != 0 { (crc >> 1) ^ 0xedb8_8320 } else { crc >> 1 };
+                crc = if crc & 1 != 0 {
+                    (crc >> 1) ^ 0xedb8_8320
+                } else {
+                    crc >> 1
+                };
             }
         }
         !crc
@@ -543,7 +666,12 @@ pub(crate) mod tests {
             let len = u32::from_be_bytes(bytes[at..at + 4].try_into().unwrap()) as usize;
             let body = &bytes[at + 4..at + 8 + len];
             let crc = u32::from_be_bytes(bytes[at + 8 + len..at + 12 + len].try_into().unwrap());
-            assert_eq!(crc32(body), crc, "CRC of chunk {:?}", String::from_utf8_lossy(&body[..4]));
+            assert_eq!(
+                crc32(body),
+                crc,
+                "CRC of chunk {:?}",
+                String::from_utf8_lossy(&body[..4])
+            );
             kinds.push(body[..4].to_vec());
             at += 12 + len;
         }
@@ -565,11 +693,21 @@ pub(crate) mod tests {
         let mut y2 = y.iter().map(|v| v * 1.5).collect::<Vec<_>>();
         y2[50] = f64::NAN; // a gap is skipped, not drawn to infinity
         let mut p = Panel::new("OA horizontal", "iteration (×1000)", "average reward");
-        p.curves.push(Curve::new("hybrid", BLUE, x.clone(), y.clone()).with_band(vec![0.2; 200]));
-        p.curves.push(Curve::new("competitive", ORANGE, x.clone(), y2));
+        p.curves
+            .push(Curve::new("hybrid", BLUE, x.clone(), y.clone()).with_band(vec![0.2; 200]));
+        p.curves
+            .push(Curve::new("competitive", ORANGE, x.clone(), y2));
         let mut q = Panel::new("depth", "time (s)", "z (m)");
         q.y_down = true;
-        q.curves.push(Curve::new("vehicle", BLUE, x.clone(), x.iter().map(|t| 2.0 + t / 50.0).collect()).with_markers());
+        q.curves.push(
+            Curve::new(
+                "vehicle",
+                BLUE,
+                x.clone(),
+                x.iter().map(|t| 2.0 + t / 50.0).collect(),
+            )
+            .with_markers(),
+        );
         let all = [p, q];
         panels(&path, "Synthetic", &all, 2, 1, (800, 700)).unwrap();
         let bytes = std::fs::read(&path).unwrap();
@@ -582,9 +720,14 @@ pub(crate) mod tests {
         let px: Vec<[u8; 3]> = buf.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
         let ink = px.iter().filter(|p| **p != [255, 255, 255]).count();
         assert!(ink > 10_000, "only {ink} non-white pixels");
-        assert!(px.contains(&[BLUE.0, BLUE.1, BLUE.2]) && px.contains(&[ORANGE.0, ORANGE.1, ORANGE.2]));
+        assert!(
+            px.contains(&[BLUE.0, BLUE.1, BLUE.2]) && px.contains(&[ORANGE.0, ORANGE.1, ORANGE.2])
+        );
         // The title row (top 30 px) holds anti-aliased glyphs: grey levels between black and white.
-        let title_ink = px[..800 * 30].iter().filter(|p| p[0] == p[1] && p[1] == p[2] && p[0] > 0 && p[0] < 255).count();
+        let title_ink = px[..800 * 30]
+            .iter()
+            .filter(|p| p[0] == p[1] && p[1] == p[2] && p[0] > 0 && p[0] < 255)
+            .count();
         assert!(title_ink > 50, "title text drawn: {title_ink} grey pixels");
     }
 
@@ -598,7 +741,15 @@ pub(crate) mod tests {
             v_range: (-6.0, 6.0),
             h_bins: 11,
             v_bins: 13,
-            values: (0..143).map(|i| if i % 7 == 0 { None } else { Some(-(i as f64) / 50.0) }).collect(),
+            values: (0..143)
+                .map(|i| {
+                    if i % 7 == 0 {
+                        None
+                    } else {
+                        Some(-(i as f64) / 50.0)
+                    }
+                })
+                .collect(),
             value_label: "max Q".into(),
             title: "grid".into(),
         };
@@ -612,12 +763,20 @@ pub(crate) mod tests {
             loop_path: vec![(5.0, 5.0), (25.0, 5.0), (25.0, 15.0), (5.0, 15.0)],
         };
         let t: Vec<f64> = (0..100).map(|i| i as f64 / 10.0).collect();
-        let track = Track { label: "vehicle".into(), color: BLUE, x: t.iter().map(|a| 15.0 + 5.0 * a.cos()).collect(), y: t.iter().map(|a| 10.0 + 5.0 * a.sin()).collect() };
+        let track = Track {
+            label: "vehicle".into(),
+            color: BLUE,
+            x: t.iter().map(|a| 15.0 + 5.0 * a.cos()).collect(),
+            y: t.iter().map(|a| 10.0 + 5.0 * a.sin()).collect(),
+        };
         let path = dir.path().join("plan.png");
         plan_view(&path, "Plan", &scene, &[track], 700).unwrap();
         let (w, h) = png_size(&std::fs::read(&path).unwrap());
         assert_eq!(w, 700);
-        assert!(h > w, "a 30 m (north) × 20 m (east) pool is drawn taller than wide: {w}×{h}");
+        assert!(
+            h > w,
+            "a 30 m (north) × 20 m (east) pool is drawn taller than wide: {w}×{h}"
+        );
     }
 
     #[test]

@@ -80,16 +80,25 @@ impl ExperimentConfig {
             return bad("--iterations must be at least 1".into());
         }
         if !(self.step > 0.0 && self.step.is_finite()) {
-            return bad(format!("--step must be a positive number of seconds, got {}", self.step));
+            return bad(format!(
+                "--step must be a positive number of seconds, got {}",
+                self.step
+            ));
         }
         if self.coordinators.is_empty() {
             return bad("at least one coordinator is needed".into());
         }
         let n = self.episodes * self.coordinators.len();
         if i64::from(self.seed) + n as i64 > i64::from(i32::MAX) {
-            return bad(format!("--seed {} leaves no room for {n} distinct seeds", self.seed));
+            return bad(format!(
+                "--seed {} leaves no room for {n} distinct seeds",
+                self.seed
+            ));
         }
-        if self.report.metrics.window == 0 || self.report.metrics.block == 0 || self.report.curve_stride == 0 {
+        if self.report.metrics.window == 0
+            || self.report.metrics.block == 0
+            || self.report.curve_stride == 0
+        {
             return bad("window, block and curve stride must be positive".into());
         }
         Ok(())
@@ -104,12 +113,20 @@ impl ExperimentConfig {
                 let k = ci * self.episodes + index;
                 let seed = self.seed + k as i32;
                 out.push(episode::EpisodeSpec {
-                    id: EpisodeId { coordinator: *c, index, seed },
+                    id: EpisodeId {
+                        coordinator: *c,
+                        index,
+                        seed,
+                    },
                     iterations: self.iterations,
                     step: self.step,
                     fmu_dir: self.fmu_dir.clone(),
                     scenario: self.scenario.clone(),
-                    q_save_file: self.output.join("q_tables").join(format!("{}_{}.qtab", c.name(), index + 1)),
+                    q_save_file: self.output.join("q_tables").join(format!(
+                        "{}_{}.qtab",
+                        c.name(),
+                        index + 1
+                    )),
                 });
             }
         }
@@ -123,7 +140,12 @@ pub enum ExperimentError {
     #[error("experiment: {0}")]
     Config(String),
     #[error("experiment, {coordinator} episode {episode} (seed {seed}): {message}")]
-    Episode { coordinator: &'static str, episode: usize, seed: i32, message: String },
+    Episode {
+        coordinator: &'static str,
+        episode: usize,
+        seed: i32,
+        message: String,
+    },
     #[error("experiment: {0}")]
     Report(#[from] report::ReportError),
     #[error("experiment: scenario: {0}")]
@@ -176,7 +198,12 @@ pub fn plan_scene(s: &Scenario) -> figures::PlanScene {
                 format!("box, z {:.1} to {:.1} m", b.min.z, b.max.z),
             )),
             Obstacle::Cylinder(c) => {
-                scene.cylinders.push((c.cx, c.cy, c.radius, format!("pillar, z {:.1} to {:.1} m", c.z_min, c.z_max)));
+                scene.cylinders.push((
+                    c.cx,
+                    c.cy,
+                    c.radius,
+                    format!("pillar, z {:.1} to {:.1} m", c.z_min, c.z_max),
+                ));
             }
         }
     }
@@ -192,7 +219,10 @@ pub fn run_with(
     cfg.validate()?;
     let io = |p: &Path| {
         let path = p.display().to_string();
-        move |e: std::io::Error| ExperimentError::Io { path: path.clone(), message: e.to_string() }
+        move |e: std::io::Error| ExperimentError::Io {
+            path: path.clone(),
+            message: e.to_string(),
+        }
     };
     let tables_dir = cfg.output.join("q_tables");
     std::fs::create_dir_all(&tables_dir).map_err(io(&tables_dir))?;
@@ -224,7 +254,10 @@ pub fn run_with(
             .collect();
         handles
             .into_iter()
-            .map(|h| h.join().unwrap_or_else(|_| Err("the episode's thread panicked".to_string())))
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err("the episode's thread panicked".to_string()))
+            })
             .collect()
     });
     let run_time = started.elapsed().as_secs_f64();
@@ -239,20 +272,30 @@ pub fn run_with(
     }
     // Figure 12 from the tables the hybrid controllers saved at termination.
     let mut oa_tables = Vec::new();
-    for r in records.iter().filter(|r| r.id.coordinator == Coordinator::Hybrid) {
+    for r in records
+        .iter()
+        .filter(|r| r.id.coordinator == Coordinator::Hybrid)
+    {
         if let Some(path) = &r.q_table_file {
-            let tables = fmu_controller::tables::load(path).map_err(|e| ExperimentError::Episode {
-                coordinator: r.id.coordinator.name(),
-                episode: r.id.index + 1,
-                seed: r.id.seed,
-                message: format!("reading the saved Q tables: {e}"),
-            })?;
+            let tables =
+                fmu_controller::tables::load(path).map_err(|e| ExperimentError::Episode {
+                    coordinator: r.id.coordinator.name(),
+                    episode: r.id.index + 1,
+                    seed: r.id.seed,
+                    message: format!("reading the saved Q tables: {e}"),
+                })?;
             if let Some(t) = tables.into_iter().next() {
                 oa_tables.push(t);
             }
         }
     }
-    let rep = report::write_report(&cfg.output, &records, &oa_tables, &plan_scene(&scenario), &cfg.report)?;
+    let rep = report::write_report(
+        &cfg.output,
+        &records,
+        &oa_tables,
+        &plan_scene(&scenario),
+        &cfg.report,
+    )?;
     let goals: Vec<GoalCheck> = rep
         .metrics
         .iter()
@@ -307,11 +350,17 @@ pub fn summary_text(s: &Summary, total_wall_s: f64) -> String {
         "coordinator", "learner", "avg reward (conv.)", "null Q %", "iterations %"
     ));
     for c in &s.config.coordinators {
-        let eps: Vec<&EpisodeMetrics> = s.episodes.iter().filter(|m| m.id.coordinator == *c).collect();
+        let eps: Vec<&EpisodeMetrics> = s
+            .episodes
+            .iter()
+            .filter(|m| m.id.coordinator == *c)
+            .collect();
         for (j, l) in LEARNERS.iter().enumerate() {
             let ms = |f: &dyn Fn(&EpisodeMetrics) -> Option<f64>, d: usize| {
                 let v: Vec<f64> = eps.iter().filter_map(|m| f(m)).collect();
-                stats::mean_sd(&v).map_or("n/a".to_string(), |m| format!("{:.d$} ± {:.d$}", m.mean, m.sd, d = d))
+                stats::mean_sd(&v).map_or("n/a".to_string(), |m| {
+                    format!("{:.d$} ± {:.d$}", m.mean, m.sd, d = d)
+                })
             };
             out.push_str(&format!(
                 "{:<12} {:<10} {:>18} {:>14} {:>14}\n",
@@ -353,7 +402,10 @@ mod tests {
         cfg.episodes = 2;
         cfg.iterations = 2000;
         cfg.seed = 7;
-        cfg.report.metrics = record::MetricsConfig { window: 500, block: 500 };
+        cfg.report.metrics = record::MetricsConfig {
+            window: 500,
+            block: 500,
+        };
         cfg.report.curve_stride = 10;
         cfg
     }
@@ -367,20 +419,31 @@ mod tests {
         assert_eq!(seeds, vec![7, 8, 9, 10]);
         assert_eq!(specs[2].id.coordinator, Coordinator::Competitive);
         assert_eq!(specs[2].id.index, 0);
-        assert_eq!(specs[3].q_save_file, Path::new("out/q_tables/competitive_2.qtab"));
+        assert_eq!(
+            specs[3].q_save_file,
+            Path::new("out/q_tables/competitive_2.qtab")
+        );
     }
 
     #[test]
     fn bad_configurations_are_refused_before_running() {
         let mut cfg = small(Path::new("out"));
         cfg.episodes = 0;
-        assert!(cfg.validate().unwrap_err().to_string().contains("--episodes"));
+        assert!(cfg
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("--episodes"));
         let mut cfg = small(Path::new("out"));
         cfg.step = f64::NAN;
         assert!(cfg.validate().unwrap_err().to_string().contains("--step"));
         let mut cfg = small(Path::new("out"));
         cfg.seed = i32::MAX - 1;
-        assert!(cfg.validate().unwrap_err().to_string().contains("distinct seeds"));
+        assert!(cfg
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("distinct seeds"));
     }
 
     #[test]
@@ -388,7 +451,8 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let cfg = small(dir.path());
         let fake = |spec: &episode::EpisodeSpec| -> Result<EpisodeRecord, String> {
-            let mut r = record::tests::synthetic(spec.id.coordinator, spec.id.index, spec.iterations);
+            let mut r =
+                record::tests::synthetic(spec.id.coordinator, spec.id.index, spec.iterations);
             r.id = spec.id.clone();
             Ok(r)
         };
@@ -398,12 +462,24 @@ mod tests {
         // The synthetic episodes keep colliding and see the target 3 iterations in 4.
         assert_eq!(s.goals.len(), 2);
         assert!(!s.goals_met);
-        assert!(s.goals.iter().all(|g| !g.target_in_view && (g.visible_share_in_window - 0.75).abs() < 1e-12));
-        for f in ["table3.md", "table3.json", "summary.json", "fig10_oa_avg_reward.png", "mission.png", "plan_view.png"] {
+        assert!(s
+            .goals
+            .iter()
+            .all(|g| !g.target_in_view && (g.visible_share_in_window - 0.75).abs() < 1e-12));
+        for f in [
+            "table3.md",
+            "table3.json",
+            "summary.json",
+            "fig10_oa_avg_reward.png",
+            "mission.png",
+            "plan_view.png",
+        ] {
             assert!(dir.path().join(f).is_file(), "{f}");
         }
-        let v: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap()).unwrap();
+        let v: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.path().join("summary.json")).unwrap(),
+        )
+        .unwrap();
         assert_eq!(v["episodes"].as_array().unwrap().len(), 4);
         assert_eq!(v["goals_met"], false);
         let text = summary_text(&s, 1.0);

@@ -51,27 +51,47 @@ pub struct Learner {
 
 /// The four learners, in the column order of the paper's Table 3.
 pub const LEARNERS: [Learner; 4] = [
-    Learner { prefix: "oa_h", label: "OA horiz.", control_level: "cl_oa_h" },
-    Learner { prefix: "oa_v", label: "OA vert.", control_level: "cl_oa_v" },
-    Learner { prefix: "tf_h", label: "TF horiz.", control_level: "cl_tf_h" },
-    Learner { prefix: "tf_v", label: "TF vert.", control_level: "cl_tf_v" },
+    Learner {
+        prefix: "oa_h",
+        label: "OA horiz.",
+        control_level: "cl_oa_h",
+    },
+    Learner {
+        prefix: "oa_v",
+        label: "OA vert.",
+        control_level: "cl_oa_v",
+    },
+    Learner {
+        prefix: "tf_h",
+        label: "TF horiz.",
+        control_level: "cl_tf_h",
+    },
+    Learner {
+        prefix: "tf_v",
+        label: "TF vert.",
+        control_level: "cl_tf_v",
+    },
 ];
 
 /// The desired position of the target in the body frame (paper Table 2), m.
 pub const DESIRED_TARGET: [f64; 3] = [4.0, 0.0, 0.0];
 
-/// Variables recorded at every iteration. The experiment's indexes and figures read nothing else.
+/// Variables recorded at every iteration, as (component of the URIS system, variable). The
+/// experiment's indexes and figures read nothing else.
 #[must_use]
-pub fn recorded_variables() -> Vec<String> {
-    let mut names: Vec<String> = Vec::new();
+pub fn recorded_variables() -> Vec<(&'static str, String)> {
+    let mut names: Vec<(&'static str, String)> = Vec::new();
     for l in LEARNERS {
         for suffix in ["reward", "avg_reward", "null_q", "active_share"] {
-            names.push(format!("{}_{suffix}", l.prefix));
+            names.push(("controller", format!("{}_{suffix}", l.prefix)));
         }
     }
     for b in ["oa_h", "oa_v", "tf_h", "tf_v", "tr_h", "tr_v"] {
-        names.push(format!("act_{b}"));
-        names.push(format!("cl_{b}"));
+        names.push(("controller", format!("act_{b}")));
+        names.push(("controller", format!("cl_{b}")));
+    }
+    for v in ["u_setpoint", "w_setpoint", "r_setpoint"] {
+        names.push(("controller", v.to_string()));
     }
     for v in [
         "collisions",
@@ -83,11 +103,15 @@ pub fn recorded_variables() -> Vec<String> {
         "y",
         "z",
         "psi",
+        "u",
+        "w",
+        "r",
         "target_world_x",
         "target_world_y",
         "target_world_z",
+        "sonar_down",
     ] {
-        names.push(v.to_string());
+        names.push(("vehicle", v.to_string()));
     }
     names
 }
@@ -140,11 +164,14 @@ impl EpisodeRecord {
 
     /// The column `name`.
     pub fn column(&self, name: &str) -> Result<&[f64], MissingColumn> {
-        self.columns.get(name).map(Vec::as_slice).ok_or_else(|| MissingColumn {
-            coordinator: self.id.coordinator.name(),
-            index: self.id.index,
-            name: name.to_string(),
-        })
+        self.columns
+            .get(name)
+            .map(Vec::as_slice)
+            .ok_or_else(|| MissingColumn {
+                coordinator: self.id.coordinator.name(),
+                index: self.id.index,
+                name: name.to_string(),
+            })
     }
 
     /// The column `name` read as a flag (non-zero is true).
@@ -161,12 +188,20 @@ impl EpisodeRecord {
     /// Distance of the (measured) target from the desired position, per row; meaningful where the
     /// target is visible.
     pub fn target_distance(&self) -> Result<Vec<f64>, MissingColumn> {
-        let (x, y, z) = (self.column("target_x")?, self.column("target_y")?, self.column("target_z")?);
+        let (x, y, z) = (
+            self.column("target_x")?,
+            self.column("target_y")?,
+            self.column("target_z")?,
+        );
         Ok(x.iter()
             .zip(y)
             .zip(z)
             .map(|((x, y), z)| {
-                let d = [x - DESIRED_TARGET[0], y - DESIRED_TARGET[1], z - DESIRED_TARGET[2]];
+                let d = [
+                    x - DESIRED_TARGET[0],
+                    y - DESIRED_TARGET[1],
+                    z - DESIRED_TARGET[2],
+                ];
                 (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
             })
             .collect())
@@ -211,7 +246,10 @@ pub struct MetricsConfig {
 
 impl Default for MetricsConfig {
     fn default() -> Self {
-        MetricsConfig { window: 10_000, block: 10_000 }
+        MetricsConfig {
+            window: 10_000,
+            block: 10_000,
+        }
     }
 }
 
@@ -223,7 +261,11 @@ pub fn reward_mask(control_level: &[f64]) -> Vec<bool> {
     let mut mask = Vec::with_capacity(control_level.len());
     if !control_level.is_empty() {
         mask.push(false);
-        mask.extend(control_level[..control_level.len() - 1].iter().map(|c| *c > 0.0));
+        mask.extend(
+            control_level[..control_level.len() - 1]
+                .iter()
+                .map(|c| *c > 0.0),
+        );
     }
     mask
 }
@@ -240,7 +282,11 @@ pub fn episode_metrics(
         let mask = reward_mask(&rec.column(l.control_level)?[..n]);
         let window = stats::last_window(n, cfg.window);
         let last = |name: &str| -> Result<f64, MissingColumn> {
-            Ok(rec.column(name)?.get(n.wrapping_sub(1)).copied().unwrap_or(f64::NAN))
+            Ok(rec
+                .column(name)?
+                .get(n.wrapping_sub(1))
+                .copied()
+                .unwrap_or(f64::NAN))
         };
         learners.push(LearnerIndexes {
             learner: l.prefix,
@@ -253,9 +299,19 @@ pub fn episode_metrics(
     let collisions = &rec.column("collisions")?[..n];
     let visible = &rec.flags("target_visible")?[..n];
     let distance = rec.target_distance()?;
-    let blocks = stats::mission_blocks(collisions, rec.collisions_before, visible, &distance, cfg.block);
+    let blocks = stats::mission_blocks(
+        collisions,
+        rec.collisions_before,
+        visible,
+        &distance,
+        cfg.block,
+    );
     let w = stats::last_window(n, cfg.window);
-    let before_window = if w.start == 0 { rec.collisions_before } else { collisions[w.start - 1] };
+    let before_window = if w.start == 0 {
+        rec.collisions_before
+    } else {
+        collisions[w.start - 1]
+    };
     let mut last_window = stats::mission_blocks(
         &collisions[w.clone()],
         before_window,
@@ -273,8 +329,17 @@ pub fn episode_metrics(
         mean_distance: None,
     });
     last_window.start = w.start;
-    let total_collisions = collisions.last().map_or(0, |c| (c - rec.collisions_before).round() as i64);
-    Ok(EpisodeMetrics { id: rec.id.clone(), iterations: n, learners, blocks, last_window, total_collisions })
+    let total_collisions = collisions
+        .last()
+        .map_or(0, |c| (c - rec.collisions_before).round() as i64);
+    Ok(EpisodeMetrics {
+        id: rec.id.clone(),
+        iterations: n,
+        learners,
+        blocks,
+        last_window,
+        total_collisions,
+    })
 }
 
 #[cfg(test)]
@@ -284,7 +349,7 @@ pub(crate) mod tests {
     /// A synthetic episode of `n` iterations with every recorded variable.
     pub(crate) fn synthetic(coordinator: Coordinator, index: usize, n: usize) -> EpisodeRecord {
         let mut columns = BTreeMap::new();
-        for name in recorded_variables() {
+        for (_, name) in recorded_variables() {
             columns.insert(name, vec![0.0; n]);
         }
         let k = index as f64;
@@ -294,9 +359,13 @@ pub(crate) mod tests {
                 let scale = [1.0, 0.3, 5.0, 2.0][j];
                 let r = -scale * (1.0 - t) * (1.0 + 0.1 * k);
                 columns.get_mut(&format!("{}_reward", l.prefix)).unwrap()[i] = r.round();
-                columns.get_mut(&format!("{}_avg_reward", l.prefix)).unwrap()[i] = r;
+                columns
+                    .get_mut(&format!("{}_avg_reward", l.prefix))
+                    .unwrap()[i] = r;
                 columns.get_mut(&format!("{}_null_q", l.prefix)).unwrap()[i] = 1.0 - 0.7 * t;
-                columns.get_mut(&format!("{}_active_share", l.prefix)).unwrap()[i] = 0.3 + 0.01 * k;
+                columns
+                    .get_mut(&format!("{}_active_share", l.prefix))
+                    .unwrap()[i] = 0.3 + 0.01 * k;
                 columns.get_mut(l.control_level).unwrap()[i] = if i % 3 == 0 { 0.0 } else { 0.5 };
             }
             let phase = i as f64 * 0.01;
@@ -308,11 +377,16 @@ pub(crate) mod tests {
             columns.get_mut("target_world_z").unwrap()[i] = 4.0 + (phase + 0.3).sin();
             let visible = i % 4 != 0;
             columns.get_mut("target_visible").unwrap()[i] = f64::from(u8::from(visible));
-            columns.get_mut("target_x").unwrap()[i] = if visible { 4.0 + 3.0 * (1.0 - t) } else { 0.0 };
+            columns.get_mut("target_x").unwrap()[i] =
+                if visible { 4.0 + 3.0 * (1.0 - t) } else { 0.0 };
             columns.get_mut("collisions").unwrap()[i] = ((i as f64).sqrt() / 4.0).floor();
         }
         EpisodeRecord {
-            id: EpisodeId { coordinator, index, seed: index as i32 + 1 },
+            id: EpisodeId {
+                coordinator,
+                index,
+                seed: index as i32 + 1,
+            },
             start_time: 0.0,
             step: 1.0,
             collisions_before: 0.0,
@@ -323,7 +397,10 @@ pub(crate) mod tests {
 
     #[test]
     fn reward_of_a_row_is_masked_by_the_previous_control_level() {
-        assert_eq!(reward_mask(&[0.5, 0.0, 1.0, 0.2]), vec![false, true, false, true]);
+        assert_eq!(
+            reward_mask(&[0.5, 0.0, 1.0, 0.2]),
+            vec![false, true, false, true]
+        );
         assert_eq!(reward_mask(&[]), Vec::<bool>::new());
     }
 
@@ -336,13 +413,24 @@ pub(crate) mod tests {
         set(&mut rec, "oa_h_reward", &[-3.0, -3.0, -1.0, 0.0, -1.0, 0.0]);
         set(&mut rec, "cl_oa_h", &[1.0, 0.0, 0.6, 0.6, 0.0, 0.0]);
         set(&mut rec, "oa_h_null_q", &[1.0, 0.9, 0.8, 0.7, 0.6, 0.25]);
-        set(&mut rec, "oa_h_active_share", &[1.0, 0.5, 0.66, 0.75, 0.6, 0.5]);
+        set(
+            &mut rec,
+            "oa_h_active_share",
+            &[1.0, 0.5, 0.66, 0.75, 0.6, 0.5],
+        );
         set(&mut rec, "collisions", &[0.0, 1.0, 1.0, 1.0, 1.0, 1.0]);
         set(&mut rec, "target_visible", &[0.0, 0.0, 1.0, 1.0, 1.0, 1.0]);
         set(&mut rec, "target_x", &[0.0, 0.0, 4.0, 7.0, 4.0, 4.0]);
         set(&mut rec, "target_y", &[0.0, 0.0, 0.0, 4.0, 0.0, 0.0]);
         set(&mut rec, "target_z", &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
-        let m = episode_metrics(&rec, &MetricsConfig { window: 4, block: 3 }).unwrap();
+        let m = episode_metrics(
+            &rec,
+            &MetricsConfig {
+                window: 4,
+                block: 3,
+            },
+        )
+        .unwrap();
         let oa = &m.learners[0];
         // Window rows 2..6; rewards counted where cl of the previous row > 0: rows 3 and 4.
         assert_eq!(oa.active_in_window, 2);
@@ -364,6 +452,9 @@ pub(crate) mod tests {
         let mut rec = synthetic(Coordinator::Competitive, 2, 10);
         rec.columns.remove("tf_v_null_q");
         let e = episode_metrics(&rec, &MetricsConfig::default()).unwrap_err();
-        assert_eq!(e.to_string(), "episode competitive #2: variable `tf_v_null_q` was not recorded");
+        assert_eq!(
+            e.to_string(),
+            "episode competitive #2: variable `tf_v_null_q` was not recorded"
+        );
     }
 }

@@ -9,7 +9,9 @@ use fmu_controller::QTable;
 use serde::Serialize;
 
 use super::figures::{self, Curve, Grid, Panel, PlanScene, Track, BLUE, GREEN, ORANGE, RED};
-use super::record::{episode_metrics, Coordinator, EpisodeMetrics, EpisodeRecord, MetricsConfig, LEARNERS};
+use super::record::{
+    episode_metrics, Coordinator, EpisodeMetrics, EpisodeRecord, MetricsConfig, LEARNERS,
+};
 use super::stats::{decimate, mean_curve, mean_sd};
 use super::table::{table3, Table3};
 
@@ -26,7 +28,11 @@ pub struct ReportConfig {
 
 impl Default for ReportConfig {
     fn default() -> Self {
-        ReportConfig { metrics: MetricsConfig::default(), curve_stride: 100, track_window: 600 }
+        ReportConfig {
+            metrics: MetricsConfig::default(),
+            curve_stride: 100,
+            track_window: 600,
+        }
     }
 }
 
@@ -38,11 +44,17 @@ pub enum ReportError {
     #[error(transparent)]
     Figure(#[from] figures::FigureError),
     #[error("{path}: {source}")]
-    Io { path: String, source: std::io::Error },
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
 }
 
 fn write(path: &Path, text: &str) -> Result<(), ReportError> {
-    fs::write(path, text).map_err(|source| ReportError::Io { path: path.display().to_string(), source })
+    fs::write(path, text).map_err(|source| ReportError::Io {
+        path: path.display().to_string(),
+        source,
+    })
 }
 
 /// What was written.
@@ -84,24 +96,39 @@ pub fn avg_reward_figure(
     let mut panels = Vec::new();
     for j in learners {
         let l = LEARNERS[j];
-        let plane = if l.prefix.ends_with("_h") { "horizontal" } else { "vertical" };
-        let behavior = if l.prefix.starts_with("oa") { "Obstacle avoidance" } else { "Target following" };
+        let plane = if l.prefix.ends_with("_h") {
+            "horizontal"
+        } else {
+            "vertical"
+        };
+        let behavior = if l.prefix.starts_with("oa") {
+            "Obstacle avoidance"
+        } else {
+            "Target following"
+        };
         let mut p = Panel::new(
             format!("{behavior}, {plane} ({})", l.prefix),
             "iteration (thousands)",
             "average reward, last 500 active iterations",
         );
         for c in coordinators(records) {
-            let eps: Vec<&EpisodeRecord> = records.iter().filter(|r| r.id.coordinator == c).collect();
+            let eps: Vec<&EpisodeRecord> =
+                records.iter().filter(|r| r.id.coordinator == c).collect();
             let mut curves = Vec::new();
             for r in &eps {
-                curves.push(decimate(r.column(&format!("{}_avg_reward", l.prefix))?, stride));
+                curves.push(decimate(
+                    r.column(&format!("{}_avg_reward", l.prefix))?,
+                    stride,
+                ));
             }
             let refs: Vec<&[f64]> = curves.iter().map(Vec::as_slice).collect();
             let (mean, sd) = mean_curve(&refs);
-            let x: Vec<f64> = (0..mean.len()).map(|i| ((i + 1) * stride) as f64 / 1000.0).collect();
+            let x: Vec<f64> = (0..mean.len())
+                .map(|i| ((i + 1) * stride) as f64 / 1000.0)
+                .collect();
             let label = format!("{} (mean ± sd of {} episodes)", c.name(), eps.len());
-            p.curves.push(Curve::new(label, color(c), x, mean).with_band(sd));
+            p.curves
+                .push(Curve::new(label, color(c), x, mean).with_band(sd));
         }
         panels.push(p);
     }
@@ -148,14 +175,25 @@ pub fn oa_h_grids(tables: &[QTable]) -> [Grid; 2] {
         title: title.into(),
     };
     [
-        grid(value, "V(x) = max over a of Q(x, a)", "Learned value of each state (hatched: never visited)"),
-        grid(null, "null Q entries of the state (%)", "Share of the 25 actions never updated"),
+        grid(
+            value,
+            "V(x) = max over a of Q(x, a)",
+            "Learned value of each state (hatched: never visited)",
+        ),
+        grid(
+            null,
+            "null Q entries of the state (%)",
+            "Share of the 25 actions never updated",
+        ),
     ]
 }
 
 /// Figure 12: the learned OA-horizontal table of `tables` (the hybrid episodes).
 pub fn q_table_figure(path: &Path, tables: &[QTable]) -> Result<(), ReportError> {
-    let title = format!("Figure 12: learned obstacle-avoidance table (horizontal), mean of {} hybrid episodes", tables.len());
+    let title = format!(
+        "Figure 12: learned obstacle-avoidance table (horizontal), mean of {} hybrid episodes",
+        tables.len()
+    );
     figures::heat_maps(path, &title, &oa_h_grids(tables), (1500, 720))?;
     Ok(())
 }
@@ -165,12 +203,27 @@ fn window_of(rec: &EpisodeRecord, window: usize) -> std::ops::Range<usize> {
 }
 
 /// Plan view of the vehicle and the target over the last `window` iterations of `rec`.
-pub fn plan_figure(path: &Path, rec: &EpisodeRecord, scene: &PlanScene, window: usize) -> Result<(), ReportError> {
+pub fn plan_figure(
+    path: &Path,
+    rec: &EpisodeRecord,
+    scene: &PlanScene,
+    window: usize,
+) -> Result<(), ReportError> {
     let w = window_of(rec, window);
     let col = |n: &str| -> Result<Vec<f64>, ReportError> { Ok(rec.column(n)?[w.clone()].to_vec()) };
     let tracks = [
-        Track { label: "vehicle".into(), color: BLUE, x: col("x")?, y: col("y")? },
-        Track { label: "target".into(), color: RED, x: col("target_world_x")?, y: col("target_world_y")? },
+        Track {
+            label: "vehicle".into(),
+            color: BLUE,
+            x: col("x")?,
+            y: col("y")?,
+        },
+        Track {
+            label: "target".into(),
+            color: RED,
+            x: col("target_world_x")?,
+            y: col("target_world_y")?,
+        },
     ];
     let title = format!(
         "Plan view, {} episode {}, t = {:.0} to {:.0} s (dot: start, triangle: end)",
@@ -189,13 +242,27 @@ pub fn depth_figure(path: &Path, rec: &EpisodeRecord, window: usize) -> Result<(
     let w = window_of(rec, window);
     let t: Vec<f64> = w.clone().map(|i| rec.time(i)).collect();
     let mut p = Panel::new(
-        format!("Depth, {} episode {}", rec.id.coordinator.name(), rec.id.index + 1),
+        format!(
+            "Depth, {} episode {}",
+            rec.id.coordinator.name(),
+            rec.id.index + 1
+        ),
         "time (s)",
         "depth z (m, down)",
     );
     p.y_down = true;
-    p.curves.push(Curve::new("vehicle", BLUE, t.clone(), rec.column("z")?[w.clone()].to_vec()));
-    p.curves.push(Curve::new("target", RED, t.clone(), rec.column("target_world_z")?[w.clone()].to_vec()));
+    p.curves.push(Curve::new(
+        "vehicle",
+        BLUE,
+        t.clone(),
+        rec.column("z")?[w.clone()].to_vec(),
+    ));
+    p.curves.push(Curve::new(
+        "target",
+        RED,
+        t.clone(),
+        rec.column("target_world_z")?[w.clone()].to_vec(),
+    ));
     // Row i covers the step ending at time(i): shade [time(i) − step, time(i)] where visible.
     let visible = &rec.column("target_visible")?[w.clone()];
     let mut intervals: Vec<(f64, f64)> = Vec::new();
@@ -214,7 +281,11 @@ pub fn depth_figure(path: &Path, rec: &EpisodeRecord, window: usize) -> Result<(
 }
 
 /// Mission indexes per block of iterations, mean ± sd over each coordinator's episodes.
-pub fn mission_figure(path: &Path, metrics: &[EpisodeMetrics], block: usize) -> Result<(), ReportError> {
+pub fn mission_figure(
+    path: &Path,
+    metrics: &[EpisodeMetrics],
+    block: usize,
+) -> Result<(), ReportError> {
     let mut cs: Vec<Coordinator> = Vec::new();
     for m in metrics {
         if !cs.contains(&m.id.coordinator) {
@@ -222,8 +293,16 @@ pub fn mission_figure(path: &Path, metrics: &[EpisodeMetrics], block: usize) -> 
         }
     }
     let mut panels = [
-        Panel::new("Collisions", "iteration (thousands, block centre)", "collisions per 1000 iterations"),
-        Panel::new("Target in view", "iteration (thousands, block centre)", "share of iterations (%)"),
+        Panel::new(
+            "Collisions",
+            "iteration (thousands, block centre)",
+            "collisions per 1000 iterations",
+        ),
+        Panel::new(
+            "Target in view",
+            "iteration (thousands, block centre)",
+            "share of iterations (%)",
+        ),
         Panel::new(
             "Distance from the desired position (4, 0, 0) m",
             "iteration (thousands, block centre)",
@@ -241,19 +320,35 @@ pub fn mission_figure(path: &Path, metrics: &[EpisodeMetrics], block: usize) -> 
             })
             .collect();
         let series = |f: &dyn Fn(&super::stats::MissionBlock) -> f64| -> (Vec<f64>, Vec<f64>) {
-            let curves: Vec<Vec<f64>> = eps.iter().map(|m| m.blocks[..nb].iter().map(f).collect()).collect();
+            let curves: Vec<Vec<f64>> = eps
+                .iter()
+                .map(|m| m.blocks[..nb].iter().map(f).collect())
+                .collect();
             let refs: Vec<&[f64]> = curves.iter().map(Vec::as_slice).collect();
             mean_curve(&refs)
         };
         let label = format!("{} ({} episodes)", c.name(), eps.len());
         let (m, s) = series(&|b| b.collisions_per_1000);
-        panels[0].curves.push(Curve::new(label.clone(), color(c), x.clone(), m).with_band(s).with_markers());
+        panels[0].curves.push(
+            Curve::new(label.clone(), color(c), x.clone(), m)
+                .with_band(s)
+                .with_markers(),
+        );
         let (m, s) = series(&|b| 100.0 * b.visible_share);
-        panels[1].curves.push(Curve::new(label.clone(), color(c), x.clone(), m).with_band(s).with_markers());
+        panels[1].curves.push(
+            Curve::new(label.clone(), color(c), x.clone(), m)
+                .with_band(s)
+                .with_markers(),
+        );
         let (m, s) = series(&|b| b.mean_distance.unwrap_or(f64::NAN));
-        panels[2].curves.push(Curve::new(label, color(c), x, m).with_band(s).with_markers());
+        panels[2].curves.push(
+            Curve::new(label, color(c), x, m)
+                .with_band(s)
+                .with_markers(),
+        );
     }
-    let title = format!("Mission indexes per block of {block} iterations (mean ± sd over episodes)");
+    let title =
+        format!("Mission indexes per block of {block} iterations (mean ± sd over episodes)");
     figures::panels(path, &title, &panels, 3, 1, (1000, 1200))?;
     Ok(())
 }
@@ -268,8 +363,14 @@ pub fn write_report(
     scene: &PlanScene,
     cfg: &ReportConfig,
 ) -> Result<Report, ReportError> {
-    fs::create_dir_all(dir).map_err(|source| ReportError::Io { path: dir.display().to_string(), source })?;
-    let metrics = records.iter().map(|r| episode_metrics(r, &cfg.metrics)).collect::<Result<Vec<_>, _>>()?;
+    fs::create_dir_all(dir).map_err(|source| ReportError::Io {
+        path: dir.display().to_string(),
+        source,
+    })?;
+    let metrics = records
+        .iter()
+        .map(|r| episode_metrics(r, &cfg.metrics))
+        .collect::<Result<Vec<_>, _>>()?;
     let step = records.first().map_or(1.0, |r| r.step);
     let table = table3(&metrics, cfg.metrics.window, step);
     let mut files = Vec::new();
@@ -307,7 +408,11 @@ pub fn write_report(
         depth_figure(&out("depth_time.png"), rec, cfg.track_window)?;
     }
     mission_figure(&out("mission.png"), &metrics, cfg.metrics.block)?;
-    Ok(Report { table, metrics, files })
+    Ok(Report {
+        table,
+        metrics,
+        files,
+    })
 }
 
 #[cfg(test)]
@@ -339,7 +444,10 @@ mod tests {
         assert_eq!(v.values[0], None);
         assert_eq!(null.values[s], Some((0.0 + 96.0) / 2.0));
         assert_eq!(null.values[0], Some(100.0));
-        assert_eq!((v.h_bins, v.v_bins, v.h_range, v.v_range), (11, 13, (-5.0, 5.0), (-6.0, 6.0)));
+        assert_eq!(
+            (v.h_bins, v.v_bins, v.h_range, v.v_range),
+            (11, 13, (-5.0, 5.0), (-6.0, 6.0))
+        );
     }
 
     #[test]
@@ -358,13 +466,20 @@ mod tests {
             loop_path: Vec::new(),
         };
         let cfg = ReportConfig {
-            metrics: MetricsConfig { window: 1000, block: 1000 },
+            metrics: MetricsConfig {
+                window: 1000,
+                block: 1000,
+            },
             curve_stride: 10,
             track_window: 600,
         };
-        let rep = write_report(dir.path(), &records, &[QTable::new(143, 25)], &scene, &cfg).unwrap();
-        let names: Vec<String> =
-            rep.files.iter().map(|p| p.file_name().unwrap().to_string_lossy().into_owned()).collect();
+        let rep =
+            write_report(dir.path(), &records, &[QTable::new(143, 25)], &scene, &cfg).unwrap();
+        let names: Vec<String> = rep
+            .files
+            .iter()
+            .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+            .collect();
         assert_eq!(
             names,
             [

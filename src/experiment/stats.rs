@@ -62,7 +62,11 @@ pub fn last_window(len: usize, window: usize) -> Range<usize> {
 /// `window` iterations in which it was active (`active[i]`). `None` if it was never active there.
 #[must_use]
 pub fn convergence_reward(reward: &[f64], active: &[bool], window: usize) -> Option<f64> {
-    masked_mean(reward, active, last_window(reward.len().min(active.len()), window))
+    masked_mean(
+        reward,
+        active,
+        last_window(reward.len().min(active.len()), window),
+    )
 }
 
 /// Consecutive blocks of `block` iterations covering `0..len`; a shorter last block is kept only
@@ -116,7 +120,11 @@ pub fn mission_blocks(
     blocks(len, block)
         .into_iter()
         .map(|r| {
-            let before = if r.start == 0 { collisions_before } else { collisions[r.start - 1] };
+            let before = if r.start == 0 {
+                collisions_before
+            } else {
+                collisions[r.start - 1]
+            };
             let new = (collisions[r.end - 1] - before).round() as i64;
             let n = r.len();
             let seen = visible[r.clone()].iter().filter(|v| **v).count();
@@ -161,7 +169,12 @@ pub fn mean_curve(curves: &[&[f64]]) -> (Vec<f64>, Vec<f64>) {
 #[must_use]
 pub fn decimate(values: &[f64], stride: usize) -> Vec<f64> {
     assert!(stride > 0, "stride must be positive");
-    values.iter().skip(stride - 1).step_by(stride).copied().collect()
+    values
+        .iter()
+        .skip(stride - 1)
+        .step_by(stride)
+        .copied()
+        .collect()
 }
 
 #[cfg(test)]
@@ -193,9 +206,15 @@ mod tests {
         let reward = [-3.0, -3.0, -1.0, 0.0, -1.0, -7.0, 0.0, -1.0];
         let active = [true, true, true, false, true, false, true, true];
         // Last 4: indices 4..8, active 4, 6, 7 -> (-1 + 0 - 1) / 3.
-        assert!(close(convergence_reward(&reward, &active, 4).unwrap(), -2.0 / 3.0));
+        assert!(close(
+            convergence_reward(&reward, &active, 4).unwrap(),
+            -2.0 / 3.0
+        ));
         // Window longer than the series: all active ones: (-3 -3 -1 -1 +0 -1) / 6.
-        assert!(close(convergence_reward(&reward, &active, 100).unwrap(), -9.0 / 6.0));
+        assert!(close(
+            convergence_reward(&reward, &active, 100).unwrap(),
+            -9.0 / 6.0
+        ));
         // Never active in the window.
         assert_eq!(convergence_reward(&reward, &[false; 8], 4), None);
         assert_eq!(last_window(10, 3), 7..10);
@@ -244,7 +263,10 @@ mod tests {
         assert!(close(m[0], 2.0) && close(s[0], 2f64.sqrt()));
         assert!(close(m[1], 2.0) && close(s[1], 0.0));
         assert!(close(m[2], 3.0) && close(s[2], 0.0));
-        assert_eq!(decimate(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0], 3), vec![3.0, 6.0]);
+        assert_eq!(
+            decimate(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0], 3),
+            vec![3.0, 6.0]
+        );
         assert_eq!(decimate(&[1.0, 2.0, 3.0], 1), vec![1.0, 2.0, 3.0]);
     }
 }

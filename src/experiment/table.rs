@@ -18,10 +18,26 @@ pub struct PaperColumn {
 
 /// The paper's Table 3, in the order of [`LEARNERS`] (OA h, OA v, TF h, TF v).
 pub const PAPER_TABLE3: [PaperColumn; 4] = [
-    PaperColumn { avg_reward: -0.35, null_q_pct: 32.0, iterations_pct: 42.0 },
-    PaperColumn { avg_reward: -0.06, null_q_pct: 17.0, iterations_pct: 36.0 },
-    PaperColumn { avg_reward: -3.43, null_q_pct: 27.0, iterations_pct: 31.0 },
-    PaperColumn { avg_reward: -0.97, null_q_pct: 22.0, iterations_pct: 31.0 },
+    PaperColumn {
+        avg_reward: -0.35,
+        null_q_pct: 32.0,
+        iterations_pct: 42.0,
+    },
+    PaperColumn {
+        avg_reward: -0.06,
+        null_q_pct: 17.0,
+        iterations_pct: 36.0,
+    },
+    PaperColumn {
+        avg_reward: -3.43,
+        null_q_pct: 27.0,
+        iterations_pct: 31.0,
+    },
+    PaperColumn {
+        avg_reward: -0.97,
+        null_q_pct: 22.0,
+        iterations_pct: 31.0,
+    },
 ];
 
 /// Our indexes of one learner under one coordinator, over the episodes.
@@ -102,9 +118,15 @@ impl Definitions {
 pub fn table3(metrics: &[EpisodeMetrics], window: usize, step_s: f64) -> Table3 {
     let mut coordinators: Vec<CoordinatorRun> = Vec::new();
     for m in metrics {
-        match coordinators.iter_mut().find(|r| r.coordinator == m.id.coordinator) {
+        match coordinators
+            .iter_mut()
+            .find(|r| r.coordinator == m.id.coordinator)
+        {
             Some(r) => r.episodes += 1,
-            None => coordinators.push(CoordinatorRun { coordinator: m.id.coordinator, episodes: 1 }),
+            None => coordinators.push(CoordinatorRun {
+                coordinator: m.id.coordinator,
+                episodes: 1,
+            }),
         }
     }
     let learners = LEARNERS
@@ -129,7 +151,12 @@ pub fn table3(metrics: &[EpisodeMetrics], window: usize, step_s: f64) -> Table3 
                     }
                 })
                 .collect();
-            LearnerColumn { learner: l.prefix, label: l.label, paper: PAPER_TABLE3[j], ours }
+            LearnerColumn {
+                learner: l.prefix,
+                label: l.label,
+                paper: PAPER_TABLE3[j],
+                ours,
+            }
         })
         .collect();
     Table3 {
@@ -159,8 +186,11 @@ impl Table3 {
     pub fn to_markdown(&self) -> String {
         let mut s = String::new();
         s.push_str("# Table 3: Q(λ) performance indexes\n\n");
-        let runs: Vec<String> =
-            self.coordinators.iter().map(|r| format!("{} {} episodes", r.episodes, r.coordinator.name())).collect();
+        let runs: Vec<String> = self
+            .coordinators
+            .iter()
+            .map(|r| format!("{} {} episodes", r.episodes, r.coordinator.name()))
+            .collect();
         s.push_str(&format!(
             "This run: {} of {} iterations of {} s each.\n\n",
             runs.join(" and "),
@@ -173,18 +203,43 @@ impl Table3 {
         type Ours = fn(&Indexes) -> &Option<MeanSd>;
         let rows: [(&str, fn(&PaperColumn) -> f64, Ours, usize, &str); 3] = [
             ("Average reward", |p| p.avg_reward, |i| &i.avg_reward, 2, ""),
-            ("Null Q values", |p| p.null_q_pct, |i| &i.null_q_pct, 0, " %"),
-            ("Number of iter.", |p| p.iterations_pct, |i| &i.iterations_pct, 0, " %"),
+            (
+                "Null Q values",
+                |p| p.null_q_pct,
+                |i| &i.null_q_pct,
+                0,
+                " %",
+            ),
+            (
+                "Number of iter.",
+                |p| p.iterations_pct,
+                |i| &i.iterations_pct,
+                0,
+                " %",
+            ),
         ];
         for (name, paper, ours, decimals, unit) in rows {
-            let cells: Vec<String> =
-                self.learners.iter().map(|l| fmt_paper(paper(&l.paper), decimals, unit)).collect();
-            s.push_str(&format!("| {name} | paper (hybrid) | {} |\n", cells.join(" | ")));
+            let cells: Vec<String> = self
+                .learners
+                .iter()
+                .map(|l| fmt_paper(paper(&l.paper), decimals, unit))
+                .collect();
+            s.push_str(&format!(
+                "| {name} | paper (hybrid) | {} |\n",
+                cells.join(" | ")
+            ));
             for (k, run) in self.coordinators.iter().enumerate() {
                 let d = decimals + 1;
-                let cells: Vec<String> =
-                    self.learners.iter().map(|l| fmt_ms(ours(&l.ours[k]), d, unit)).collect();
-                s.push_str(&format!("| | ours, {} | {} |\n", run.coordinator.name(), cells.join(" | ")));
+                let cells: Vec<String> = self
+                    .learners
+                    .iter()
+                    .map(|l| fmt_ms(ours(&l.ours[k]), d, unit))
+                    .collect();
+                s.push_str(&format!(
+                    "| | ours, {} | {} |\n",
+                    run.coordinator.name(),
+                    cells.join(" | ")
+                ));
             }
         }
         s.push_str("\nDefinitions:\n\n");
@@ -223,7 +278,11 @@ mod tests {
             mean_distance: Some(1.0),
         };
         EpisodeMetrics {
-            id: EpisodeId { coordinator: c, index, seed: index as i32 },
+            id: EpisodeId {
+                coordinator: c,
+                index,
+                seed: index as i32,
+            },
             iterations: 10,
             learners: LEARNERS
                 .iter()
@@ -260,9 +319,15 @@ mod tests {
     #[test]
     fn table_groups_by_coordinator_and_averages_over_episodes() {
         let t = fake_table();
-        let runs: Vec<(Coordinator, usize)> =
-            t.coordinators.iter().map(|r| (r.coordinator, r.episodes)).collect();
-        assert_eq!(runs, vec![(Coordinator::Hybrid, 2), (Coordinator::Competitive, 2)]);
+        let runs: Vec<(Coordinator, usize)> = t
+            .coordinators
+            .iter()
+            .map(|r| (r.coordinator, r.episodes))
+            .collect();
+        assert_eq!(
+            runs,
+            vec![(Coordinator::Hybrid, 2), (Coordinator::Competitive, 2)]
+        );
         let oa_h = &t.learners[0];
         assert_eq!(oa_h.paper, PAPER_TABLE3[0]);
         let hyb = &oa_h.ours[0];
@@ -279,17 +344,32 @@ mod tests {
         let md = fake_table().to_markdown();
         let lines: Vec<&str> = md.lines().collect();
         let header = lines.iter().position(|l| l.starts_with("| Index")).unwrap();
-        assert_eq!(lines[header], "| Index | Source | OA horiz. | OA vert. | TF horiz. | TF vert. |");
+        assert_eq!(
+            lines[header],
+            "| Index | Source | OA horiz. | OA vert. | TF horiz. | TF vert. |"
+        );
         assert_eq!(lines[header + 1], "|---|---|---|---|---|---|");
         assert_eq!(
             lines[header + 2],
             "| Average reward | paper (hybrid) | -0.35 | -0.06 | -3.43 | -0.97 |"
         );
         assert_eq!(lines[header + 3], "| | ours, hybrid | -0.400 ± 0.141 | -0.800 ± 0.283 | -1.200 ± 0.424 | -1.600 ± 0.566 |");
-        assert_eq!(lines[header + 4], "| | ours, competitive | -1.000 ± 0.000 | -2.000 ± 0.000 | -3.000 ± 0.000 | n/a |");
-        assert_eq!(lines[header + 5], "| Null Q values | paper (hybrid) | 32 % | 17 % | 27 % | 22 % |");
-        assert_eq!(lines[header + 6], "| | ours, hybrid | 32.0 ± 2.8 % | 32.0 ± 2.8 % | 32.0 ± 2.8 % | 32.0 ± 2.8 % |");
-        assert_eq!(lines[header + 8], "| Number of iter. | paper (hybrid) | 42 % | 36 % | 31 % | 31 % |");
+        assert_eq!(
+            lines[header + 4],
+            "| | ours, competitive | -1.000 ± 0.000 | -2.000 ± 0.000 | -3.000 ± 0.000 | n/a |"
+        );
+        assert_eq!(
+            lines[header + 5],
+            "| Null Q values | paper (hybrid) | 32 % | 17 % | 27 % | 22 % |"
+        );
+        assert_eq!(
+            lines[header + 6],
+            "| | ours, hybrid | 32.0 ± 2.8 % | 32.0 ± 2.8 % | 32.0 ± 2.8 % | 32.0 ± 2.8 % |"
+        );
+        assert_eq!(
+            lines[header + 8],
+            "| Number of iter. | paper (hybrid) | 42 % | 36 % | 31 % | 31 % |"
+        );
         assert!(md.contains("last 10000 of the episode"));
         assert!(md.contains("2 hybrid episodes and 2 competitive episodes of 10 iterations of 1 s"));
     }
@@ -307,6 +387,9 @@ mod tests {
         assert!((oa_h["ours"][0]["avg_reward"]["mean"].as_f64().unwrap() + 0.4).abs() < 1e-12);
         assert_eq!(oa_h["ours"][0]["avg_reward"]["n"], 2);
         assert!(v["learners"][3]["ours"][1]["avg_reward"].is_null());
-        assert!(v["definitions"]["avg_reward"].as_str().unwrap().contains("last 10000"));
+        assert!(v["definitions"]["avg_reward"]
+            .as_str()
+            .unwrap()
+            .contains("last 10000"));
     }
 }
