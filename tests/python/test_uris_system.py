@@ -114,7 +114,7 @@ def fmpy_jacobi(vehicle_fmu, controller_fmu):
     return as_columns(header, rows)
 
 
-def test_libcosim_and_ecos_equal_fmpy_jacobi(fmpy_jacobi, fmpy_gauss_seidel, vehicle_fmu, controller_fmu):
+def test_libcosim_and_ecos_equal_fmpy_jacobi(fmpy_jacobi, fmpy_gauss_seidel, vehicle_fmu, controller_fmu, tmp_path):
     """The peers among themselves, whatever the master does."""
     s = systems.uris(SEED, vehicle_fmu, controller_fmu)
     header, rows = libcosim_run.run(s, 1.0, STEPS)
@@ -125,6 +125,13 @@ def test_libcosim_and_ecos_equal_fmpy_jacobi(fmpy_jacobi, fmpy_gauss_seidel, veh
     ec = as_columns(header, rows)
     assert len(ec["time"]) == STEPS + 1
     assert_same_trajectory(ec, fmpy_jacobi, "ecos vs fmpy (Jacobi)")
+    # the same through the SSP readers of both engines, from an .ssd of the same system
+    ssd = systems.write_ssd(s, tmp_path / "ssp")
+    types = s.variable_types()
+    header, rows = libcosim_run.run_ssp(ssd, 1.0, STEPS, s.outputs(), types)
+    assert_same_trajectory(as_columns(header, rows), fmpy_jacobi, "libcosim (.ssd) vs fmpy (Jacobi)", first_row_b=1)
+    header, rows = ecos_run.run_ssp(ssd.parent, 1.0, STEPS, s.outputs(), types)
+    assert_same_trajectory(as_columns(header, rows), fmpy_jacobi, "ecos (.ssd) vs fmpy (Jacobi)")
     # Jacobi and Gauss-Seidel really differ, so these comparisons can tell the data flows apart
     assert np.any(fmpy_jacobi["vehicle.x"] != fmpy_gauss_seidel["vehicle.x"])
     assert np.ptp(fmpy_jacobi["vehicle.x"]) > 1.0
