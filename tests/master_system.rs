@@ -218,3 +218,30 @@ fn instances_share_one_library_and_round_trip_their_state() {
     assert_eq!(h.join().unwrap(), 0.5);
     a.terminate().unwrap();
 }
+
+#[test]
+fn systems_load_from_ssp_archives_and_directories() {
+    let d = scratch("sys");
+    let fmu = std::fs::read(demo_fmu(d.path(), "demo")).unwrap();
+    let text = ssd(&[("a", "resources/demo.fmu", &[("offset", "Real", "2")])], &[]);
+    let ssp = d.path().join("sys.ssp");
+    write_zip(&ssp, &[Entry::File("SystemStructure.ssd", text.clone().into_bytes()), Entry::File("resources/demo.fmu", fmu.clone())]);
+    let mut cfg = config(&ssp, Algorithm::GaussSeidel);
+    cfg.variables = Some(vec!["a.z".into()]);
+    let r = uris::run_system(&cfg).unwrap();
+    assert_eq!(r.episodes[0].series[0], [2.0; 4]);
+    // a directory holding SystemStructure.ssd
+    let dir = d.path().join("unpacked");
+    std::fs::create_dir_all(dir.join("resources")).unwrap();
+    std::fs::write(dir.join("SystemStructure.ssd"), text).unwrap();
+    std::fs::write(dir.join("resources/demo.fmu"), fmu).unwrap();
+    cfg.system = SystemSource::Path(dir);
+    assert_eq!(uris::run_system(&cfg).unwrap().episodes[0].series[0], [2.0; 4]);
+    // a source that is not next to the ssd is looked up in --fmu-dir
+    let lone = d.path().join("lone.ssd");
+    std::fs::write(&lone, ssd(&[("a", "elsewhere/demo.fmu", &[])], &[])).unwrap();
+    cfg.system = SystemSource::Path(lone);
+    assert!(uris::run_system(&cfg).is_err());
+    cfg.fmu_dirs = vec![d.path().to_owned()];
+    assert!(uris::run_system(&cfg).is_ok());
+}
