@@ -26,7 +26,9 @@ use serde::Serialize;
 
 use crate::error::{Error, Result, SystemError};
 use crate::import::{ErrorStatus, FmiError, Fmu, Instance, InstanceOptions, Status, Verbosity};
-use crate::record::{format_summary, CsvWriter, EpisodeSummary, LearnerProbe, Probe, SummaryAccumulator};
+use crate::record::{
+    format_summary, CsvWriter, EpisodeSummary, LearnerProbe, Probe, SummaryAccumulator,
+};
 use crate::system::{self, LoadedSystem, ParamOverride, Plan};
 use crate::value::Value;
 
@@ -55,13 +57,17 @@ impl Schedule {
 
     pub fn new(t0: f64, h: f64, stop: f64) -> Result<Self, String> {
         if !(t0.is_finite() && h.is_finite() && stop.is_finite()) {
-            return Err(format!("start time {t0}, step {h} and stop time {stop} must be finite"));
+            return Err(format!(
+                "start time {t0}, step {h} and stop time {stop} must be finite"
+            ));
         }
         if h <= 0.0 {
             return Err(format!("step size {h} must be positive"));
         }
         if stop - t0 <= Self::EPS * h {
-            return Err(format!("stop time {stop} must be after the start time {t0}"));
+            return Err(format!(
+                "stop time {stop} must be after the start time {t0}"
+            ));
         }
         let r = (stop - t0) / h;
         let mut n = r.floor();
@@ -72,7 +78,11 @@ impl Schedule {
             return Err(format!("{r} steps are too many"));
         }
         let tn = t0 + n * h;
-        let steps = if n >= 1.0 && (stop - tn).abs() <= Self::EPS * h { n as u64 } else { n as u64 + 1 };
+        let steps = if n >= 1.0 && (stop - tn).abs() <= Self::EPS * h {
+            n as u64
+        } else {
+            n as u64 + 1
+        };
         Ok(Self { t0, h, stop, steps })
     }
 
@@ -199,7 +209,11 @@ impl RunConfig {
         if self.decimate == 0 {
             return bad("--decimate must be at least 1".into());
         }
-        for (name, v) in [("--start-time", self.start_time), ("--stop-time", self.stop_time), ("--step", self.step)] {
+        for (name, v) in [
+            ("--start-time", self.start_time),
+            ("--stop-time", self.stop_time),
+            ("--step", self.step),
+        ] {
             if let Some(v) = v {
                 if !v.is_finite() {
                     return bad(format!("{name} {v} is not a finite number"));
@@ -218,14 +232,23 @@ impl RunConfig {
         }
         if let Some(vars) = &self.variables {
             for v in vars {
-                if v.split_once('.').is_none_or(|(a, b)| a.is_empty() || b.is_empty()) {
+                if v.split_once('.')
+                    .is_none_or(|(a, b)| a.is_empty() || b.is_empty())
+                {
                     return bad(format!("--variables: {v:?} is not component.variable"));
                 }
             }
         }
         if let Some(seed) = self.seed {
-            if i32::try_from(self.episodes - 1).ok().and_then(|e| seed.checked_add(e)).is_none() {
-                return bad(format!("--seed {seed} + {} episodes overflows an Integer", self.episodes));
+            if i32::try_from(self.episodes - 1)
+                .ok()
+                .and_then(|e| seed.checked_add(e))
+                .is_none()
+            {
+                return bad(format!(
+                    "--seed {seed} + {} episodes overflows an Integer",
+                    self.episodes
+                ));
             }
         }
         Ok(())
@@ -272,7 +295,11 @@ impl RunResult {
     /// The text summary printed by the CLI.
     #[must_use]
     pub fn summary_text(&self) -> String {
-        let eps: Vec<(usize, &EpisodeSummary)> = self.episodes.iter().map(|e| (e.episode, &e.summary)).collect();
+        let eps: Vec<(usize, &EpisodeSummary)> = self
+            .episodes
+            .iter()
+            .map(|e| (e.episode, &e.summary))
+            .collect();
         let mut s = format!(
             "{}: {} episode(s) x {} steps of {} s ({}), {:.2} s wall\n",
             self.system,
@@ -399,6 +426,9 @@ impl Inputs {
     }
 }
 
+/// Called at t0 (`after_step` false) and after every step `k` with the current samples.
+type RecordFn<'a> = dyn FnMut(f64, &[Sample], bool, u64) -> Result<()> + 'a;
+
 /// Everything shared (read-only) by the episode threads.
 struct Engine<'a> {
     plan: &'a Plan,
@@ -485,17 +515,27 @@ impl Engine<'_> {
         let k = i32::try_from(episode).ok()?;
         match self.seed_base {
             Some(b) => b.checked_add(k),
-            None => self.seeds.first().and_then(|&(_, _, base)| base.checked_add(k)),
+            None => self
+                .seeds
+                .first()
+                .and_then(|&(_, _, base)| base.checked_add(k)),
         }
     }
 
-    fn run_episode(&self, episode: usize, cancel: &AtomicBool, progress: Option<&indicatif::ProgressBar>) -> Result<EpisodeResult> {
+    fn run_episode(
+        &self,
+        episode: usize,
+        cancel: &AtomicBool,
+        progress: Option<&indicatif::ProgressBar>,
+    ) -> Result<EpisodeResult> {
         let started = Instant::now();
         let call_log = if self.log_fmi_calls {
             let w: Box<dyn Write + Send> = match &self.output {
                 Some(dir) => {
                     let path = dir.join(format!("fmi_calls_{episode}.log"));
-                    Box::new(BufWriter::new(fs::File::create(&path).map_err(|e| Error::io(&path, e))?))
+                    Box::new(BufWriter::new(
+                        fs::File::create(&path).map_err(|e| Error::io(&path, e))?,
+                    ))
                 }
                 None => Box::new(std::io::stderr()),
             };
@@ -507,7 +547,11 @@ impl Engine<'_> {
             Some(dir) => {
                 let path = dir.join(format!("episode_{episode}.csv"));
                 let f = fs::File::create(&path).map_err(|e| Error::io(&path, e))?;
-                Some((path, CsvWriter::new(BufWriter::with_capacity(1 << 20, f), &self.column_names).map_err(|e| Error::io(dir, e))?))
+                Some((
+                    path,
+                    CsvWriter::new(BufWriter::with_capacity(1 << 20, f), &self.column_names)
+                        .map_err(|e| Error::io(dir, e))?,
+                ))
             }
             None => None,
         };
@@ -517,7 +561,9 @@ impl Engine<'_> {
         for c in &plan.components {
             let options = InstanceOptions {
                 verbosity: self.verbosity,
-                call_log: call_log.clone().map(|w| Box::new(w) as Box<dyn Write + Send>),
+                call_log: call_log
+                    .clone()
+                    .map(|w| Box::new(w) as Box<dyn Write + Send>),
             };
             match c.fmu.instantiate(&c.name, options) {
                 Ok(i) => insts.push(i),
@@ -528,31 +574,50 @@ impl Engine<'_> {
             }
         }
         let mut initialized = vec![false; insts.len()];
-        let seed = if self.seed_base.is_some() || episode > 0 { self.episode_seed(episode) } else { None };
+        let seed = if self.seed_base.is_some() || episode > 0 {
+            self.episode_seed(episode)
+        } else {
+            None
+        };
         let mut times = Vec::new();
         let mut series: Vec<Vec<f64>> = vec![Vec::new(); self.columns.len()];
-        let mut acc = SummaryAccumulator::new(self.learners.clone(), self.integers.clone(), self.booleans.clone());
+        let mut acc = SummaryAccumulator::new(
+            self.learners.clone(),
+            self.integers.clone(),
+            self.booleans.clone(),
+        );
 
-        let outcome = self.simulate(&mut insts, &mut initialized, seed, cancel, progress, &mut |t, samples: &[Sample], after_step: bool, k: u64| -> Result<()> {
-            if after_step {
-                acc.step(|p| samples[p.component].value(p.slot));
-            }
-            let last = after_step && k + 1 == self.schedule.len();
-            let index = if after_step { k + 1 } else { 0 };
-            if index % self.decimate == 0 || last {
-                let row: Vec<f64> = self.columns.iter().map(|p| samples[p.component].value(p.slot)).collect();
-                if let Some((path, w)) = csv.as_mut() {
-                    w.row(t, &row).map_err(|e| Error::io(path.as_path(), e))?;
+        let outcome = self.simulate(
+            &mut insts,
+            &mut initialized,
+            seed,
+            cancel,
+            progress,
+            &mut |t, samples: &[Sample], after_step: bool, k: u64| -> Result<()> {
+                if after_step {
+                    acc.step(|p| samples[p.component].value(p.slot));
                 }
-                if self.keep_series {
-                    times.push(t);
-                    for (s, v) in series.iter_mut().zip(&row) {
-                        s.push(*v);
+                let last = after_step && k + 1 == self.schedule.len();
+                let index = if after_step { k + 1 } else { 0 };
+                if index % self.decimate == 0 || last {
+                    let row: Vec<f64> = self
+                        .columns
+                        .iter()
+                        .map(|p| samples[p.component].value(p.slot))
+                        .collect();
+                    if let Some((path, w)) = csv.as_mut() {
+                        w.row(t, &row).map_err(|e| Error::io(path.as_path(), e))?;
+                    }
+                    if self.keep_series {
+                        times.push(t);
+                        for (s, v) in series.iter_mut().zip(&row) {
+                            s.push(*v);
+                        }
                     }
                 }
-            }
-            Ok(())
-        });
+                Ok(())
+            },
+        );
 
         let summary_samples = match outcome {
             Ok(samples) => samples,
@@ -565,7 +630,10 @@ impl Engine<'_> {
                     let is_failing = failing.as_ref().is_some_and(|(n, _)| n == inst.name());
                     let may_terminate = initialized[i]
                         && !inst.is_fatal()
-                        && (!is_failing || failing.as_ref().is_some_and(|(_, s)| *s == ErrorStatus::Discard));
+                        && (!is_failing
+                            || failing
+                                .as_ref()
+                                .is_some_and(|(_, s)| *s == ErrorStatus::Discard));
                     if may_terminate {
                         let _ = inst.terminate();
                     }
@@ -607,7 +675,7 @@ impl Engine<'_> {
         seed: Option<i32>,
         cancel: &AtomicBool,
         progress: Option<&indicatif::ProgressBar>,
-        record: &mut dyn FnMut(f64, &[Sample], bool, u64) -> Result<()>,
+        record: &mut RecordFn<'_>,
     ) -> Result<Vec<Sample>> {
         let sch = self.schedule;
         let plan = self.plan;
@@ -669,7 +737,9 @@ impl Engine<'_> {
                     p.inc(256);
                 }
                 if cancel.load(Ordering::Relaxed) {
-                    return Err(Error::Other("cancelled because another episode failed".into()));
+                    return Err(Error::Other(
+                        "cancelled because another episode failed".into(),
+                    ));
                 }
             }
         }
@@ -741,7 +811,11 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
         SystemSource::DefaultUris => LoadedSystem::default_uris()?,
         SystemSource::Path(p) => LoadedSystem::load(p)?,
     };
-    let fmu_dirs = if cfg.fmu_dirs.is_empty() { default_fmu_dirs() } else { cfg.fmu_dirs.clone() };
+    let fmu_dirs = if cfg.fmu_dirs.is_empty() {
+        default_fmu_dirs()
+    } else {
+        cfg.fmu_dirs.clone()
+    };
     let fmus = open_fmus(&loaded, &fmu_dirs)?;
 
     let mut overrides = cfg.params.clone();
@@ -762,13 +836,18 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
             }
         }
         if !any {
-            return Err(Error::Config("--coordination: no component has an Integer parameter `coordination`".into()));
+            return Err(Error::Config(
+                "--coordination: no component has an Integer parameter `coordination`".into(),
+            ));
         }
     }
     let plan = system::bind(&loaded.description, &loaded.origin, fmus, &overrides)?;
     if cfg.algorithm == Algorithm::GaussSeidel {
         if let Some(cycle) = &plan.algebraic_loop {
-            return Err(SystemError::AlgebraicLoop { cycle: cycle.clone() }.into());
+            return Err(SystemError::AlgebraicLoop {
+                cycle: cycle.clone(),
+            }
+            .into());
         }
     }
     if cfg.verbosity >= Verbosity::Warning {
@@ -778,24 +857,42 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
     }
 
     // Experiment: command line, then the system, then the first FMU's DefaultExperiment.
-    let fmu_de = plan.components.iter().find_map(|c| c.fmu.model_description().default_experiment);
+    let fmu_de = plan
+        .components
+        .iter()
+        .find_map(|c| c.fmu.model_description().default_experiment);
     let de = loaded.description.default_experiment;
-    let t0 = cfg.start_time.or(de.start_time).or(fmu_de.and_then(|d| d.start_time)).unwrap_or(0.0);
+    let t0 = cfg
+        .start_time
+        .or(de.start_time)
+        .or(fmu_de.and_then(|d| d.start_time))
+        .unwrap_or(0.0);
     let stop = cfg
         .stop_time
         .or(de.stop_time)
         .or(fmu_de.and_then(|d| d.stop_time))
-        .ok_or_else(|| Error::Config("no stop time: give --stop-time (neither the system nor the FMUs define one)".into()))?;
+        .ok_or_else(|| {
+            Error::Config(
+                "no stop time: give --stop-time (neither the system nor the FMUs define one)"
+                    .into(),
+            )
+        })?;
     let h = cfg
         .step
         .or(de.step_size)
         .or(fmu_de.and_then(|d| d.step_size))
-        .ok_or_else(|| Error::Config("no step size: give --step (neither the system nor the FMUs define one)".into()))?;
+        .ok_or_else(|| {
+            Error::Config(
+                "no step size: give --step (neither the system nor the FMUs define one)".into(),
+            )
+        })?;
     let schedule = Schedule::new(t0, h, stop).map_err(Error::Config)?;
 
     for c in &plan.components {
         let cs = c.fmu.model_description().co_simulation.as_ref();
-        if cs.is_some_and(|cs| !cs.can_handle_variable_communication_step_size) && schedule.step(schedule.len() - 1).1 != h {
+        if cs.is_some_and(|cs| !cs.can_handle_variable_communication_step_size)
+            && schedule.step(schedule.len() - 1).1 != h
+        {
             eprintln!(
                 "warning: {} cannot handle variable communication step sizes, but the last step is shorter ({})",
                 c.name,
@@ -808,24 +905,31 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
     let n = plan.components.len();
     let mut layout: Vec<Vec<(usize, u32, VarType)>> = vec![Vec::new(); n];
     let mut slot_of: Vec<HashMap<usize, usize>> = vec![HashMap::new(); n];
-    let mut watch = |c: usize, vi: usize, layout: &mut Vec<Vec<(usize, u32, VarType)>>| -> Option<usize> {
-        if let Some(&s) = slot_of[c].get(&vi) {
-            return Some(s);
-        }
-        let v = &plan.components[c].fmu.model_description().variables[vi];
-        if v.ty == VarType::String {
-            return None;
-        }
-        layout[c].push((vi, v.value_reference, v.ty));
-        slot_of[c].insert(vi, layout[c].len() - 1);
-        Some(layout[c].len() - 1)
-    };
+    let mut watch =
+        |c: usize, vi: usize, layout: &mut Vec<Vec<(usize, u32, VarType)>>| -> Option<usize> {
+            if let Some(&s) = slot_of[c].get(&vi) {
+                return Some(s);
+            }
+            let v = &plan.components[c].fmu.model_description().variables[vi];
+            if v.ty == VarType::String {
+                return None;
+            }
+            layout[c].push((vi, v.value_reference, v.ty));
+            slot_of[c].insert(vi, layout[c].len() - 1);
+            Some(layout[c].len() - 1)
+        };
     let mut output_columns = Vec::new();
     for (ci, c) in plan.components.iter().enumerate() {
         for (vi, v) in c.fmu.model_description().variables.iter().enumerate() {
             if v.causality == Causality::Output {
                 if let Some(slot) = watch(ci, vi, &mut layout) {
-                    output_columns.push((format!("{}.{}", c.name, v.name), Probe { component: ci, slot }));
+                    output_columns.push((
+                        format!("{}.{}", c.name, v.name),
+                        Probe {
+                            component: ci,
+                            slot,
+                        },
+                    ));
                 }
             }
         }
@@ -851,22 +955,34 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
             let mut probes = Vec::new();
             for item in list {
                 let (comp, var) = item.split_once('.').unwrap_or((item.as_str(), ""));
-                let ci = plan.component_index(comp).ok_or_else(|| SystemError::UnknownComponent {
-                    source_name: loaded.origin.clone(),
-                    component: comp.to_owned(),
-                    context: "--variables".into(),
-                })?;
+                let ci =
+                    plan.component_index(comp)
+                        .ok_or_else(|| SystemError::UnknownComponent {
+                            source_name: loaded.origin.clone(),
+                            component: comp.to_owned(),
+                            context: "--variables".into(),
+                        })?;
                 let md = plan.components[ci].fmu.model_description();
-                let vi = md.variables.iter().position(|v| v.name == var).ok_or_else(|| SystemError::UnknownVariable {
-                    component: comp.to_owned(),
-                    fmu: plan.components[ci].fmu.path().display().to_string(),
-                    variable: var.to_owned(),
-                    context: "--variables".into(),
+                let vi = md
+                    .variables
+                    .iter()
+                    .position(|v| v.name == var)
+                    .ok_or_else(|| SystemError::UnknownVariable {
+                        component: comp.to_owned(),
+                        fmu: plan.components[ci].fmu.path().display().to_string(),
+                        variable: var.to_owned(),
+                        context: "--variables".into(),
+                    })?;
+                let slot = watch(ci, vi, &mut layout).ok_or_else(|| {
+                    Error::Config(format!(
+                        "--variables {item}: String variables cannot be recorded"
+                    ))
                 })?;
-                let slot = watch(ci, vi, &mut layout)
-                    .ok_or_else(|| Error::Config(format!("--variables {item}: String variables cannot be recorded")))?;
                 names.push(item.clone());
-                probes.push(Probe { component: ci, slot });
+                probes.push(Probe {
+                    component: ci,
+                    slot,
+                });
             }
             (names, probes)
         }
@@ -879,7 +995,10 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
     for (ci, c) in plan.components.iter().enumerate() {
         let md = c.fmu.model_description();
         let output_slot = |name: &str| -> Option<usize> {
-            let vi = md.variables.iter().position(|v| v.name == name && v.causality == Causality::Output)?;
+            let vi = md
+                .variables
+                .iter()
+                .position(|v| v.name == name && v.causality == Causality::Output)?;
             slot_of_get(&layout[ci], vi)
         };
         for v in &md.variables {
@@ -887,7 +1006,10 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
                 continue;
             }
             if let Some(p) = v.name.strip_suffix("_avg_reward") {
-                let probe = |slot| Probe { component: ci, slot };
+                let probe = |slot| Probe {
+                    component: ci,
+                    slot,
+                };
                 if let (Some(a), Some(nq), Some(act)) = (
                     output_slot(&v.name),
                     output_slot(&format!("{p}_null_q")),
@@ -907,12 +1029,24 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
             match v.ty {
                 VarType::Integer if !v.is_enumeration => {
                     if let Some(s) = output_slot(&v.name) {
-                        integers.push((format!("{}.{}", c.name, v.name), Probe { component: ci, slot: s }));
+                        integers.push((
+                            format!("{}.{}", c.name, v.name),
+                            Probe {
+                                component: ci,
+                                slot: s,
+                            },
+                        ));
                     }
                 }
                 VarType::Boolean => {
                     if let Some(s) = output_slot(&v.name) {
-                        booleans.push((format!("{}.{}", c.name, v.name), Probe { component: ci, slot: s }));
+                        booleans.push((
+                            format!("{}.{}", c.name, v.name),
+                            Probe {
+                                component: ci,
+                                slot: s,
+                            },
+                        ));
                     }
                 }
                 _ => {}
@@ -924,11 +1058,9 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
     let mut seeds = Vec::new();
     for (ci, c) in plan.components.iter().enumerate() {
         let md = c.fmu.model_description();
-        if let Some(vi) = md
-            .variables
-            .iter()
-            .position(|v| v.name == "seed" && v.ty == VarType::Integer && v.causality == Causality::Parameter)
-        {
+        if let Some(vi) = md.variables.iter().position(|v| {
+            v.name == "seed" && v.ty == VarType::Integer && v.causality == Causality::Parameter
+        }) {
             let base = c
                 .parameters
                 .iter()
@@ -985,7 +1117,9 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
     }
     let progress = (cfg.progress && std::io::stderr().is_terminal()).then(|| {
         let bar = indicatif::ProgressBar::new(schedule.len() * cfg.episodes as u64);
-        if let Ok(style) = indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% {pos}/{len} steps, eta {eta}") {
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{bar:40} {percent:>3}% {pos}/{len} steps, eta {eta}",
+        ) {
             bar.set_style(style);
         }
         bar
@@ -1037,13 +1171,21 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
         stop_time: stop,
         step: h,
         steps: schedule.len(),
-        order: plan.order.iter().map(|&i| plan.components[i].name.clone()).collect(),
+        order: plan
+            .order
+            .iter()
+            .map(|&i| plan.components[i].name.clone())
+            .collect(),
         delayed_connections: plan
             .delayed
             .iter()
             .map(|&i| {
                 let c = plan.connections[i];
-                format!("{} -> {}", plan.endpoint_name(c.from), plan.endpoint_name(c.to))
+                format!(
+                    "{} -> {}",
+                    plan.endpoint_name(c.from),
+                    plan.endpoint_name(c.to)
+                )
             })
             .collect(),
         warnings: plan.warnings.clone(),
@@ -1053,7 +1195,8 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
     };
     if let Some(dir) = &cfg.output {
         let path = dir.join("summary.json");
-        let text = serde_json::to_string_pretty(&result).map_err(|e| Error::Other(format!("summary.json: {e}")))?;
+        let text = serde_json::to_string_pretty(&result)
+            .map_err(|e| Error::Other(format!("summary.json: {e}")))?;
         fs::write(&path, text + "\n").map_err(|e| Error::io(&path, e))?;
     }
     Ok(result)
@@ -1071,7 +1214,11 @@ mod tests {
         let s = Schedule::new(t0, h, stop).unwrap();
         assert_eq!(s.len(), steps, "({t0}, {h}, {stop})");
         let (t, size) = s.step(steps - 1);
-        assert_eq!(s.end(steps - 1), stop, "the last step ends exactly at the stop time");
+        assert_eq!(
+            s.end(steps - 1),
+            stop,
+            "the last step ends exactly at the stop time"
+        );
         assert!((size - last).abs() < 1e-12, "last step {size}, want {last}");
         assert!((t + size - stop).abs() < 1e-12);
         for k in 0..steps.saturating_sub(1) {

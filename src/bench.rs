@@ -30,7 +30,11 @@ fn fmi_config(fmu_dir: &Path, steps: u64, episodes: usize) -> RunConfig {
         seed: Some(SEED),
         episodes,
         jobs: Some(episodes),
-        variables: Some(vec!["vehicle.x".into(), "vehicle.y".into(), "vehicle.z".into()]),
+        variables: Some(vec![
+            "vehicle.x".into(),
+            "vehicle.y".into(),
+            "vehicle.z".into(),
+        ]),
         keep_series: true,
         decimate: steps.max(1),
         ..RunConfig::default()
@@ -66,7 +70,11 @@ pub fn in_process(steps: u64, scenario: &Path) -> Result<[f64; 3]> {
             target: s.target_body,
         };
         let out = controller.step(&sensors);
-        vehicle.set_setpoints(Setpoints { u: out.u, w: out.w, r: out.r });
+        vehicle.set_setpoints(Setpoints {
+            u: out.u,
+            w: out.w,
+            r: out.r,
+        });
         vehicle.step(t, 1.0).map_err(Error::Other)?;
     }
     let p = vehicle.state();
@@ -79,8 +87,15 @@ pub fn run(fmu_dir: &Path, steps: u64, episodes: usize) -> Result<String> {
     let t = Instant::now();
     let one = run_system(&fmi_config(fmu_dir, steps, 1))?;
     let t_one = t.elapsed().as_secs_f64();
-    let fmi_end: Vec<f64> = one.episodes[0].series.iter().map(|s| *s.last().unwrap_or(&f64::NAN)).collect();
-    let _ = writeln!(out, "FMI, 1 episode of {steps} steps:      {t_one:.3} s wall");
+    let fmi_end: Vec<f64> = one.episodes[0]
+        .series
+        .iter()
+        .map(|s| *s.last().unwrap_or(&f64::NAN))
+        .collect();
+    let _ = writeln!(
+        out,
+        "FMI, 1 episode of {steps} steps:      {t_one:.3} s wall"
+    );
 
     let t = Instant::now();
     run_system(&fmi_config(fmu_dir, steps, episodes))?;
@@ -97,8 +112,16 @@ pub fn run(fmu_dir: &Path, steps: u64, episodes: usize) -> Result<String> {
     let end = in_process(steps, &scenario)?;
     let t_lib = t.elapsed().as_secs_f64();
     let _ = writeln!(out, "in-process libraries, 1 episode:  {t_lib:.3} s wall");
-    let _ = writeln!(out, "FMI path overhead: {:+.1} %", 100.0 * (t_one / t_lib - 1.0));
-    let same = fmi_end.len() == 3 && fmi_end.iter().zip(&end).all(|(a, b)| a.to_bits() == b.to_bits());
+    let _ = writeln!(
+        out,
+        "FMI path overhead: {:+.1} %",
+        100.0 * (t_one / t_lib - 1.0)
+    );
+    let same = fmi_end.len() == 3
+        && fmi_end
+            .iter()
+            .zip(&end)
+            .all(|(a, b)| a.to_bits() == b.to_bits());
     let _ = writeln!(
         out,
         "final vehicle position: FMI {fmi_end:?}, in-process {end:?} ({})",

@@ -9,7 +9,10 @@ use std::process::Command;
 use crate::error::{Error, Result};
 
 /// The FMUs of this workspace: (model identifier, crate directory).
-pub const FMUS: [(&str, &str); 2] = [("uris_vehicle", "fmu-vehicle"), ("uris_controller", "fmu-controller")];
+pub const FMUS: [(&str, &str); 2] = [
+    ("uris_vehicle", "fmu-vehicle"),
+    ("uris_controller", "fmu-controller"),
+];
 
 /// The workspace root (where this crate's Cargo.toml is).
 #[must_use]
@@ -62,11 +65,17 @@ fn add_dir(
         let path = entry.path();
         let ty = entry.file_type().map_err(|e| Error::io(&path, e))?;
         let Some(name) = path.file_name().and_then(|n| n.to_str()).map(str::to_owned) else {
-            return Err(Error::Other(format!("{}: file name is not UTF-8", path.display())));
+            return Err(Error::Other(format!(
+                "{}: file name is not UTF-8",
+                path.display()
+            )));
         };
         let zip_name = format!("{prefix}/{name}");
         if ty.is_symlink() {
-            return Err(Error::Other(format!("{}: symbolic links are not packed", path.display())));
+            return Err(Error::Other(format!(
+                "{}: symbolic links are not packed",
+                path.display()
+            )));
         } else if ty.is_dir() {
             add_dir(zip, &path, &zip_name, opts)?;
         } else {
@@ -76,9 +85,15 @@ fn add_dir(
     Ok(())
 }
 
-fn add_file(zip: &mut zip::ZipWriter<fs::File>, path: &Path, name: &str, opts: zip::write::SimpleFileOptions) -> Result<()> {
+fn add_file(
+    zip: &mut zip::ZipWriter<fs::File>,
+    path: &Path,
+    name: &str,
+    opts: zip::write::SimpleFileOptions,
+) -> Result<()> {
     let bytes = fs::read(path).map_err(|e| Error::io(path, e))?;
-    zip.start_file(name, opts).map_err(|e| Error::Other(format!("{name}: {e}")))?;
+    zip.start_file(name, opts)
+        .map_err(|e| Error::Other(format!("{name}: {e}")))?;
     zip.write_all(&bytes).map_err(|e| Error::io(path, e))?;
     Ok(())
 }
@@ -97,7 +112,10 @@ pub fn write_fmus(out: &Path) -> Result<Vec<PathBuf>> {
         let so = release.join(format!("lib{id}.so"));
         for p in [&md, &so] {
             if !p.is_file() {
-                return Err(Error::Other(format!("{id}: {} does not exist", p.display())));
+                return Err(Error::Other(format!(
+                    "{id}: {} does not exist",
+                    p.display()
+                )));
             }
         }
         let dest = out.join(format!("{id}.fmu"));
@@ -105,18 +123,30 @@ pub fn write_fmus(out: &Path) -> Result<Vec<PathBuf>> {
         let file = fs::File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
         let mut zip = zip::ZipWriter::new(file);
         add_file(&mut zip, &md, "modelDescription.xml", opts)?;
-        add_file(&mut zip, &so, &format!("binaries/linux64/{id}.so"), opts.unix_permissions(0o755))?;
+        add_file(
+            &mut zip,
+            &so,
+            &format!("binaries/linux64/{id}.so"),
+            opts.unix_permissions(0o755),
+        )?;
         let resources = root.join(crate_dir).join("resources");
         if resources.is_dir() {
             add_dir(&mut zip, &resources, "resources", opts)?;
         }
-        let doc = root.join(crate_dir).join("documentation").join("index.html");
+        let doc = root
+            .join(crate_dir)
+            .join("documentation")
+            .join("index.html");
         if doc.is_file() {
             add_file(&mut zip, &doc, "documentation/index.html", opts)?;
         } else {
-            eprintln!("warning: {id}: {} is missing; the FMU has no documentation", doc.display());
+            eprintln!(
+                "warning: {id}: {} is missing; the FMU has no documentation",
+                doc.display()
+            );
         }
-        zip.finish().map_err(|e| Error::Other(format!("{}: {e}", tmp.display())))?;
+        zip.finish()
+            .map_err(|e| Error::Other(format!("{}: {e}", tmp.display())))?;
         fs::rename(&tmp, &dest).map_err(|e| Error::io(&dest, e))?;
         written.push(dest);
     }

@@ -15,7 +15,8 @@ pub struct Probe {
 
 /// Appends `v` to `line` as the shortest text that parses back to the same double.
 pub fn push_f64(line: &mut String, v: f64) {
-    let integral = v.is_finite() && v == v.trunc() && v.abs() < 1e15 && !(v == 0.0 && v.is_sign_negative());
+    let integral =
+        v.is_finite() && v == v.trunc() && v.abs() < 1e15 && !(v == 0.0 && v.is_sign_negative());
     if integral {
         let _ = write!(line, "{}", v as i64);
     } else {
@@ -118,7 +119,11 @@ pub struct SummaryAccumulator {
 
 impl SummaryAccumulator {
     #[must_use]
-    pub fn new(learners: Vec<LearnerProbe>, integers: Vec<(String, Probe)>, booleans: Vec<(String, Probe)>) -> Self {
+    pub fn new(
+        learners: Vec<LearnerProbe>,
+        integers: Vec<(String, Probe)>,
+        booleans: Vec<(String, Probe)>,
+    ) -> Self {
         Self {
             reward_sum: vec![0.0; learners.len()],
             reward_n: vec![0; learners.len()],
@@ -160,7 +165,8 @@ impl SummaryAccumulator {
                     avg_reward: value(l.avg_reward),
                     null_q: value(l.null_q),
                     active_share: value(l.active_share),
-                    mean_reward_active: (self.reward_n[i] > 0).then(|| self.reward_sum[i] / self.reward_n[i] as f64),
+                    mean_reward_active: (self.reward_n[i] > 0)
+                        .then(|| self.reward_sum[i] / self.reward_n[i] as f64),
                     active_steps: self.reward_n[i],
                 },
             );
@@ -169,7 +175,11 @@ impl SummaryAccumulator {
             s.integers_final.insert(name.clone(), value(*p) as i64);
         }
         for (i, (name, _)) in self.booleans.iter().enumerate() {
-            let share = if self.steps == 0 { 0.0 } else { self.true_n[i] as f64 / self.steps as f64 };
+            let share = if self.steps == 0 {
+                0.0
+            } else {
+                self.true_n[i] as f64 / self.steps as f64
+            };
             s.booleans_true_share.insert(name.clone(), share);
         }
         s
@@ -183,9 +193,15 @@ pub fn format_summary(episodes: &[(usize, &EpisodeSummary)]) -> String {
     for (k, s) in episodes {
         let _ = writeln!(out, "episode {k}: {} steps", s.steps);
         if !s.learners.is_empty() {
-            let _ = writeln!(out, "  {:<18} {:>11} {:>12} {:>8} {:>10}", "learner", "avg reward", "mean reward", "null Q", "active");
+            let _ = writeln!(
+                out,
+                "  {:<18} {:>11} {:>12} {:>8} {:>10}",
+                "learner", "avg reward", "mean reward", "null Q", "active"
+            );
             for (name, l) in &s.learners {
-                let mean = l.mean_reward_active.map_or_else(|| "-".to_owned(), |m| format!("{m:.3}"));
+                let mean = l
+                    .mean_reward_active
+                    .map_or_else(|| "-".to_owned(), |m| format!("{m:.3}"));
                 let _ = writeln!(
                     out,
                     "  {:<18} {:>11.3} {:>12} {:>7.1}% {:>9.1}%",
@@ -213,7 +229,17 @@ mod tests {
 
     #[test]
     fn floats_round_trip() {
-        for v in [0.0, 1.0, -2.0, 0.1, 1e-300, 123456.789, 1e20, f64::MIN_POSITIVE, -0.0] {
+        for v in [
+            0.0,
+            1.0,
+            -2.0,
+            0.1,
+            1e-300,
+            123456.789,
+            1e20,
+            f64::MIN_POSITIVE,
+            -0.0,
+        ] {
             let mut s = String::new();
             push_f64(&mut s, v);
             let back: f64 = s.parse().unwrap();
@@ -233,9 +259,18 @@ mod tests {
             reward: Some(p(3)),
             control_level: Some(p(4)),
         };
-        let mut acc = SummaryAccumulator::new(vec![learner], vec![("v.collisions".into(), p(5))], vec![("v.seen".into(), p(6))]);
+        let mut acc = SummaryAccumulator::new(
+            vec![learner],
+            vec![("v.collisions".into(), p(5))],
+            vec![("v.seen".into(), p(6))],
+        );
         // (reward, control level, seen)
-        for (r, cl, seen) in [(-1.0, 1.0, 1.0), (-3.0, 0.0, 0.0), (-2.0, 0.5, 1.0), (0.0, 0.0, 0.0)] {
+        for (r, cl, seen) in [
+            (-1.0, 1.0, 1.0),
+            (-3.0, 0.0, 0.0),
+            (-2.0, 0.5, 1.0),
+            (0.0, 0.0, 0.0),
+        ] {
             let row = [0.0, 0.0, 0.0, r, cl, 0.0, seen];
             acc.step(|q| row[q.slot]);
         }

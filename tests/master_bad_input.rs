@@ -19,7 +19,10 @@ fn not_a_zip() {
 #[test]
 fn missing_file() {
     let d = scratch("bad");
-    check_fails(&["info", p(&d.path().join("nope.fmu"))], &["nope.fmu", "No such file"]);
+    check_fails(
+        &["info", p(&d.path().join("nope.fmu"))],
+        &["nope.fmu", "No such file"],
+    );
 }
 
 #[test]
@@ -37,7 +40,10 @@ fn malformed_model_description() {
     let mut md = model_description(None);
     md.truncate(md.len() / 2);
     write_zip(&f, &[Entry::File("modelDescription.xml", md.into_bytes())]);
-    check_fails(&["info", p(&f)], &["bad_xml.fmu", "modelDescription.xml:", "malformed XML"]);
+    check_fails(
+        &["info", p(&f)],
+        &["bad_xml.fmu", "modelDescription.xml:", "malformed XML"],
+    );
     let f2 = d.path().join("mismatch.fmu");
     write_zip(&f2, &[Entry::File("modelDescription.xml", b"<fmiModelDescription fmiVersion=\"2.0\" guid=\"g\"><ModelVariables></fmiModelDescription>".to_vec())]);
     check_fails(&["info", p(&f2)], &["mismatch.fmu", "malformed XML"]);
@@ -47,8 +53,17 @@ fn malformed_model_description() {
 fn missing_binary() {
     let d = scratch("bad");
     let f = d.path().join("nobin.fmu");
-    write_zip(&f, &[Entry::File("modelDescription.xml", model_description(None).into_bytes())]);
-    check_fails(&["info", p(&f)], &["nobin.fmu", "missing binary binaries/linux64/demo.so"]);
+    write_zip(
+        &f,
+        &[Entry::File(
+            "modelDescription.xml",
+            model_description(None).into_bytes(),
+        )],
+    );
+    check_fails(
+        &["info", p(&f)],
+        &["nobin.fmu", "missing binary binaries/linux64/demo.so"],
+    );
 }
 
 #[test]
@@ -62,7 +77,10 @@ fn binary_that_is_not_a_library() {
             Entry::File("binaries/linux64/demo.so", b"not an ELF file".to_vec()),
         ],
     );
-    check_fails(&["info", p(&f)], &["junk.fmu", "cannot load binaries/linux64/demo.so"]);
+    check_fails(
+        &["info", p(&f)],
+        &["junk.fmu", "cannot load binaries/linux64/demo.so"],
+    );
 }
 
 #[test]
@@ -73,10 +91,19 @@ fn missing_symbol() {
         &f,
         &[
             Entry::File("modelDescription.xml", model_description(None).into_bytes()),
-            Entry::File("binaries/linux64/demo.so", std::fs::read(&binaries().no_do_step).unwrap()),
+            Entry::File(
+                "binaries/linux64/demo.so",
+                std::fs::read(&binaries().no_do_step).unwrap(),
+            ),
         ],
     );
-    check_fails(&["info", p(&f)], &["nostep.fmu", "does not export the required function fmi2DoStep"]);
+    check_fails(
+        &["info", p(&f)],
+        &[
+            "nostep.fmu",
+            "does not export the required function fmi2DoStep",
+        ],
+    );
 }
 
 #[test]
@@ -84,15 +111,38 @@ fn unsafe_archive_entries() {
     let d = scratch("bad");
     let md = model_description(None).into_bytes();
     let f = d.path().join("traversal.fmu");
-    write_zip(&f, &[Entry::File("modelDescription.xml", md.clone()), Entry::File("../../evil.txt", b"x".to_vec())]);
+    write_zip(
+        &f,
+        &[
+            Entry::File("modelDescription.xml", md.clone()),
+            Entry::File("../../evil.txt", b"x".to_vec()),
+        ],
+    );
     check_fails(&["info", p(&f)], &["traversal.fmu", "leaves the archive"]);
     let f = d.path().join("absolute.fmu");
-    write_zip(&f, &[Entry::File("/tmp/evil.txt", b"x".to_vec()), Entry::File("modelDescription.xml", md.clone())]);
+    write_zip(
+        &f,
+        &[
+            Entry::File("/tmp/evil.txt", b"x".to_vec()),
+            Entry::File("modelDescription.xml", md.clone()),
+        ],
+    );
     check_fails(&["info", p(&f)], &["absolute.fmu", "absolute path"]);
     let f = d.path().join("link.fmu");
-    write_zip(&f, &[Entry::File("modelDescription.xml", md), Entry::Symlink("resources/passwd", "/etc/passwd")]);
+    write_zip(
+        &f,
+        &[
+            Entry::File("modelDescription.xml", md),
+            Entry::Symlink("resources/passwd", "/etc/passwd"),
+        ],
+    );
     check_fails(&["info", p(&f)], &["link.fmu", "symbolic link"]);
-    assert!(!d.path().join("evil.txt").exists() && !std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("evil.txt").exists());
+    assert!(
+        !d.path().join("evil.txt").exists()
+            && !std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+                .join("evil.txt")
+                .exists()
+    );
 }
 
 fn failing_system(dir: &std::path::Path, status: i32) -> std::path::PathBuf {
@@ -102,7 +152,14 @@ fn failing_system(dir: &std::path::Path, status: i32) -> std::path::PathBuf {
     let text = ssd(
         &[
             ("src", "demo.fmu", &[]),
-            ("failing", "demo.fmu", &[("fail_time", "Real", "1.2"), ("fail_status", "Integer", status.as_str())]),
+            (
+                "failing",
+                "demo.fmu",
+                &[
+                    ("fail_time", "Real", "1.2"),
+                    ("fail_status", "Integer", status.as_str()),
+                ],
+            ),
         ],
         &[("src", "y", "failing", "u")],
     );
@@ -116,14 +173,42 @@ fn do_step_error_names_instance_call_and_time() {
     let sys = failing_system(d.path(), 3);
     let out = d.path().join("out");
     check_fails(
-        &["run", p(&sys), "--step", "0.5", "--stop-time", "3", "--verbosity", "quiet", "-o", p(&out)],
-        &["failing: fmi2DoStep returned fmi2Error at t = 1", "(deliberate failure in the step from t = 1 (step 3))"],
+        &[
+            "run",
+            p(&sys),
+            "--step",
+            "0.5",
+            "--stop-time",
+            "3",
+            "--verbosity",
+            "quiet",
+            "-o",
+            p(&out),
+        ],
+        &[
+            "failing: fmi2DoStep returned fmi2Error at t = 1",
+            "(deliberate failure in the step from t = 1 (step 3))",
+        ],
     );
     // With the default verbosity the FMU's own message is shown first, formatted by the shim.
-    let r = uris(&["run", p(&sys), "--step", "0.5", "--stop-time", "3", "-o", p(&out)]);
+    let r = uris(&[
+        "run",
+        p(&sys),
+        "--step",
+        "0.5",
+        "--stop-time",
+        "3",
+        "-o",
+        p(&out),
+    ]);
     let stderr = String::from_utf8_lossy(&r.stderr);
     assert!(!r.status.success());
-    assert!(stderr.contains("[failing] error logError: deliberate failure in the step from t = 1 (step 3)"), "{stderr}");
+    assert!(
+        stderr.contains(
+            "[failing] error logError: deliberate failure in the step from t = 1 (step 3)"
+        ),
+        "{stderr}"
+    );
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
 
@@ -132,12 +217,34 @@ fn do_step_discard_and_fatal_stop_the_run() {
     let d = scratch("bad");
     let sys = failing_system(d.path(), 2);
     check_fails(
-        &["run", p(&sys), "--step", "0.5", "--stop-time", "3", "--verbosity", "quiet", "-o", p(&d.path().join("o1"))],
+        &[
+            "run",
+            p(&sys),
+            "--step",
+            "0.5",
+            "--stop-time",
+            "3",
+            "--verbosity",
+            "quiet",
+            "-o",
+            p(&d.path().join("o1")),
+        ],
         &["failing: fmi2DoStep returned fmi2Discard at t = 1"],
     );
     let sys = failing_system(d.path(), 4);
     check_fails(
-        &["run", p(&sys), "--step", "0.5", "--stop-time", "3", "--verbosity", "quiet", "-o", p(&d.path().join("o2"))],
+        &[
+            "run",
+            p(&sys),
+            "--step",
+            "0.5",
+            "--stop-time",
+            "3",
+            "--verbosity",
+            "quiet",
+            "-o",
+            p(&d.path().join("o2")),
+        ],
         &["failing: fmi2DoStep returned fmi2Fatal at t = 1"],
     );
 }
@@ -146,19 +253,59 @@ fn run_ssd(dir: &std::path::Path, text: &str, needles: &[&str]) {
     demo_fmu(dir, "demo");
     let path = dir.join("sys.ssd");
     std::fs::write(&path, text).unwrap();
-    check_fails(&["run", p(&path), "--stop-time", "1", "-o", p(&dir.join("out"))], needles);
+    check_fails(
+        &[
+            "run",
+            p(&path),
+            "--stop-time",
+            "1",
+            "-o",
+            p(&dir.join("out")),
+        ],
+        needles,
+    );
 }
 
 #[test]
 fn ssd_errors() {
     let d = scratch("bad");
-    let two = |conn: &[(&str, &str, &str, &str)]| ssd(&[("a", "demo.fmu", &[]), ("b", "demo.fmu", &[])], conn);
-    run_ssd(d.path(), &two(&[("a", "nope", "b", "u")]), &["component \"a\"", "no variable named \"nope\"", "connection a.nope -> b.u"]);
-    run_ssd(d.path(), &two(&[("a", "y", "c", "u")]), &["unknown component \"c\"", "connection a.y -> c.u"]);
-    run_ssd(d.path(), &two(&[("a", "count", "b", "u")]), &["type mismatch", "a.count is Integer but b.u is Real"]);
-    run_ssd(d.path(), &two(&[("a", "y", "b", "y")]), &["b.y is not an input"]);
-    run_ssd(d.path(), &two(&[("a", "u", "b", "u")]), &["a.u is not an output"]);
-    run_ssd(d.path(), &two(&[("a", "y", "b", "u"), ("a", "z", "b", "u")]), &["b.u is already connected to a.y"]);
+    let two = |conn: &[(&str, &str, &str, &str)]| {
+        ssd(&[("a", "demo.fmu", &[]), ("b", "demo.fmu", &[])], conn)
+    };
+    run_ssd(
+        d.path(),
+        &two(&[("a", "nope", "b", "u")]),
+        &[
+            "component \"a\"",
+            "no variable named \"nope\"",
+            "connection a.nope -> b.u",
+        ],
+    );
+    run_ssd(
+        d.path(),
+        &two(&[("a", "y", "c", "u")]),
+        &["unknown component \"c\"", "connection a.y -> c.u"],
+    );
+    run_ssd(
+        d.path(),
+        &two(&[("a", "count", "b", "u")]),
+        &["type mismatch", "a.count is Integer but b.u is Real"],
+    );
+    run_ssd(
+        d.path(),
+        &two(&[("a", "y", "b", "y")]),
+        &["b.y is not an input"],
+    );
+    run_ssd(
+        d.path(),
+        &two(&[("a", "u", "b", "u")]),
+        &["a.u is not an output"],
+    );
+    run_ssd(
+        d.path(),
+        &two(&[("a", "y", "b", "u"), ("a", "z", "b", "u")]),
+        &["b.u is already connected to a.y"],
+    );
     run_ssd(
         d.path(),
         &ssd(&[("a", "demo.fmu", &[("ofset", "Real", "1")])], &[]),
@@ -167,10 +314,21 @@ fn ssd_errors() {
     run_ssd(
         d.path(),
         &ssd(&[("a", "demo.fmu", &[("offset", "Integer", "1")])], &[]),
-        &["parameter a.offset", "is Integer but the FMU variable is Real"],
+        &[
+            "parameter a.offset",
+            "is Integer but the FMU variable is Real",
+        ],
     );
-    run_ssd(d.path(), &ssd(&[("a", "missing.fmu", &[])], &[]), &["component \"a\": cannot find \"missing.fmu\""]);
-    run_ssd(d.path(), "<ssd:SystemStructureDescription", &["sys.ssd", "malformed XML"]);
+    run_ssd(
+        d.path(),
+        &ssd(&[("a", "missing.fmu", &[])], &[]),
+        &["component \"a\": cannot find \"missing.fmu\""],
+    );
+    run_ssd(
+        d.path(),
+        "<ssd:SystemStructureDescription",
+        &["sys.ssd", "malformed XML"],
+    );
 }
 
 #[test]
@@ -178,11 +336,30 @@ fn algebraic_loop_is_an_error_for_gauss_seidel() {
     let d = scratch("bad");
     demo_fmu_with(d.path(), "ft", &model_description(Some("1")));
     let path = d.path().join("loop.ssd");
-    std::fs::write(&path, ssd(&[("a", "ft.fmu", &[]), ("b", "ft.fmu", &[])], &[("a", "z", "b", "u"), ("b", "z", "a", "u")])).unwrap();
+    std::fs::write(
+        &path,
+        ssd(
+            &[("a", "ft.fmu", &[]), ("b", "ft.fmu", &[])],
+            &[("a", "z", "b", "u"), ("b", "z", "a", "u")],
+        ),
+    )
+    .unwrap();
     let out = d.path().join("out");
-    check_fails(&["run", p(&path), "--stop-time", "1", "-o", p(&out)], &["algebraic loop", "a.u -> a.z -> b.u -> b.z -> a.u"]);
+    check_fails(
+        &["run", p(&path), "--stop-time", "1", "-o", p(&out)],
+        &["algebraic loop", "a.u -> a.z -> b.u -> b.z -> a.u"],
+    );
     // Jacobi delays every connection by one step, so the same system runs.
-    let r = uris(&["run", p(&path), "--stop-time", "1", "--algorithm", "jacobi", "-o", p(&out)]);
+    let r = uris(&[
+        "run",
+        p(&path),
+        "--stop-time",
+        "1",
+        "--algorithm",
+        "jacobi",
+        "-o",
+        p(&out),
+    ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
 }
 
@@ -190,17 +367,92 @@ fn algebraic_loop_is_an_error_for_gauss_seidel() {
 fn invalid_command_line_values() {
     let d = scratch("bad");
     let out = d.path().join("out");
-    check_fails(&["run", "--episodes", "0", "-o", p(&out)], &["--episodes must be at least 1"]);
-    check_fails(&["run", "--step=-1", "-o", p(&out)], &["--step -1 must be positive"]);
-    check_fails(&["run", "--decimate", "0", "-o", p(&out)], &["--decimate must be at least 1"]);
-    check_fails(&["run", "--variables", "novar", "-o", p(&out)], &["\"novar\" is not component.variable"]);
-    check_fails(&["run", p(&d.path().join("none.ssd")), "-o", p(&out)], &["none.ssd", "No such file"]);
+    check_fails(
+        &["run", "--episodes", "0", "-o", p(&out)],
+        &["--episodes must be at least 1"],
+    );
+    check_fails(
+        &["run", "--step=-1", "-o", p(&out)],
+        &["--step -1 must be positive"],
+    );
+    check_fails(
+        &["run", "--decimate", "0", "-o", p(&out)],
+        &["--decimate must be at least 1"],
+    );
+    check_fails(
+        &["run", "--variables", "novar", "-o", p(&out)],
+        &["\"novar\" is not component.variable"],
+    );
+    check_fails(
+        &["run", p(&d.path().join("none.ssd")), "-o", p(&out)],
+        &["none.ssd", "No such file"],
+    );
     demo_fmu(d.path(), "demo");
     let sys = d.path().join("one.ssd");
     std::fs::write(&sys, ssd(&[("a", "demo.fmu", &[])], &[])).unwrap();
-    check_fails(&["run", p(&sys), "--param", "a.offset=abc", "--verbosity", "error", "-o", p(&out)], &["--param a.offset", "\"abc\" is not a Real"]);
-    check_fails(&["run", p(&sys), "--param", "a.y=1", "--verbosity", "error", "-o", p(&out)], &["y has causality Output", "cannot be set"]);
-    check_fails(&["run", p(&sys), "--variables", "a.nope", "--verbosity", "error", "-o", p(&out)], &["no variable named \"nope\"", "--variables"]);
-    check_fails(&["run", p(&sys), "--coordination", "hybrid", "--verbosity", "error", "-o", p(&out)], &["no component has an Integer parameter `coordination`"]);
-    check_fails(&["run", p(&sys), "--stop-time", "0", "--verbosity", "error", "-o", p(&out)], &["stop time 0 must be after the start time 0"]);
+    check_fails(
+        &[
+            "run",
+            p(&sys),
+            "--param",
+            "a.offset=abc",
+            "--verbosity",
+            "error",
+            "-o",
+            p(&out),
+        ],
+        &["--param a.offset", "\"abc\" is not a Real"],
+    );
+    check_fails(
+        &[
+            "run",
+            p(&sys),
+            "--param",
+            "a.y=1",
+            "--verbosity",
+            "error",
+            "-o",
+            p(&out),
+        ],
+        &["y has causality Output", "cannot be set"],
+    );
+    check_fails(
+        &[
+            "run",
+            p(&sys),
+            "--variables",
+            "a.nope",
+            "--verbosity",
+            "error",
+            "-o",
+            p(&out),
+        ],
+        &["no variable named \"nope\"", "--variables"],
+    );
+    check_fails(
+        &[
+            "run",
+            p(&sys),
+            "--coordination",
+            "hybrid",
+            "--verbosity",
+            "error",
+            "-o",
+            p(&out),
+        ],
+        &["no component has an Integer parameter `coordination`"],
+    );
+    check_fails(
+        &[
+            "run",
+            p(&sys),
+            "--stop-time",
+            "0",
+            "--verbosity",
+            "error",
+            "-o",
+            p(&out),
+        ],
+        &["stop time 0 must be after the start time 0"],
+    );
 }

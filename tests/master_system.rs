@@ -16,7 +16,10 @@ fn chain(dir: &std::path::Path) -> std::path::PathBuf {
     std::fs::write(
         &path,
         ssd(
-            &[("b", "demo.fmu", &[("offset", "Real", "100")]), ("a", "demo.fmu", &[])],
+            &[
+                ("b", "demo.fmu", &[("offset", "Real", "100")]),
+                ("a", "demo.fmu", &[]),
+            ],
             &[("a", "y", "b", "u")],
         ),
     )
@@ -38,7 +41,11 @@ fn config(system: &std::path::Path, algorithm: Algorithm) -> RunConfig {
 }
 
 fn column<'a>(r: &'a uris::RunResult, e: usize, name: &str) -> &'a [f64] {
-    let i = r.columns.iter().position(|c| c == name).unwrap_or_else(|| panic!("no column {name} in {:?}", r.columns));
+    let i = r
+        .columns
+        .iter()
+        .position(|c| c == name)
+        .unwrap_or_else(|| panic!("no column {name} in {:?}", r.columns));
     &r.episodes[e].series[i]
 }
 
@@ -47,7 +54,11 @@ fn gauss_seidel_feeds_the_new_outputs_and_jacobi_the_old_ones() {
     let d = scratch("sys");
     let sys = chain(d.path());
     let gs = uris::run_system(&config(&sys, Algorithm::GaussSeidel)).unwrap();
-    assert_eq!(gs.order, ["a", "b"], "a feeds b, so a steps first although b is declared first");
+    assert_eq!(
+        gs.order,
+        ["a", "b"],
+        "a feeds b, so a steps first although b is declared first"
+    );
     assert!(gs.delayed_connections.is_empty());
     // communication points t0 + n·h, the last one exactly the stop time
     assert_eq!(gs.episodes[0].times, [0.0, 0.5, 1.0, 1.2]);
@@ -78,7 +89,13 @@ fn a_cycle_is_broken_at_the_component_declared_first() {
     let path = d.path().join("cycle.ssd");
     std::fs::write(
         &path,
-        ssd(&[("p", "demo.fmu", &[("offset", "Real", "1")]), ("q", "demo.fmu", &[("offset", "Real", "10")])], &[("p", "z", "q", "u"), ("q", "z", "p", "u")]),
+        ssd(
+            &[
+                ("p", "demo.fmu", &[("offset", "Real", "1")]),
+                ("q", "demo.fmu", &[("offset", "Real", "10")]),
+            ],
+            &[("p", "z", "q", "u"), ("q", "z", "p", "u")],
+        ),
     )
     .unwrap();
     let mut cfg = config(&path, Algorithm::GaussSeidel);
@@ -104,15 +121,29 @@ fn episodes_run_in_parallel_with_distinct_seeds_and_write_results() {
     cfg.stop_time = Some(10.0);
     cfg.decimate = 4;
     cfg.variables = Some(vec!["a.seed_out".into(), "b.seed_out".into(), "b.z".into()]);
-    cfg.params = vec![ParamOverride { component: "b".into(), variable: "offset".into(), value: "7".into() }];
+    cfg.params = vec![ParamOverride {
+        component: "b".into(),
+        variable: "offset".into(),
+        value: "7".into(),
+    }];
     let r = uris::run_system(&cfg).unwrap();
     assert_eq!(r.episodes.len(), 3);
     for (k, e) in r.episodes.iter().enumerate() {
         assert_eq!(e.episode, k);
         assert_eq!(e.seed, Some(41 + k as i32));
         // every component with an Integer parameter `seed` gets base + episode
-        assert!(e.series[0].iter().skip(1).all(|&s| s == f64::from(41 + k as i32)), "{:?}", e.series[0]);
-        assert!(e.series[1].iter().skip(1).all(|&s| s == f64::from(41 + k as i32)));
+        assert!(
+            e.series[0]
+                .iter()
+                .skip(1)
+                .all(|&s| s == f64::from(41 + k as i32)),
+            "{:?}",
+            e.series[0]
+        );
+        assert!(e.series[1]
+            .iter()
+            .skip(1)
+            .all(|&s| s == f64::from(41 + k as i32)));
         // decimation: t0, every 4th point, and the last point
         assert_eq!(e.times, [0.0, 2.0, 4.0, 6.0, 8.0, 10.0]);
         // the command-line --param wins over the ssd's offset 100
@@ -123,11 +154,15 @@ fn episodes_run_in_parallel_with_distinct_seeds_and_write_results() {
         assert_eq!(lines.len(), 1 + 6);
         assert_eq!(lines[6], format!("10,{s},{s},17", s = 41 + k));
     }
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["steps"], 20);
     assert_eq!(summary["order"], serde_json::json!(["a", "b"]));
     assert_eq!(summary["episodes"][2]["seed"], 43);
-    assert_eq!(summary["episodes"][1]["summary"]["integers_final"]["a.count"], 20);
+    assert_eq!(
+        summary["episodes"][1]["summary"]["integers_final"]["a.count"],
+        20
+    );
 }
 
 #[test]
@@ -135,21 +170,53 @@ fn cli_run_prints_a_summary_and_logs_fmi_calls() {
     let d = scratch("sys");
     let sys = chain(d.path());
     let out = d.path().join("out");
-    let r = uris(&["run", sys.to_str().unwrap(), "--stop-time", "2", "--step", "0.5", "--log-fmi-calls", "--verbosity", "info", "-o", out.to_str().unwrap()]);
+    let r = uris(&[
+        "run",
+        sys.to_str().unwrap(),
+        "--stop-time",
+        "2",
+        "--step",
+        "0.5",
+        "--log-fmi-calls",
+        "--verbosity",
+        "info",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
     let stdout = String::from_utf8_lossy(&r.stdout);
     let stderr = String::from_utf8_lossy(&r.stderr);
     assert!(r.status.success(), "{stderr}");
-    assert!(stdout.contains("1 episode(s) x 4 steps of 0.5 s (Gauss-Seidel: a, b)"), "{stdout}");
+    assert!(
+        stdout.contains("1 episode(s) x 4 steps of 0.5 s (Gauss-Seidel: a, b)"),
+        "{stdout}"
+    );
     assert!(stdout.contains("b.count = 4"), "{stdout}");
     // the FMU's printf-style message, formatted by the C shim; the URI is percent-encoded
-    assert!(stderr.contains("[a] info logAll: instantiated with resources at file:///"), "{stderr}");
-    assert!(stderr.contains("warning: input a.u is not connected"), "{stderr}");
+    assert!(
+        stderr.contains("[a] info logAll: instantiated with resources at file:///"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("warning: input a.u is not connected"),
+        "{stderr}"
+    );
     let calls = std::fs::read_to_string(out.join("fmi_calls_0.log")).unwrap();
-    assert!(calls.contains("[a] fmi2DoStep(currentCommunicationPoint=1.5, communicationStepSize=0.5) -> OK"), "{calls}");
-    assert!(calls.contains("[b] fmi2SetReal(vr=[0], value=[2.0]) -> OK"), "{calls}");
+    assert!(
+        calls.contains(
+            "[a] fmi2DoStep(currentCommunicationPoint=1.5, communicationStepSize=0.5) -> OK"
+        ),
+        "{calls}"
+    );
+    assert!(
+        calls.contains("[b] fmi2SetReal(vr=[0], value=[2.0]) -> OK"),
+        "{calls}"
+    );
     assert!(calls.contains("[b] fmi2FreeInstance()"));
     let csv = std::fs::read_to_string(out.join("episode_0.csv")).unwrap();
-    assert_eq!(csv.lines().next().unwrap(), "time,b.y,b.z,b.count,b.seed_out,b.odd,a.y,a.z,a.count,a.seed_out,a.odd");
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "time,b.y,b.z,b.count,b.seed_out,b.odd,a.y,a.z,a.count,a.seed_out,a.odd"
+    );
     assert_eq!(csv.lines().count(), 1 + 5);
 }
 
@@ -160,10 +227,21 @@ fn cli_info_lists_capabilities_and_variables() {
     let r = uris(&["info", f.to_str().unwrap()]);
     let s = String::from_utf8_lossy(&r.stdout);
     assert!(r.status.success());
-    for needle in ["model name      demo", "GUID            {d3m0-0000-0001}", "canGetAndSetFMUstate = true", "10 variables", "fail_time", "logAll, logError"] {
+    for needle in [
+        "model name      demo",
+        "GUID            {d3m0-0000-0001}",
+        "canGetAndSetFMUstate = true",
+        "10 variables",
+        "fail_time",
+        "logAll, logError",
+    ] {
         assert!(s.contains(needle), "{needle:?} not in {s}");
     }
-    assert!(s.lines().any(|l| l.starts_with("seed ") && l.contains("Integer") && l.contains("parameter")), "{s}");
+    assert!(
+        s.lines()
+            .any(|l| l.starts_with("seed ") && l.contains("Integer") && l.contains("parameter")),
+        "{s}"
+    );
 }
 
 #[test]
@@ -223,9 +301,18 @@ fn instances_share_one_library_and_round_trip_their_state() {
 fn systems_load_from_ssp_archives_and_directories() {
     let d = scratch("sys");
     let fmu = std::fs::read(demo_fmu(d.path(), "demo")).unwrap();
-    let text = ssd(&[("a", "resources/demo.fmu", &[("offset", "Real", "2")])], &[]);
+    let text = ssd(
+        &[("a", "resources/demo.fmu", &[("offset", "Real", "2")])],
+        &[],
+    );
     let ssp = d.path().join("sys.ssp");
-    write_zip(&ssp, &[Entry::File("SystemStructure.ssd", text.clone().into_bytes()), Entry::File("resources/demo.fmu", fmu.clone())]);
+    write_zip(
+        &ssp,
+        &[
+            Entry::File("SystemStructure.ssd", text.clone().into_bytes()),
+            Entry::File("resources/demo.fmu", fmu.clone()),
+        ],
+    );
     let mut cfg = config(&ssp, Algorithm::GaussSeidel);
     cfg.variables = Some(vec!["a.z".into()]);
     let r = uris::run_system(&cfg).unwrap();
@@ -236,7 +323,10 @@ fn systems_load_from_ssp_archives_and_directories() {
     std::fs::write(dir.join("SystemStructure.ssd"), text).unwrap();
     std::fs::write(dir.join("resources/demo.fmu"), fmu).unwrap();
     cfg.system = SystemSource::Path(dir);
-    assert_eq!(uris::run_system(&cfg).unwrap().episodes[0].series[0], [2.0; 4]);
+    assert_eq!(
+        uris::run_system(&cfg).unwrap().episodes[0].series[0],
+        [2.0; 4]
+    );
     // a source that is not next to the ssd is looked up in --fmu-dir
     let lone = d.path().join("lone.ssd");
     std::fs::write(&lone, ssd(&[("a", "elsewhere/demo.fmu", &[])], &[])).unwrap();

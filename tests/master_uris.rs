@@ -10,7 +10,11 @@ fn fmu_dir() -> PathBuf {
     let dir = uris::pack::default_out_dir();
     for id in ["uris_vehicle", "uris_controller"] {
         let f = dir.join(format!("{id}.fmu"));
-        assert!(f.is_file(), "{} is missing: run `cargo run --release -- pack` first", f.display());
+        assert!(
+            f.is_file(),
+            "{} is missing: run `cargo run --release -- pack` first",
+            f.display()
+        );
     }
     dir
 }
@@ -30,7 +34,11 @@ fn config(steps: u64, seed: i32) -> RunConfig {
 }
 
 fn column<'a>(r: &'a uris::RunResult, name: &str) -> &'a [f64] {
-    let i = r.columns.iter().position(|c| c == name).unwrap_or_else(|| panic!("no column {name}"));
+    let i = r
+        .columns
+        .iter()
+        .position(|c| c == name)
+        .unwrap_or_else(|| panic!("no column {name}"));
     &r.episodes[0].series[i]
 }
 
@@ -38,15 +46,34 @@ fn column<'a>(r: &'a uris::RunResult, name: &str) -> &'a [f64] {
 fn the_default_system_runs_and_summarises_by_variable_names() {
     let r = uris::run_system(&config(300, 1)).unwrap();
     assert_eq!(r.order, ["controller", "vehicle"]);
-    assert_eq!(r.delayed_connections.len(), 11, "the 11 sensor connections carry the outputs at t");
-    assert!(r.warnings.is_empty(), "every input is connected: {:?}", r.warnings);
+    assert_eq!(
+        r.delayed_connections.len(),
+        11,
+        "the 11 sensor connections carry the outputs at t"
+    );
+    assert!(
+        r.warnings.is_empty(),
+        "every input is connected: {:?}",
+        r.warnings
+    );
     let e = &r.episodes[0];
     assert_eq!(e.times.len(), 301);
     assert_eq!(*e.times.last().unwrap(), 300.0);
     let learners: Vec<&str> = e.summary.learners.keys().map(String::as_str).collect();
-    assert_eq!(learners, ["controller.oa_h", "controller.oa_v", "controller.tf_h", "controller.tf_v"]);
+    assert_eq!(
+        learners,
+        [
+            "controller.oa_h",
+            "controller.oa_v",
+            "controller.tf_h",
+            "controller.tf_v"
+        ]
+    );
     for (name, l) in &e.summary.learners {
-        assert!((0.0..=1.0).contains(&l.null_q) && (0.0..=1.0).contains(&l.active_share), "{name}: {l:?}");
+        assert!(
+            (0.0..=1.0).contains(&l.null_q) && (0.0..=1.0).contains(&l.active_share),
+            "{name}: {l:?}"
+        );
         assert!(l.avg_reward <= 0.0, "{name}: rewards are never positive");
         assert!(l.active_steps <= 300);
     }
@@ -54,8 +81,12 @@ fn the_default_system_runs_and_summarises_by_variable_names() {
     let seen = e.summary.booleans_true_share["vehicle.target_visible"];
     assert!((0.0..=1.0).contains(&seen));
     // the set-points the vehicle received are the ones the controller computed in the same step
-    assert!(column(&r, "vehicle.sonar_0").iter().all(|s| (0.0..=6.0 + 1.0).contains(s)));
-    assert!(column(&r, "controller.u_setpoint").iter().all(|u| (-1.0..=1.0).contains(u)));
+    assert!(column(&r, "vehicle.sonar_0")
+        .iter()
+        .all(|s| (0.0..=6.0 + 1.0).contains(s)));
+    assert!(column(&r, "controller.u_setpoint")
+        .iter()
+        .all(|u| (-1.0..=1.0).contains(u)));
 }
 
 #[test]
@@ -63,9 +94,20 @@ fn runs_are_reproducible_and_seeds_matter() {
     let a = uris::run_system(&config(200, 7)).unwrap();
     let b = uris::run_system(&config(200, 7)).unwrap();
     let c = uris::run_system(&config(200, 8)).unwrap();
-    let bits = |r: &uris::RunResult| -> Vec<u64> { r.episodes[0].series.iter().flatten().map(|v| v.to_bits()).collect() };
+    let bits = |r: &uris::RunResult| -> Vec<u64> {
+        r.episodes[0]
+            .series
+            .iter()
+            .flatten()
+            .map(|v| v.to_bits())
+            .collect()
+    };
     assert_eq!(bits(&a), bits(&b), "same seed, bit-identical trajectories");
-    assert_ne!(column(&a, "vehicle.sonar_0"), column(&c, "vehicle.sonar_0"), "another seed, other sensor noise");
+    assert_ne!(
+        column(&a, "vehicle.sonar_0"),
+        column(&c, "vehicle.sonar_0"),
+        "another seed, other sensor noise"
+    );
 }
 
 #[test]
@@ -74,8 +116,17 @@ fn the_fmi_path_equals_the_libraries_in_process() {
     let r = uris::run_system(&config(steps, 1)).unwrap();
     let scenario = uris::pack::workspace_root().join("fmu-vehicle/resources/scenario.json");
     let end = uris::bench::in_process(steps, &scenario).unwrap();
-    let fmi = [column(&r, "vehicle.x"), column(&r, "vehicle.y"), column(&r, "vehicle.z")].map(|s| *s.last().unwrap());
-    assert_eq!(fmi.map(f64::to_bits), end.map(f64::to_bits), "FMI {fmi:?} vs in-process {end:?}");
+    let fmi = [
+        column(&r, "vehicle.x"),
+        column(&r, "vehicle.y"),
+        column(&r, "vehicle.z"),
+    ]
+    .map(|s| *s.last().unwrap());
+    assert_eq!(
+        fmi.map(f64::to_bits),
+        end.map(f64::to_bits),
+        "FMI {fmi:?} vs in-process {end:?}"
+    );
 }
 
 #[test]
@@ -85,7 +136,10 @@ fn jacobi_and_the_other_coordinators_run() {
     cfg.coordination = Some(1);
     let r = uris::run_system(&cfg).unwrap();
     let act = column(&r, "controller.cl_oa_h");
-    assert!(act.iter().all(|c| *c == 0.0 || *c == 1.0), "competitive coordination gives full control or none");
+    assert!(
+        act.iter().all(|c| *c == 0.0 || *c == 1.0),
+        "competitive coordination gives full control or none"
+    );
     cfg.coordination = Some(2);
     cfg.episodes = 2;
     let r = uris::run_system(&cfg).unwrap();

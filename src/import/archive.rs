@@ -52,10 +52,11 @@ pub fn extract(archive: &Path) -> Result<TempDir, ImportError> {
         path: archive.to_owned(),
         source: e,
     })?;
-    let mut zip = zip::ZipArchive::new(io::BufReader::new(file)).map_err(|e| ImportError::NotZip {
-        path: archive.to_owned(),
-        reason: e.to_string(),
-    })?;
+    let mut zip =
+        zip::ZipArchive::new(io::BufReader::new(file)).map_err(|e| ImportError::NotZip {
+            path: archive.to_owned(),
+            reason: e.to_string(),
+        })?;
     let dir = tempfile::Builder::new()
         .prefix("uris-fmu-")
         .tempdir()

@@ -86,7 +86,11 @@ unsafe extern "C" fn sink(
         let env = &*(env as *const LogEnv);
         let status = fmi2Status::from_raw(status);
         let instance = cstr(instance);
-        let instance = if instance.is_empty() { env.instance.as_str().into() } else { instance };
+        let instance = if instance.is_empty() {
+            env.instance.as_str().into()
+        } else {
+            instance
+        };
         let category = cstr(category);
         let message = cstr(message);
         let level = match status {

@@ -20,8 +20,8 @@ use tempfile::TempDir;
 use crate::error::ImportError;
 pub use library::Functions;
 use library::{Library, LoadError};
-use logger::{uris_fmi2_logger, LogEnv};
 pub use logger::Verbosity;
+use logger::{uris_fmi2_logger, LogEnv};
 pub use model_description::{CoSimulation, ModelDescription, ScalarVariable};
 
 /// A non-error status of an FMI call.
@@ -110,10 +110,11 @@ impl Fmu {
             path: path.clone(),
             reason: "not UTF-8".into(),
         })?;
-        let md = ModelDescription::parse(&text).map_err(|reason| ImportError::BadModelDescription {
-            path: path.clone(),
-            reason,
-        })?;
+        let md =
+            ModelDescription::parse(&text).map_err(|reason| ImportError::BadModelDescription {
+                path: path.clone(),
+                reason,
+            })?;
         let Some(cs) = md.co_simulation.as_ref() else {
             return Err(ImportError::NoCoSimulation { path });
         };
@@ -185,11 +186,14 @@ impl Fmu {
             message: Some(message),
         };
         let c_name = CString::new(name).map_err(|_| fail("instance name contains NUL".into()))?;
-        let c_guid = CString::new(self.md.guid.as_str()).map_err(|_| fail("GUID contains NUL".into()))?;
+        let c_guid =
+            CString::new(self.md.guid.as_str()).map_err(|_| fail("GUID contains NUL".into()))?;
         let uri = uri::file_uri(&self.dir.path().join("resources"));
         let c_uri = CString::new(uri).map_err(|_| fail("resource path contains NUL".into()))?;
         let log = LogEnv::new(name, options.verbosity);
-        let env = std::ptr::from_ref::<LogEnv>(&log).cast_mut().cast::<std::os::raw::c_void>();
+        let env = std::ptr::from_ref::<LogEnv>(&log)
+            .cast_mut()
+            .cast::<std::os::raw::c_void>();
         let callbacks = Box::new(fmi2CallbackFunctions {
             logger: Some(uris_fmi2_logger),
             allocateMemory: Some(alloc_memory),
@@ -216,7 +220,9 @@ impl Fmu {
             let _ = writeln!(w, "fmi2Instantiate(instanceName={name:?}, fmuType=fmi2CoSimulation, guid={:?}, loggingOn={logging_on}) -> {component:p}", self.md.guid);
         }
         if component.is_null() {
-            let msg = log.take_last_error().unwrap_or_else(|| "the FMU returned a null component".into());
+            let msg = log
+                .take_last_error()
+                .unwrap_or_else(|| "the FMU returned a null component".into());
             return Err(fail(msg));
         }
         Ok(Instance {
@@ -271,7 +277,10 @@ unsafe impl Send for Instance {}
 
 impl fmt::Debug for Instance {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("Instance").field("name", &self.name).field("time", &self.time).finish()
+        f.debug_struct("Instance")
+            .field("name", &self.name)
+            .field("time", &self.time)
+            .finish()
     }
 }
 
@@ -359,11 +368,27 @@ impl Instance {
             .filter_map(|c| CString::new(*c).ok())
             .collect();
         let ptrs: Vec<fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
-        let p = if ptrs.is_empty() { std::ptr::null() } else { ptrs.as_ptr() };
-        fmi_call!(self, "fmi2SetDebugLogging", set_debug_logging(fmi2Boolean::from(on), ptrs.len(), p), "loggingOn={}, categories={:?}", on, categories)
+        let p = if ptrs.is_empty() {
+            std::ptr::null()
+        } else {
+            ptrs.as_ptr()
+        };
+        fmi_call!(
+            self,
+            "fmi2SetDebugLogging",
+            set_debug_logging(fmi2Boolean::from(on), ptrs.len(), p),
+            "loggingOn={}, categories={:?}",
+            on,
+            categories
+        )
     }
 
-    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> FmiResult {
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> FmiResult {
         self.time = start;
         fmi_call!(
             self,
@@ -383,11 +408,21 @@ impl Instance {
     }
 
     pub fn enter_initialization_mode(&mut self) -> FmiResult {
-        fmi_call!(self, "fmi2EnterInitializationMode", enter_initialization_mode(), "")
+        fmi_call!(
+            self,
+            "fmi2EnterInitializationMode",
+            enter_initialization_mode(),
+            ""
+        )
     }
 
     pub fn exit_initialization_mode(&mut self) -> FmiResult {
-        fmi_call!(self, "fmi2ExitInitializationMode", exit_initialization_mode(), "")
+        fmi_call!(
+            self,
+            "fmi2ExitInitializationMode",
+            exit_initialization_mode(),
+            ""
+        )
     }
 
     pub fn do_step(&mut self, t: f64, h: f64, no_set_state_prior: bool) -> FmiResult {
@@ -417,7 +452,14 @@ impl Instance {
         if vrs.is_empty() {
             return Ok(Status::Ok);
         }
-        fmi_call!(self, "fmi2GetReal", get_real(vrs.as_ptr(), vrs.len(), out.as_mut_ptr()), "vr={:?} -> {:?}", vrs, &*out)
+        fmi_call!(
+            self,
+            "fmi2GetReal",
+            get_real(vrs.as_ptr(), vrs.len(), out.as_mut_ptr()),
+            "vr={:?} -> {:?}",
+            vrs,
+            &*out
+        )
     }
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> FmiResult {
@@ -427,7 +469,14 @@ impl Instance {
         if vrs.is_empty() {
             return Ok(Status::Ok);
         }
-        fmi_call!(self, "fmi2SetReal", set_real(vrs.as_ptr(), vrs.len(), values.as_ptr()), "vr={:?}, value={:?}", vrs, values)
+        fmi_call!(
+            self,
+            "fmi2SetReal",
+            set_real(vrs.as_ptr(), vrs.len(), values.as_ptr()),
+            "vr={:?}, value={:?}",
+            vrs,
+            values
+        )
     }
 
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> FmiResult {
@@ -437,7 +486,14 @@ impl Instance {
         if vrs.is_empty() {
             return Ok(Status::Ok);
         }
-        fmi_call!(self, "fmi2GetInteger", get_integer(vrs.as_ptr(), vrs.len(), out.as_mut_ptr()), "vr={:?} -> {:?}", vrs, &*out)
+        fmi_call!(
+            self,
+            "fmi2GetInteger",
+            get_integer(vrs.as_ptr(), vrs.len(), out.as_mut_ptr()),
+            "vr={:?} -> {:?}",
+            vrs,
+            &*out
+        )
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> FmiResult {
@@ -447,7 +503,14 @@ impl Instance {
         if vrs.is_empty() {
             return Ok(Status::Ok);
         }
-        fmi_call!(self, "fmi2SetInteger", set_integer(vrs.as_ptr(), vrs.len(), values.as_ptr()), "vr={:?}, value={:?}", vrs, values)
+        fmi_call!(
+            self,
+            "fmi2SetInteger",
+            set_integer(vrs.as_ptr(), vrs.len(), values.as_ptr()),
+            "vr={:?}, value={:?}",
+            vrs,
+            values
+        )
     }
 
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> FmiResult {
@@ -460,7 +523,16 @@ impl Instance {
         let mut buf = std::mem::take(&mut self.scratch_int);
         buf.clear();
         buf.resize(vrs.len(), 0);
-        let r = (|| fmi_call!(self, "fmi2GetBoolean", get_boolean(vrs.as_ptr(), vrs.len(), buf.as_mut_ptr()), "vr={:?} -> {:?}", vrs, &buf))();
+        let r = (|| {
+            fmi_call!(
+                self,
+                "fmi2GetBoolean",
+                get_boolean(vrs.as_ptr(), vrs.len(), buf.as_mut_ptr()),
+                "vr={:?} -> {:?}",
+                vrs,
+                &buf
+            )
+        })();
         for (o, b) in out.iter_mut().zip(&buf) {
             *o = *b != fmi2False;
         }
@@ -478,7 +550,16 @@ impl Instance {
         let mut buf = std::mem::take(&mut self.scratch_int);
         buf.clear();
         buf.extend(values.iter().map(|&b| fmi2Boolean::from(b)));
-        let r = (|| fmi_call!(self, "fmi2SetBoolean", set_boolean(vrs.as_ptr(), vrs.len(), buf.as_ptr()), "vr={:?}, value={:?}", vrs, values))();
+        let r = (|| {
+            fmi_call!(
+                self,
+                "fmi2SetBoolean",
+                set_boolean(vrs.as_ptr(), vrs.len(), buf.as_ptr()),
+                "vr={:?}, value={:?}",
+                vrs,
+                values
+            )
+        })();
         self.scratch_int = buf;
         r
     }
@@ -493,11 +574,23 @@ impl Instance {
         let mut buf = std::mem::take(&mut self.scratch_ptr);
         buf.clear();
         buf.resize(vrs.len(), std::ptr::null());
-        let r = (|| fmi_call!(self, "fmi2GetString", get_string(vrs.as_ptr(), vrs.len(), buf.as_mut_ptr()), "vr={:?}", vrs))();
+        let r = (|| {
+            fmi_call!(
+                self,
+                "fmi2GetString",
+                get_string(vrs.as_ptr(), vrs.len(), buf.as_mut_ptr()),
+                "vr={:?}",
+                vrs
+            )
+        })();
         if r.is_ok() {
             for (o, p) in out.iter_mut().zip(&buf) {
                 // SAFETY: the FMU returns NUL-terminated strings valid until its next call.
-                *o = if p.is_null() { String::new() } else { unsafe { CStr::from_ptr(*p) }.to_string_lossy().into_owned() };
+                *o = if p.is_null() {
+                    String::new()
+                } else {
+                    unsafe { CStr::from_ptr(*p) }.to_string_lossy().into_owned()
+                };
             }
         }
         self.scratch_ptr = buf;
@@ -527,7 +620,14 @@ impl Instance {
             }
         }
         let ptrs: Vec<fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
-        fmi_call!(self, "fmi2SetString", set_string(vrs.as_ptr(), vrs.len(), ptrs.as_ptr()), "vr={:?}, value={:?}", vrs, values)
+        fmi_call!(
+            self,
+            "fmi2SetString",
+            set_string(vrs.as_ptr(), vrs.len(), ptrs.as_ptr()),
+            "vr={:?}, value={:?}",
+            vrs,
+            values
+        )
     }
 
     pub fn get_state(&mut self) -> FmiResult<FmuState> {
@@ -538,7 +638,13 @@ impl Instance {
     }
 
     pub fn set_state(&mut self, state: &FmuState) -> FmiResult {
-        fmi_call!(self, "fmi2SetFMUstate", set_fmu_state(state.0), "{:p}", state.0)
+        fmi_call!(
+            self,
+            "fmi2SetFMUstate",
+            set_fmu_state(state.0),
+            "{:p}",
+            state.0
+        )
     }
 
     pub fn free_state(&mut self, state: FmuState) -> FmiResult {
@@ -550,10 +656,21 @@ impl Instance {
     pub fn serialize_state(&mut self, state: &FmuState) -> FmiResult<Vec<u8>> {
         let mut size = 0usize;
         let p = &mut size as *mut usize;
-        fmi_call!(self, "fmi2SerializedFMUstateSize", serialized_fmu_state_size(state.0, p), "")?;
+        fmi_call!(
+            self,
+            "fmi2SerializedFMUstateSize",
+            serialized_fmu_state_size(state.0, p),
+            ""
+        )?;
         let mut buf = vec![0u8; size];
         let bp = buf.as_mut_ptr().cast::<fmi2Byte>();
-        fmi_call!(self, "fmi2SerializeFMUstate", serialize_fmu_state(state.0, bp, size), "size={}", size)?;
+        fmi_call!(
+            self,
+            "fmi2SerializeFMUstate",
+            serialize_fmu_state(state.0, bp, size),
+            "size={}",
+            size
+        )?;
         Ok(buf)
     }
 
@@ -561,7 +678,13 @@ impl Instance {
         let mut s: fmi2FMUstate = std::ptr::null_mut();
         let p = &mut s as *mut fmi2FMUstate;
         let bp = bytes.as_ptr().cast::<fmi2Byte>();
-        fmi_call!(self, "fmi2DeSerializeFMUstate", deserialize_fmu_state(bp, bytes.len(), p), "size={}", bytes.len())?;
+        fmi_call!(
+            self,
+            "fmi2DeSerializeFMUstate",
+            deserialize_fmu_state(bp, bytes.len(), p),
+            "size={}",
+            bytes.len()
+        )?;
         Ok(FmuState(s))
     }
 }

@@ -193,9 +193,9 @@ fn finish_var(p: PendingVar) -> Result<ScalarVariable, String> {
         .trim()
         .parse::<u32>()
         .map_err(|_| format!("{what}: valueReference {vr:?} is not an unsigned integer"))?;
-    let (ty, is_enumeration, type_attrs) = p
-        .ty
-        .ok_or_else(|| format!("{what} has no type element (Real, Integer, Boolean, String, Enumeration)"))?;
+    let (ty, is_enumeration, type_attrs) = p.ty.ok_or_else(|| {
+        format!("{what} has no type element (Real, Integer, Boolean, String, Enumeration)")
+    })?;
     let start = match type_attrs.get("start") {
         None => None,
         Some(s) => Some(Value::parse(ty, s).map_err(|e| format!("{what}: start {e}"))?),
@@ -282,7 +282,9 @@ fn parse(xml: &str) -> Result<ModelDescription, String> {
                 md.generation_tool = a.get("generationTool").cloned().unwrap_or_default();
             }
             (None, other) => {
-                return Err(format!("root element is <{other}>, expected <fmiModelDescription>"));
+                return Err(format!(
+                    "root element is <{other}>, expected <fmiModelDescription>"
+                ));
             }
             (Some("fmiModelDescription"), "CoSimulation") => {
                 let w = "CoSimulation";
@@ -300,7 +302,11 @@ fn parse(xml: &str) -> Result<ModelDescription, String> {
                     can_interpolate_inputs: parse_bool(&a, "canInterpolateInputs", w)?,
                     max_output_derivative_order: a
                         .get("maxOutputDerivativeOrder")
-                        .map(|s| s.trim().parse().map_err(|_| format!("{w}: bad maxOutputDerivativeOrder {s:?}")))
+                        .map(|s| {
+                            s.trim()
+                                .parse()
+                                .map_err(|_| format!("{w}: bad maxOutputDerivativeOrder {s:?}"))
+                        })
                         .transpose()?
                         .unwrap_or(0),
                     can_run_asynchronuously: parse_bool(&a, "canRunAsynchronuously", w)?,
@@ -316,7 +322,11 @@ fn parse(xml: &str) -> Result<ModelDescription, String> {
                     )?,
                     can_get_and_set_fmu_state: parse_bool(&a, "canGetAndSetFMUstate", w)?,
                     can_serialize_fmu_state: parse_bool(&a, "canSerializeFMUstate", w)?,
-                    provides_directional_derivative: parse_bool(&a, "providesDirectionalDerivative", w)?,
+                    provides_directional_derivative: parse_bool(
+                        &a,
+                        "providesDirectionalDerivative",
+                        w,
+                    )?,
                 });
             }
             (Some("fmiModelDescription"), "ModelExchange") => {
@@ -348,7 +358,10 @@ fn parse(xml: &str) -> Result<ModelDescription, String> {
                     pending = Some(p);
                 }
             }
-            (Some("ScalarVariable"), t @ ("Real" | "Integer" | "Boolean" | "String" | "Enumeration")) => {
+            (
+                Some("ScalarVariable"),
+                t @ ("Real" | "Integer" | "Boolean" | "String" | "Enumeration"),
+            ) => {
                 let (ty, en) = match t {
                     "Real" => (VarType::Real, false),
                     "Integer" => (VarType::Integer, false),
@@ -364,7 +377,10 @@ fn parse(xml: &str) -> Result<ModelDescription, String> {
                 }
             }
             (Some("Outputs"), "Unknown") if stack.iter().any(|s| s == "ModelStructure") => {
-                let index = a.get("index").cloned().ok_or("Outputs/Unknown has no index")?;
+                let index = a
+                    .get("index")
+                    .cloned()
+                    .ok_or("Outputs/Unknown has no index")?;
                 raw_outputs.push((index, a.get("dependencies").cloned()));
             }
             _ => {}
@@ -377,10 +393,16 @@ fn parse(xml: &str) -> Result<ModelDescription, String> {
         return Err("no <fmiModelDescription> element".into());
     }
     if !stack.is_empty() {
-        return Err(format!("unexpected end of document inside <{}>", stack.join("><")));
+        return Err(format!(
+            "unexpected end of document inside <{}>",
+            stack.join("><")
+        ));
     }
     if md.fmi_version.trim() != "2.0" {
-        return Err(format!("fmiVersion is {:?}, only \"2.0\" is supported", md.fmi_version));
+        return Err(format!(
+            "fmiVersion is {:?}, only \"2.0\" is supported",
+            md.fmi_version
+        ));
     }
     if md.guid.is_empty() {
         return Err("fmiModelDescription has no guid".into());
@@ -440,7 +462,10 @@ mod tests {
         assert_eq!(md.log_categories[0].name, "logAll");
         assert_eq!(md.variables.len(), 6);
         let k = md.variable("k").unwrap();
-        assert_eq!((k.ty, k.causality, k.variability), (VarType::Real, Causality::Parameter, Variability::Fixed));
+        assert_eq!(
+            (k.ty, k.causality, k.variability),
+            (VarType::Real, Causality::Parameter, Variability::Fixed)
+        );
         assert_eq!(k.start, Some(Value::Real(2.5)));
         assert_eq!(k.unit.as_deref(), Some("m"));
         let u = md.variable("u").unwrap();
@@ -448,22 +473,43 @@ mod tests {
         let mode = md.variable("mode").unwrap();
         assert!(mode.is_enumeration && mode.ty == VarType::Integer);
         assert_eq!(mode.start, Some(Value::Integer(2)));
-        assert_eq!(md.variable("file").unwrap().start, Some(Value::String("a b".into())));
-        assert_eq!(md.outputs[0], OutputDependency { variable: 2, dependencies: Some(vec![1]) });
+        assert_eq!(
+            md.variable("file").unwrap().start,
+            Some(Value::String("a b".into()))
+        );
+        assert_eq!(
+            md.outputs[0],
+            OutputDependency {
+                variable: 2,
+                dependencies: Some(vec![1])
+            }
+        );
         assert_eq!(md.outputs[1].dependencies, None);
     }
 
     fn check_err(xml: &str, needle: &str) {
         let err = ModelDescription::parse(xml).unwrap_err();
-        assert!(err.contains(needle), "error {err:?} should mention {needle:?}");
+        assert!(
+            err.contains(needle),
+            "error {err:?} should mention {needle:?}"
+        );
     }
 
     #[test]
     fn rejects_bad_documents() {
-        check_err("<fmiModelDescription fmiVersion=\"2.0\" guid=\"x\"><ModelVariables>", "end of document");
-        check_err("<fmiModelDescription fmiVersion=\"2.0\" guid=\"x\"><b></fmiModelDescription>", "malformed XML");
+        check_err(
+            "<fmiModelDescription fmiVersion=\"2.0\" guid=\"x\"><ModelVariables>",
+            "end of document",
+        );
+        check_err(
+            "<fmiModelDescription fmiVersion=\"2.0\" guid=\"x\"><b></fmiModelDescription>",
+            "malformed XML",
+        );
         check_err("<other/>", "root element");
-        check_err("<fmiModelDescription fmiVersion=\"3.0\" guid=\"x\"/>", "only \"2.0\"");
+        check_err(
+            "<fmiModelDescription fmiVersion=\"3.0\" guid=\"x\"/>",
+            "only \"2.0\"",
+        );
         check_err("<fmiModelDescription fmiVersion=\"2.0\"/>", "guid");
         check_err(
             "<fmiModelDescription fmiVersion=\"2.0\" guid=\"x\"><ModelVariables><ScalarVariable name=\"a\" valueReference=\"x\"><Real/></ScalarVariable></ModelVariables></fmiModelDescription>",

@@ -28,8 +28,14 @@ mod tests {
 
     #[test]
     fn encodes_reserved_and_non_ascii_bytes() {
-        assert_eq!(file_uri(Path::new("/tmp/a/resources")), "file:///tmp/a/resources");
-        assert_eq!(file_uri(Path::new("/x y/100%/#?")), "file:///x%20y/100%25/%23%3F");
+        assert_eq!(
+            file_uri(Path::new("/tmp/a/resources")),
+            "file:///tmp/a/resources"
+        );
+        assert_eq!(
+            file_uri(Path::new("/x y/100%/#?")),
+            "file:///x%20y/100%25/%23%3F"
+        );
         assert_eq!(file_uri(Path::new("/é")), "file:///%C3%A9");
     }
 }

@@ -32,10 +32,11 @@ pub struct LoadedSystem {
 impl LoadedSystem {
     /// The compiled-in URIS system.
     pub fn default_uris() -> Result<Self, Error> {
-        let description = ssd::parse_ssd(DEFAULT_SSD, None).map_err(|reason| SystemError::Parse {
-            source_name: "built-in systems/uris.ssd".into(),
-            reason,
-        })?;
+        let description =
+            ssd::parse_ssd(DEFAULT_SSD, None).map_err(|reason| SystemError::Parse {
+                source_name: "built-in systems/uris.ssd".into(),
+                reason,
+            })?;
         Ok(Self {
             description,
             base_dir: None,
@@ -49,7 +50,10 @@ impl LoadedSystem {
         let origin = path.display().to_string();
         let (ssd_path, unpacked) = if path.is_dir() {
             (path.join("SystemStructure.ssd"), None)
-        } else if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("ssp")) {
+        } else if path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("ssp"))
+        {
             let dir = crate::import::archive::extract(path)?;
             (dir.path().join("SystemStructure.ssd"), Some(dir))
         } else {
@@ -57,10 +61,11 @@ impl LoadedSystem {
         };
         let text = std::fs::read_to_string(&ssd_path).map_err(|e| Error::io(&ssd_path, e))?;
         let base_dir = ssd_path.parent().map(Path::to_owned);
-        let description = ssd::parse_ssd(&text, base_dir.as_deref()).map_err(|reason| SystemError::Parse {
-            source_name: origin.clone(),
-            reason,
-        })?;
+        let description =
+            ssd::parse_ssd(&text, base_dir.as_deref()).map_err(|reason| SystemError::Parse {
+                source_name: origin.clone(),
+                reason,
+            })?;
         Ok(Self {
             description,
             base_dir,
@@ -71,7 +76,11 @@ impl LoadedSystem {
 
     /// Where the FMU of `comp` is: relative to the `.ssd` first, then in each of `fmu_dirs`
     /// (as written, then by file name).
-    pub fn resolve_source(&self, comp: &ComponentDecl, fmu_dirs: &[PathBuf]) -> Result<PathBuf, SystemError> {
+    pub fn resolve_source(
+        &self,
+        comp: &ComponentDecl,
+        fmu_dirs: &[PathBuf],
+    ) -> Result<PathBuf, SystemError> {
         let src = comp
             .source
             .strip_prefix("file://")
@@ -103,7 +112,11 @@ impl LoadedSystem {
         Err(SystemError::MissingFmu {
             component: comp.name.clone(),
             source_name: comp.source.clone(),
-            looked: if tried.is_empty() { "nowhere".into() } else { tried.join(", ") },
+            looked: if tried.is_empty() {
+                "nowhere".into()
+            } else {
+                tried.join(", ")
+            },
         })
     }
 }
@@ -176,7 +189,11 @@ impl Plan {
     #[must_use]
     pub fn endpoint_name(&self, (c, v): (usize, usize)) -> String {
         let comp = &self.components[c];
-        format!("{}.{}", comp.name, comp.fmu.model_description().variables[v].name)
+        format!(
+            "{}.{}",
+            comp.name,
+            comp.fmu.model_description().variables[v].name
+        )
     }
 }
 
@@ -193,22 +210,31 @@ pub fn bind(
         .enumerate()
         .map(|(i, c)| (c.name.as_str(), i))
         .collect();
-    let var_maps: Vec<HashMap<&str, usize>> = fmus.iter().map(|f| f.model_description().index_by_name()).collect();
+    let var_maps: Vec<HashMap<&str, usize>> = fmus
+        .iter()
+        .map(|f| f.model_description().index_by_name())
+        .collect();
     let fmu_name = |i: usize| fmus[i].path().display().to_string();
     let lookup = |c: usize, var: &str, context: &str| -> Result<usize, SystemError> {
-        var_maps[c].get(var).copied().ok_or_else(|| SystemError::UnknownVariable {
-            component: desc.components[c].name.clone(),
-            fmu: fmu_name(c),
-            variable: var.to_owned(),
-            context: context.to_owned(),
-        })
+        var_maps[c]
+            .get(var)
+            .copied()
+            .ok_or_else(|| SystemError::UnknownVariable {
+                component: desc.components[c].name.clone(),
+                fmu: fmu_name(c),
+                variable: var.to_owned(),
+                context: context.to_owned(),
+            })
     };
     let comp_index = |name: &str, context: &str| -> Result<usize, SystemError> {
-        index.get(name).copied().ok_or_else(|| SystemError::UnknownComponent {
-            source_name: origin.to_owned(),
-            component: name.to_owned(),
-            context: context.to_owned(),
-        })
+        index
+            .get(name)
+            .copied()
+            .ok_or_else(|| SystemError::UnknownComponent {
+                source_name: origin.to_owned(),
+                component: name.to_owned(),
+                context: context.to_owned(),
+            })
     };
     let mut warnings = Vec::new();
 
@@ -221,7 +247,11 @@ pub fn bind(
                 if ty != var.ty {
                     return Err(SystemError::TypeMismatch {
                         context: format!("connector {}.{}", comp.name, con.name),
-                        what: format!("declared {} but the FMU variable is {}", type_name(ty), type_name(var.ty)),
+                        what: format!(
+                            "declared {} but the FMU variable is {}",
+                            type_name(ty),
+                            type_name(var.ty)
+                        ),
                     });
                 }
             }
@@ -254,7 +284,13 @@ pub fn bind(
         if s.ty != d.ty {
             return Err(SystemError::TypeMismatch {
                 context,
-                what: format!("{} is {} but {} is {}", c.from, type_name(s.ty), c.to, type_name(d.ty)),
+                what: format!(
+                    "{} is {} but {} is {}",
+                    c.from,
+                    type_name(s.ty),
+                    c.to,
+                    type_name(d.ty)
+                ),
             });
         }
         if let Some(prev) = fed.insert((dc, dv), c.from.to_string()) {
@@ -272,24 +308,32 @@ pub fn bind(
 
     // Parameters: ssd values, then command-line overrides.
     let mut params: Vec<Vec<(usize, Value)>> = vec![Vec::new(); desc.components.len()];
-    let check_settable = |c: usize, vi: usize, value: &Value, context: &str| -> Result<(), SystemError> {
-        let var = &fmus[c].model_description().variables[vi];
-        if var.ty != value.ty() {
-            return Err(SystemError::TypeMismatch {
-                context: context.to_owned(),
-                what: format!("value {value} is {} but the FMU variable is {}", type_name(value.ty()), type_name(var.ty)),
-            });
-        }
-        let settable = matches!(var.causality, Causality::Parameter | Causality::Input)
-            && var.variability != Variability::Constant;
-        if !settable {
-            return Err(SystemError::BadConnection {
-                context: context.to_owned(),
-                what: format!("{} has causality {:?}, variability {:?}: it cannot be set", var.name, var.causality, var.variability),
-            });
-        }
-        Ok(())
-    };
+    let check_settable =
+        |c: usize, vi: usize, value: &Value, context: &str| -> Result<(), SystemError> {
+            let var = &fmus[c].model_description().variables[vi];
+            if var.ty != value.ty() {
+                return Err(SystemError::TypeMismatch {
+                    context: context.to_owned(),
+                    what: format!(
+                        "value {value} is {} but the FMU variable is {}",
+                        type_name(value.ty()),
+                        type_name(var.ty)
+                    ),
+                });
+            }
+            let settable = matches!(var.causality, Causality::Parameter | Causality::Input)
+                && var.variability != Variability::Constant;
+            if !settable {
+                return Err(SystemError::BadConnection {
+                    context: context.to_owned(),
+                    what: format!(
+                        "{} has causality {:?}, variability {:?}: it cannot be set",
+                        var.name, var.causality, var.variability
+                    ),
+                });
+            }
+            Ok(())
+        };
     for (ci, comp) in desc.components.iter().enumerate() {
         for (name, value) in &comp.parameters {
             let context = format!("parameter {}.{name}", comp.name);
@@ -315,8 +359,14 @@ pub fn bind(
     for (ci, f) in fmus.iter().enumerate() {
         for (vi, v) in f.model_description().variables.iter().enumerate() {
             if v.causality == Causality::Input && !fed.contains_key(&(ci, vi)) {
-                let start = v.start.as_ref().map_or_else(|| "no start value".to_owned(), |s| format!("start value {s}"));
-                warnings.push(format!("input {}.{} is not connected ({start})", desc.components[ci].name, v.name));
+                let start = v.start.as_ref().map_or_else(
+                    || "no start value".to_owned(),
+                    |s| format!("start value {s}"),
+                );
+                warnings.push(format!(
+                    "input {}.{} is not connected ({start})",
+                    desc.components[ci].name, v.name
+                ));
             }
         }
     }
@@ -379,7 +429,11 @@ fn set_param(list: &mut Vec<(usize, Value)>, vi: usize, value: Value) {
 /// the start of that step.
 #[must_use]
 pub fn gauss_seidel_order(n: usize, edges: &[(usize, usize)]) -> Vec<usize> {
-    let edges: BTreeSet<(usize, usize)> = edges.iter().copied().filter(|(a, b)| a != b && *a < n && *b < n).collect();
+    let edges: BTreeSet<(usize, usize)> = edges
+        .iter()
+        .copied()
+        .filter(|(a, b)| a != b && *a < n && *b < n)
+        .collect();
     let mut out = Vec::with_capacity(n);
     order_subset(&(0..n).collect::<Vec<_>>(), &edges, &mut out);
     out
@@ -409,7 +463,10 @@ fn order_subset(nodes: &[usize], edges: &BTreeSet<(usize, usize)>, out: &mut Vec
         }
     }
     let key = |s: usize| sccs[s].iter().min().copied().unwrap_or(usize::MAX);
-    let mut ready: BTreeSet<(usize, usize)> = (0..sccs.len()).filter(|&s| indeg[s] == 0).map(|s| (key(s), s)).collect();
+    let mut ready: BTreeSet<(usize, usize)> = (0..sccs.len())
+        .filter(|&s| indeg[s] == 0)
+        .map(|s| (key(s), s))
+        .collect();
     while let Some(&(k, s)) = ready.iter().next() {
         ready.remove(&(k, s));
         let members = &sccs[s];
@@ -492,7 +549,10 @@ fn strongly_connected(nodes: &[usize], edges: &[(usize, usize)]) -> Vec<Vec<usiz
 
 /// A cycle of connections and declared direct feedthrough (`<ModelStructure><Outputs>
 /// dependencies` naming an input), which no fixed-step order can evaluate without iteration.
-fn find_algebraic_loop(components: &[PlannedComponent], connections: &[PlannedConnection]) -> Option<String> {
+fn find_algebraic_loop(
+    components: &[PlannedComponent],
+    connections: &[PlannedConnection],
+) -> Option<String> {
     // Nodes are (component, variable); edges: connection output -> input, and input -> output
     // where the output declares a dependency on that input.
     let mut adj: HashMap<(usize, usize), Vec<(usize, usize)>> = HashMap::new();
@@ -503,7 +563,11 @@ fn find_algebraic_loop(components: &[PlannedComponent], connections: &[PlannedCo
         let md = comp.fmu.model_description();
         for o in &md.outputs {
             for &d in o.dependencies.iter().flatten() {
-                if md.variables.get(d).is_some_and(|v| v.causality == Causality::Input) {
+                if md
+                    .variables
+                    .get(d)
+                    .is_some_and(|v| v.causality == Causality::Input)
+                {
                     adj.entry((ci, d)).or_default().push((ci, o.variable));
                 }
             }
@@ -534,7 +598,13 @@ fn find_algebraic_loop(components: &[PlannedComponent], connections: &[PlannedCo
                         let from = path.iter().position(|(n, _)| *n == w).unwrap_or(0);
                         let mut names: Vec<String> = path[from..]
                             .iter()
-                            .map(|((c, v), _)| format!("{}.{}", components[*c].name, components[*c].fmu.model_description().variables[*v].name))
+                            .map(|((c, v), _)| {
+                                format!(
+                                    "{}.{}",
+                                    components[*c].name,
+                                    components[*c].fmu.model_description().variables[*v].name
+                                )
+                            })
                             .collect();
                         names.push(names[0].clone());
                         return Some(names.join(" -> "));
@@ -581,7 +651,10 @@ mod tests {
     #[test]
     fn params_parse_from_the_command_line() {
         let p: ParamOverride = "vehicle.sonar_noise_sd=0.1".parse().unwrap();
-        assert_eq!((p.component.as_str(), p.variable.as_str(), p.value.as_str()), ("vehicle", "sonar_noise_sd", "0.1"));
+        assert_eq!(
+            (p.component.as_str(), p.variable.as_str(), p.value.as_str()),
+            ("vehicle", "sonar_noise_sd", "0.1")
+        );
         let p: ParamOverride = "c.file=a=b".parse().unwrap();
         assert_eq!(p.value, "a=b");
         assert!("novalue".parse::<ParamOverride>().is_err());
@@ -601,7 +674,10 @@ mod tests {
             .iter()
             .map(|c| (idx(&c.from.component), idx(&c.to.component)))
             .collect();
-        assert_eq!(gauss_seidel_order(2, &edges), [idx("controller"), idx("vehicle")]);
+        assert_eq!(
+            gauss_seidel_order(2, &edges),
+            [idx("controller"), idx("vehicle")]
+        );
         assert_eq!(s.default_experiment.step_size, Some(1.0));
         assert_eq!(s.default_experiment.stop_time, Some(100_000.0));
     }

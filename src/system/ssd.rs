@@ -146,7 +146,9 @@ pub fn parse_ssv(xml: &str) -> Result<Vec<(String, Value)>, String> {
         let a = attrs(e)?;
         if stack.is_empty() {
             if local != "ParameterSet" {
-                return Err(format!("root element is <{local}>, expected <ssv:ParameterSet>"));
+                return Err(format!(
+                    "root element is <{local}>, expected <ssv:ParameterSet>"
+                ));
             }
             root = true;
         }
@@ -209,7 +211,15 @@ pub fn parse_ssd(xml: &str, dir: Option<&Path>) -> Result<SystemDescription, Str
             Event::Empty(e) => (e, true),
             Event::End(_) => {
                 let name = stack.pop().unwrap_or_default();
-                close(&name, &mut comp, &mut connector, &mut connector_ty, &mut param, &mut in_values, &mut sys);
+                close(
+                    &name,
+                    &mut comp,
+                    &mut connector,
+                    &mut connector_ty,
+                    &mut param,
+                    &mut in_values,
+                    &mut sys,
+                );
                 continue;
             }
             Event::Eof => break,
@@ -228,7 +238,11 @@ pub fn parse_ssd(xml: &str, dir: Option<&Path>) -> Result<SystemDescription, Str
                 }
                 sys.name = a.get("name").cloned().unwrap_or_default();
             }
-            (None, other) => return Err(format!("root element is <{other}>, expected <ssd:SystemStructureDescription>")),
+            (None, other) => {
+                return Err(format!(
+                    "root element is <{other}>, expected <ssd:SystemStructureDescription>"
+                ))
+            }
             (Some("SystemStructureDescription"), "System") => {
                 systems += 1;
                 if systems > 1 {
@@ -245,7 +259,8 @@ pub fn parse_ssd(xml: &str, dir: Option<&Path>) -> Result<SystemDescription, Str
                 sys.default_experiment.stop_time = f64_attr(&a, "stopTime", "DefaultExperiment")?;
             }
             (Some(_), "FixedStepAlgorithm") if stack.iter().any(|s| s == "DefaultExperiment") => {
-                sys.default_experiment.step_size = f64_attr(&a, "baseStepSize", "FixedStepAlgorithm")?;
+                sys.default_experiment.step_size =
+                    f64_attr(&a, "baseStepSize", "FixedStepAlgorithm")?;
             }
             (Some("Elements"), "Component") => {
                 let name = req(&a, "name", "ssd:Component")?.to_owned();
@@ -266,11 +281,21 @@ pub fn parse_ssd(xml: &str, dir: Option<&Path>) -> Result<SystemDescription, Str
                     parameters: Vec::new(),
                 });
                 if empty {
-                    close("Component", &mut comp, &mut connector, &mut connector_ty, &mut param, &mut in_values, &mut sys);
+                    close(
+                        "Component",
+                        &mut comp,
+                        &mut connector,
+                        &mut connector_ty,
+                        &mut param,
+                        &mut in_values,
+                        &mut sys,
+                    );
                 }
             }
             (Some("Elements"), other @ ("System" | "SignalDictionaryReference")) => {
-                return Err(format!("<ssd:{other}> inside Elements is not supported (only FMU components)"));
+                return Err(format!(
+                    "<ssd:{other}> inside Elements is not supported (only FMU components)"
+                ));
             }
             (Some("Connectors"), "Connector") if stack.iter().any(|s| s == "Component") => {
                 let name = req(&a, "name", "ssd:Connector")?.to_owned();
@@ -285,7 +310,15 @@ pub fn parse_ssd(xml: &str, dir: Option<&Path>) -> Result<SystemDescription, Str
                 connector = Some((name, kind));
                 connector_ty = None;
                 if empty {
-                    close("Connector", &mut comp, &mut connector, &mut connector_ty, &mut param, &mut in_values, &mut sys);
+                    close(
+                        "Connector",
+                        &mut comp,
+                        &mut connector,
+                        &mut connector_ty,
+                        &mut param,
+                        &mut in_values,
+                        &mut sys,
+                    );
                 }
             }
             (Some("Connector"), t) if connector.is_some() => {
@@ -299,12 +332,15 @@ pub fn parse_ssd(xml: &str, dir: Option<&Path>) -> Result<SystemDescription, Str
                 }
                 if let Some(src) = a.get("source") {
                     let Some(dir) = dir else {
-                        return Err(format!("ParameterBinding source {src:?}: no directory to read it from"));
+                        return Err(format!(
+                            "ParameterBinding source {src:?}: no directory to read it from"
+                        ));
                     };
                     let path = dir.join(src);
                     let text = std::fs::read_to_string(&path)
                         .map_err(|e| format!("ParameterBinding source {}: {e}", path.display()))?;
-                    let values = parse_ssv(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+                    let values =
+                        parse_ssv(&text).map_err(|e| format!("{}: {e}", path.display()))?;
                     if let Some(c) = comp.as_mut() {
                         c.parameters.extend(values);
                     }
@@ -338,8 +374,16 @@ pub fn parse_ssd(xml: &str, dir: Option<&Path>) -> Result<SystemDescription, Str
                     },
                 });
             }
-            (Some("Connection"), "LinearTransformation" | "BooleanMappingTransformation" | "IntegerMappingTransformation" | "EnumerationMappingTransformation") => {
-                return Err(format!("connection transformations (<ssc:{local}>) are not supported"));
+            (
+                Some("Connection"),
+                "LinearTransformation"
+                | "BooleanMappingTransformation"
+                | "IntegerMappingTransformation"
+                | "EnumerationMappingTransformation",
+            ) => {
+                return Err(format!(
+                    "connection transformations (<ssc:{local}>) are not supported"
+                ));
             }
             _ => {}
         }
@@ -351,7 +395,10 @@ pub fn parse_ssd(xml: &str, dir: Option<&Path>) -> Result<SystemDescription, Str
         return Err("no <ssd:SystemStructureDescription> element".into());
     }
     if !stack.is_empty() {
-        return Err(format!("unexpected end of document inside <{}>", stack.join("><")));
+        return Err(format!(
+            "unexpected end of document inside <{}>",
+            stack.join("><")
+        ));
     }
     if systems == 0 {
         return Err("no <ssd:System> element".into());
@@ -450,8 +497,16 @@ mod tests {
         assert_eq!(
             a.connectors,
             vec![
-                Connector { name: "y".into(), kind: ConnectorKind::Output, ty: Some(VarType::Real) },
-                Connector { name: "on".into(), kind: ConnectorKind::Output, ty: Some(VarType::Boolean) },
+                Connector {
+                    name: "y".into(),
+                    kind: ConnectorKind::Output,
+                    ty: Some(VarType::Real)
+                },
+                Connector {
+                    name: "on".into(),
+                    kind: ConnectorKind::Output,
+                    ty: Some(VarType::Boolean)
+                },
             ]
         );
         assert_eq!(
@@ -470,21 +525,37 @@ mod tests {
         assert_eq!(s.connections[0].to.to_string(), "b.u");
         assert_eq!(
             s.default_experiment,
-            Experiment { start_time: Some(1.0), stop_time: Some(10.0), step_size: Some(0.5) }
+            Experiment {
+                start_time: Some(1.0),
+                stop_time: Some(10.0),
+                step_size: Some(0.5)
+            }
         );
     }
 
     fn check_err(xml: &str, needle: &str) {
         let err = parse_ssd(xml, None).unwrap_err();
-        assert!(err.contains(needle), "error {err:?} should mention {needle:?}");
+        assert!(
+            err.contains(needle),
+            "error {err:?} should mention {needle:?}"
+        );
     }
 
     #[test]
     fn rejects_what_it_cannot_run() {
-        check_err("<ssd:SystemStructureDescription><ssd:System>", "end of document");
+        check_err(
+            "<ssd:SystemStructureDescription><ssd:System>",
+            "end of document",
+        );
         check_err("<x/>", "root element");
-        check_err("<SystemStructureDescription version=\"1.0\"/>", "no <ssd:System>");
-        check_err("<SystemStructureDescription><System><Elements/></System></SystemStructureDescription>", "no components");
+        check_err(
+            "<SystemStructureDescription version=\"1.0\"/>",
+            "no <ssd:System>",
+        );
+        check_err(
+            "<SystemStructureDescription><System><Elements/></System></SystemStructureDescription>",
+            "no components",
+        );
         check_err(
             "<SystemStructureDescription><System><Elements><Component name=\"a\"/></Elements></System></SystemStructureDescription>",
             "no source",
@@ -513,6 +584,9 @@ mod tests {
         .unwrap();
         let xml = r#"<SystemStructureDescription><System><Elements><Component name="a" source="a.fmu"><ParameterBindings><ParameterBinding source="p.ssv"/></ParameterBindings></Component></Elements></System></SystemStructureDescription>"#;
         let s = parse_ssd(xml, Some(dir.path())).unwrap();
-        assert_eq!(s.components[0].parameters, vec![("k".into(), Value::Real(2.0))]);
+        assert_eq!(
+            s.components[0].parameters,
+            vec![("k".into(), Value::Real(2.0))]
+        );
     }
 }

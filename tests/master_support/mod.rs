@@ -11,7 +11,9 @@ pub const GUID: &str = "{d3m0-0000-0001}";
 
 /// The demo FMU's modelDescription.xml; `z_dependencies` adds `dependencies` to output z.
 pub fn model_description(z_dependencies: Option<&str>) -> String {
-    let deps = z_dependencies.map(|d| format!(" dependencies=\"{d}\"")).unwrap_or_default();
+    let deps = z_dependencies
+        .map(|d| format!(" dependencies=\"{d}\""))
+        .unwrap_or_default();
     format!(
         r#"<?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="demo" guid="{GUID}" generationTool="hand">
@@ -42,7 +44,10 @@ pub fn model_description(z_dependencies: Option<&str>) -> String {
 pub fn scratch(tag: &str) -> tempfile::TempDir {
     let base = Path::new(env!("CARGO_TARGET_TMPDIR"));
     std::fs::create_dir_all(base).unwrap();
-    tempfile::Builder::new().prefix(&format!("{tag}-")).tempdir_in(base).unwrap()
+    tempfile::Builder::new()
+        .prefix(&format!("{tag}-"))
+        .tempdir_in(base)
+        .unwrap()
 }
 
 fn compile(out: &Path, extra: &[&str]) {
@@ -77,7 +82,11 @@ pub fn binaries() -> &'static Binaries {
         let no_do_step = dir.path().join("demo_no_step.so");
         compile(&full, &[]);
         compile(&no_do_step, &["-DOMIT_DO_STEP"]);
-        Binaries { _dir: dir, full, no_do_step }
+        Binaries {
+            _dir: dir,
+            full,
+            no_do_step,
+        }
     })
 }
 
@@ -91,7 +100,8 @@ pub enum Entry<'a> {
 pub fn write_zip(path: &Path, entries: &[Entry<'_>]) {
     let f = std::fs::File::create(path).unwrap();
     let mut z = zip::ZipWriter::new(f);
-    let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
     for e in entries {
         match e {
             Entry::File(name, bytes) => {
@@ -113,7 +123,10 @@ pub fn demo_fmu_with(dir: &Path, name: &str, md: &str) -> PathBuf {
         &path,
         &[
             Entry::File("modelDescription.xml", md.as_bytes().to_vec()),
-            Entry::File("binaries/linux64/demo.so", std::fs::read(&binaries().full).unwrap()),
+            Entry::File(
+                "binaries/linux64/demo.so",
+                std::fs::read(&binaries().full).unwrap(),
+            ),
             Entry::File("resources/readme.txt", b"demo".to_vec()),
         ],
     );
@@ -124,9 +137,15 @@ pub fn demo_fmu(dir: &Path, name: &str) -> PathBuf {
     demo_fmu_with(dir, name, &model_description(None))
 }
 
+/// A component of [`ssd`]: name, source, parameters `(name, ssv type, value)`.
+pub type ComponentSpec<'a> = (&'a str, &'a str, &'a [(&'a str, &'a str, &'a str)]);
+
 /// An `.ssd` with components `(name, source, [(parameter, ssv type, value)])` and connections
 /// `(from comp, from var, to comp, to var)`.
-pub fn ssd(components: &[(&str, &str, &[(&str, &str, &str)])], connections: &[(&str, &str, &str, &str)]) -> String {
+pub fn ssd(
+    components: &[ComponentSpec<'_>],
+    connections: &[(&str, &str, &str, &str)],
+) -> String {
     let mut s = String::from(
         r#"<?xml version="1.0" encoding="UTF-8"?>
 <ssd:SystemStructureDescription version="1.0" name="test"
@@ -170,14 +189,31 @@ pub fn uris(args: &[&str]) -> Output {
 pub fn check_fails(args: &[&str], needles: &[&str]) -> String {
     let out = uris(args);
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert!(!out.status.success(), "uris {args:?} should fail; stderr: {stderr}");
-    assert_eq!(out.status.code(), Some(1), "exit code of uris {args:?}; stderr: {stderr}");
-    assert!(!stderr.contains("panicked"), "uris {args:?} panicked: {stderr}");
+    assert!(
+        !out.status.success(),
+        "uris {args:?} should fail; stderr: {stderr}"
+    );
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "exit code of uris {args:?}; stderr: {stderr}"
+    );
+    assert!(
+        !stderr.contains("panicked"),
+        "uris {args:?} panicked: {stderr}"
+    );
     let lines: Vec<&str> = stderr.lines().collect();
-    assert_eq!(lines.len(), 1, "one line on stderr for uris {args:?}, got: {stderr}");
+    assert_eq!(
+        lines.len(),
+        1,
+        "one line on stderr for uris {args:?}, got: {stderr}"
+    );
     assert!(lines[0].starts_with("uris: error: "), "{stderr}");
     for n in needles {
-        assert!(stderr.contains(n), "stderr of uris {args:?} should contain {n:?}: {stderr}");
+        assert!(
+            stderr.contains(n),
+            "stderr of uris {args:?} should contain {n:?}: {stderr}"
+        );
     }
     stderr
 }
