@@ -81,37 +81,36 @@ pub fn in_process(steps: u64, scenario: &Path) -> Result<[f64; 3]> {
     Ok([p.x, p.y, p.z])
 }
 
-/// All three measurements, as a text report.
-pub fn run(fmu_dir: &Path, steps: u64, episodes: usize) -> Result<String> {
+/// All three measurements, as a text report. The single-episode FMI and in-process runs are
+/// alternated `repeat` times and the fastest of each is reported (the machine may be shared).
+pub fn run(fmu_dir: &Path, steps: u64, episodes: usize, repeat: usize) -> Result<String> {
     let mut out = String::new();
-    let t = Instant::now();
-    let one = run_system(&fmi_config(fmu_dir, steps, 1))?;
-    let t_one = t.elapsed().as_secs_f64();
-    let fmi_end: Vec<f64> = one.episodes[0]
-        .series
-        .iter()
-        .map(|s| *s.last().unwrap_or(&f64::NAN))
-        .collect();
-    let _ = writeln!(
-        out,
-        "FMI, 1 episode of {steps} steps:      {t_one:.3} s wall"
-    );
-
-    let t = Instant::now();
-    run_system(&fmi_config(fmu_dir, steps, episodes))?;
-    let t_par = t.elapsed().as_secs_f64();
-    let cores = std::thread::available_parallelism().map_or(1, usize::from);
-    let _ = writeln!(
-        out,
-        "FMI, {episodes} episodes in parallel:    {t_par:.3} s wall ({:.2}x one episode; {cores} cores)",
-        t_par / t_one
-    );
-
     let scenario = crate::pack::workspace_root().join("fmu-vehicle/resources/scenario.json");
-    let t = Instant::now();
-    let end = in_process(steps, &scenario)?;
-    let t_lib = t.elapsed().as_secs_f64();
-    let _ = writeln!(out, "in-process libraries, 1 episode:  {t_lib:.3} s wall");
+    let mut t_one = f64::INFINITY;
+    let mut t_lib = f64::INFINITY;
+    let mut fmi_end = Vec::new();
+    let mut end = [f64::NAN; 3];
+    for _ in 0..repeat.max(1) {
+        let t = Instant::now();
+        let one = run_system(&fmi_config(fmu_dir, steps, 1))?;
+        t_one = t_one.min(t.elapsed().as_secs_f64());
+        fmi_end = one.episodes[0]
+            .series
+            .iter()
+            .map(|s| *s.last().unwrap_or(&f64::NAN))
+            .collect();
+        let t = Instant::now();
+        end = in_process(steps, &scenario)?;
+        t_lib = t_lib.min(t.elapsed().as_secs_f64());
+    }
+    let _ = writeln!(
+        out,
+        "FMI, 1 episode of {steps} steps:   {t_one:.3} s wall (best of {repeat})"
+    );
+    let _ = writeln!(
+        out,
+        "in-process libraries, 1 episode: {t_lib:.3} s wall (best of {repeat})"
+    );
     let _ = writeln!(
         out,
         "FMI path overhead: {:+.1} %",
@@ -126,6 +125,22 @@ pub fn run(fmu_dir: &Path, steps: u64, episodes: usize) -> Result<String> {
         out,
         "final vehicle position: FMI {fmi_end:?}, in-process {end:?} ({})",
         if same { "bit-identical" } else { "DIFFERENT" }
+    );
+
+    let t = Instant::now();
+    let par = run_system(&fmi_config(fmu_dir, steps, episodes))?;
+    let t_par = t.elapsed().as_secs_f64();
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    let per: Vec<String> = par
+        .episodes
+        .iter()
+        .map(|e| format!("{:.2}", e.wall_seconds))
+        .collect();
+    let _ = writeln!(
+        out,
+        "FMI, {episodes} episodes in parallel: {t_par:.3} s wall = {:.2}x one episode ({cores} cores; per episode {} s)",
+        t_par / t_one,
+        per.join(", ")
     );
     Ok(out)
 }

@@ -203,6 +203,9 @@ enum Cmd {
         episodes: usize,
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
+        /// Alternate the single-episode runs this many times and report the fastest
+        #[arg(long, default_value_t = 3)]
+        repeat: usize,
     },
 }
 
@@ -309,9 +312,14 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
             run(&cfg)
         }
         Cmd::Experiment(a) => experiment(a),
-        Cmd::Bench { steps, episodes, fmu_dir } => {
+        Cmd::Bench {
+            steps,
+            episodes,
+            fmu_dir,
+            repeat,
+        } => {
             let dir = fmu_dir.unwrap_or_else(uris::pack::default_out_dir);
-            print!("{}", uris::bench::run(&dir, steps, episodes)?);
+            print!("{}", uris::bench::run(&dir, steps, episodes, repeat)?);
             Ok(())
         }
     }
