@@ -121,6 +121,9 @@ struct ExperimentArgs {
     /// Skip building and packing (use the FMUs already in target/fmu)
     #[arg(long)]
     no_pack: bool,
+    /// Start value `component.variable=value` for every episode (repeatable)
+    #[arg(long = "param", value_name = "COMP.VAR=VALUE")]
+    params: Vec<ParamOverride>,
 }
 
 fn experiment(a: ExperimentArgs) -> uris::Result<()> {
@@ -131,6 +134,7 @@ fn experiment(a: ExperimentArgs) -> uris::Result<()> {
     cfg.step = a.step;
     cfg.seed = a.seed;
     cfg.scenario = a.scenario;
+    cfg.params = a.params;
     cfg.coordinators = a
         .coordinators
         .iter()

@@ -18,6 +18,8 @@ pub struct EpisodeSpec {
     pub step: f64,
     pub fmu_dir: PathBuf,
     pub scenario: Option<PathBuf>,
+    /// Extra start values, set before the episode's own.
+    pub params: Vec<ParamOverride>,
     /// Where the controller saves its Q tables at termination (`q_save_file`).
     pub q_save_file: PathBuf,
 }
@@ -31,11 +33,12 @@ impl EpisodeSpec {
                 .map(str::to_owned)
                 .ok_or_else(|| format!("the {what} path {} is not UTF-8", p.display()))
         };
-        let mut params = vec![ParamOverride {
+        let mut params = self.params.clone();
+        params.push(ParamOverride {
             component: "controller".into(),
             variable: "q_save_file".into(),
             value: path(&self.q_save_file, "Q-table")?,
-        }];
+        });
         if let Some(s) = &self.scenario {
             params.push(ParamOverride {
                 component: "vehicle".into(),
@@ -105,4 +108,55 @@ pub fn run_episode(spec: &EpisodeSpec) -> Result<EpisodeRecord, String> {
         columns,
         q_table_file: Some(spec.q_save_file.clone()),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::record::Coordinator;
+
+    #[test]
+    fn the_master_is_asked_for_one_episode_with_this_episodes_settings() {
+        let spec = EpisodeSpec {
+            id: EpisodeId {
+                coordinator: Coordinator::Competitive,
+                index: 2,
+                seed: 11,
+            },
+            iterations: 500,
+            step: 0.5,
+            fmu_dir: "fmus".into(),
+            scenario: Some("pool.json".into()),
+            params: vec!["controller.epsilon=0.05".parse().unwrap()],
+            q_save_file: "out/q.qtab".into(),
+        };
+        let cfg = spec.run_config().unwrap();
+        cfg.validate().unwrap();
+        assert_eq!(
+            (cfg.episodes, cfg.seed, cfg.coordination),
+            (1, Some(11), Some(1))
+        );
+        assert_eq!(
+            (cfg.start_time, cfg.stop_time, cfg.step),
+            (Some(0.0), Some(250.0), Some(0.5))
+        );
+        assert!(cfg.keep_series && cfg.decimate == 1 && cfg.output.is_none());
+        let p: Vec<String> = cfg
+            .params
+            .iter()
+            .map(|p| format!("{}.{}={}", p.component, p.variable, p.value))
+            .collect();
+        assert_eq!(
+            p,
+            [
+                "controller.epsilon=0.05",
+                "controller.q_save_file=out/q.qtab",
+                "vehicle.scenario=pool.json"
+            ]
+        );
+        let vars = cfg.variables.unwrap();
+        assert!(vars.contains(&"controller.oa_h_avg_reward".to_string()));
+        assert!(vars.contains(&"vehicle.target_world_z".to_string()));
+        assert_eq!(vars.len(), recorded_variables().len());
+    }
 }

@@ -50,7 +50,22 @@ pub struct ExperimentConfig {
     pub coordinators: Vec<Coordinator>,
     /// Scenario file for the vehicle (`None`: the FMU's own resources/scenario.json).
     pub scenario: Option<PathBuf>,
+    /// Extra start values `component.variable=value` for every episode (e.g.
+    /// `controller.epsilon=0.05`); the experiment's own (seed, coordination, q_save_file,
+    /// scenario) are set after them and win.
+    #[serde(serialize_with = "params_as_text")]
+    pub params: Vec<crate::system::ParamOverride>,
     pub report: ReportConfig,
+}
+
+fn params_as_text<S: serde::Serializer>(
+    p: &[crate::system::ParamOverride],
+    s: S,
+) -> Result<S::Ok, S::Error> {
+    s.collect_seq(
+        p.iter()
+            .map(|p| format!("{}.{}={}", p.component, p.variable, p.value)),
+    )
 }
 
 impl ExperimentConfig {
@@ -66,6 +81,7 @@ impl ExperimentConfig {
             seed: 1,
             coordinators: vec![Coordinator::Hybrid, Coordinator::Competitive],
             scenario: None,
+            params: Vec::new(),
             report: ReportConfig::default(),
         }
     }
@@ -122,6 +138,7 @@ impl ExperimentConfig {
                     step: self.step,
                     fmu_dir: self.fmu_dir.clone(),
                     scenario: self.scenario.clone(),
+                    params: self.params.clone(),
                     q_save_file: self.output.join("q_tables").join(format!(
                         "{}_{}.qtab",
                         c.name(),
