@@ -212,10 +212,11 @@ fn do_step_error_names_instance_call_and_time() {
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
 
-#[test]
-fn do_step_discard_and_fatal_stop_the_run() {
+/// Runs the failing system with the call log and returns it.
+fn failing_calls(status: i32, needle: &str) -> String {
     let d = scratch("bad");
-    let sys = failing_system(d.path(), 2);
+    let sys = failing_system(d.path(), status);
+    let out = d.path().join("out");
     check_fails(
         &[
             "run",
@@ -226,27 +227,89 @@ fn do_step_discard_and_fatal_stop_the_run() {
             "3",
             "--verbosity",
             "quiet",
+            "--log-fmi-calls",
             "-o",
-            p(&d.path().join("o1")),
+            p(&out),
         ],
-        &["failing: fmi2DoStep returned fmi2Discard at t = 1"],
+        &[needle],
     );
-    let sys = failing_system(d.path(), 4);
-    check_fails(
-        &[
-            "run",
-            p(&sys),
-            "--step",
-            "0.5",
-            "--stop-time",
-            "3",
-            "--verbosity",
-            "quiet",
-            "-o",
-            p(&d.path().join("o2")),
-        ],
-        &["failing: fmi2DoStep returned fmi2Fatal at t = 1"],
+    std::fs::read_to_string(out.join("fmi_calls_0.log")).unwrap()
+}
+
+#[test]
+fn after_fmi2_error_the_instance_is_only_freed() {
+    let calls = failing_calls(3, "failing: fmi2DoStep returned fmi2Error at t = 1");
+    assert!(
+        calls.contains(
+            "[failing] fmi2DoStep(currentCommunicationPoint=1, communicationStepSize=0.5) -> Error"
+        ),
+        "{calls}"
     );
+    assert!(!calls.contains("[failing] fmi2Terminate"), "{calls}");
+    assert!(calls.contains("[failing] fmi2FreeInstance()"), "{calls}");
+    assert!(
+        calls.contains("[src] fmi2Terminate() -> OK") && calls.contains("[src] fmi2FreeInstance()"),
+        "{calls}"
+    );
+}
+
+#[test]
+fn after_fmi2_discard_the_instance_is_terminated_and_freed() {
+    let calls = failing_calls(2, "failing: fmi2DoStep returned fmi2Discard at t = 1");
+    assert!(
+        calls.contains("[failing] fmi2Terminate() -> OK")
+            && calls.contains("[failing] fmi2FreeInstance()"),
+        "{calls}"
+    );
+    assert!(calls.contains("[src] fmi2Terminate() -> OK"), "{calls}");
+}
+
+#[test]
+fn after_fmi2_fatal_the_instance_is_not_called_again() {
+    let calls = failing_calls(4, "failing: fmi2DoStep returned fmi2Fatal at t = 1");
+    let after: Vec<&str> = calls
+        .lines()
+        .skip_while(|l| !l.contains("-> Fatal"))
+        .skip(1)
+        .collect();
+    assert!(
+        !after.is_empty() && after.iter().all(|l| !l.starts_with("[failing]")),
+        "{calls}"
+    );
+    assert!(
+        calls.contains("[src] fmi2Terminate() -> OK") && calls.contains("[src] fmi2FreeInstance()"),
+        "{calls}"
+    );
+}
+
+#[test]
+fn long_log_messages_are_formatted_whole() {
+    let d = scratch("bad");
+    demo_fmu(d.path(), "demo");
+    let sys = d.path().join("long.ssd");
+    std::fs::write(
+        &sys,
+        ssd(
+            &[("chatty", "demo.fmu", &[("seed", "Integer", "4242")])],
+            &[],
+        ),
+    )
+    .unwrap();
+    let r = uris(&[
+        "run",
+        p(&sys),
+        "--stop-time",
+        "1",
+        "-o",
+        p(&d.path().join("out")),
+    ]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{stderr}");
+    let want = format!(
+        "[chatty] warning logAll: long <{}> end 42",
+        "x".repeat(3000)
+    );
+    assert!(stderr.lines().any(|l| l == want), "{stderr}");
 }
 
 fn run_ssd(dir: &std::path::Path, text: &str, needles: &[&str]) {

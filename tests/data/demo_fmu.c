@@ -6,6 +6,7 @@
  *   Integer 0 count (output, steps done)  1 seed (parameter)  2 seed_out (output, = seed)
  *           3 fail_status (parameter: status returned by the failing doStep, default fmi2Error)
  *   Boolean 0 odd (output, count is odd)
+ * With seed = 4242, exitInitializationMode logs a warning longer than 3000 characters.
  * Build with -DOMIT_DO_STEP to leave fmi2DoStep out (the "missing symbol" test).
  */
 #include <stdio.h>
@@ -92,6 +93,13 @@ EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tol_defined, 
 EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
 EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     Demo *d = (Demo *)c;
+    if (d->SEED == 4242) {
+        /* a message longer than the logger shim's stack buffer */
+        char long_text[3001];
+        memset(long_text, 'x', 3000);
+        long_text[3000] = '\0';
+        d->cb.logger(d->cb.componentEnvironment, d->name, fmi2Warning, "logAll", "long <%s> end %d", long_text, 42);
+    }
     d->SEED_OUT = d->SEED;
     d->Z = d->U + d->OFFSET;
     return fmi2OK;
