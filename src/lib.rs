@@ -1,6 +1,25 @@
 //! The `uris` co-simulation master: import FMI 2.0 Co-Simulation FMUs ([`import`]), read SSP 1.0
 //! system descriptions ([`system`]), run them with a fixed-step master algorithm ([`algorithm`])
 //! and record the results ([`record`]).
+//!
+//! Code map:
+//! - [`import`]: [`import::Fmu`] (safe unzip into a private temporary directory, the parsed
+//!   [`import::ModelDescription`], one `dlopen` shared by all instances, every `fmi2*` symbol of
+//!   the common and Co-Simulation sets resolved up front) and [`import::Instance`] (one component,
+//!   typed `Result<Status, FmiError>` calls, freed on drop). The printf-style FMI logger is
+//!   `src/logger_shim.c` (built by `build.rs`), which formats and hands the text to Rust.
+//! - [`system`]: the `.ssd` / `.ssp` reader ([`system::ssd`]), the compiled-in URIS system
+//!   (`systems/uris.ssd`), binding a description to FMUs into a checked [`system::Plan`], and
+//!   [`system::gauss_seidel_order`].
+//! - [`algorithm`]: [`Schedule`] (t0 + n·h, the last step ends exactly at the stop time),
+//!   Gauss-Seidel and Jacobi, parallel episodes, [`run_system`] (the library entry point).
+//! - [`record`]: CSV writer and the per-episode summary found by variable names.
+//! - [`pack`], [`info`], [`bench`]: the `uris pack`, `uris info` and `uris bench` commands.
+//!
+//! Invariants: nothing here panics on bad input (archives, XML, binaries, systems, command-line
+//! values are errors with a message); an instance that returned `fmi2Fatal` is never called
+//! again; nothing in the master knows the URIS crates except `pack` (their paths) and `bench`
+//! (the in-process comparison).
 
 pub mod algorithm;
 pub mod bench;
