@@ -67,6 +67,22 @@ fn missing_binary() {
 }
 
 #[test]
+fn model_identifier_must_be_a_file_name() {
+    let d = scratch("bad");
+    let f = d.path().join("escape.fmu");
+    let md = model_description(None)
+        .replace("modelIdentifier=\"demo\"", "modelIdentifier=\"../../demo\"");
+    write_zip(&f, &[Entry::File("modelDescription.xml", md.into_bytes())]);
+    check_fails(
+        &["info", p(&f)],
+        &[
+            "escape.fmu",
+            "modelIdentifier \"../../demo\" is not a plain file name",
+        ],
+    );
+}
+
+#[test]
 fn binary_that_is_not_a_library() {
     let d = scratch("bad");
     let f = d.path().join("junk.fmu");

@@ -118,7 +118,15 @@ impl Fmu {
         let Some(cs) = md.co_simulation.as_ref() else {
             return Err(ImportError::NoCoSimulation { path });
         };
-        let binary = format!("binaries/linux64/{}.so", cs.model_identifier);
+        let id = cs.model_identifier.as_str();
+        let plain = !id.is_empty() && id != "." && id != ".." && !id.contains(['/', '\\', '\0']);
+        if !plain {
+            return Err(ImportError::BadModelDescription {
+                path,
+                reason: format!("modelIdentifier {id:?} is not a plain file name"),
+            });
+        }
+        let binary = format!("binaries/linux64/{id}.so");
         let so = dir.path().join(&binary);
         if !so.is_file() {
             return Err(ImportError::MissingBinary { path, binary });
