@@ -27,7 +27,8 @@ use serde::Serialize;
 use crate::error::{Error, Result, SystemError};
 use crate::import::{ErrorStatus, FmiError, Fmu, Instance, InstanceOptions, Status, Verbosity};
 use crate::record::{
-    format_summary, CsvWriter, EpisodeSummary, LearnerProbe, Probe, SummaryAccumulator,
+    format_mean, format_summary, mean_summary, CsvWriter, EpisodeSummary, LearnerProbe,
+    MeanSummary, Probe, SummaryAccumulator,
 };
 use crate::system::{self, LoadedSystem, ParamOverride, Plan};
 use crate::value::Value;
@@ -289,6 +290,8 @@ pub struct RunResult {
     pub columns: Vec<String>,
     pub wall_seconds: f64,
     pub episodes: Vec<EpisodeResult>,
+    /// Means over the episodes (when there are at least two).
+    pub mean: Option<MeanSummary>,
 }
 
 impl RunResult {
@@ -313,6 +316,9 @@ impl RunResult {
             self.wall_seconds
         );
         s.push_str(&format_summary(&eps));
+        if let Some(m) = &self.mean {
+            s.push_str(&format_mean(m));
+        }
         s
     }
 }
@@ -1191,6 +1197,7 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
         warnings: plan.warnings.clone(),
         columns: column_names,
         wall_seconds: started.elapsed().as_secs_f64(),
+        mean: mean_summary(&episodes.iter().map(|e| &e.summary).collect::<Vec<_>>()),
         episodes,
     };
     if let Some(dir) = &cfg.output {

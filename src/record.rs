@@ -186,33 +186,112 @@ impl SummaryAccumulator {
     }
 }
 
+/// Means over the episodes of a run (every figure of [`EpisodeSummary`] averaged).
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct MeanSummary {
+    pub episodes: usize,
+    pub learners: BTreeMap<String, LearnerSummary>,
+    pub integers_final: BTreeMap<String, f64>,
+    pub booleans_true_share: BTreeMap<String, f64>,
+}
+
+/// Averages `episodes` (which share their variable names); `None` for fewer than two.
+#[must_use]
+pub fn mean_summary(episodes: &[&EpisodeSummary]) -> Option<MeanSummary> {
+    let first = episodes.first()?;
+    if episodes.len() < 2 {
+        return None;
+    }
+    let n = episodes.len() as f64;
+    let mean = |f: &dyn Fn(&EpisodeSummary) -> Option<f64>| -> Option<f64> {
+        let v: Vec<f64> = episodes.iter().filter_map(|e| f(e)).collect();
+        (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+    };
+    let mut m = MeanSummary {
+        episodes: episodes.len(),
+        ..MeanSummary::default()
+    };
+    for name in first.learners.keys() {
+        let get = |f: fn(&LearnerSummary) -> f64| {
+            mean(&|e: &EpisodeSummary| e.learners.get(name).map(f)).unwrap_or(f64::NAN)
+        };
+        m.learners.insert(
+            name.clone(),
+            LearnerSummary {
+                avg_reward: get(|l| l.avg_reward),
+                null_q: get(|l| l.null_q),
+                active_share: get(|l| l.active_share),
+                mean_reward_active: mean(&|e: &EpisodeSummary| {
+                    e.learners.get(name).and_then(|l| l.mean_reward_active)
+                }),
+                active_steps: (episodes
+                    .iter()
+                    .filter_map(|e| e.learners.get(name).map(|l| l.active_steps as f64))
+                    .sum::<f64>()
+                    / n)
+                    .round() as u64,
+            },
+        );
+    }
+    for name in first.integers_final.keys() {
+        if let Some(v) = mean(&|e: &EpisodeSummary| e.integers_final.get(name).map(|&v| v as f64)) {
+            m.integers_final.insert(name.clone(), v);
+        }
+    }
+    for name in first.booleans_true_share.keys() {
+        if let Some(v) = mean(&|e: &EpisodeSummary| e.booleans_true_share.get(name).copied()) {
+            m.booleans_true_share.insert(name.clone(), v);
+        }
+    }
+    Some(m)
+}
+
+fn learner_table(out: &mut String, learners: &BTreeMap<String, LearnerSummary>) {
+    if learners.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        out,
+        "  {:<18} {:>11} {:>12} {:>8} {:>10}",
+        "learner", "avg reward", "mean reward", "null Q", "active"
+    );
+    for (name, l) in learners {
+        let mean = l
+            .mean_reward_active
+            .map_or_else(|| "-".to_owned(), |m| format!("{m:.3}"));
+        let _ = writeln!(
+            out,
+            "  {:<18} {:>11.3} {:>12} {:>7.1}% {:>9.1}%",
+            name,
+            l.avg_reward,
+            mean,
+            100.0 * l.null_q,
+            100.0 * l.active_share
+        );
+    }
+}
+
+/// The mean block of the text summary.
+#[must_use]
+pub fn format_mean(m: &MeanSummary) -> String {
+    let mut out = format!("mean over {} episodes:\n", m.episodes);
+    learner_table(&mut out, &m.learners);
+    for (name, v) in &m.integers_final {
+        let _ = writeln!(out, "  {name} = {v:.2}");
+    }
+    for (name, v) in &m.booleans_true_share {
+        let _ = writeln!(out, "  {name}: true {:.1}% of steps", 100.0 * v);
+    }
+    out
+}
+
 /// The short text summary printed at the end of a run.
 #[must_use]
 pub fn format_summary(episodes: &[(usize, &EpisodeSummary)]) -> String {
     let mut out = String::new();
     for (k, s) in episodes {
         let _ = writeln!(out, "episode {k}: {} steps", s.steps);
-        if !s.learners.is_empty() {
-            let _ = writeln!(
-                out,
-                "  {:<18} {:>11} {:>12} {:>8} {:>10}",
-                "learner", "avg reward", "mean reward", "null Q", "active"
-            );
-            for (name, l) in &s.learners {
-                let mean = l
-                    .mean_reward_active
-                    .map_or_else(|| "-".to_owned(), |m| format!("{m:.3}"));
-                let _ = writeln!(
-                    out,
-                    "  {:<18} {:>11.3} {:>12} {:>7.1}% {:>9.1}%",
-                    name,
-                    l.avg_reward,
-                    mean,
-                    100.0 * l.null_q,
-                    100.0 * l.active_share
-                );
-            }
-        }
+        learner_table(&mut out, &s.learners);
         for (name, v) in &s.integers_final {
             let _ = writeln!(out, "  {name} = {v}");
         }

@@ -163,6 +163,13 @@ fn episodes_run_in_parallel_with_distinct_seeds_and_write_results() {
         summary["episodes"][1]["summary"]["integers_final"]["a.count"],
         20
     );
+    assert_eq!(summary["mean"]["episodes"], 3);
+    assert_eq!(
+        summary["mean"]["integers_final"]["b.seed_out"], 42.0,
+        "mean of 41, 42, 43"
+    );
+    assert_eq!(summary["mean"]["booleans_true_share"]["a.odd"], 0.5);
+    assert!(r.summary_text().contains("mean over 3 episodes:"));
 }
 
 #[test]
