@@ -14,7 +14,7 @@
 //! - [`algorithm`]: [`Schedule`] (t0 + n·h, the last step ends exactly at the stop time),
 //!   Gauss-Seidel and Jacobi, parallel episodes, [`run_system`] (the library entry point).
 //! - [`record`]: CSV writer and the per-episode summary found by variable names.
-//! - [`pack`], [`info`], [`bench`]: the `uris pack`, `uris info` and `uris bench` commands.
+//! - [`pack`], [`info`], [`mod@bench`]: the `uris pack`, `uris info` and `uris bench` commands.
 //!
 //! Invariants: nothing here panics on bad input (archives, XML, binaries, systems, command-line
 //! values are errors with a message); an instance that returned `fmi2Fatal` is never called

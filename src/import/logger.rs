@@ -1,4 +1,4 @@
-//! The FMU logger: the C shim formats printf-style messages; [`sink`] shows them on stderr as
+//! The FMU logger: the C shim formats printf-style messages; the sink shows them on stderr as
 //! `[instance] level category: message`, filtered by [`Verbosity`], and keeps the last error
 //! message so that a failing call can be reported with the FMU's own explanation.
 
