@@ -174,15 +174,19 @@ fn draw_panel<DB: DrawingBackend>(
         .y_range
         .or_else(|| finite_range(y_data).map(|r| padded(r, 0.05)))
         .unwrap_or((0.0, 1.0));
-    let (ya, mut yb) = if panel.y_down {
+    let (mut ya, mut yb) = if panel.y_down {
         (-yhi, -ylo)
     } else {
         (ylo, yhi)
     };
     let has_legend = panel.curves.iter().any(|c| !c.label.is_empty()) || panel.shade.is_some();
-    if has_legend {
-        // Room above the data for the legend.
-        yb += 0.3 * (yb - ya);
+    // Room for the legend beside the data: above it, or below it on a depth axis (so that the
+    // axis does not reach above the water surface).
+    let room = 0.3 * (yb - ya);
+    if has_legend && panel.y_down {
+        ya -= room;
+    } else if has_legend {
+        yb += room;
     }
     let (xd, yd) = (tick_decimals(x1 - x0), tick_decimals(yb - ya));
     let mut chart = ChartBuilder::on(area)
@@ -255,7 +259,11 @@ fn draw_panel<DB: DrawingBackend>(
     if has_legend {
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
+            .position(if panel.y_down {
+                SeriesLabelPosition::LowerRight
+            } else {
+                SeriesLabelPosition::UpperRight
+            })
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK.mix(0.4))
             .label_font((FONT, 15))

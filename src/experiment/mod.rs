@@ -357,7 +357,7 @@ pub fn run(cfg: &ExperimentConfig) -> Result<Summary, ExperimentError> {
 #[must_use]
 pub fn summary_text(s: &Summary, total_wall_s: f64) -> String {
     let mut out = String::new();
-    let w = s.config.report.metrics.window;
+    let w = s.config.report.metrics.window.min(s.config.iterations);
     out.push_str(&format!(
         "{} episodes × {} iterations ({} in all): simulation {:.1} s wall, whole experiment {:.1} s\n",
         s.episodes_run, s.config.iterations, s.iterations_total, s.wall_time_s, total_wall_s
