@@ -7,12 +7,14 @@
 //!
 //! Map: [`params`] (every number), [`dynamics`] (the one derivative function over the full
 //! state), [`rk4`], [`thrusters`], [`control`], [`scenario`], [`geometry`], [`sensors`],
-//! [`rng`], and [`vehicle`] (the simulator that sub-steps, resolves contacts and samples sensors).
+//! [`rng`], [`vehicle`] (the simulator that sub-steps, resolves contacts and samples sensors) and
+//! [`exchange`] (the same model as a hybrid ODE for Model Exchange solvers).
 
 #![forbid(unsafe_code)]
 
 pub mod control;
 pub mod dynamics;
+pub mod exchange;
 pub mod geometry;
 pub mod params;
 pub mod rk4;

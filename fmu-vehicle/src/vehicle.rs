@@ -69,26 +69,30 @@ pub struct VehicleSnapshot {
     pub next_sample: u64,
     pub contacts: u64,
     pub collisions: u32,
+    pub sliding: u64,
 }
 
 /// The URIS vehicle in its pool.
 #[derive(Clone, Debug)]
 pub struct Vehicle {
-    config: VehicleConfig,
-    coefficients: Coefficients,
-    scenario: Arc<Scenario>,
-    state: State,
-    t0: f64,
-    time: f64,
-    drive: Drive,
-    rng: NoiseRng,
-    sensors: SensorReadings,
+    pub(crate) config: VehicleConfig,
+    pub(crate) coefficients: Coefficients,
+    pub(crate) scenario: Arc<Scenario>,
+    pub(crate) state: State,
+    pub(crate) t0: f64,
+    pub(crate) time: f64,
+    pub(crate) drive: Drive,
+    pub(crate) rng: NoiseRng,
+    pub(crate) sensors: SensorReadings,
     /// Index k of the next sensor sample, taken at t0 + k·sensor_period.
-    next_sample: u64,
+    pub(crate) next_sample: u64,
     /// Bit i set: in contact with surface i (0..6 the pool faces x−, x+, y−, y+, surface,
     /// bottom; 6 + j obstacle j).
-    contacts: u64,
-    collisions: u32,
+    pub(crate) contacts: u64,
+    pub(crate) collisions: u32,
+    /// Model Exchange only: surfaces (bits as in `contacts`) the vehicle slides on, held by a
+    /// contact constraint in the derivatives (see `exchange`).
+    pub(crate) sliding: u64,
 }
 
 impl Vehicle {
@@ -126,6 +130,7 @@ impl Vehicle {
             next_sample: 0,
             contacts: 0,
             collisions: 0,
+            sliding: 0,
         };
         // Start outside every surface; touching at the start is not a collision.
         v.resolve_contacts();
@@ -199,6 +204,7 @@ impl Vehicle {
             next_sample: self.next_sample,
             contacts: self.contacts,
             collisions: self.collisions,
+            sliding: self.sliding,
         }
     }
 
@@ -212,6 +218,7 @@ impl Vehicle {
         self.next_sample = s.next_sample;
         self.contacts = s.contacts;
         self.collisions = s.collisions;
+        self.sliding = s.sliding;
     }
 
     /// Advances from communication point `t` to `t + h`: RK4 sub-steps of about the internal
@@ -270,7 +277,7 @@ impl Vehicle {
         self.time = b;
     }
 
-    fn sample_sensors(&mut self, t: f64) {
+    pub(crate) fn sample_sensors(&mut self, t: f64) {
         let pos = V3::new(self.state.x, self.state.y, self.state.z);
         let target = self.scenario.target.position_at(t - self.t0);
         self.sensors = sensors::sample(
