@@ -275,7 +275,7 @@ fn draw_panel<DB: DrawingBackend>(
 
 /// Decimals for tick labels of an axis spanning `span` (about eight ticks).
 fn tick_decimals(span: f64) -> usize {
-    if !(span > 0.0) || !span.is_finite() {
+    if span.is_nan() || span <= 0.0 || span.is_infinite() {
         return 0;
     }
     (-(span / 8.0).log10()).ceil().clamp(0.0, 6.0) as usize

@@ -200,8 +200,15 @@ impl Table3 {
         let header: Vec<&str> = self.learners.iter().map(|l| l.label).collect();
         s.push_str(&format!("| Index | Source | {} |\n", header.join(" | ")));
         s.push_str(&format!("|---|---|{}\n", "---|".repeat(header.len())));
-        type Ours = fn(&Indexes) -> &Option<MeanSd>;
-        let rows: [(&str, fn(&PaperColumn) -> f64, Ours, usize, &str); 3] = [
+        // (row name, the paper's value, ours, decimals, unit)
+        type Row = (
+            &'static str,
+            fn(&PaperColumn) -> f64,
+            fn(&Indexes) -> &Option<MeanSd>,
+            usize,
+            &'static str,
+        );
+        let rows: [Row; 3] = [
             ("Average reward", |p| p.avg_reward, |i| &i.avg_reward, 2, ""),
             (
                 "Null Q values",
