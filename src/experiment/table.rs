@@ -69,6 +69,23 @@ pub struct Table3 {
     pub convergence_window: usize,
     pub coordinators: Vec<CoordinatorRun>,
     pub learners: Vec<LearnerColumn>,
+    /// Mission indexes over the convergence window, per coordinator.
+    pub mission: Vec<MissionRow>,
+}
+
+/// Collisions and target tracking in the convergence window of one coordinator's episodes, each
+/// as mean ± sd over the episodes.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MissionRow {
+    pub coordinator: Coordinator,
+    /// New collisions in the window.
+    pub collisions_in_window: Option<MeanSd>,
+    /// Collisions over the whole episode.
+    pub collisions_total: Option<MeanSd>,
+    /// Share of the window's iterations with the target in view, %.
+    pub target_in_view_pct: Option<MeanSd>,
+    /// Mean distance (m) of the target from the desired position while in view.
+    pub distance_m: Option<MeanSd>,
 }
 
 /// A coordinator and how many episodes were run with it.
@@ -159,6 +176,25 @@ pub fn table3(metrics: &[EpisodeMetrics], window: usize, step_s: f64) -> Table3 
             }
         })
         .collect();
+    let mission = coordinators
+        .iter()
+        .map(|run| {
+            let of_c: Vec<&EpisodeMetrics> = metrics
+                .iter()
+                .filter(|m| m.id.coordinator == run.coordinator)
+                .collect();
+            let pick = |f: &dyn Fn(&EpisodeMetrics) -> Option<f64>| {
+                mean_sd(&of_c.iter().filter_map(|m| f(m)).collect::<Vec<f64>>())
+            };
+            MissionRow {
+                coordinator: run.coordinator,
+                collisions_in_window: pick(&|m| Some(m.last_window.collisions as f64)),
+                collisions_total: pick(&|m| Some(m.total_collisions as f64)),
+                target_in_view_pct: pick(&|m| Some(100.0 * m.last_window.visible_share)),
+                distance_m: pick(&|m| m.last_window.mean_distance),
+            }
+        })
+        .collect();
     Table3 {
         definitions: Definitions::new(window),
         iterations_per_episode: metrics.iter().map(|m| m.iterations).max().unwrap_or(0),
@@ -166,6 +202,7 @@ pub fn table3(metrics: &[EpisodeMetrics], window: usize, step_s: f64) -> Table3 
         convergence_window: window,
         coordinators,
         learners,
+        mission,
     }
 }
 
@@ -248,6 +285,24 @@ impl Table3 {
                     cells.join(" | ")
                 ));
             }
+        }
+        s.push_str(&format!(
+            "\nMission over the last {} iterations of each episode (mean ± sd over the episodes; \
+             collisions count new contacts with a wall, the bottom, an obstacle or the surface; \
+             distance of the target from the desired position (4, 0, 0) m while in view):\n\n",
+            self.convergence_window
+        ));
+        s.push_str("| Coordinator | Collisions | Collisions, whole episode | Target in view | Distance |\n");
+        s.push_str("|---|---|---|---|---|\n");
+        for m in &self.mission {
+            s.push_str(&format!(
+                "| {} | {} | {} | {} | {} |\n",
+                m.coordinator.name(),
+                fmt_ms(&m.collisions_in_window, 1, ""),
+                fmt_ms(&m.collisions_total, 1, ""),
+                fmt_ms(&m.target_in_view_pct, 1, " %"),
+                fmt_ms(&m.distance_m, 2, " m"),
+            ));
         }
         s.push_str("\nDefinitions:\n\n");
         for d in [
@@ -378,6 +433,14 @@ mod tests {
             "| Number of iter. | paper (hybrid) | 42 % | 36 % | 31 % | 31 % |"
         );
         assert!(md.contains("last 10000 of the episode"));
+        let mission = lines
+            .iter()
+            .position(|l| l.starts_with("| Coordinator"))
+            .unwrap();
+        assert_eq!(
+            lines[mission + 2],
+            "| hybrid | 0.0 ± 0.0 | 0.0 ± 0.0 | 100.0 ± 0.0 % | 1.00 ± 0.00 m |"
+        );
         assert!(md.contains("2 hybrid episodes and 2 competitive episodes of 10 iterations of 1 s"));
     }
 
