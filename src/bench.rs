@@ -2,7 +2,7 @@
 //!
 //! 1. one episode through the two `.fmu` archives (unzip, dlopen, FMI calls, all outputs read
 //!    every step, summary statistics; no files written);
-//! 2. `episodes` such episodes in parallel threads;
+//! 2. `episodes` such episodes in parallel (one worker thread per core, as `uris run` does);
 //! 3. the same episode in-process against the Rust libraries (`fmu_vehicle::Vehicle`,
 //!    `fmu_controller::Controller`), with the same data flow: controller on the sensors at t,
 //!    then the vehicle on the new set-points. Its final vehicle position is compared with the
@@ -29,7 +29,7 @@ fn fmi_config(fmu_dir: &Path, steps: u64, episodes: usize) -> RunConfig {
         step: Some(1.0),
         seed: Some(SEED),
         episodes,
-        jobs: Some(episodes),
+        jobs: None,
         variables: Some(vec![
             "vehicle.x".into(),
             "vehicle.y".into(),
