@@ -447,6 +447,78 @@ pub(crate) mod tests {
         assert_eq!(m.last_window.mean_distance, Some(1.25));
     }
 
+    /// The convention of [`reward_mask`] (a row's reward belongs to the previous row's action,
+    /// active when that row's control level was > 0) reproduces the controller library's own
+    /// average of the last 500 active rewards and its share of active iterations.
+    #[test]
+    fn reward_mask_agrees_with_the_controllers_own_statistics() {
+        use fmu_controller::{Config, Controller, Sensors};
+        let mut c = Controller::new(Config {
+            seed: 3,
+            ..Config::default()
+        })
+        .unwrap();
+        let n = 3000;
+        let names = ["reward", "avg_reward", "active_share", "cl"];
+        let mut cols: Vec<Vec<Vec<f64>>> = vec![vec![Vec::new(); names.len()]; 4];
+        for k in 0..n {
+            // A scene that changes: a wall coming and going, the target in and out of view.
+            let t = k as f64;
+            let wall = 3.5 + 2.5 * (t / 37.0).sin();
+            let s = Sensors {
+                horizontal: [
+                    wall,
+                    6.0,
+                    5.0 + (t / 11.0).cos(),
+                    6.0,
+                    4.0 + (t / 23.0).sin(),
+                    6.0,
+                ],
+                down: 3.0 + 2.5 * (t / 53.0).cos(),
+                target_visible: (k / 40) % 3 != 0,
+                target: [
+                    4.0 + 3.0 * (t / 17.0).sin(),
+                    1.5 * (t / 29.0).cos(),
+                    0.8 * (t / 13.0).sin(),
+                ],
+            };
+            let o = c.step(&s);
+            let cl = [o.cl_h[0], o.cl_v[0], o.cl_h[1], o.cl_v[1]];
+            for j in 0..4 {
+                let l = o.learners[j];
+                for (i, v) in [l.reward, l.avg_reward, l.active_share, cl[j]]
+                    .into_iter()
+                    .enumerate()
+                {
+                    cols[j][i].push(v);
+                }
+            }
+        }
+        for j in 0..4 {
+            let (reward, avg, share, cl) = (&cols[j][0], &cols[j][1], &cols[j][2], &cols[j][3]);
+            let mask = reward_mask(cl);
+            let active: Vec<f64> = (0..n).filter(|i| mask[*i]).map(|i| reward[i]).collect();
+            assert!(
+                active.len() > 500,
+                "learner {j} active only {} times",
+                active.len()
+            );
+            let last = &active[active.len() - 500..];
+            let mine = last.iter().sum::<f64>() / 500.0;
+            assert!(
+                (mine - avg[n - 1]).abs() < 1e-12,
+                "learner {j}: {mine} vs {}",
+                avg[n - 1]
+            );
+            let my_share = cl.iter().filter(|c| **c > 0.0).count() as f64 / n as f64;
+            assert!(
+                (my_share - share[n - 1]).abs() < 1e-12,
+                "learner {j}: {my_share} vs {}",
+                share[n - 1]
+            );
+        }
+    }
+
     #[test]
     fn a_missing_column_is_named() {
         let mut rec = synthetic(Coordinator::Competitive, 2, 10);
