@@ -2,11 +2,22 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="uris_vehicle"
-  guid="{94505643-4825-499a-adb3-cd2e1cf0a693}"
+  guid="{ab425b79-029d-c72e-0399-29456020f815}"
   description="URIS AUV: 4-DOF dynamics, thrusters, onboard velocity controller, pool with obstacles and a moving target, 7 sonars and a tracking camera with seeded noise"
   version="0.1.0"
   generationTool="uris fmi2"
-  variableNamingConvention="flat">
+  variableNamingConvention="flat"
+  numberOfEventIndicators="15">
+
+  <ModelExchange
+    modelIdentifier="uris_vehicle"
+    needsExecutionTool="false"
+    completedIntegratorStepNotNeeded="false"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"
+    providesDirectionalDerivative="false"/>
 
   <CoSimulation
     modelIdentifier="uris_vehicle"
@@ -66,6 +77,15 @@
     </Unit>
     <Unit name="N.m.s2">
       <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="rad/s2">
+      <BaseUnit s="-2" rad="1"/>
+    </Unit>
+    <Unit name="N/s">
+      <BaseUnit kg="1" m="1" s="-3"/>
     </Unit>
   </UnitDefinitions>
 
@@ -366,6 +386,78 @@
     <ScalarVariable name="camera_noise_rel" valueReference="157" description="Camera noise standard deviation relative to the distance" causality="parameter" variability="fixed">
       <Real start="0.02"/>
     </ScalarVariable>
+    <!-- 73 -->
+    <ScalarVariable name="integ_u" valueReference="50" description="Onboard controller: surge integrator" causality="local" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 74 -->
+    <ScalarVariable name="integ_w" valueReference="51" description="Onboard controller: heave integrator" causality="local" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 75 -->
+    <ScalarVariable name="integ_r" valueReference="52" description="Onboard controller: yaw integrator" causality="local" variability="continuous">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- 76 -->
+    <ScalarVariable name="der(x)" valueReference="60" description="State derivative" causality="local" variability="continuous">
+      <Real unit="m/s" derivative="14"/>
+    </ScalarVariable>
+    <!-- 77 -->
+    <ScalarVariable name="der(y)" valueReference="61" description="State derivative" causality="local" variability="continuous">
+      <Real unit="m/s" derivative="15"/>
+    </ScalarVariable>
+    <!-- 78 -->
+    <ScalarVariable name="der(z)" valueReference="62" description="State derivative" causality="local" variability="continuous">
+      <Real unit="m/s" derivative="16"/>
+    </ScalarVariable>
+    <!-- 79 -->
+    <ScalarVariable name="der(psi)" valueReference="63" description="State derivative" causality="local" variability="continuous">
+      <Real unit="rad/s" derivative="17"/>
+    </ScalarVariable>
+    <!-- 80 -->
+    <ScalarVariable name="der(u)" valueReference="64" description="State derivative" causality="local" variability="continuous">
+      <Real unit="m/s2" derivative="18"/>
+    </ScalarVariable>
+    <!-- 81 -->
+    <ScalarVariable name="der(v)" valueReference="65" description="State derivative" causality="local" variability="continuous">
+      <Real unit="m/s2" derivative="19"/>
+    </ScalarVariable>
+    <!-- 82 -->
+    <ScalarVariable name="der(w)" valueReference="66" description="State derivative" causality="local" variability="continuous">
+      <Real unit="m/s2" derivative="20"/>
+    </ScalarVariable>
+    <!-- 83 -->
+    <ScalarVariable name="der(r)" valueReference="67" description="State derivative" causality="local" variability="continuous">
+      <Real unit="rad/s2" derivative="21"/>
+    </ScalarVariable>
+    <!-- 84 -->
+    <ScalarVariable name="der(thrust_port)" valueReference="68" description="State derivative" causality="local" variability="continuous">
+      <Real unit="N/s" derivative="25"/>
+    </ScalarVariable>
+    <!-- 85 -->
+    <ScalarVariable name="der(thrust_stbd)" valueReference="69" description="State derivative" causality="local" variability="continuous">
+      <Real unit="N/s" derivative="26"/>
+    </ScalarVariable>
+    <!-- 86 -->
+    <ScalarVariable name="der(thrust_vert_port)" valueReference="70" description="State derivative" causality="local" variability="continuous">
+      <Real unit="N/s" derivative="27"/>
+    </ScalarVariable>
+    <!-- 87 -->
+    <ScalarVariable name="der(thrust_vert_stbd)" valueReference="71" description="State derivative" causality="local" variability="continuous">
+      <Real unit="N/s" derivative="28"/>
+    </ScalarVariable>
+    <!-- 88 -->
+    <ScalarVariable name="der(integ_u)" valueReference="72" description="State derivative" causality="local" variability="continuous">
+      <Real unit="m/s" derivative="73"/>
+    </ScalarVariable>
+    <!-- 89 -->
+    <ScalarVariable name="der(integ_w)" valueReference="73" description="State derivative" causality="local" variability="continuous">
+      <Real unit="m/s" derivative="74"/>
+    </ScalarVariable>
+    <!-- 90 -->
+    <ScalarVariable name="der(integ_r)" valueReference="74" description="State derivative" causality="local" variability="continuous">
+      <Real unit="rad/s" derivative="75"/>
+    </ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -398,6 +490,23 @@
       <Unknown index="29"/>
       <Unknown index="30"/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="76"/>
+      <Unknown index="77"/>
+      <Unknown index="78"/>
+      <Unknown index="79"/>
+      <Unknown index="80"/>
+      <Unknown index="81"/>
+      <Unknown index="82"/>
+      <Unknown index="83"/>
+      <Unknown index="84"/>
+      <Unknown index="85"/>
+      <Unknown index="86"/>
+      <Unknown index="87"/>
+      <Unknown index="88"/>
+      <Unknown index="89"/>
+      <Unknown index="90"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="4"/>
       <Unknown index="5"/>
@@ -426,6 +535,24 @@
       <Unknown index="28"/>
       <Unknown index="29"/>
       <Unknown index="30"/>
+      <Unknown index="73"/>
+      <Unknown index="74"/>
+      <Unknown index="75"/>
+      <Unknown index="76"/>
+      <Unknown index="77"/>
+      <Unknown index="78"/>
+      <Unknown index="79"/>
+      <Unknown index="80"/>
+      <Unknown index="81"/>
+      <Unknown index="82"/>
+      <Unknown index="83"/>
+      <Unknown index="84"/>
+      <Unknown index="85"/>
+      <Unknown index="86"/>
+      <Unknown index="87"/>
+      <Unknown index="88"/>
+      <Unknown index="89"/>
+      <Unknown index="90"/>
     </InitialUnknowns>
   </ModelStructure>
 

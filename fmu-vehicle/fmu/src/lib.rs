@@ -7,11 +7,14 @@ use std::sync::Arc;
 
 use fmi2::state::{Reader, Writer};
 use fmi2::{
-    Causality, DefaultExperiment, Environment, LogLevel, Logger, Model, ModelInfo, ModelResult,
-    Start, Unit, ValueReference, VarType, Variability, Variable,
+    Causality, DefaultExperiment, Environment, EventUpdate, LogLevel, Logger, Model,
+    ModelExchangeInfo, ModelInfo, ModelResult, Start, Unit, ValueReference, VarType, Variability,
+    Variable,
 };
+use fmu_vehicle::exchange::N_EVENT_INDICATORS;
 use fmu_vehicle::params::NOMINAL;
 use fmu_vehicle::sensors::N_SONARS;
+use fmu_vehicle::N_STATES;
 use fmu_vehicle::{
     Drive, Scenario, SensorReadings, Setpoints, State, Vehicle, VehicleConfig, VehicleParams,
     VehicleSnapshot,
@@ -43,6 +46,10 @@ pub mod vr {
     pub const THRUST: ValueReference = 31;
     pub const TARGET_VISIBLE: ValueReference = 40;
     pub const COLLISIONS: ValueReference = 41;
+    /// Controller integrators `integ_u`, `integ_w`, `integ_r` are `INTEG + i` (local states).
+    pub const INTEG: ValueReference = 50;
+    /// `der(<state>)` of the i-th continuous state (in `State::to_array` order) is `DER + i`.
+    pub const DER: ValueReference = 60;
     pub const SEED: ValueReference = 100;
     pub const SCENARIO: ValueReference = 101;
     pub const INTERNAL_STEP: ValueReference = 110;
@@ -102,6 +109,38 @@ const fn param(
             Causality::Parameter,
             Variability::Fixed,
             description,
+        )
+    }
+}
+
+const fn local(
+    name: &'static str,
+    vr: ValueReference,
+    unit: &'static str,
+    description: &'static str,
+) -> Variable {
+    Variable {
+        unit: Some(unit),
+        ..Variable::real(
+            name,
+            vr,
+            Causality::Local,
+            Variability::Continuous,
+            description,
+        )
+    }
+}
+
+const fn der(name: &'static str, index: u32, of: ValueReference, unit: &'static str) -> Variable {
+    Variable {
+        unit: Some(unit),
+        derivative_of: Some(of),
+        ..Variable::real(
+            name,
+            vr::DER + index,
+            Causality::Local,
+            Variability::Continuous,
+            "State derivative",
         )
     }
 }
@@ -204,6 +243,24 @@ pub static VARIABLES: &[Variable] = &[
     param("camera_fov_h", 155, NOMINAL.camera_fov_h, Some("rad"), "Camera half field of view, horizontal"),
     param("camera_fov_v", 156, NOMINAL.camera_fov_v, Some("rad"), "Camera half field of view, vertical"),
     param("camera_noise_rel", 157, NOMINAL.camera_noise_rel, None, "Camera noise standard deviation relative to the distance"),
+    local("integ_u", vr::INTEG, "m", "Onboard controller: surge integrator"),
+    local("integ_w", vr::INTEG + 1, "m", "Onboard controller: heave integrator"),
+    local("integ_r", vr::INTEG + 2, "rad", "Onboard controller: yaw integrator"),
+    der("der(x)", 0, vr::X, "m/s"),
+    der("der(y)", 1, vr::Y, "m/s"),
+    der("der(z)", 2, vr::Z, "m/s"),
+    der("der(psi)", 3, vr::PSI, "rad/s"),
+    der("der(u)", 4, vr::U, "m/s2"),
+    der("der(v)", 5, vr::V, "m/s2"),
+    der("der(w)", 6, vr::W, "m/s2"),
+    der("der(r)", 7, vr::R, "rad/s2"),
+    der("der(thrust_port)", 8, vr::THRUST, "N/s"),
+    der("der(thrust_stbd)", 9, vr::THRUST + 1, "N/s"),
+    der("der(thrust_vert_port)", 10, vr::THRUST + 2, "N/s"),
+    der("der(thrust_vert_stbd)", 11, vr::THRUST + 3, "N/s"),
+    der("der(integ_u)", 12, vr::INTEG, "m/s"),
+    der("der(integ_w)", 13, vr::INTEG + 1, "m/s"),
+    der("der(integ_r)", 14, vr::INTEG + 2, "rad/s"),
 ];
 
 /// The physical parameter with value reference `vr`.
@@ -283,6 +340,9 @@ static UNITS: &[Unit] = &[
     unit("kg/m", 1, -1, 0, 0),
     unit("N.m.s", 1, 2, -1, 0),
     unit("N.m.s2", 1, 2, 0, 0),
+    unit("m/s2", 0, 1, -2, 0),
+    unit("rad/s2", 0, 0, -2, 1),
+    unit("N/s", 1, 1, -3, 0),
 ];
 
 /// Log category of the model's own messages.
@@ -303,7 +363,7 @@ static INFO: ModelInfo = ModelInfo {
     ],
     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 100_000.0, step_size: 1.0, tolerance: None },
     can_handle_variable_communication_step_size: true,
-    model_exchange: None,
+    model_exchange: Some(ModelExchangeInfo { number_of_event_indicators: N_EVENT_INDICATORS }),
 };
 
 /// The vehicle as an FMU instance: parameters until initialization, then the simulator.
@@ -383,12 +443,16 @@ impl VehicleFmu {
             vr::TARGET_WORLD_Y => v.target_position().y,
             vr::TARGET_WORLD_Z => v.target_position().z,
             _ if (vr::THRUST..vr::THRUST + 4).contains(&r) => s.thrust[(r - vr::THRUST) as usize],
+            _ if (vr::INTEG..vr::INTEG + 3).contains(&r) => s.integ[(r - vr::INTEG) as usize],
+            _ if (vr::DER..vr::DER + N_STATES as u32).contains(&r) => {
+                v.me_derivatives().to_array()[(r - vr::DER) as usize]
+            }
             _ => 0.0,
         }
     }
 }
 
-const SNAPSHOT_VERSION: u32 = 1;
+const SNAPSHOT_VERSION: u32 = 2;
 
 fn write_state(w: &mut Writer, s: &State) {
     for x in s.to_array() {
@@ -548,6 +612,71 @@ impl Model for VehicleFmu {
         Ok(())
     }
 
+    fn number_of_states(&self) -> usize {
+        N_STATES
+    }
+
+    fn set_time(&mut self, t: f64) {
+        if let Some(v) = &mut self.vehicle {
+            v.set_time(t);
+        }
+    }
+
+    fn get_states(&self, x: &mut [f64]) {
+        x.copy_from_slice(&self.with_vehicle(|v| v.state().to_array(), [0.0; N_STATES]));
+    }
+
+    fn set_states(&mut self, x: &[f64]) {
+        if let (Some(v), Ok(a)) = (&mut self.vehicle, <[f64; N_STATES]>::try_from(x)) {
+            v.set_state(State::from_array(&a));
+        }
+    }
+
+    /// Nominals stay at the standard's default of 1 for every state: solvers scale their absolute
+    /// tolerance by them (fmpy: atol = rtol·nominal), and positions are wanted to well below a
+    /// millimetre over a pool tens of metres wide.
+    fn get_nominals(&self, nominals: &mut [f64]) {
+        nominals.fill(1.0);
+    }
+
+    fn get_derivatives(&mut self, dx: &mut [f64]) {
+        dx.copy_from_slice(&self.with_vehicle(|v| v.me_derivatives().to_array(), [0.0; N_STATES]));
+    }
+
+    fn get_event_indicators(&mut self, z: &mut [f64]) {
+        match &self.vehicle {
+            Some(v) => v.event_indicators(z),
+            None => z.fill(1.0),
+        }
+    }
+
+    fn event_update(&mut self, log: &dyn Logger) -> ModelResult<EventUpdate> {
+        let v = self
+            .vehicle
+            .as_mut()
+            .ok_or("the vehicle is not initialized")?;
+        let before = v.collisions();
+        let (changed, next) = v.event_update();
+        if v.collisions() > before {
+            log.log(
+                LogLevel::Ok,
+                LOG_EVENTS,
+                &format!("collision at t = {}: {} in all", v.time(), v.collisions()),
+            );
+        }
+        Ok(EventUpdate {
+            terminate: false,
+            values_of_states_changed: changed,
+            next_event_time: Some(next),
+        })
+    }
+
+    fn completed_integrator_step(&mut self) -> bool {
+        self.vehicle
+            .as_ref()
+            .is_some_and(Vehicle::penetration_detected)
+    }
+
     fn serialize(&self, w: &mut Writer) {
         w.u32(SNAPSHOT_VERSION);
         w.i32(self.config.seed);
@@ -590,6 +719,7 @@ impl Model for VehicleFmu {
                 w.u64(s.next_sample);
                 w.u64(s.contacts);
                 w.u32(s.collisions);
+                w.u64(s.sliding);
             }
         }
     }
@@ -659,6 +789,7 @@ impl Model for VehicleFmu {
                 next_sample: r.u64()?,
                 contacts: r.u64()?,
                 collisions: r.u32()?,
+                sliding: r.u64()?,
             };
             // Reuse the loaded scenario when the configuration is unchanged.
             let reusable = self.vehicle.is_some()
@@ -772,6 +903,61 @@ mod tests {
                 "{}: documented {documented}, declared {start}",
                 v.name
             );
+        }
+    }
+
+    /// Value references of the continuous states, in `State::to_array` order.
+    const STATE_VRS: [ValueReference; N_STATES] = [
+        vr::X,
+        vr::Y,
+        vr::Z,
+        vr::PSI,
+        vr::U,
+        vr::V,
+        vr::W,
+        vr::R,
+        vr::THRUST,
+        vr::THRUST + 1,
+        vr::THRUST + 2,
+        vr::THRUST + 3,
+        vr::INTEG,
+        vr::INTEG + 1,
+        vr::INTEG + 2,
+    ];
+
+    #[test]
+    fn state_order_of_model_exchange_matches_the_state_struct() {
+        let states: Vec<ValueReference> = fmi2::xml::state_indices(&INFO)
+            .iter()
+            .map(|&i| VARIABLES[i].vr)
+            .collect();
+        assert_eq!(states, STATE_VRS);
+        // Each state's value reference reads the matching entry of the state array.
+        let env = Environment {
+            instance_name: "t".into(),
+            resource_dir: None,
+            model_exchange: true,
+        };
+        struct Quiet;
+        impl Logger for Quiet {
+            fn log(&self, _: LogLevel, _: &str, _: &str) {}
+        }
+        let mut m = VehicleFmu::new(&env, &Quiet).unwrap();
+        m.set_real(vr::U_SETPOINT, 0.7).unwrap();
+        m.exit_initialization(&Quiet).unwrap();
+        let mut x = [0.0; N_STATES];
+        let mut s = State::from_array(&[
+            1.0, 2.0, 3.0, 0.4, 0.5, 0.06, 0.07, 0.08, 1.0, 1.1, 1.2, 1.3, 0.1, 0.2, 0.3,
+        ]);
+        s.x = 5.0;
+        m.set_states(&s.to_array());
+        m.get_states(&mut x);
+        assert_eq!(x, s.to_array());
+        let mut dx = [0.0; N_STATES];
+        m.get_derivatives(&mut dx);
+        for (i, &r) in STATE_VRS.iter().enumerate() {
+            assert_eq!(m.get_real(r), x[i], "state {i}");
+            assert_eq!(m.get_real(vr::DER + i as u32), dx[i], "derivative {i}");
         }
     }
 }
