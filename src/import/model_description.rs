@@ -229,7 +229,7 @@ fn parse_indices(s: &str, n: usize, what: &str) -> Result<Vec<usize>, String> {
 }
 
 fn parse(xml: &str) -> Result<ModelDescription, String> {
-    let mut reader = Reader::from_str(xml);
+    let mut reader = Reader::from_str(xml.strip_prefix('\u{feff}').unwrap_or(xml));
     reader.config_mut().trim_text(true);
     let mut stack: Vec<String> = Vec::new();
     let mut root_seen = false;
@@ -452,6 +452,11 @@ mod tests {
     #[test]
     fn parses_a_complete_description() {
         let md = ModelDescription::parse(MD).unwrap();
+        assert_eq!(
+            ModelDescription::parse(&format!("\u{feff}{MD}")).unwrap(),
+            md,
+            "a byte-order mark is skipped"
+        );
         assert_eq!(md.model_name, "Demo & co");
         assert_eq!(md.guid, "{1234}");
         let cs = md.co_simulation.as_ref().unwrap();

@@ -120,7 +120,7 @@ fn type_of(local: &str) -> Option<VarType> {
 
 /// Parses the parameters of an `<ssv:ParameterSet>` document (an external `.ssv` file).
 pub fn parse_ssv(xml: &str) -> Result<Vec<(String, Value)>, String> {
-    let mut reader = Reader::from_str(xml);
+    let mut reader = Reader::from_str(xml.strip_prefix('\u{feff}').unwrap_or(xml));
     reader.config_mut().trim_text(true);
     let mut out = Vec::new();
     let mut stack: Vec<String> = Vec::new();
@@ -185,7 +185,7 @@ fn parameter_event(
 
 /// Parses an `.ssd` document. `dir` is where relative `.ssv` sources are read from.
 pub fn parse_ssd(xml: &str, dir: Option<&Path>) -> Result<SystemDescription, String> {
-    let mut reader = Reader::from_str(xml);
+    let mut reader = Reader::from_str(xml.strip_prefix('\u{feff}').unwrap_or(xml));
     reader.config_mut().trim_text(true);
     let mut stack: Vec<String> = Vec::new();
     let mut sys = SystemDescription {
