@@ -66,6 +66,7 @@ struct RunArgs {
     /// Sets every Integer parameter `coordination`
     #[arg(long, value_enum)]
     coordination: Option<CoordinationArg>,
+    /// Fixed-step algorithm: Gauss-Seidel in the order derived from the connections, or Jacobi
     #[arg(long, value_enum, default_value = "gauss-seidel")]
     algorithm: AlgorithmArg,
     /// Where component FMUs are looked up after the system's own directory (repeatable;
