@@ -125,9 +125,12 @@ fn distance(a: &State, b: &State) -> f64 {
     ((a.x - b.x).powi(2) + (a.y - b.y).powi(2) + (a.z - b.z).powi(2)).sqrt()
 }
 
+/// Set-points as a function of time.
+type Profile = fn(f64) -> Setpoints;
+
 /// Largest ME-vs-CS position difference over 200 s of set-points `f(t)` (held over each 1 s
 /// communication step); ME is integrated at 1 ms, CS at its internal 10 ms.
-fn me_vs_cs(f: fn(f64) -> Setpoints) -> f64 {
+fn me_vs_cs(f: Profile) -> f64 {
     let config = VehicleConfig {
         seed: 3,
         ..VehicleConfig::default()
@@ -160,7 +163,7 @@ fn me_vs_cs(f: fn(f64) -> Setpoints) -> f64 {
 
 #[test]
 fn exchange_and_co_simulation_agree_on_smooth_profiles() {
-    let profiles: [(&str, fn(f64) -> Setpoints); 4] = [
+    let profiles: [(&str, Profile); 4] = [
         ("straight", |_| Setpoints {
             u: 1.0,
             w: 0.0,

@@ -28,6 +28,9 @@ fn run(v: &mut Vehicle, seconds: u32) {
     }
 }
 
+/// Reads one velocity of the state.
+type Velocity = fn(&State) -> f64;
+
 /// Positive root of a·s² + b·s = f: the speed where the force f equals the damping.
 fn terminal(a: f64, b: f64, f: f64) -> f64 {
     (-b + (b * b + 4.0 * a * f).sqrt()) / (2.0 * a)
@@ -42,7 +45,7 @@ fn direct_thrust_settles_at_the_closed_form_terminal_speeds() {
         "nominal top surge speed ≈ 0.51 m/s, got {surge}"
     );
     // (name, thruster commands, which velocity, closed-form value)
-    let cases: [(&str, [f64; 4], fn(&State) -> f64, f64); 5] = [
+    let cases: [(&str, [f64; 4], Velocity, f64); 5] = [
         ("surge forward", [1.0, 1.0, 0.0, 0.0], |s| s.u, surge),
         (
             "surge reverse",
@@ -187,7 +190,7 @@ fn rk4_with_the_onboard_controller_converges_to_a_looser_bound() {
 fn onboard_controller_reaches_each_full_setpoint_within_2_percent() {
     let p = VehicleParams::default();
     // (name, set-points, which velocity, target)
-    let cases: [(&str, Setpoints, fn(&State) -> f64, f64); 6] = [
+    let cases: [(&str, Setpoints, Velocity, f64); 6] = [
         (
             "surge +1",
             Setpoints {
