@@ -142,10 +142,7 @@ pub type ComponentSpec<'a> = (&'a str, &'a str, &'a [(&'a str, &'a str, &'a str)
 
 /// An `.ssd` with components `(name, source, [(parameter, ssv type, value)])` and connections
 /// `(from comp, from var, to comp, to var)`.
-pub fn ssd(
-    components: &[ComponentSpec<'_>],
-    connections: &[(&str, &str, &str, &str)],
-) -> String {
+pub fn ssd(components: &[ComponentSpec<'_>], connections: &[(&str, &str, &str, &str)]) -> String {
     let mut s = String::from(
         r#"<?xml version="1.0" encoding="UTF-8"?>
 <ssd:SystemStructureDescription version="1.0" name="test"
