@@ -219,6 +219,7 @@ fn cli_run_prints_a_summary_and_logs_fmi_calls() {
         "{calls}"
     );
     assert!(calls.contains("[b] fmi2FreeInstance()"));
+    assert!(calls.starts_with("[b] fmi2Instantiate(instanceName=\"b\", fmuType=fmi2CoSimulation, guid=\"{d3m0-0000-0001}\""), "{calls}");
     let csv = std::fs::read_to_string(out.join("episode_0.csv")).unwrap();
     assert_eq!(
         csv.lines().next().unwrap(),

@@ -225,7 +225,7 @@ impl Fmu {
             )
         };
         if let Some(w) = call_log.as_mut() {
-            let _ = writeln!(w, "fmi2Instantiate(instanceName={name:?}, fmuType=fmi2CoSimulation, guid={:?}, loggingOn={logging_on}) -> {component:p}", self.md.guid);
+            let _ = writeln!(w, "[{name}] fmi2Instantiate(instanceName={name:?}, fmuType=fmi2CoSimulation, guid={:?}, loggingOn={logging_on}) -> {component:p}", self.md.guid);
         }
         if component.is_null() {
             let msg = log
