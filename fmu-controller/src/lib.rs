@@ -17,6 +17,7 @@
 //! - [`stats`]: the per-learner performance indexes of the paper's Table 3;
 //! - [`controller`]: [`Controller`], one paper iteration per [`Controller::step`];
 //! - [`tables`]: the versioned Q-table file format.
+#![forbid(unsafe_code)]
 
 pub mod codec;
 pub mod coding;
