@@ -132,11 +132,21 @@ impl Fmu {
             return Err(ImportError::MissingBinary { path, binary });
         }
         let lib = Library::open(&so).map_err(|e| match e {
-            LoadError::Open(reason) => ImportError::Load {
-                path: path.clone(),
-                binary: binary.clone(),
-                reason,
-            },
+            LoadError::Open(mut reason) => {
+                if reason.contains("undefined symbol: Py")
+                    || reason.contains("undefined symbol: _Py")
+                {
+                    reason.push_str(
+                        " (the binary expects the Python runtime in the host process, \
+                         as pythonfmu's do: set LD_PRELOAD to the path of libpython3.x.so)",
+                    );
+                }
+                ImportError::Load {
+                    path: path.clone(),
+                    binary: binary.clone(),
+                    reason,
+                }
+            }
             LoadError::MissingSymbol(symbol) => ImportError::MissingSymbol {
                 path: path.clone(),
                 binary: binary.clone(),
