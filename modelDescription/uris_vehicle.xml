@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="uris_vehicle"
-  guid="{ab425b79-029d-c72e-0399-29456020f815}"
+  guid="{d33e0855-7e73-566a-078a-7aa0798b4678}"
   description="URIS AUV: 4-DOF dynamics, thrusters, onboard velocity controller, pool with obstacles and a moving target, 7 sonars and a tracking camera with seeded noise"
   version="0.1.0"
   generationTool="uris fmi2"
@@ -399,62 +399,74 @@
       <Real unit="rad"/>
     </ScalarVariable>
     <!-- 76 -->
-    <ScalarVariable name="der(x)" valueReference="60" description="State derivative" causality="local" variability="continuous">
-      <Real unit="m/s" derivative="14"/>
+    <ScalarVariable name="x_disp" valueReference="53" description="Displacement north from the start position (the state behind x)" causality="local" variability="continuous">
+      <Real unit="m"/>
     </ScalarVariable>
     <!-- 77 -->
-    <ScalarVariable name="der(y)" valueReference="61" description="State derivative" causality="local" variability="continuous">
-      <Real unit="m/s" derivative="15"/>
+    <ScalarVariable name="y_disp" valueReference="54" description="Displacement east from the start position (the state behind y)" causality="local" variability="continuous">
+      <Real unit="m"/>
     </ScalarVariable>
     <!-- 78 -->
-    <ScalarVariable name="der(z)" valueReference="62" description="State derivative" causality="local" variability="continuous">
-      <Real unit="m/s" derivative="16"/>
+    <ScalarVariable name="z_disp" valueReference="55" description="Displacement down from the start position (the state behind z)" causality="local" variability="continuous">
+      <Real unit="m"/>
     </ScalarVariable>
     <!-- 79 -->
+    <ScalarVariable name="der(x_disp)" valueReference="60" description="State derivative" causality="local" variability="continuous">
+      <Real unit="m/s" derivative="76"/>
+    </ScalarVariable>
+    <!-- 80 -->
+    <ScalarVariable name="der(y_disp)" valueReference="61" description="State derivative" causality="local" variability="continuous">
+      <Real unit="m/s" derivative="77"/>
+    </ScalarVariable>
+    <!-- 81 -->
+    <ScalarVariable name="der(z_disp)" valueReference="62" description="State derivative" causality="local" variability="continuous">
+      <Real unit="m/s" derivative="78"/>
+    </ScalarVariable>
+    <!-- 82 -->
     <ScalarVariable name="der(psi)" valueReference="63" description="State derivative" causality="local" variability="continuous">
       <Real unit="rad/s" derivative="17"/>
     </ScalarVariable>
-    <!-- 80 -->
+    <!-- 83 -->
     <ScalarVariable name="der(u)" valueReference="64" description="State derivative" causality="local" variability="continuous">
       <Real unit="m/s2" derivative="18"/>
     </ScalarVariable>
-    <!-- 81 -->
+    <!-- 84 -->
     <ScalarVariable name="der(v)" valueReference="65" description="State derivative" causality="local" variability="continuous">
       <Real unit="m/s2" derivative="19"/>
     </ScalarVariable>
-    <!-- 82 -->
+    <!-- 85 -->
     <ScalarVariable name="der(w)" valueReference="66" description="State derivative" causality="local" variability="continuous">
       <Real unit="m/s2" derivative="20"/>
     </ScalarVariable>
-    <!-- 83 -->
+    <!-- 86 -->
     <ScalarVariable name="der(r)" valueReference="67" description="State derivative" causality="local" variability="continuous">
       <Real unit="rad/s2" derivative="21"/>
     </ScalarVariable>
-    <!-- 84 -->
+    <!-- 87 -->
     <ScalarVariable name="der(thrust_port)" valueReference="68" description="State derivative" causality="local" variability="continuous">
       <Real unit="N/s" derivative="25"/>
     </ScalarVariable>
-    <!-- 85 -->
+    <!-- 88 -->
     <ScalarVariable name="der(thrust_stbd)" valueReference="69" description="State derivative" causality="local" variability="continuous">
       <Real unit="N/s" derivative="26"/>
     </ScalarVariable>
-    <!-- 86 -->
+    <!-- 89 -->
     <ScalarVariable name="der(thrust_vert_port)" valueReference="70" description="State derivative" causality="local" variability="continuous">
       <Real unit="N/s" derivative="27"/>
     </ScalarVariable>
-    <!-- 87 -->
+    <!-- 90 -->
     <ScalarVariable name="der(thrust_vert_stbd)" valueReference="71" description="State derivative" causality="local" variability="continuous">
       <Real unit="N/s" derivative="28"/>
     </ScalarVariable>
-    <!-- 88 -->
+    <!-- 91 -->
     <ScalarVariable name="der(integ_u)" valueReference="72" description="State derivative" causality="local" variability="continuous">
       <Real unit="m/s" derivative="73"/>
     </ScalarVariable>
-    <!-- 89 -->
+    <!-- 92 -->
     <ScalarVariable name="der(integ_w)" valueReference="73" description="State derivative" causality="local" variability="continuous">
       <Real unit="m/s" derivative="74"/>
     </ScalarVariable>
-    <!-- 90 -->
+    <!-- 93 -->
     <ScalarVariable name="der(integ_r)" valueReference="74" description="State derivative" causality="local" variability="continuous">
       <Real unit="rad/s" derivative="75"/>
     </ScalarVariable>
@@ -491,9 +503,6 @@
       <Unknown index="30"/>
     </Outputs>
     <Derivatives>
-      <Unknown index="76"/>
-      <Unknown index="77"/>
-      <Unknown index="78"/>
       <Unknown index="79"/>
       <Unknown index="80"/>
       <Unknown index="81"/>
@@ -506,6 +515,9 @@
       <Unknown index="88"/>
       <Unknown index="89"/>
       <Unknown index="90"/>
+      <Unknown index="91"/>
+      <Unknown index="92"/>
+      <Unknown index="93"/>
     </Derivatives>
     <InitialUnknowns>
       <Unknown index="4"/>
@@ -553,6 +565,9 @@
       <Unknown index="88"/>
       <Unknown index="89"/>
       <Unknown index="90"/>
+      <Unknown index="91"/>
+      <Unknown index="92"/>
+      <Unknown index="93"/>
     </InitialUnknowns>
   </ModelStructure>
 

@@ -48,6 +48,10 @@ pub mod vr {
     pub const COLLISIONS: ValueReference = 41;
     /// Controller integrators `integ_u`, `integ_w`, `integ_r` are `INTEG + i` (local states).
     pub const INTEG: ValueReference = 50;
+    /// `x_disp`, `y_disp`, `z_disp`: the position states of Model Exchange, as displacements
+    /// from the start position (so that a solver's relative tolerance does not loosen with the
+    /// distance from the pool's corner).
+    pub const DISP: ValueReference = 53;
     /// `der(<state>)` of the i-th continuous state (in `State::to_array` order) is `DER + i`.
     pub const DER: ValueReference = 60;
     pub const SEED: ValueReference = 100;
@@ -246,9 +250,12 @@ pub static VARIABLES: &[Variable] = &[
     local("integ_u", vr::INTEG, "m", "Onboard controller: surge integrator"),
     local("integ_w", vr::INTEG + 1, "m", "Onboard controller: heave integrator"),
     local("integ_r", vr::INTEG + 2, "rad", "Onboard controller: yaw integrator"),
-    der("der(x)", 0, vr::X, "m/s"),
-    der("der(y)", 1, vr::Y, "m/s"),
-    der("der(z)", 2, vr::Z, "m/s"),
+    local("x_disp", vr::DISP, "m", "Displacement north from the start position (the state behind x)"),
+    local("y_disp", vr::DISP + 1, "m", "Displacement east from the start position (the state behind y)"),
+    local("z_disp", vr::DISP + 2, "m", "Displacement down from the start position (the state behind z)"),
+    der("der(x_disp)", 0, vr::DISP, "m/s"),
+    der("der(y_disp)", 1, vr::DISP + 1, "m/s"),
+    der("der(z_disp)", 2, vr::DISP + 2, "m/s"),
     der("der(psi)", 3, vr::PSI, "rad/s"),
     der("der(u)", 4, vr::U, "m/s2"),
     der("der(v)", 5, vr::V, "m/s2"),
@@ -444,6 +451,10 @@ impl VehicleFmu {
             vr::TARGET_WORLD_Z => v.target_position().z,
             _ if (vr::THRUST..vr::THRUST + 4).contains(&r) => s.thrust[(r - vr::THRUST) as usize],
             _ if (vr::INTEG..vr::INTEG + 3).contains(&r) => s.integ[(r - vr::INTEG) as usize],
+            _ if (vr::DISP..vr::DISP + 3).contains(&r) => {
+                let start = v.scenario().start_position;
+                [s.x - start.x, s.y - start.y, s.z - start.z][(r - vr::DISP) as usize]
+            }
             _ if (vr::DER..vr::DER + N_STATES as u32).contains(&r) => {
                 v.me_derivatives().to_array()[(r - vr::DER) as usize]
             }
@@ -622,12 +633,29 @@ impl Model for VehicleFmu {
         }
     }
 
+    /// The state vector is `State::to_array` with the position replaced by the displacement
+    /// from the start position (`x_disp`, `y_disp`, `z_disp`).
     fn get_states(&self, x: &mut [f64]) {
-        x.copy_from_slice(&self.with_vehicle(|v| v.state().to_array(), [0.0; N_STATES]));
+        let a = self.with_vehicle(
+            |v| {
+                let mut a = v.state().to_array();
+                let start = v.scenario().start_position;
+                a[0] -= start.x;
+                a[1] -= start.y;
+                a[2] -= start.z;
+                a
+            },
+            [0.0; N_STATES],
+        );
+        x.copy_from_slice(&a);
     }
 
     fn set_states(&mut self, x: &[f64]) {
-        if let (Some(v), Ok(a)) = (&mut self.vehicle, <[f64; N_STATES]>::try_from(x)) {
+        if let (Some(v), Ok(mut a)) = (&mut self.vehicle, <[f64; N_STATES]>::try_from(x)) {
+            let start = v.scenario().start_position;
+            a[0] += start.x;
+            a[1] += start.y;
+            a[2] += start.z;
             v.set_state(State::from_array(&a));
         }
     }
@@ -908,9 +936,9 @@ mod tests {
 
     /// Value references of the continuous states, in `State::to_array` order.
     const STATE_VRS: [ValueReference; N_STATES] = [
-        vr::X,
-        vr::Y,
-        vr::Z,
+        vr::DISP,
+        vr::DISP + 1,
+        vr::DISP + 2,
         vr::PSI,
         vr::U,
         vr::V,
@@ -955,6 +983,11 @@ mod tests {
         assert_eq!(x, s.to_array());
         let mut dx = [0.0; N_STATES];
         m.get_derivatives(&mut dx);
+        // The default scenario starts at (3, 10, 3): positions are displacements from there.
+        assert_eq!(
+            (m.get_real(vr::X), m.get_real(vr::Y), m.get_real(vr::Z)),
+            (x[0] + 3.0, x[1] + 10.0, x[2] + 3.0)
+        );
         for (i, &r) in STATE_VRS.iter().enumerate() {
             assert_eq!(m.get_real(r), x[i], "state {i}");
             assert_eq!(m.get_real(vr::DER + i as u32), dx[i], "derivative {i}");
