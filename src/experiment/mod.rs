@@ -311,6 +311,10 @@ pub fn run_with(
         &records,
         &oa_tables,
         &plan_scene(&scenario),
+        &cfg.params
+            .iter()
+            .map(|p| format!("{}.{}={}", p.component, p.variable, p.value))
+            .collect::<Vec<_>>(),
         &cfg.report,
     )?;
     let goals: Vec<GoalCheck> = rep

@@ -355,12 +355,14 @@ pub fn mission_figure(
 
 /// Computes the indexes of every episode and writes the tables and figures into `dir`.
 /// `oa_tables` are the learned OA-horizontal tables of the hybrid episodes (Figure 12 is skipped
-/// when empty); `scene` the pool and obstacles of the plan view.
+/// when empty); `scene` the pool and obstacles of the plan view; `settings` the start values the
+/// run changed from the FMUs' defaults, printed with the table.
 pub fn write_report(
     dir: &Path,
     records: &[EpisodeRecord],
     oa_tables: &[QTable],
     scene: &PlanScene,
+    settings: &[String],
     cfg: &ReportConfig,
 ) -> Result<Report, ReportError> {
     fs::create_dir_all(dir).map_err(|source| ReportError::Io {
@@ -372,7 +374,8 @@ pub fn write_report(
         .map(|r| episode_metrics(r, &cfg.metrics))
         .collect::<Result<Vec<_>, _>>()?;
     let step = records.first().map_or(1.0, |r| r.step);
-    let table = table3(&metrics, cfg.metrics.window, step);
+    let mut table = table3(&metrics, cfg.metrics.window, step);
+    table.settings = settings.to_vec();
     let mut files = Vec::new();
     let mut out = |name: &str| {
         let p = dir.join(name);
@@ -473,8 +476,15 @@ mod tests {
             curve_stride: 10,
             track_window: 600,
         };
-        let rep =
-            write_report(dir.path(), &records, &[QTable::new(143, 25)], &scene, &cfg).unwrap();
+        let rep = write_report(
+            dir.path(),
+            &records,
+            &[QTable::new(143, 25)],
+            &scene,
+            &[],
+            &cfg,
+        )
+        .unwrap();
         let names: Vec<String> = rep
             .files
             .iter()

@@ -71,6 +71,9 @@ pub struct Table3 {
     pub learners: Vec<LearnerColumn>,
     /// Mission indexes over the convergence window, per coordinator.
     pub mission: Vec<MissionRow>,
+    /// Start values the run set besides seed, coordination and table file (`comp.var=value`);
+    /// empty: the FMUs' defaults (Table 3's λ, γ, α; ε = 0).
+    pub settings: Vec<String>,
 }
 
 /// Collisions and target tracking in the convergence window of one coordinator's episodes, each
@@ -203,6 +206,7 @@ pub fn table3(metrics: &[EpisodeMetrics], window: usize, step_s: f64) -> Table3 
         coordinators,
         learners,
         mission,
+        settings: Vec::new(),
     }
 }
 
@@ -234,6 +238,14 @@ impl Table3 {
             self.iterations_per_episode,
             self.step_s
         ));
+        if self.settings.is_empty() {
+            s.push_str("Parameters: the FMUs' defaults (Table 3's λ, γ, α; ε = 0).\n\n");
+        } else {
+            s.push_str(&format!(
+                "Parameters: the FMUs' defaults except {}.\n\n",
+                self.settings.join(", ")
+            ));
+        }
         let header: Vec<&str> = self.learners.iter().map(|l| l.label).collect();
         s.push_str(&format!("| Index | Source | {} |\n", header.join(" | ")));
         s.push_str(&format!("|---|---|{}\n", "---|".repeat(header.len())));
@@ -433,6 +445,12 @@ mod tests {
             "| Number of iter. | paper (hybrid) | 42 % | 36 % | 31 % | 31 % |"
         );
         assert!(md.contains("last 10000 of the episode"));
+        assert!(md.contains("Parameters: the FMUs' defaults (Table 3"));
+        let mut t = fake_table();
+        t.settings = vec!["controller.epsilon=0.01".into()];
+        assert!(t
+            .to_markdown()
+            .contains("Parameters: the FMUs' defaults except controller.epsilon=0.01."));
         let mission = lines
             .iter()
             .position(|l| l.starts_with("| Coordinator"))
