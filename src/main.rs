@@ -296,6 +296,7 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
                     println!("wrote {}", p.display());
                 }
             }
+            let q_tables = output.join("q_tables.qtab");
             let cfg = RunConfig {
                 fmu_dirs: vec![out],
                 stop_time: Some(stop_time),
@@ -303,18 +304,28 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
                 start_time: Some(0.0),
                 seed: Some(seed),
                 coordination: Some(coordination(c)),
-                params: vec![ParamOverride {
-                    component: "controller".into(),
-                    variable: "learning".into(),
-                    value: "true".into(),
-                }],
+                params: vec![
+                    ParamOverride {
+                        component: "controller".into(),
+                        variable: "learning".into(),
+                        value: "true".into(),
+                    },
+                    // the learned tables are the mission's result too: saved at termination
+                    ParamOverride {
+                        component: "controller".into(),
+                        variable: "q_save_file".into(),
+                        value: q_tables.to_string_lossy().into_owned(),
+                    },
+                ],
                 decimate: 10,
                 output: Some(output),
                 progress: true,
                 ..RunConfig::default()
             };
             cfg.validate()?;
-            run(&cfg)
+            run(&cfg)?;
+            println!("Q tables saved to {}", q_tables.display());
+            Ok(())
         }
         Cmd::Experiment(a) => experiment(a),
         Cmd::Bench {
