@@ -302,3 +302,50 @@ fn rising_to_the_surface_rests_there() {
     assert!(s.w.abs() < 1e-12, "w = {}", s.w);
     assert_eq!(me.v.collisions(), 1);
 }
+
+#[test]
+fn sliding_around_a_pillar_neither_penetrates_nor_sticks() {
+    // Aimed slightly off the pillar's centre: the vehicle touches it once, slides around the
+    // curved side and goes on, as in Co-Simulation.
+    let json = r#"{
+        "pool": {"min": [0, 0, 0], "max": [20, 10, 5]},
+        "obstacles": [{"type": "cylinder", "center": [5, 8], "radius": 0.5, "z_min": 0, "z_max": 5}],
+        "target": {"waypoints": [[2, 2, 2], [3, 2, 2], [2.5, 3, 2]], "max_speed": 0.0, "speed_period": 100},
+        "vehicle": {"position": [1, 7.9, 2.5], "heading": 0}
+    }"#;
+    let sc = Arc::new(Scenario::from_json(json, "pillar").unwrap());
+    let config = VehicleConfig::default();
+    let mut cs = Vehicle::new(config, sc.clone(), 0.0).unwrap();
+    let mut me = MeDriver::new(Vehicle::new(config, sc, 0.0).unwrap(), 0.002);
+    let sp = Setpoints {
+        u: 1.0,
+        ..Setpoints::default()
+    };
+    cs.set_setpoints(sp);
+    me.v.set_setpoints(sp);
+    let mut closest = f64::INFINITY;
+    for n in 0..20 {
+        let t = f64::from(n);
+        cs.step(t, 1.0).unwrap();
+        me.advance(t, t + 1.0);
+        let s = me.v.state();
+        closest = closest.min((s.x - 5.0).hypot(s.y - 8.0));
+    }
+    assert!(
+        closest > 0.75 - 1e-6,
+        "ME centre came within {closest} m of the pillar axis"
+    );
+    assert_eq!(me.v.collisions(), 1);
+    assert_eq!(cs.collisions(), 1);
+    assert!(
+        me.v.state().x > 8.0,
+        "ME got past the pillar: {:?}",
+        me.v.state()
+    );
+    assert!(
+        distance(cs.state(), me.v.state()) < 0.05,
+        "CS {:?} vs ME {:?}",
+        cs.state(),
+        me.v.state()
+    );
+}
