@@ -19,12 +19,14 @@ REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "scripts"))
 
 from fmpy import extract, read_model_description  # noqa: E402
+from fmpy.fmi1 import printLogMessage  # noqa: E402
 from fmpy.fmi2 import (  # noqa: E402
     FMU2Slave,
     defaultCallbacks,
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
 )
+from fmpy.logging import addLoggerProxy  # noqa: E402
 
 # URIS_FMU_DIR points the tests at other archives (default: what `uris pack` writes)
 FMU_DIR = Path(os.environ.get("URIS_FMU_DIR", REPO / "target" / "fmu"))
@@ -69,25 +71,41 @@ def pythonfmu_pair(tmp_path_factory) -> dict[str, Path]:
     return built
 
 
-class LogCapture:
-    """FMI callbacks whose logger records (instance, status, category, message).
+# fmpy's logger proxy (a small C function that formats the printf-style varargs, which ctypes
+# cannot receive) forwards to ONE process-wide Python logger: each `addLoggerProxy` call replaces
+# it. So one dispatcher is installed, kept alive for the whole session, and routes each message by
+# the `componentEnvironment` pointer the FMU hands back (which FMI says it must) to the capture
+# that registered it; anything else goes to fmpy's printing logger.
+_captures: dict[int, "LogCapture"] = {}
+_next_env = iter(range(1, 1 << 30))
 
-    fmpy's logger proxy (a small C function) formats the printf-style varargs before the Python
-    callback sees them, so `message` is the final text.
-    """
+
+def _dispatch(env, instance, status, category, message) -> None:
+    capture = _captures.get(env or 0)
+    if capture is None:
+        printLogMessage(env, instance, status, category, message)
+    else:
+        capture.record(instance, status, category, message)
+
+
+_DISPATCHER = fmi2CallbackLoggerTYPE(_dispatch)
+
+
+class LogCapture:
+    """FMI callbacks whose log messages are recorded as (instance, status, category, message)."""
 
     def __init__(self) -> None:
         self.records: list[tuple[str, int, str, str]] = []
-        self._logger = fmi2CallbackLoggerTYPE(self._log)
+        self.env = next(_next_env)
+        _captures[self.env] = self
         self.callbacks = fmi2CallbackFunctions()
-        self.callbacks.logger = self._logger
+        self.callbacks.logger = _DISPATCHER
         self.callbacks.allocateMemory = defaultCallbacks.allocateMemory
         self.callbacks.freeMemory = defaultCallbacks.freeMemory
-        from fmpy.logging import addLoggerProxy
-
+        self.callbacks.componentEnvironment = self.env
         addLoggerProxy(byref(self.callbacks))
 
-    def _log(self, env, instance, status, category, message) -> None:
+    def record(self, instance, status, category, message) -> None:
         dec = lambda b: b.decode("utf-8", "replace") if b else ""  # noqa: E731
         self.records.append((dec(instance), int(status), dec(category), dec(message)))
 
