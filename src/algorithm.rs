@@ -170,6 +170,8 @@ pub struct RunConfig {
     pub verbosity: Verbosity,
     /// Show a progress bar (only if stderr is a terminal).
     pub progress: bool,
+    /// Gauss-Seidel order (component names) instead of the one derived from the connections.
+    pub order: Option<Vec<String>>,
 }
 
 impl Default for RunConfig {
@@ -193,6 +195,7 @@ impl Default for RunConfig {
             log_fmi_calls: false,
             verbosity: Verbosity::Warning,
             progress: false,
+            order: None,
         }
     }
 }
@@ -847,7 +850,10 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
             ));
         }
     }
-    let plan = system::bind(&loaded.description, &loaded.origin, fmus, &overrides)?;
+    let mut plan = system::bind(&loaded.description, &loaded.origin, fmus, &overrides)?;
+    if let Some(order) = &cfg.order {
+        plan.set_order(order).map_err(Error::Config)?;
+    }
     if cfg.algorithm == Algorithm::GaussSeidel {
         if let Some(cycle) = &plan.algebraic_loop {
             return Err(SystemError::AlgebraicLoop {

@@ -69,6 +69,10 @@ struct RunArgs {
     /// Fixed-step algorithm: Gauss-Seidel in the order derived from the connections, or Jacobi
     #[arg(long, value_enum, default_value = "gauss-seidel")]
     algorithm: AlgorithmArg,
+    /// Gauss-Seidel order, comma separated component names (default: derived from the
+    /// connections, cycles broken at the component declared first)
+    #[arg(long, value_delimiter = ',')]
+    order: Option<Vec<String>>,
     /// Where component FMUs are looked up after the system's own directory (repeatable;
     /// default: target/fmu)
     #[arg(long)]
@@ -250,6 +254,7 @@ fn run_config(a: RunArgs) -> RunConfig {
             VerbosityArg::Info => Verbosity::Info,
         },
         progress: true,
+        order: a.order,
     }
 }
 

@@ -343,3 +343,25 @@ fn systems_load_from_ssp_archives_and_directories() {
     cfg.fmu_dirs = vec![d.path().to_owned()];
     assert!(uris::run_system(&cfg).is_ok());
 }
+
+#[test]
+fn an_explicit_order_replaces_the_derived_one() {
+    let d = scratch("sys");
+    let sys = chain(d.path());
+    let mut cfg = config(&sys, Algorithm::GaussSeidel);
+    cfg.order = Some(vec!["b".into(), "a".into()]);
+    let r = uris::run_system(&cfg).unwrap();
+    assert_eq!(r.order, ["b", "a"]);
+    assert_eq!(r.delayed_connections, ["a.y -> b.u"]);
+    // b now steps first and sees a.y at the start of the step, as under Jacobi
+    assert_eq!(column(&r, 0, "b.z"), [100.0, 100.0, 100.5, 101.0]);
+    for (order, needle) in [
+        (vec!["a"], "missing b"),
+        (vec!["a", "a"], "named twice"),
+        (vec!["a", "c"], "unknown component \"c\""),
+    ] {
+        cfg.order = Some(order.into_iter().map(String::from).collect());
+        let e = uris::run_system(&cfg).unwrap_err().to_string();
+        assert!(e.contains(needle), "{e}");
+    }
+}

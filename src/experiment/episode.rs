@@ -70,6 +70,7 @@ impl EpisodeSpec {
             log_fmi_calls: false,
             verbosity: Verbosity::Warning,
             progress: false,
+            order: None,
         })
     }
 }

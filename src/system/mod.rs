@@ -185,6 +185,33 @@ impl Plan {
         self.components.iter().position(|c| c.name == name)
     }
 
+    /// Replaces the derived Gauss-Seidel order by `names`, which must name every component once.
+    pub fn set_order(&mut self, names: &[String]) -> Result<(), String> {
+        let mut order = Vec::with_capacity(names.len());
+        for n in names {
+            let i = self
+                .component_index(n)
+                .ok_or_else(|| format!("--order: unknown component {n:?}"))?;
+            if order.contains(&i) {
+                return Err(format!("--order: {n:?} is named twice"));
+            }
+            order.push(i);
+        }
+        if order.len() != self.components.len() {
+            let missing: Vec<&str> = (0..self.components.len())
+                .filter(|i| !order.contains(i))
+                .map(|i| self.components[i].name.as_str())
+                .collect();
+            return Err(format!(
+                "--order must name every component; missing {}",
+                missing.join(", ")
+            ));
+        }
+        self.delayed = delayed_connections(&order, &self.connections);
+        self.order = order;
+        Ok(())
+    }
+
     /// `component.variable` of an endpoint, for messages.
     #[must_use]
     pub fn endpoint_name(&self, (c, v): (usize, usize)) -> String {
@@ -373,16 +400,7 @@ pub fn bind(
 
     let edges: Vec<(usize, usize)> = connections.iter().map(|c| (c.from.0, c.to.0)).collect();
     let order = gauss_seidel_order(desc.components.len(), &edges);
-    let mut pos = vec![0; order.len()];
-    for (p, &c) in order.iter().enumerate() {
-        pos[c] = p;
-    }
-    let delayed = connections
-        .iter()
-        .enumerate()
-        .filter(|(_, c)| pos[c.from.0] >= pos[c.to.0])
-        .map(|(i, _)| i)
-        .collect();
+    let delayed = delayed_connections(&order, &connections);
 
     let components: Vec<PlannedComponent> = desc
         .components
@@ -404,6 +422,20 @@ pub fn bind(
         algebraic_loop,
         warnings,
     })
+}
+
+/// Indices of the connections whose source does not step before its destination in `order`.
+fn delayed_connections(order: &[usize], connections: &[PlannedConnection]) -> Vec<usize> {
+    let mut pos = vec![0; order.len()];
+    for (p, &c) in order.iter().enumerate() {
+        pos[c] = p;
+    }
+    connections
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| pos[c.from.0] >= pos[c.to.0])
+        .map(|(i, _)| i)
+        .collect()
 }
 
 fn set_param(list: &mut Vec<(usize, Value)>, vi: usize, value: Value) {
