@@ -270,7 +270,7 @@ impl Vehicle {
             } else {
                 a + i as f64 * len / n as f64
             };
-            self.state = rk4_step(&c, &self.state, &drive, tb - ta);
+            self.state = flush_subnormals(rk4_step(&c, &self.state, &drive, tb - ta));
             self.resolve_contacts();
             ta = tb;
         }
@@ -344,4 +344,22 @@ impl Vehicle {
             s.w = v.z;
         }
     }
+}
+
+/// A velocity or thrust lag decaying to rest shrinks geometrically and would settle on a subnormal
+/// number (for x ← k·x with k > ½ the last ulps are a fixed point), where x86 arithmetic is up to
+/// 100 times slower: an idle vehicle made whole episodes 10 times slower. Subnormal components
+/// (|x| < 2.2e-308) are set to 0; nothing larger changes.
+#[inline]
+fn flush_subnormals(s: State) -> State {
+    let mut a = s.to_array();
+    if a.iter().any(|v| v.is_subnormal()) {
+        for v in &mut a {
+            if v.is_subnormal() {
+                *v = 0.0;
+            }
+        }
+        return State::from_array(&a);
+    }
+    s
 }

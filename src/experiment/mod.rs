@@ -525,6 +525,37 @@ mod tests {
         assert_eq!(e, "experiment, competitive episode 1 (seed 9): uris_vehicle: fmi2DoStep returned fmi2Error at t = 3");
     }
 
+    /// An idle vehicle's decaying velocities and thrust lags must reach 0, not stay on
+    /// subnormal numbers: these made the episodes in which the vehicle rests about 10 times
+    /// slower (161 s instead of 18 s for the whole experiment).
+    #[test]
+    fn an_idle_vehicle_carries_no_subnormal_numbers() {
+        use fmu_vehicle::{Setpoints, Vehicle, VehicleConfig};
+        let mut v =
+            Vehicle::new(VehicleConfig::default(), Scenario::default_shared(), 0.0).unwrap();
+        v.set_setpoints(Setpoints {
+            u: 1.0,
+            w: 0.5,
+            r: 0.5,
+        });
+        for k in 0..600 {
+            if k == 100 {
+                v.set_setpoints(Setpoints {
+                    u: 0.0,
+                    w: 0.0,
+                    r: 0.0,
+                });
+            }
+            v.step(k as f64, 1.0).unwrap();
+        }
+        let s = v.state().to_array();
+        assert!(
+            s.iter().all(|x| !x.is_subnormal()),
+            "subnormal state: {s:?}"
+        );
+        assert!(s[7] == 0.0, "the yaw rate came to rest: {}", s[7]);
+    }
+
     #[test]
     fn plan_scene_of_the_default_pool() {
         let s = plan_scene(&Scenario::default_shared());
