@@ -70,7 +70,9 @@ impl EpisodeSpec {
             log_fmi_calls: false,
             verbosity: Verbosity::Warning,
             progress: false,
-            order: None,
+            // Everything else (Gauss-Seidel order from the connections, no input file, ...) as
+            // the master's defaults.
+            ..RunConfig::default()
         })
     }
 }
