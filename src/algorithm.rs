@@ -26,6 +26,7 @@ use serde::Serialize;
 
 use crate::error::{Error, Result, SystemError};
 use crate::import::{ErrorStatus, FmiError, Fmu, Instance, InstanceOptions, Status, Verbosity};
+use crate::input::{BoundInputs, InputTable};
 use crate::record::{
     format_mean, format_summary, mean_summary, CsvWriter, EpisodeSummary, LearnerProbe,
     MeanSummary, Probe, SummaryAccumulator,
@@ -172,6 +173,8 @@ pub struct RunConfig {
     pub progress: bool,
     /// Gauss-Seidel order (component names) instead of the one derived from the connections.
     pub order: Option<Vec<String>>,
+    /// CSV of input signals, zero-order hold (see [`crate::input`]).
+    pub input: Option<PathBuf>,
 }
 
 impl Default for RunConfig {
@@ -196,6 +199,7 @@ impl Default for RunConfig {
             verbosity: Verbosity::Warning,
             progress: false,
             order: None,
+            input: None,
         }
     }
 }
@@ -460,6 +464,8 @@ struct Engine<'a> {
     keep_series: bool,
     log_fmi_calls: bool,
     verbosity: Verbosity,
+    /// Inputs fed from `--input`.
+    file_inputs: Option<&'a BoundInputs>,
 }
 
 /// A `Write` shared by the instances of one episode (the `--log-fmi-calls` file).
@@ -702,8 +708,9 @@ impl Engine<'_> {
                 }
             }
         }
-        for inst in insts.iter_mut() {
+        for (ci, inst) in insts.iter_mut().enumerate() {
             inst.enter_initialization_mode()?;
+            self.apply_file_inputs(ci, sch.t0, inst)?;
         }
         for (i, inst) in insts.iter_mut().enumerate() {
             inst.exit_initialization_mode()?;
@@ -723,6 +730,7 @@ impl Engine<'_> {
                     for &ci in &plan.order {
                         inputs[ci].gather(&samples);
                         inputs[ci].apply(&mut insts[ci])?;
+                        self.apply_file_inputs(ci, t, &mut insts[ci])?;
                         step(&mut insts[ci], t, h)?;
                         samples[ci].read(&mut insts[ci])?;
                     }
@@ -733,6 +741,7 @@ impl Engine<'_> {
                     }
                     for &ci in &plan.order {
                         inputs[ci].apply(&mut insts[ci])?;
+                        self.apply_file_inputs(ci, t, &mut insts[ci])?;
                         step(&mut insts[ci], t, h)?;
                     }
                     for (s, inst) in samples.iter_mut().zip(insts.iter_mut()) {
@@ -756,6 +765,12 @@ impl Engine<'_> {
             p.inc(n % 256);
         }
         Ok(samples)
+    }
+}
+
+impl Engine<'_> {
+    fn apply_file_inputs(&self, ci: usize, t: f64, inst: &mut Instance) -> Result<(), FmiError> {
+        self.file_inputs.map_or(Ok(()), |f| f.apply(ci, t, inst))
     }
 }
 
@@ -861,6 +876,17 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
             }
             .into());
         }
+    }
+    let file_inputs = match &cfg.input {
+        Some(path) => Some(InputTable::read(path)?.bind(&plan)?),
+        None => None,
+    };
+    if let Some(f) = &file_inputs {
+        let fed: Vec<String> = f
+            .fed_inputs()
+            .map(|n| format!("input {n} is not connected"))
+            .collect();
+        plan.warnings.retain(|w| !fed.iter().any(|p| w.starts_with(p.as_str())));
     }
     if cfg.verbosity >= Verbosity::Warning {
         for w in &plan.warnings {
@@ -1112,6 +1138,7 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
         keep_series: cfg.keep_series,
         log_fmi_calls: cfg.log_fmi_calls,
         verbosity: cfg.verbosity,
+        file_inputs: file_inputs.as_ref(),
     };
 
     let once_per_process = plan.components.iter().any(|c| {

@@ -14,6 +14,7 @@
 //! - [`algorithm`]: [`Schedule`] (t0 + n·h, the last step ends exactly at the stop time),
 //!   Gauss-Seidel and Jacobi, parallel episodes, [`run_system`] (the library entry point).
 //! - [`record`]: CSV writer and the per-episode summary found by variable names.
+//! - [`input`]: `--input` CSV files (zero-order hold) and bare `.fmu` one-component systems.
 //! - [`pack`], [`info`], [`mod@bench`]: the `uris pack`, `uris info` and `uris bench` commands.
 //!
 //! Invariants: nothing here panics on bad input (archives, XML, binaries, systems, command-line
@@ -27,6 +28,7 @@ pub mod error;
 pub mod experiment;
 pub mod import;
 pub mod info;
+pub mod input;
 pub mod pack;
 pub mod record;
 pub mod system;

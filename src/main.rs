@@ -39,9 +39,13 @@ enum VerbosityArg {
 
 #[derive(clap::Args)]
 struct RunArgs {
-    /// System: a .ssd file, a directory with SystemStructure.ssd, or an .ssp archive
-    /// (default: the built-in URIS system)
+    /// System: a .ssd file, a directory with SystemStructure.ssd, an .ssp archive, or a bare
+    /// .fmu (one component named by its modelIdentifier) (default: the built-in URIS system)
     system: Option<PathBuf>,
+    /// CSV of input signals: `time` then one column per input (`variable` for a bare .fmu,
+    /// else `component.variable`); the value at t is the last row with time <= t
+    #[arg(long)]
+    input: Option<PathBuf>,
     /// Stop time in s (default: the system's, else the first FMU's DefaultExperiment)
     #[arg(long)]
     stop_time: Option<f64>,
@@ -255,6 +259,7 @@ fn run_config(a: RunArgs) -> RunConfig {
         },
         progress: true,
         order: a.order,
+        input: a.input,
     }
 }
 

@@ -45,9 +45,21 @@ impl LoadedSystem {
         })
     }
 
-    /// A `.ssd` file, a directory holding `SystemStructure.ssd`, or an `.ssp` archive.
+    /// A `.ssd` file, a directory holding `SystemStructure.ssd`, an `.ssp` archive, or a bare
+    /// `.fmu` (a one-component system, see [`crate::input::single_fmu_system`]).
     pub fn load(path: &Path) -> Result<Self, Error> {
         let origin = path.display().to_string();
+        if path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("fmu"))
+        {
+            return Ok(Self {
+                description: crate::input::single_fmu_system(path)?,
+                base_dir: None,
+                origin,
+                _unpacked: None,
+            });
+        }
         let (ssd_path, unpacked) = if path.is_dir() {
             (path.join("SystemStructure.ssd"), None)
         } else if path
