@@ -191,3 +191,10 @@ def test_uris_master_runs_pythonfmu_fmus_like_fmpy(pythonfmu_pair, uris_bin, tmp
     np.testing.assert_array_equal(got["time"], want["time"])
     np.testing.assert_array_equal(got["source.y"], want["source.y"])
     np.testing.assert_array_equal(got["lag.y"], want["lag.y"])
+    if algorithm == "jacobi":
+        # and libcosim, reading the same .ssd (its rows start at t_1)
+        _, rows = libcosim_run.run_ssp(ssd, 0.5, 40, [("source", "y"), ("lag", "y")], s.variable_types())
+        lc = np.array(rows)
+        np.testing.assert_array_equal(lc[:, 0], got["time"][1:])
+        np.testing.assert_array_equal(lc[:, 1], got["source.y"][1:])
+        np.testing.assert_array_equal(lc[:, 2], got["lag.y"][1:])
