@@ -217,6 +217,14 @@ fn fmt_ms(v: &Option<MeanSd>, decimals: usize, unit: &str) -> String {
     }
 }
 
+/// [`fmt_ms`], naming the number of episodes when fewer than `episodes` contributed.
+fn fmt_ms_of(v: &Option<MeanSd>, episodes: usize, decimals: usize, unit: &str) -> String {
+    match v {
+        Some(s) if s.n < episodes => format!("{} (n = {})", fmt_ms(v, decimals, unit), s.n),
+        _ => fmt_ms(v, decimals, unit),
+    }
+}
+
 fn fmt_paper(v: f64, decimals: usize, unit: &str) -> String {
     format!("{v:.decimals$}{unit}")
 }
@@ -289,7 +297,7 @@ impl Table3 {
                 let cells: Vec<String> = self
                     .learners
                     .iter()
-                    .map(|l| fmt_ms(ours(&l.ours[k]), d, unit))
+                    .map(|l| fmt_ms_of(ours(&l.ours[k]), run.episodes, d, unit))
                     .collect();
                 s.push_str(&format!(
                     "| | ours, {} | {} |\n",
@@ -313,7 +321,15 @@ impl Table3 {
                 fmt_ms(&m.collisions_in_window, 1, ""),
                 fmt_ms(&m.collisions_total, 1, ""),
                 fmt_ms(&m.target_in_view_pct, 1, " %"),
-                fmt_ms(&m.distance_m, 2, " m"),
+                fmt_ms_of(
+                    &m.distance_m,
+                    self.coordinators
+                        .iter()
+                        .find(|r| r.coordinator == m.coordinator)
+                        .map_or(0, |r| r.episodes),
+                    2,
+                    " m"
+                ),
             ));
         }
         s.push_str("\nDefinitions:\n\n");
@@ -446,6 +462,11 @@ mod tests {
         );
         assert!(md.contains("last 10000 of the episode"));
         assert!(md.contains("Parameters: the FMUs' defaults (Table 3"));
+        assert_eq!(
+            fmt_ms_of(&mean_sd(&[-3.04]), 4, 3, ""),
+            "-3.040 ± 0.000 (n = 1)"
+        );
+        assert_eq!(fmt_ms_of(&mean_sd(&[1.0, 3.0]), 2, 1, " %"), "2.0 ± 1.4 %");
         let mut t = fake_table();
         t.settings = vec!["controller.epsilon=0.01".into()];
         assert!(t
