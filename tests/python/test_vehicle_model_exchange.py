@@ -74,7 +74,8 @@ def test_model_exchange_runs_the_default_scenario_for_1000_s(me_vehicle):
 
 # Not here yet: a steady turn (u 0.8, r 0.4) differs by 1.8e-5 m at rtol 1e-8 (4.5e-6 m at rtol
 # 1e-10; fmpy sets CVode's absolute tolerance to rtol x the states' nominal values, all 1 now).
-# It goes in this list once the vehicle's ME and CS meet the 1e-5 m bound on it.
+# It goes in this list once the vehicle's ME and CS meet the 1e-5 m bound on it. The golden
+# suite's turn profile (test_golden.py: u 0.3 to 0.5, r 0.4 / -0.6 / -0.3) meets it.
 @pytest.mark.parametrize(
     "profile",
     [
@@ -91,8 +92,9 @@ def test_me_and_cs_positions_agree_within_1e_5_m(me_vehicle, tmp_path, profile):
         a, b = at(cs, times, name), at(me, times, name)
         assert np.max(np.abs(a - b)) <= 1e-5, f"{name}: max |CS - ME| = {np.max(np.abs(a - b))}"
     assert cs["collisions"][-1] == 0 and me["collisions"][-1] == 0
-    moved = np.hypot(at(cs, times, "x")[-1] - 20.0, at(cs, times, "y")[-1] - 150.0)
-    assert moved > 10.0
+    # path length, not distance from the start: a turning vehicle ends near where it started
+    path = np.sum(np.hypot(np.diff(at(cs, times, "x")), np.diff(at(cs, times, "y"))))
+    assert path > 10.0
 
 
 def test_contact_with_a_wall_happens_at_the_same_time(me_vehicle, tmp_path):
