@@ -312,3 +312,26 @@ fn bad_input_files_are_errors_naming_the_file_and_column() {
     let e = run("time,other.u_setpoint\n0,1\n");
     assert!(e.contains("no variable \"other.u_setpoint\""), "{e}");
 }
+
+/// In a system of several components the columns are `component.variable`; an input that the
+/// system already connects cannot also come from the file.
+#[test]
+fn an_input_file_cannot_feed_a_connected_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("p.csv");
+    std::fs::write(&p, "time,vehicle.u_setpoint\n0,0.5\n").unwrap();
+    let cfg = RunConfig {
+        fmu_dirs: vec![vehicle_fmu().parent().unwrap().to_owned()],
+        input: Some(p),
+        stop_time: Some(2.0),
+        step: Some(1.0),
+        verbosity: Verbosity::Error,
+        ..RunConfig::default()
+    };
+    let e = uris::run_system(&cfg).unwrap_err().to_string();
+    assert!(
+        e.contains("vehicle.u_setpoint")
+            && e.contains("already connected to controller.u_setpoint"),
+        "{e}"
+    );
+}
