@@ -2,7 +2,7 @@
 //! 1 s (10 million internal RK4 steps at 0.01 s), reading every output after each step, with
 //! the set-points changed every step. Prints each run's wall time and the median of three.
 //!
-//!     cargo run --release -p uris_vehicle --example bench_cabi [steps]
+//!     cargo run --release -p uris_vehicle --example bench_vehicle [steps]
 
 use std::ffi::CString;
 use std::time::Instant;

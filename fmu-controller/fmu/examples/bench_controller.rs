@@ -2,7 +2,7 @@
 //! `fmi2SetReal` (10 sensors), `fmi2SetBoolean` (target_visible), `fmi2DoStep`, `fmi2GetReal`
 //! (the 3 set-points) per step; all four learners, default sparse traces (cut-off 1e-4).
 //!
-//! `cargo run --release -p uris_controller --example bench_cabi [steps] [batches]`
+//! `cargo run --release -p uris_controller --example bench_controller [steps] [batches]`
 //! (defaults: 200000 steps in 10 batches). Prints the median per-step time over the batches.
 
 use std::ffi::CString;
