@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="uris_controller"
-  guid="{e7234aa8-a8fb-a32e-5c7e-bca17aa43c10}"
+  guid="{fd0c0b7d-d38d-dc09-f744-9baff2a81798}"
   description="URIS AUV control architecture: obstacle avoidance, target following and target recovery behaviors, hybrid coordination, Q(lambda) learning"
   author="URIS co-simulation project"
   version="0.1.0"
@@ -286,10 +286,14 @@
       <Real min="0" max="1" start="0.5"/>
     </ScalarVariable>
     <!-- 63 -->
+    <ScalarVariable name="recovery_w_distance" valueReference="222" description="Target recovery: vertical distance per iteration at heave set-point 1; it heaves for ceil(|Z| / (recovery_w * recovery_w_distance)) iterations after a loss, then holds depth" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="0.4"/>
+    </ScalarVariable>
+    <!-- 64 -->
     <ScalarVariable name="q_load_file" valueReference="220" description="Q-table file loaded at initialization (&quot;&quot; = start from empty tables)" causality="parameter" variability="fixed">
       <String start=""/>
     </ScalarVariable>
-    <!-- 64 -->
+    <!-- 65 -->
     <ScalarVariable name="q_save_file" valueReference="221" description="Q-table file written at termination (&quot;&quot; = none)" causality="parameter" variability="fixed">
       <String start=""/>
     </ScalarVariable>

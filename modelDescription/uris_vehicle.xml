@@ -363,7 +363,7 @@
       <Real unit="m" start="6"/>
     </ScalarVariable>
     <!-- 67 -->
-    <ScalarVariable name="sonar_half_angle" valueReference="152" description="Half-angle of the sonar beam cone" causality="parameter" variability="fixed">
+    <ScalarVariable name="sonar_half_angle" valueReference="152" description="Half-angle of the sonar beams (down: cone; horizontal: fan in yaw)" causality="parameter" variability="fixed">
       <Real unit="rad" start="0.04363323129985824"/>
     </ScalarVariable>
     <!-- 68 -->

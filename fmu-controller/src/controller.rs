@@ -60,6 +60,11 @@ pub struct Config {
     pub recovery_r: f64,
     /// Target recovery's normalized heave magnitude, in [0, 1].
     pub recovery_w: f64,
+    /// Vertical distance (m) the vehicle covers in one iteration at heave set-point 1, ≥ 0:
+    /// target recovery heaves for ⌈|Z| / (recovery_w · recovery_w_distance)⌉ iterations after
+    /// the loss of a target last seen at vertical offset Z, then holds depth (see
+    /// [`crate::recovery`]). Default 0.4: the vehicle's 0.4 m/s over the paper's 1 s iteration.
+    pub recovery_w_distance: f64,
 }
 
 impl Default for Config {
@@ -79,6 +84,7 @@ impl Default for Config {
             ],
             recovery_r: 1.0,
             recovery_w: 0.5,
+            recovery_w_distance: 0.4,
         }
     }
 }
@@ -125,6 +131,7 @@ impl Config {
         }
         e.f64(self.recovery_r);
         e.f64(self.recovery_w);
+        e.f64(self.recovery_w_distance);
     }
 
     fn decode(d: &mut Dec<'_>) -> Result<Self, String> {
@@ -144,6 +151,7 @@ impl Config {
         }
         let recovery_r = d.f64()?;
         let recovery_w = d.f64()?;
+        let recovery_w_distance = d.f64()?;
         Ok(Config {
             seed,
             coordination,
@@ -154,6 +162,7 @@ impl Config {
             learners,
             recovery_r,
             recovery_w,
+            recovery_w_distance,
         })
     }
 
@@ -191,6 +200,12 @@ impl Config {
             self.recovery_w,
             unit(self.recovery_w),
             "[0, 1]",
+        )?;
+        check(
+            "recovery_w_distance".into(),
+            self.recovery_w_distance,
+            self.recovery_w_distance >= 0.0 && self.recovery_w_distance.is_finite(),
+            "[0, ∞)",
         )?;
         for (def, p) in LEARNERS.iter().zip(&self.learners) {
             check(
@@ -316,7 +331,7 @@ pub struct Controller {
     outputs: Outputs,
 }
 
-const STATE_MAGIC: &[u8; 8] = b"URISCTL\x01";
+const STATE_MAGIC: &[u8; 8] = b"URISCTL\x02";
 
 impl Controller {
     /// A controller with empty tables. Outputs are 0 until the first step.
@@ -338,7 +353,11 @@ impl Controller {
         let mut c = Self {
             config,
             learners,
-            recovery: Recovery::new(config.recovery_r, config.recovery_w),
+            recovery: Recovery::new(
+                config.recovery_r,
+                config.recovery_w,
+                config.recovery_w_distance,
+            ),
             rng: rng::seeded(config.seed),
             outputs: Outputs::default(),
         };
@@ -510,8 +529,7 @@ impl Controller {
                 None => e.bool(false),
             }
         }
-        e.f64(self.recovery.last_side);
-        e.f64(self.recovery.last_vertical);
+        self.recovery.encode(&mut e);
         let (seed, stream, pos) = rng::save(&self.rng);
         e.raw(&seed);
         e.u64(stream);
@@ -548,8 +566,7 @@ impl Controller {
                 None
             };
         }
-        c.recovery.last_side = d.f64()?;
-        c.recovery.last_vertical = d.f64()?;
+        c.recovery.decode_into(&mut d)?;
         let seed = d.array32()?;
         let stream = d.u64()?;
         let pos = d.u128()?;

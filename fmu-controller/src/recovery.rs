@@ -5,8 +5,18 @@
 //! yaw rate) and moves vertically towards where it was last seen (the sign of its last seen Z:
 //! + is down). Before the target has ever been seen it spins to starboard and holds depth.
 //!
+//! "Move vertically towards where it was last seen" is read as: cover the last seen vertical
+//! offset |Z|, then hold depth. At the heave set-point `heave` the vehicle covers
+//! `heave · heave_distance` m per iteration (`heave_distance` is the vertical distance of one
+//! iteration at set-point 1: the vehicle's 0.4 m/s over the paper's 1 s iteration), so the
+//! behavior heaves for `n = ⌈|Z| / (heave · heave_distance)⌉` iterations after the loss and
+//! answers w = 0 after that, while the spin goes on. Heaving for ever would park the vehicle at
+//! the surface (or on the bottom) whenever the target was lost above (below) it, far outside
+//! the camera's ±22.5° vertical field of view of a target that moves between 2 and 6 m deep.
+//!
 //! Its activation is `1 − a_TF` (computed by the controller).
 
+use crate::codec::{Dec, Enc};
 use crate::sensors::Sensors;
 
 /// The recovery behavior and its memory of where the target was last seen.
@@ -16,24 +26,46 @@ pub struct Recovery {
     pub yaw_rate: f64,
     /// Normalized heave set-point magnitude.
     pub heave: f64,
+    /// Vertical distance (m) covered in one iteration at heave set-point 1.
+    pub heave_distance: f64,
     /// Sign (±1) of the last seen Y.
     pub last_side: f64,
     /// Sign (±1, or 0 before any sighting) of the last seen Z.
     pub last_vertical: f64,
+    /// Iterations of heaving still to come after the current one.
+    pub heave_left: u64,
+    /// Whether the current iteration heaves.
+    pub heaving: bool,
 }
 
 impl Recovery {
     #[must_use]
-    pub fn new(yaw_rate: f64, heave: f64) -> Self {
+    pub fn new(yaw_rate: f64, heave: f64, heave_distance: f64) -> Self {
         Self {
             yaw_rate,
             heave,
+            heave_distance,
             last_side: 1.0,
             last_vertical: 0.0,
+            heave_left: 0,
+            heaving: false,
         }
     }
 
-    /// Remember where the target is while it is visible.
+    /// Iterations needed to cover the vertical offset `z` (m) at the heave set-point.
+    #[must_use]
+    pub fn heave_iterations(&self, z: f64) -> u64 {
+        let per_iteration = self.heave * self.heave_distance;
+        if per_iteration > 0.0 && z.is_finite() {
+            // |Z| is at most a few tens of metres; the cast cannot overflow.
+            (z.abs() / per_iteration).ceil() as u64
+        } else {
+            0
+        }
+    }
+
+    /// Once per iteration, before the responses are read: remember where the target is while
+    /// it is visible; while it is not, count down the heave.
     pub fn observe(&mut self, s: &Sensors) {
         if s.target_visible {
             let [_, y, z] = s.target;
@@ -43,6 +75,11 @@ impl Recovery {
             if z != 0.0 {
                 self.last_vertical = z.signum();
             }
+            self.heave_left = self.heave_iterations(z);
+            self.heaving = false;
+        } else {
+            self.heaving = self.heave_left > 0;
+            self.heave_left = self.heave_left.saturating_sub(1);
         }
     }
 
@@ -52,10 +89,31 @@ impl Recovery {
         [0.0, self.yaw_rate * self.last_side]
     }
 
-    /// Vertical response `w`.
+    /// Vertical response `w`: towards the last seen side while heaving, else hold depth.
     #[must_use]
     pub fn vertical(&self) -> f64 {
-        self.heave * self.last_vertical
+        if self.heaving {
+            self.heave * self.last_vertical
+        } else {
+            0.0
+        }
+    }
+
+    /// The memory (not the configuration) for the FMU state.
+    pub fn encode(&self, e: &mut Enc) {
+        e.f64(self.last_side);
+        e.f64(self.last_vertical);
+        e.u64(self.heave_left);
+        e.bool(self.heaving);
+    }
+
+    /// Restore the memory written by [`Recovery::encode`].
+    pub fn decode_into(&mut self, d: &mut Dec<'_>) -> Result<(), String> {
+        self.last_side = d.f64()?;
+        self.last_vertical = d.f64()?;
+        self.heave_left = d.u64()?;
+        self.heaving = d.bool()?;
+        Ok(())
     }
 }
 
@@ -63,21 +121,72 @@ impl Recovery {
 mod tests {
     use super::*;
 
-    #[test]
-    fn turns_towards_where_it_was_last_seen() {
-        let mut rec = Recovery::new(0.5, 0.4);
-        assert_eq!((rec.horizontal(), rec.vertical()), ([0.0, 0.5], 0.0));
-        let seen = |y, z| Sensors {
+    fn seen(y: f64, z: f64) -> Sensors {
+        Sensors {
             target_visible: true,
             target: [5.0, y, z],
             ..Sensors::default()
-        };
+        }
+    }
+
+    #[test]
+    fn turns_towards_where_it_was_last_seen() {
+        let mut rec = Recovery::new(0.5, 0.4, 0.4);
+        assert_eq!((rec.horizontal(), rec.vertical()), ([0.0, 0.5], 0.0));
         rec.observe(&seen(-1.0, 2.0));
-        assert_eq!((rec.horizontal(), rec.vertical()), ([0.0, -0.5], 0.4));
-        // Not visible: the memory is kept even though the outputs read 0.
+        // Visible: the memory is updated, the heave has not started.
+        assert_eq!((rec.horizontal(), rec.vertical()), ([0.0, -0.5], 0.0));
         rec.observe(&Sensors::default());
         assert_eq!((rec.horizontal(), rec.vertical()), ([0.0, -0.5], 0.4));
         rec.observe(&seen(3.0, -0.1));
+        rec.observe(&Sensors::default());
         assert_eq!((rec.horizontal(), rec.vertical()), ([0.0, 0.5], -0.4));
+    }
+
+    #[test]
+    fn heaves_only_as_long_as_the_last_seen_offset_needs_then_holds_depth() {
+        // 0.5 × 0.4 m = 0.2 m per iteration: Z = 1.9 m below needs ⌈9.5⌉ = 10 iterations.
+        let mut rec = Recovery::new(1.0, 0.5, 0.4);
+        assert_eq!(rec.heave_iterations(1.9), 10);
+        assert_eq!(rec.heave_iterations(-0.2), 1);
+        assert_eq!(rec.heave_iterations(0.0), 0);
+        rec.observe(&seen(1.0, -3.0));
+        rec.observe(&seen(1.0, 1.9));
+        let w: Vec<f64> = (0..14)
+            .map(|_| {
+                rec.observe(&Sensors::default());
+                rec.vertical()
+            })
+            .collect();
+        assert_eq!(&w[..10], &[0.5; 10]);
+        assert_eq!(&w[10..], &[0.0; 4]);
+        // The spin goes on after the heave has ended.
+        assert_eq!(rec.horizontal(), [0.0, 1.0]);
+        // A new sighting above and a new loss: heave up for ⌈1.0 / 0.2⌉ = 5 iterations.
+        rec.observe(&seen(-2.0, -1.0));
+        let w: Vec<f64> = (0..7)
+            .map(|_| {
+                rec.observe(&Sensors::default());
+                rec.vertical()
+            })
+            .collect();
+        assert_eq!(w, [-0.5, -0.5, -0.5, -0.5, -0.5, 0.0, 0.0]);
+        assert_eq!(rec.horizontal(), [0.0, -1.0]);
+    }
+
+    #[test]
+    fn no_heave_without_speed_and_memory_round_trips() {
+        let mut rec = Recovery::new(1.0, 0.0, 0.4);
+        rec.observe(&seen(1.0, 4.0));
+        rec.observe(&Sensors::default());
+        assert_eq!(rec.vertical(), 0.0);
+        let mut rec = Recovery::new(1.0, 0.5, 0.4);
+        rec.observe(&seen(-1.0, 2.0));
+        rec.observe(&Sensors::default());
+        let mut e = Enc::default();
+        rec.encode(&mut e);
+        let mut back = Recovery::new(1.0, 0.5, 0.4);
+        back.decode_into(&mut Dec::new(&e.bytes)).unwrap();
+        assert_eq!(back, rec);
     }
 }

@@ -35,25 +35,33 @@ pub fn sonar_direction(i: usize, psi: f64) -> V3 {
 }
 
 /// Range to the nearest surface in the beam of sonar `i`, capped at the maximum range, without
-/// noise. The beam is its centre ray plus four rays on a cone of half-angle `sonar_half_angle`
-/// (left, right, up, down of the centre); the nearest echo wins.
+/// noise.
+///
+/// The downward sonar's beam is its centre ray plus four rays on a cone of half-angle
+/// `sonar_half_angle` (fore, aft, port, starboard of the centre). A horizontal sonar's beam is a
+/// fan in the horizontal plane: its centre ray plus two rays at ±`sonar_half_angle` in yaw. It
+/// has no vertical spread, so the water surface and the pool bottom, which a horizontal beam
+/// would only graze (a grazing beam is reflected away from the transducer, not back to it),
+/// never return an echo to a horizontal sonar; walls and obstacles at the vehicle's depth do.
+/// The nearest echo among the rays wins.
 #[must_use]
 pub fn sonar_range(p: &VehicleParams, scenario: &Scenario, pos: &V3, psi: f64, i: usize) -> f64 {
     let d = sonar_direction(i, psi);
-    let (e1, e2) = if i == SONAR_DOWN {
-        (
-            V3::new(psi.cos(), psi.sin(), 0.0),
-            V3::new(-psi.sin(), psi.cos(), 0.0),
-        )
-    } else {
-        (V3::new(-d.y, d.x, 0.0), V3::new(0.0, 0.0, 1.0))
-    };
     let cast = |dir: &V3| cast_ray(&scenario.pool, &scenario.obstacles, pos, dir);
     let mut range = cast(&d);
     if p.sonar_half_angle > 0.0 {
         let (s, c) = p.sonar_half_angle.sin_cos();
-        for e in [e1, -e1, e2, -e2] {
-            range = range.min(cast(&(d * c + e * s)));
+        if i == SONAR_DOWN {
+            let e1 = V3::new(psi.cos(), psi.sin(), 0.0);
+            let e2 = V3::new(-psi.sin(), psi.cos(), 0.0);
+            for e in [e1, -e1, e2, -e2] {
+                range = range.min(cast(&(d * c + e * s)));
+            }
+        } else {
+            let side = V3::new(-d.y, d.x, 0.0);
+            for e in [side, -side] {
+                range = range.min(cast(&(d * c + e * s)));
+            }
         }
     }
     range.min(p.sonar_max_range)

@@ -59,6 +59,76 @@ fn sonar_ranges_on_a_hand_built_scene() {
     );
 }
 
+/// A 30 m × 20 m × 8 m pool with a block on the bottom around (5, 10) and a pillar at (25, 10).
+fn open_pool() -> Arc<Scenario> {
+    let json = r#"{
+        "pool": {"min": [0, 0, 0], "max": [30, 20, 8]},
+        "obstacles": [
+            {"type": "box", "min": [4, 9, 6], "max": [6, 11, 8]},
+            {"type": "cylinder", "center": [25, 10], "radius": 0.5, "z_min": 0, "z_max": 8}
+        ],
+        "target": {"waypoints": [[2, 2, 2], [3, 2, 2], [2.5, 3, 2]], "max_speed": 0.0, "speed_period": 100},
+        "vehicle": {"position": [15, 10, 4], "heading": 0}
+    }"#;
+    Arc::new(Scenario::from_json(json, "open pool").unwrap())
+}
+
+#[test]
+fn horizontal_sonars_get_no_echo_from_the_surface_or_the_bottom() {
+    let (p, sc) = (quiet(), open_pool());
+    let all = |pos: V3, psi: f64| -> Vec<f64> {
+        (0..N_SONARS)
+            .map(|i| sonar_range(&p, &sc, &pos, psi, i))
+            .collect()
+    };
+    // Just below the surface (the vehicle's radius is 0.25 m) and just above the bottom, in the
+    // middle of the pool: the walls are ≥ 10 m away, so no horizontal sonar has an echo. A beam
+    // with vertical spread would see the surface at 0.25 / sin(2.5°) ≈ 5.7 m.
+    for psi in [0.0, 0.7, -2.0] {
+        let top = all(V3::new(15.0, 10.0, 0.25), psi);
+        assert_eq!(&top[..6], &[6.0; 6], "at the surface, heading {psi}");
+        assert_eq!(top[6], 6.0, "down sonar: bottom 7.75 m below");
+        let bottom = all(V3::new(15.0, 10.0, 7.75), psi);
+        assert_eq!(&bottom[..6], &[6.0; 6], "at the bottom, heading {psi}");
+        assert!((bottom[6] - 0.25).abs() < 1e-9, "down sonar: {}", bottom[6]);
+    }
+    // The fan still spreads in yaw: from (21, 10, 4) the pillar at (25, 10) spans ±7.2°; aim
+    // sonar_0 0.5° beside its edge so that only the +2.5° ray of the fan reaches it.
+    let pos = V3::new(21.0, 10.0, 4.0);
+    let miss = (0.5_f64 / 4.0).asin() + 0.5_f64.to_radians();
+    let r = sonar_range(&p, &sc, &pos, -miss, 0);
+    assert!(r < 4.0, "fan ray should hit the pillar, got {r}");
+    assert!(
+        sonar_range(
+            &VehicleParams {
+                sonar_half_angle: 0.0,
+                ..quiet()
+            },
+            &sc,
+            &pos,
+            -miss,
+            0
+        ) == 6.0,
+        "the centre ray alone misses the pillar"
+    );
+    // The down sonar sees an obstacle on the bottom; a horizontal sonar sees it only at its
+    // depth: above the block's top (6 m) the horizontal beams pass over it.
+    let over = all(V3::new(5.0, 10.0, 3.0), 0.0);
+    assert!(
+        (over[6] - 3.0).abs() < 1e-9,
+        "down sonar over the block: {}",
+        over[6]
+    );
+    let beside = all(V3::new(9.0, 10.0, 7.0), std::f64::consts::PI);
+    assert!(
+        (beside[0] - 3.0).abs() < 1e-9,
+        "block ahead at its depth: {}",
+        beside[0]
+    );
+    let above = all(V3::new(9.0, 10.0, 5.5), std::f64::consts::PI);
+    assert_eq!(above[0], 6.0, "0.5 m above the block's top");
+}
+
 #[test]
 fn a_wall_3_m_ahead_reads_3_m_and_no_echo_reads_exactly_6() {
     let v = Vehicle::new(

@@ -48,6 +48,7 @@ pub mod vr {
     pub const RECOVERY_W: ValueReference = 219;
     pub const Q_LOAD_FILE: ValueReference = 220;
     pub const Q_SAVE_FILE: ValueReference = 221;
+    pub const RECOVERY_W_DISTANCE: ValueReference = 222;
 }
 
 const fn var(
@@ -495,6 +496,16 @@ pub static VARIABLES: &[Variable] = &[
         0.5,
         "Target recovery: normalized heave magnitude",
     ),
+    Variable {
+        max: None,
+        unit: Some("m"),
+        ..param(
+            "recovery_w_distance",
+            vr::RECOVERY_W_DISTANCE,
+            0.4,
+            "Target recovery: vertical distance per iteration at heave set-point 1; it heaves for ceil(|Z| / (recovery_w * recovery_w_distance)) iterations after a loss, then holds depth",
+        )
+    },
     var(
         "q_load_file",
         vr::Q_LOAD_FILE,
@@ -626,6 +637,7 @@ impl Model for ControllerFmu {
             vr::TRACE_CUTOFF => c.trace_cutoff,
             vr::RECOVERY_R => c.recovery_r,
             vr::RECOVERY_W => c.recovery_w,
+            vr::RECOVERY_W_DISTANCE => c.recovery_w_distance,
             _ => match learner_param(r) {
                 Some((i, 0)) => c.learners[i].lambda,
                 Some((i, 1)) => c.learners[i].gamma,
@@ -684,6 +696,10 @@ impl Model for ControllerFmu {
                 unit_range("recovery_w", v)?;
                 c.recovery_w = v;
             }
+            vr::RECOVERY_W_DISTANCE if !(v >= 0.0 && v.is_finite()) => {
+                return Err(format!("recovery_w_distance must be ≥ 0, not {v}"))
+            }
+            vr::RECOVERY_W_DISTANCE => c.recovery_w_distance = v,
             _ => {
                 let Some((i, k)) = learner_param(r) else {
                     return Err(format!("value reference {r} is not a settable Real"));

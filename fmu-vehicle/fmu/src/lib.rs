@@ -241,7 +241,7 @@ pub static VARIABLES: &[Variable] = &[
     param("aw_tau", 149, NOMINAL.aw_tau, Some("s"), "Anti-windup tracking time constant"),
     param("radius", 150, NOMINAL.radius, Some("m"), "Collision sphere radius"),
     param("sonar_max_range", 151, NOMINAL.sonar_max_range, Some("m"), "Sonar maximum range (no echo reads this)"),
-    param("sonar_half_angle", 152, NOMINAL.sonar_half_angle, Some("rad"), "Half-angle of the sonar beam cone"),
+    param("sonar_half_angle", 152, NOMINAL.sonar_half_angle, Some("rad"), "Half-angle of the sonar beams (down: cone; horizontal: fan in yaw)"),
     param("sonar_noise_sd", 153, NOMINAL.sonar_noise_sd, Some("m"), "Standard deviation of the sonar noise"),
     param("camera_range", 154, NOMINAL.camera_range, Some("m"), "Camera range"),
     param("camera_fov_h", 155, NOMINAL.camera_fov_h, Some("rad"), "Camera half field of view, horizontal"),
