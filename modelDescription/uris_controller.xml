@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="uris_controller"
-  guid="{fd0c0b7d-d38d-dc09-f744-9baff2a81798}"
+  guid="{a6e205a5-97c0-1a72-1649-8fd96a74b544}"
   description="URIS AUV control architecture: obstacle avoidance, target following and target recovery behaviors, hybrid coordination, Q(lambda) learning"
   author="URIS co-simulation project"
   version="0.1.0"
@@ -25,6 +25,9 @@
   <UnitDefinitions>
     <Unit name="m">
       <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
     </Unit>
   </UnitDefinitions>
 
@@ -290,10 +293,18 @@
       <Real unit="m" min="0" start="0.4"/>
     </ScalarVariable>
     <!-- 64 -->
+    <ScalarVariable name="recovery_r_angle" valueReference="223" description="Target recovery: yaw angle per iteration at yaw-rate set-point 1; a whole turn of the spin takes ceil(2 pi / (recovery_r * recovery_r_angle)) iterations" causality="parameter" variability="fixed">
+      <Real unit="rad" min="0" start="0.5"/>
+    </ScalarVariable>
+    <!-- 65 -->
+    <ScalarVariable name="recovery_u" valueReference="224" description="Target recovery: normalized surge set-point after a whole turn without a sighting (search phase)" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.5"/>
+    </ScalarVariable>
+    <!-- 66 -->
     <ScalarVariable name="q_load_file" valueReference="220" description="Q-table file loaded at initialization (&quot;&quot; = start from empty tables)" causality="parameter" variability="fixed">
       <String start=""/>
     </ScalarVariable>
-    <!-- 65 -->
+    <!-- 67 -->
     <ScalarVariable name="q_save_file" valueReference="221" description="Q-table file written at termination (&quot;&quot; = none)" causality="parameter" variability="fixed">
       <String start=""/>
     </ScalarVariable>

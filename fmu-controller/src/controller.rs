@@ -65,6 +65,13 @@ pub struct Config {
     /// the loss of a target last seen at vertical offset Z, then holds depth (see
     /// [`crate::recovery`]). Default 0.4: the vehicle's 0.4 m/s over the paper's 1 s iteration.
     pub recovery_w_distance: f64,
+    /// Yaw angle (rad) the vehicle turns in one iteration at yaw-rate set-point 1, ≥ 0: one
+    /// whole turn of the recovery spin takes ⌈2π / (recovery_r · recovery_r_angle)⌉ iterations.
+    /// Default 0.5: the vehicle's 0.5 rad/s over the paper's 1 s iteration.
+    pub recovery_r_angle: f64,
+    /// Target recovery's normalized surge set-point after a whole turn without a sighting, in
+    /// [0, 1] (see [`crate::recovery`]).
+    pub recovery_u: f64,
 }
 
 impl Default for Config {
@@ -85,6 +92,8 @@ impl Default for Config {
             recovery_r: 1.0,
             recovery_w: 0.5,
             recovery_w_distance: 0.4,
+            recovery_r_angle: 0.5,
+            recovery_u: 0.5,
         }
     }
 }
@@ -132,6 +141,8 @@ impl Config {
         e.f64(self.recovery_r);
         e.f64(self.recovery_w);
         e.f64(self.recovery_w_distance);
+        e.f64(self.recovery_r_angle);
+        e.f64(self.recovery_u);
     }
 
     fn decode(d: &mut Dec<'_>) -> Result<Self, String> {
@@ -152,6 +163,8 @@ impl Config {
         let recovery_r = d.f64()?;
         let recovery_w = d.f64()?;
         let recovery_w_distance = d.f64()?;
+        let recovery_r_angle = d.f64()?;
+        let recovery_u = d.f64()?;
         Ok(Config {
             seed,
             coordination,
@@ -163,6 +176,8 @@ impl Config {
             recovery_r,
             recovery_w,
             recovery_w_distance,
+            recovery_r_angle,
+            recovery_u,
         })
     }
 
@@ -206,6 +221,18 @@ impl Config {
             self.recovery_w_distance,
             self.recovery_w_distance >= 0.0 && self.recovery_w_distance.is_finite(),
             "[0, ∞)",
+        )?;
+        check(
+            "recovery_r_angle".into(),
+            self.recovery_r_angle,
+            self.recovery_r_angle >= 0.0 && self.recovery_r_angle.is_finite(),
+            "[0, ∞)",
+        )?;
+        check(
+            "recovery_u".into(),
+            self.recovery_u,
+            unit(self.recovery_u),
+            "[0, 1]",
         )?;
         for (def, p) in LEARNERS.iter().zip(&self.learners) {
             check(
@@ -357,6 +384,8 @@ impl Controller {
                 config.recovery_r,
                 config.recovery_w,
                 config.recovery_w_distance,
+                Recovery::turn_iterations(config.recovery_r, config.recovery_r_angle),
+                config.recovery_u,
             ),
             rng: rng::seeded(config.seed),
             outputs: Outputs::default(),

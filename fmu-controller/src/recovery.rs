@@ -14,6 +14,16 @@
 //! the surface (or on the bottom) whenever the target was lost above (below) it, far outside
 //! the camera's ±22.5° vertical field of view of a target that moves between 2 and 6 m deep.
 //!
+//! A spin in place finds a target that is within the camera's range and vertical field of view
+//! from where the vehicle is. When a whole turn has gone by without a sighting (`turn`
+//! iterations; the controller computes it from the spin rate), the target is not there: it is
+//! out of range, behind an obstacle, or the spin is being cancelled by a partially active
+//! obstacle avoidance that, between 4 m and 6 m from a wall, earns reward 0 whatever it does and
+//! may have learned to hold the opposite yaw rate. The behavior then also advances at the surge
+//! set-point `advance` while it keeps spinning, so the vehicle moves on and searches elsewhere
+//! (and an obstacle avoidance that stalls the spin is moved into its own reward zone, where it
+//! learns to steer). This search phase is ours; the paper's recovery only spins and heaves.
+//!
 //! Its activation is `1 − a_TF` (computed by the controller).
 
 use crate::codec::{Dec, Enc};
@@ -28,6 +38,11 @@ pub struct Recovery {
     pub heave: f64,
     /// Vertical distance (m) covered in one iteration at heave set-point 1.
     pub heave_distance: f64,
+    /// Iterations of one whole turn of the spin; after that many without a sighting the
+    /// behavior advances. 0: never advance.
+    pub turn: u64,
+    /// Normalized surge set-point of the search phase.
+    pub advance: f64,
     /// Sign (±1) of the last seen Y.
     pub last_side: f64,
     /// Sign (±1, or 0 before any sighting) of the last seen Z.
@@ -36,19 +51,36 @@ pub struct Recovery {
     pub heave_left: u64,
     /// Whether the current iteration heaves.
     pub heaving: bool,
+    /// Iterations since the target was last seen (0 while it is visible).
+    pub lost_for: u64,
 }
 
 impl Recovery {
     #[must_use]
-    pub fn new(yaw_rate: f64, heave: f64, heave_distance: f64) -> Self {
+    pub fn new(yaw_rate: f64, heave: f64, heave_distance: f64, turn: u64, advance: f64) -> Self {
         Self {
             yaw_rate,
             heave,
             heave_distance,
+            turn,
+            advance,
             last_side: 1.0,
             last_vertical: 0.0,
             heave_left: 0,
             heaving: false,
+            lost_for: 0,
+        }
+    }
+
+    /// Iterations of one whole turn at the normalized yaw rate `yaw_rate` when the vehicle turns
+    /// `angle_per_iteration` rad per iteration at yaw-rate set-point 1; 0 if it does not turn.
+    #[must_use]
+    pub fn turn_iterations(yaw_rate: f64, angle_per_iteration: f64) -> u64 {
+        let per_iteration = yaw_rate * angle_per_iteration;
+        if per_iteration > 0.0 && per_iteration.is_finite() {
+            (std::f64::consts::TAU / per_iteration).ceil() as u64
+        } else {
+            0
         }
     }
 
@@ -77,16 +109,25 @@ impl Recovery {
             }
             self.heave_left = self.heave_iterations(z);
             self.heaving = false;
+            self.lost_for = 0;
         } else {
             self.heaving = self.heave_left > 0;
             self.heave_left = self.heave_left.saturating_sub(1);
+            self.lost_for = self.lost_for.saturating_add(1);
         }
+    }
+
+    /// Whether the search phase is on: a whole turn has gone by without a sighting.
+    #[must_use]
+    pub fn searching(&self) -> bool {
+        self.turn > 0 && self.lost_for > self.turn
     }
 
     /// Horizontal response `(u, r)`.
     #[must_use]
     pub fn horizontal(&self) -> [f64; 2] {
-        [0.0, self.yaw_rate * self.last_side]
+        let u = if self.searching() { self.advance } else { 0.0 };
+        [u, self.yaw_rate * self.last_side]
     }
 
     /// Vertical response `w`: towards the last seen side while heaving, else hold depth.
@@ -105,6 +146,7 @@ impl Recovery {
         e.f64(self.last_vertical);
         e.u64(self.heave_left);
         e.bool(self.heaving);
+        e.u64(self.lost_for);
     }
 
     /// Restore the memory written by [`Recovery::encode`].
@@ -113,6 +155,7 @@ impl Recovery {
         self.last_vertical = d.f64()?;
         self.heave_left = d.u64()?;
         self.heaving = d.bool()?;
+        self.lost_for = d.u64()?;
         Ok(())
     }
 }
@@ -131,7 +174,7 @@ mod tests {
 
     #[test]
     fn turns_towards_where_it_was_last_seen() {
-        let mut rec = Recovery::new(0.5, 0.4, 0.4);
+        let mut rec = Recovery::new(0.5, 0.4, 0.4, 0, 0.5);
         assert_eq!((rec.horizontal(), rec.vertical()), ([0.0, 0.5], 0.0));
         rec.observe(&seen(-1.0, 2.0));
         // Visible: the memory is updated, the heave has not started.
@@ -146,7 +189,7 @@ mod tests {
     #[test]
     fn heaves_only_as_long_as_the_last_seen_offset_needs_then_holds_depth() {
         // 0.5 × 0.4 m = 0.2 m per iteration: Z = 1.9 m below needs ⌈9.5⌉ = 10 iterations.
-        let mut rec = Recovery::new(1.0, 0.5, 0.4);
+        let mut rec = Recovery::new(1.0, 0.5, 0.4, 0, 0.5);
         assert_eq!(rec.heave_iterations(1.9), 10);
         assert_eq!(rec.heave_iterations(-0.2), 1);
         assert_eq!(rec.heave_iterations(0.0), 0);
@@ -175,17 +218,44 @@ mod tests {
     }
 
     #[test]
+    fn advances_after_a_whole_turn_without_a_sighting() {
+        // 0.5 rad per iteration at set-point 1, spin at 1: ⌈2π / 0.5⌉ = 13 iterations a turn.
+        let turn = Recovery::turn_iterations(1.0, 0.5);
+        assert_eq!(turn, 13);
+        assert_eq!(Recovery::turn_iterations(0.0, 0.5), 0);
+        let mut rec = Recovery::new(1.0, 0.5, 0.4, turn, 0.5);
+        rec.observe(&seen(-1.0, 0.0));
+        let u: Vec<f64> = (0..16)
+            .map(|_| {
+                rec.observe(&Sensors::default());
+                rec.horizontal()[0]
+            })
+            .collect();
+        assert_eq!(&u[..13], &[0.0; 13]);
+        assert_eq!(&u[13..], &[0.5; 3]);
+        assert_eq!(rec.horizontal(), [0.5, -1.0]);
+        // A sighting ends the search; the next loss starts with a spin in place again.
+        rec.observe(&seen(2.0, 0.0));
+        rec.observe(&Sensors::default());
+        assert_eq!(rec.horizontal(), [0.0, 1.0]);
+        // turn = 0: never advance.
+        let mut rec = Recovery::new(1.0, 0.5, 0.4, 0, 0.5);
+        (0..100).for_each(|_| rec.observe(&Sensors::default()));
+        assert_eq!(rec.horizontal(), [0.0, 1.0]);
+    }
+
+    #[test]
     fn no_heave_without_speed_and_memory_round_trips() {
-        let mut rec = Recovery::new(1.0, 0.0, 0.4);
+        let mut rec = Recovery::new(1.0, 0.0, 0.4, 0, 0.5);
         rec.observe(&seen(1.0, 4.0));
         rec.observe(&Sensors::default());
         assert_eq!(rec.vertical(), 0.0);
-        let mut rec = Recovery::new(1.0, 0.5, 0.4);
+        let mut rec = Recovery::new(1.0, 0.5, 0.4, 0, 0.5);
         rec.observe(&seen(-1.0, 2.0));
         rec.observe(&Sensors::default());
         let mut e = Enc::default();
         rec.encode(&mut e);
-        let mut back = Recovery::new(1.0, 0.5, 0.4);
+        let mut back = Recovery::new(1.0, 0.5, 0.4, 0, 0.5);
         back.decode_into(&mut Dec::new(&e.bytes)).unwrap();
         assert_eq!(back, rec);
     }

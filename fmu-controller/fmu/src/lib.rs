@@ -49,6 +49,8 @@ pub mod vr {
     pub const Q_LOAD_FILE: ValueReference = 220;
     pub const Q_SAVE_FILE: ValueReference = 221;
     pub const RECOVERY_W_DISTANCE: ValueReference = 222;
+    pub const RECOVERY_R_ANGLE: ValueReference = 223;
+    pub const RECOVERY_U: ValueReference = 224;
 }
 
 const fn var(
@@ -506,6 +508,22 @@ pub static VARIABLES: &[Variable] = &[
             "Target recovery: vertical distance per iteration at heave set-point 1; it heaves for ceil(|Z| / (recovery_w * recovery_w_distance)) iterations after a loss, then holds depth",
         )
     },
+    Variable {
+        max: None,
+        unit: Some("rad"),
+        ..param(
+            "recovery_r_angle",
+            vr::RECOVERY_R_ANGLE,
+            0.5,
+            "Target recovery: yaw angle per iteration at yaw-rate set-point 1; a whole turn of the spin takes ceil(2 pi / (recovery_r * recovery_r_angle)) iterations",
+        )
+    },
+    param(
+        "recovery_u",
+        vr::RECOVERY_U,
+        0.5,
+        "Target recovery: normalized surge set-point after a whole turn without a sighting (search phase)",
+    ),
     var(
         "q_load_file",
         vr::Q_LOAD_FILE,
@@ -526,10 +544,16 @@ pub static VARIABLES: &[Variable] = &[
     ),
 ];
 
-static UNITS: &[Unit] = &[Unit {
-    m: 1,
-    ..Unit::new("m")
-}];
+static UNITS: &[Unit] = &[
+    Unit {
+        m: 1,
+        ..Unit::new("m")
+    },
+    Unit {
+        rad: 1,
+        ..Unit::new("rad")
+    },
+];
 
 const LOG_TABLES: &str = "logTables";
 
@@ -638,6 +662,8 @@ impl Model for ControllerFmu {
             vr::RECOVERY_R => c.recovery_r,
             vr::RECOVERY_W => c.recovery_w,
             vr::RECOVERY_W_DISTANCE => c.recovery_w_distance,
+            vr::RECOVERY_R_ANGLE => c.recovery_r_angle,
+            vr::RECOVERY_U => c.recovery_u,
             _ => match learner_param(r) {
                 Some((i, 0)) => c.learners[i].lambda,
                 Some((i, 1)) => c.learners[i].gamma,
@@ -700,6 +726,14 @@ impl Model for ControllerFmu {
                 return Err(format!("recovery_w_distance must be ≥ 0, not {v}"))
             }
             vr::RECOVERY_W_DISTANCE => c.recovery_w_distance = v,
+            vr::RECOVERY_R_ANGLE if !(v >= 0.0 && v.is_finite()) => {
+                return Err(format!("recovery_r_angle must be ≥ 0, not {v}"))
+            }
+            vr::RECOVERY_R_ANGLE => c.recovery_r_angle = v,
+            vr::RECOVERY_U => {
+                unit_range("recovery_u", v)?;
+                c.recovery_u = v;
+            }
             _ => {
                 let Some((i, k)) = learner_param(r) else {
                     return Err(format!("value reference {r} is not a settable Real"));
