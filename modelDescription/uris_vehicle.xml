@@ -215,7 +215,7 @@
       <Boolean/>
     </ScalarVariable>
     <!-- 30 -->
-    <ScalarVariable name="collisions" valueReference="41" description="Number of contacts so far (each counts once)" causality="output" variability="discrete">
+    <ScalarVariable name="collisions" valueReference="41" description="Number of collisions so far: new contacts with a wall, the bottom or an obstacle (the water surface is not a collision)" causality="output" variability="discrete">
       <Integer/>
     </ScalarVariable>
     <!-- 31 -->

@@ -20,9 +20,10 @@
 //! out of range, behind an obstacle, or the spin is being cancelled by a partially active
 //! obstacle avoidance that, between 4 m and 6 m from a wall, earns reward 0 whatever it does and
 //! may have learned to hold the opposite yaw rate. The behavior then also advances at the surge
-//! set-point `advance` while it keeps spinning, so the vehicle moves on and searches elsewhere
-//! (and an obstacle avoidance that stalls the spin is moved into its own reward zone, where it
-//! learns to steer). This search phase is ours; the paper's recovery only spins and heaves.
+//! set-point `advance` while it keeps spinning, and reverses the spin after every whole turn,
+//! so the vehicle moves on and searches elsewhere, and an obstacle avoidance that had learned to
+//! cancel one spin direction no longer holds it still. This search phase is ours; the paper's
+//! recovery only spins and heaves.
 //!
 //! Its activation is `1 − a_TF` (computed by the controller).
 
@@ -126,8 +127,13 @@ impl Recovery {
     /// Horizontal response `(u, r)`.
     #[must_use]
     pub fn horizontal(&self) -> [f64; 2] {
-        let u = if self.searching() { self.advance } else { 0.0 };
-        [u, self.yaw_rate * self.last_side]
+        if !self.searching() {
+            return [0.0, self.yaw_rate * self.last_side];
+        }
+        // Turn k ≥ 1 of the search: the spin direction alternates from turn to turn.
+        let k = (self.lost_for - 1) / self.turn;
+        let side = if k % 2 == 1 { -self.last_side } else { self.last_side };
+        [self.advance, self.yaw_rate * side]
     }
 
     /// Vertical response `w`: towards the last seen side while heaving, else hold depth.
@@ -233,6 +239,12 @@ mod tests {
             .collect();
         assert_eq!(&u[..13], &[0.0; 13]);
         assert_eq!(&u[13..], &[0.5; 3]);
+        // The first search turn (iterations 14..=26 of the loss) spins the other way, the next
+        // one (27..=39) the first way again.
+        assert_eq!(rec.horizontal(), [0.5, 1.0]);
+        (17..=26).for_each(|_| rec.observe(&Sensors::default()));
+        assert_eq!(rec.horizontal(), [0.5, 1.0]);
+        rec.observe(&Sensors::default());
         assert_eq!(rec.horizontal(), [0.5, -1.0]);
         // A sighting ends the search; the next loss starts with a spin in place again.
         rec.observe(&seen(2.0, 0.0));

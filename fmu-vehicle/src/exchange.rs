@@ -25,7 +25,7 @@
 
 use crate::dynamics::{derivatives, State};
 use crate::geometry::{Obstacle, V3};
-use crate::vehicle::{Vehicle, CONTACT_RELEASE};
+use crate::vehicle::{Vehicle, CONTACT_RELEASE, NOT_COLLISIONS};
 
 /// Number of event indicators.
 pub const N_EVENT_INDICATORS: usize = 15;
@@ -247,7 +247,9 @@ impl Vehicle {
             self.sliding |= 1 << bit;
             if self.contacts & (1 << bit) == 0 {
                 self.contacts |= 1 << bit;
-                self.collisions += 1;
+                if NOT_COLLISIONS & (1 << bit) == 0 {
+                    self.collisions += 1;
+                }
             }
             changed = true;
         }

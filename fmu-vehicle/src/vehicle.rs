@@ -15,6 +15,12 @@ use crate::thrusters::{VERT_PORT, VERT_STBD};
 /// A contact ends when the clearance grows beyond this (m); a new contact then counts again.
 pub const CONTACT_RELEASE: f64 = 0.01;
 
+/// Contact bits (as in `Vehicle::contacts`) that are not collisions: the water surface (bit 4).
+/// The vehicle is positively buoyant and rests there; touching the surface from below hits
+/// nothing, no sensor can see it (the sonars look horizontally and down) and no behavior is
+/// meant to avoid it. Walls, the bottom and obstacles are collisions.
+pub const NOT_COLLISIONS: u64 = 1 << 4;
+
 /// Simulation settings besides the physical parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VehicleConfig {
@@ -333,7 +339,7 @@ impl Vehicle {
         touch(3, hi.y - pos.y, V3::new(0.0, -1.0, 0.0), &mut pos);
         touch(4, pos.z - lo.z, V3::new(0.0, 0.0, 1.0), &mut pos);
         touch(5, hi.z - pos.z, V3::new(0.0, 0.0, -1.0), &mut pos);
-        self.collisions += (touching & !self.contacts).count_ones();
+        self.collisions += (touching & !self.contacts & !NOT_COLLISIONS).count_ones();
         self.contacts = touching;
         if let Some(v) = vel {
             s.x = pos.x;

@@ -300,7 +300,11 @@ fn rising_to_the_surface_rests_there() {
     let s = me.v.state();
     assert!((s.z - 0.25).abs() < 1e-9, "resting depth {}", s.z);
     assert!(s.w.abs() < 1e-12, "w = {}", s.w);
-    assert_eq!(me.v.collisions(), 1);
+    assert_eq!(
+        me.v.collisions(),
+        0,
+        "reaching the surface is a contact, not a collision"
+    );
 }
 
 #[test]

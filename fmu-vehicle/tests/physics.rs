@@ -115,7 +115,11 @@ fn without_thrust_the_vehicle_rises_and_stops_at_the_surface() {
         s.z
     );
     assert!(s.w.abs() < 1e-12, "still moving vertically: w = {}", s.w);
-    assert_eq!(v.collisions(), 1, "reaching the surface is one contact");
+    assert_eq!(
+        v.collisions(),
+        0,
+        "reaching the surface is a contact, not a collision"
+    );
 }
 
 /// Largest position difference between internal steps 0.01 s and 0.001 s over 100 s, with the

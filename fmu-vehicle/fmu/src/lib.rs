@@ -189,7 +189,7 @@ pub static VARIABLES: &[Variable] = &[
     Variable {
         ty: VarType::Integer,
         unit: None,
-        ..Variable::real("collisions", vr::COLLISIONS, Causality::Output, Discrete, "Number of contacts so far (each counts once)")
+        ..Variable::real("collisions", vr::COLLISIONS, Causality::Output, Discrete, "Number of collisions so far: new contacts with a wall, the bottom or an obstacle (the water surface is not a collision)")
     },
     Variable {
         ty: VarType::Integer,
