@@ -68,13 +68,21 @@ def test_fmu_declares_the_agreed_interface(slave_factory, vehicle_fmu):
     assert s.md.coSimulation.modelIdentifier == "uris_vehicle"
 
 
-def test_simulate_fmu_surge_setpoint_1_settles_at_half_a_metre_per_second(vehicle_fmu, tmp_path):
+@pytest.mark.parametrize("how", ["start_values", "input"])
+def test_simulate_fmu_surge_setpoint_1_settles_at_half_a_metre_per_second(vehicle_fmu, tmp_path, how):
+    start = {"scenario": str(open_water(tmp_path))}
+    signal = None
+    if how == "start_values":
+        start["u_setpoint"] = 1.0
+    else:
+        signal = np.array([(0.0, 1.0), (200.0, 1.0)], dtype=[("time", np.float64), ("u_setpoint", np.float64)])
     res = simulate_fmu(
         str(vehicle_fmu),
         stop_time=200.0,
         step_size=1.0,
         output_interval=1.0,
-        start_values={"u_setpoint": 1.0, "scenario": str(open_water(tmp_path))},
+        start_values=start,
+        input=signal,
         output=["u", "v", "x", "z", "collisions"],
     )
     t, u = res["time"], res["u"]
