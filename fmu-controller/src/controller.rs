@@ -5,7 +5,8 @@
 //!    action; if its control level `c_t` during the previous step was > 0 it updates its table
 //!    with rate `α c_t` (when `learning` is on) and the reward enters its average; if `c_t` was 0
 //!    it neither acted nor learns, and its traces are cleared; losing the target is a
-//!    terminal transition for the target-following learners (see [`crate::learners`]);
+//!    transition into the worst value for the target-following learners (see
+//!    [`crate::learners`]);
 //! 2. each learner chooses `a_{t+1}` (greedy with seeded random tie-breaking, optional ε);
 //! 3. target recovery updates its memory of where the target was seen;
 //! 4. the coordinator runs once per plane over (obstacle avoidance, target following, target
@@ -459,7 +460,10 @@ impl Controller {
                     l.stats.push_reward(obs.reward);
                     if !cfg.learning {
                     } else if obs.lost {
-                        l.q.update_terminal(p.state, p.action, obs.reward, p.control);
+                        // r + γ·V(lost), bootstrapped from the value of staying lost.
+                        let gamma = cfg.learners[i].gamma;
+                        let target = obs.reward + gamma * def.lost_value(gamma);
+                        l.q.update_terminal(p.state, p.action, target, p.control);
                     } else {
                         l.q.update(p.state, p.action, obs.reward, obs.state, p.control);
                     }
@@ -720,7 +724,7 @@ pub(crate) mod tests {
     }
 
     #[test]
-    fn losing_the_target_is_a_terminal_worst_reward() {
+    fn losing_the_target_is_the_worst_reward_for_ever() {
         let mut c = Controller::new(Config::default()).unwrap();
         let seen = Sensors {
             target_visible: true,
@@ -740,9 +744,10 @@ pub(crate) mod tests {
                     .filter(|(_, &u)| u)
                     .map(|(&q, _)| q)
                     .collect();
-            // e' = r + γ·0 − Q = −7: Q = α·c·(−7) with α = 0.1, c = 1.
+            // V(lost) = −7 / (1 − 0.3) = −10; e' = r + γ·V(lost) − Q = −7 − 3 − 0 = −10:
+            // Q = α·c·(−10) with α = 0.1, c = 1.
             assert_eq!(updated.len(), 1);
-            assert!((updated[0] - 0.1 * -7.0).abs() < 1e-15, "{updated:?}");
+            assert!((updated[0] - 0.1 * -10.0).abs() < 1e-14, "{updated:?}");
         }
         // Seen again: not terminal, rewarded by distance.
         let o = c.step(&Sensors {

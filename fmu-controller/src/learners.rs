@@ -16,9 +16,13 @@
 //!   horizontal plane, `√((X − 4)² + Y²)`; TF-v's critic is on `|Z|`;
 //! - when the target is not visible the camera gives no position (the inputs read 0): target
 //!   following's critic then gives its worst reward (−7, the target is beyond every threshold)
-//!   and the transition into "lost" is terminal for its learner (`V(x_{t+1}) = 0`, see
-//!   [`crate::qlambda::QLambda::update_terminal`]); its control level is 0 from then on, so it
-//!   neither acts nor learns until the target is seen again;
+//!   and the transition into "lost" ends the learner's experience: its control level is 0 from
+//!   then on, so it neither acts nor learns until the target is seen again. The update of that
+//!   transition bootstraps from the value of staying lost, the worst reward at every step,
+//!   `V(lost) = worst / (1 − γ)` ([`LearnerDef::lost_value`]; 0 for γ = 1, where the sum
+//!   diverges and the transition is taken as terminal). With `V(lost) = 0` instead, losing the
+//!   target (−7 once) was worth more than following it far away (−5 or −7 at every step:
+//!   −7.1 or −10 with γ = 0.3), and the learner was rewarded for letting the target go;
 //! - angles are coded in degrees; `yaw = atan2(Y, X)`, `pitch = atan2(Z, X)`;
 //! - an action index is mixed radix over the action variables in the order listed (u before
 //!   r), a state index likewise over the state variables (X before Y / yaw).
@@ -348,6 +352,17 @@ impl LearnerDef {
             Activation::TargetVisible => f64::from(u8::from(s.target_visible)),
         };
         (state, quantity, activation)
+    }
+
+    /// The value of the "percept lost" state for discount `gamma`: the critic's worst reward at
+    /// every step, `worst / (1 − γ)`; 0 when `γ ≥ 1` (then losing is terminal).
+    #[must_use]
+    pub fn lost_value(&self, gamma: f64) -> f64 {
+        if gamma < 1.0 {
+            self.critic.worst() / (1.0 - gamma)
+        } else {
+            0.0
+        }
     }
 
     /// State index, reward and activation of the sensors.
