@@ -132,7 +132,11 @@ impl Recovery {
         }
         // Turn k ≥ 1 of the search: the spin direction alternates from turn to turn.
         let k = (self.lost_for - 1) / self.turn;
-        let side = if k % 2 == 1 { -self.last_side } else { self.last_side };
+        let side = if k % 2 == 1 {
+            -self.last_side
+        } else {
+            self.last_side
+        };
         [self.advance, self.yaw_rate * side]
     }
 
