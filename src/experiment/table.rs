@@ -308,7 +308,7 @@ impl Table3 {
         }
         s.push_str(&format!(
             "\nMission over the last {} iterations of each episode (mean ± sd over the episodes; \
-             collisions count new contacts with a wall, the bottom, an obstacle or the surface; \
+             collisions count new contacts with a wall, the bottom or an obstacle, not the surface; \
              distance of the target from the desired position (4, 0, 0) m while in view):\n\n",
             self.convergence_window
         ));
