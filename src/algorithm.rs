@@ -886,7 +886,8 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
             .fed_inputs()
             .map(|n| format!("input {n} is not connected"))
             .collect();
-        plan.warnings.retain(|w| !fed.iter().any(|p| w.starts_with(p.as_str())));
+        plan.warnings
+            .retain(|w| !fed.iter().any(|p| w.starts_with(p.as_str())));
     }
     if cfg.verbosity >= Verbosity::Warning {
         for w in &plan.warnings {

@@ -34,5 +34,7 @@ pub mod record;
 pub mod system;
 pub mod value;
 
-pub use algorithm::{run_system, Algorithm, EpisodeResult, RunConfig, RunResult, Schedule, SystemSource};
+pub use algorithm::{
+    run_system, Algorithm, EpisodeResult, RunConfig, RunResult, Schedule, SystemSource,
+};
 pub use error::{Error, ImportError, Result, SystemError};

@@ -10,7 +10,11 @@ use uris::import::{Fmu, Verbosity};
 use uris::system::ParamOverride;
 
 #[derive(Parser)]
-#[command(name = "uris", version, about = "FMI 2.0 co-simulation master and the URIS AUV mission")]
+#[command(
+    name = "uris",
+    version,
+    about = "FMI 2.0 co-simulation master and the URIS AUV mission"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Cmd,
@@ -116,7 +120,12 @@ struct ExperimentArgs {
     #[arg(long, default_value_t = 1)]
     seed: i32,
     /// Coordinators to compare, comma separated
-    #[arg(long, value_enum, value_delimiter = ',', default_value = "hybrid,competitive")]
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "hybrid,competitive"
+    )]
     coordinators: Vec<CoordinationArg>,
     /// Convergence window and block length of the mission indexes, in iterations
     #[arg(long, default_value_t = 10_000)]
@@ -156,7 +165,8 @@ fn experiment(a: ExperimentArgs) -> uris::Result<()> {
     cfg.coordinators.dedup();
     cfg.report.metrics.window = a.window;
     cfg.report.metrics.block = a.window;
-    cfg.validate().map_err(|e| uris::Error::Config(e.to_string()))?;
+    cfg.validate()
+        .map_err(|e| uris::Error::Config(e.to_string()))?;
     cfg.fmu_dir = match a.fmu_dir {
         Some(d) => d,
         None => {
@@ -171,7 +181,10 @@ fn experiment(a: ExperimentArgs) -> uris::Result<()> {
     };
     let started = std::time::Instant::now();
     let summary = experiment::run(&cfg).map_err(|e| uris::Error::Other(e.to_string()))?;
-    print!("{}", experiment::summary_text(&summary, started.elapsed().as_secs_f64()));
+    print!(
+        "{}",
+        experiment::summary_text(&summary, started.elapsed().as_secs_f64())
+    );
     println!("results in {}", cfg.output.display());
     Ok(())
 }
@@ -181,9 +194,7 @@ enum Cmd {
     /// Run a system of FMUs
     Run(RunArgs),
     /// Show what an FMU declares: identity, capabilities, variables
-    Info {
-        fmu: PathBuf,
-    },
+    Info { fmu: PathBuf },
     /// Build uris_vehicle and uris_controller in release mode and write their .fmu archives
     Pack {
         /// Output directory (default: target/fmu)
@@ -232,7 +243,9 @@ fn coordination(c: CoordinationArg) -> i32 {
 
 fn run_config(a: RunArgs) -> RunConfig {
     RunConfig {
-        system: a.system.map_or(SystemSource::DefaultUris, SystemSource::Path),
+        system: a
+            .system
+            .map_or(SystemSource::DefaultUris, SystemSource::Path),
         fmu_dirs: a.fmu_dir,
         start_time: a.start_time,
         stop_time: a.stop_time,
