@@ -2,31 +2,7 @@
 
 use std::fmt::Write as _;
 
-use fmi2::{Causality, Variability};
-
 use crate::import::Fmu;
-use crate::value::type_name;
-
-fn causality(c: Causality) -> &'static str {
-    match c {
-        Causality::Parameter => "parameter",
-        Causality::CalculatedParameter => "calculatedParameter",
-        Causality::Input => "input",
-        Causality::Output => "output",
-        Causality::Local => "local",
-        Causality::Independent => "independent",
-    }
-}
-
-fn variability(v: Variability) -> &'static str {
-    match v {
-        Variability::Constant => "constant",
-        Variability::Fixed => "fixed",
-        Variability::Tunable => "tunable",
-        Variability::Discrete => "discrete",
-        Variability::Continuous => "continuous",
-    }
-}
 
 /// Identity, capabilities, default experiment, log categories and the variable table.
 #[must_use]
@@ -120,7 +96,7 @@ pub fn describe(fmu: &Fmu) -> String {
         let ty = if v.is_enumeration {
             "Enum"
         } else {
-            type_name(v.ty)
+            v.ty.name()
         };
         let _ = writeln!(
             s,
@@ -128,8 +104,8 @@ pub fn describe(fmu: &Fmu) -> String {
             v.name,
             v.value_reference,
             ty,
-            causality(v.causality),
-            variability(v.variability),
+            v.causality.name(),
+            v.variability.name(),
             start,
             v.unit.as_deref().unwrap_or(""),
             v.description

@@ -66,14 +66,3 @@ impl fmt::Display for Value {
         }
     }
 }
-
-/// Lower-case FMI name of a type, for messages.
-#[must_use]
-pub fn type_name(ty: VarType) -> &'static str {
-    match ty {
-        VarType::Real => "Real",
-        VarType::Integer => "Integer",
-        VarType::Boolean => "Boolean",
-        VarType::String => "String",
-    }
-}

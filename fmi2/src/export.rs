@@ -776,8 +776,8 @@ fn check_set<M: Model>(inst: &Instance<M>, ty: VarType, vr: ValueReference) -> R
         Err(format!(
             "variable {} (vr {vr}, causality {}, variability {}) cannot be set in state {:?}",
             v.name,
-            crate::schema::causality_name(v.causality),
-            crate::schema::variability_name(v.variability),
+            v.causality.name(),
+            v.variability.name(),
             inst.glue.phase
         ))
     }

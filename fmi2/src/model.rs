@@ -45,6 +45,50 @@ pub enum Initial {
     Calculated,
 }
 
+/// The standard's spelling of each enumeration value (`modelDescription.xml` attribute values and
+/// element names), in both directions.
+macro_rules! fmi_names {
+    ($ty:ident { $($v:ident => $s:literal),* $(,)? }) => {
+        impl $ty {
+            /// Every value, in the standard's order.
+            pub const ALL: &'static [Self] = &[$(Self::$v),*];
+            /// The standard's spelling.
+            #[must_use]
+            pub const fn name(self) -> &'static str {
+                match self {
+                    $(Self::$v => $s),*
+                }
+            }
+            /// Parses the standard's spelling.
+            #[must_use]
+            pub fn from_name(s: &str) -> Option<Self> {
+                match s {
+                    $($s => Some(Self::$v),)*
+                    _ => None,
+                }
+            }
+        }
+    };
+}
+
+fmi_names!(VarType { Real => "Real", Integer => "Integer", Boolean => "Boolean", String => "String" });
+fmi_names!(Causality {
+    Parameter => "parameter",
+    CalculatedParameter => "calculatedParameter",
+    Input => "input",
+    Output => "output",
+    Local => "local",
+    Independent => "independent",
+});
+fmi_names!(Variability {
+    Constant => "constant",
+    Fixed => "fixed",
+    Tunable => "tunable",
+    Discrete => "discrete",
+    Continuous => "continuous",
+});
+fmi_names!(Initial { Exact => "exact", Approx => "approx", Calculated => "calculated" });
+
 /// Start value; its kind must match the variable's [`VarType`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Start {

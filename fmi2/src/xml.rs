@@ -5,10 +5,7 @@ use std::collections::{HashMap, HashSet};
 use std::fmt::Write as _;
 
 use crate::model::{Causality, Initial, ModelInfo, Start, VarType, Variable};
-use crate::schema::{
-    causality_name, effective_initial, initial_allowed, initial_name, initial_rule,
-    variability_name,
-};
+use crate::schema::{effective_initial, initial_allowed, initial_rule};
 
 /// The tool name written into `generationTool`.
 pub const GENERATION_TOOL: &str = "uris fmi2";
@@ -166,13 +163,13 @@ pub fn model_description(info: &ModelInfo) -> String {
         if !v.description.is_empty() {
             attr(&mut x, "description", v.description);
         }
-        attr(&mut x, "causality", causality_name(v.causality));
-        attr(&mut x, "variability", variability_name(v.variability));
+        attr(&mut x, "causality", v.causality.name());
+        attr(&mut x, "variability", v.variability.name());
         if let Some(initial) = v.initial {
-            attr(&mut x, "initial", initial_name(initial));
+            attr(&mut x, "initial", initial.name());
         }
         x.push_str(">\n      <");
-        x.push_str(type_name(v.ty));
+        x.push_str(v.ty.name());
         match v.ty {
             VarType::Real => {
                 if let Some(unit) = v.unit {
@@ -305,10 +302,10 @@ pub fn guid(info: &ModelInfo) -> String {
     for v in info.variables {
         h.field(v.name.as_bytes());
         h.field(&v.vr.to_le_bytes());
-        h.field(type_name(v.ty).as_bytes());
-        h.field(causality_name(v.causality).as_bytes());
-        h.field(variability_name(v.variability).as_bytes());
-        h.field(v.initial.map_or("", initial_name).as_bytes());
+        h.field(v.ty.name().as_bytes());
+        h.field(v.causality.name().as_bytes());
+        h.field(v.variability.name().as_bytes());
+        h.field(v.initial.map_or("", Initial::name).as_bytes());
         match v.start {
             Start::None => h.field(b"-"),
             Start::Real(s) => h.field(&s.to_bits().to_le_bytes()),
@@ -400,7 +397,7 @@ pub fn validate(info: &ModelInfo) -> Result<(), String> {
         if !refs.insert((v.ty, v.vr)) {
             err(format!(
                 "duplicate value reference for type {}",
-                type_name(v.ty)
+                v.ty.name()
             ));
         }
         let kind_ok = matches!(
@@ -415,7 +412,7 @@ pub fn validate(info: &ModelInfo) -> Result<(), String> {
             err(format!(
                 "start value {:?} does not match type {}",
                 v.start,
-                type_name(v.ty)
+                v.ty.name()
             ));
         }
         if let Start::Real(s) = v.start {
@@ -429,17 +426,17 @@ pub fn validate(info: &ModelInfo) -> Result<(), String> {
         match initial_rule(v.causality, v.variability) {
             None => err(format!(
                 "causality {} with variability {} is not allowed",
-                causality_name(v.causality),
-                variability_name(v.variability)
+                v.causality.name(),
+                v.variability.name()
             )),
             Some(rule) => {
                 if let Some(initial) = v.initial {
                     if !initial_allowed(rule, initial) {
                         err(format!(
                             "initial={} is not allowed for causality {} with variability {}",
-                            initial_name(initial),
-                            causality_name(v.causality),
-                            variability_name(v.variability)
+                            initial.name(),
+                            v.causality.name(),
+                            v.variability.name()
                         ));
                     }
                 }
@@ -481,7 +478,7 @@ pub fn validate(info: &ModelInfo) -> Result<(), String> {
             }
             VarType::Boolean | VarType::String => {
                 if v.min.is_some() || v.max.is_some() || v.nominal.is_some() {
-                    err(format!("min/max/nominal on a {}", type_name(v.ty)));
+                    err(format!("min/max/nominal on a {}", v.ty.name()));
                 }
             }
         }
@@ -567,15 +564,6 @@ fn real_index_by_vr(info: &ModelInfo) -> HashMap<u32, usize> {
         .filter(|(_, v)| v.ty == VarType::Real)
         .map(|(i, v)| (v.vr, i + 1))
         .collect()
-}
-
-fn type_name(t: VarType) -> &'static str {
-    match t {
-        VarType::Real => "Real",
-        VarType::Integer => "Integer",
-        VarType::Boolean => "Boolean",
-        VarType::String => "String",
-    }
 }
 
 /// An f64 as `xs:double`: Rust's shortest round-trip form, with the schema's spelling of the

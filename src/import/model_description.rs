@@ -140,36 +140,18 @@ fn parse_f64(a: &HashMap<String, String>, key: &str, what: &str) -> Result<Optio
 }
 
 fn causality(s: Option<&str>, what: &str) -> Result<Causality, String> {
-    Ok(match s.unwrap_or("local") {
-        "parameter" => Causality::Parameter,
-        "calculatedParameter" => Causality::CalculatedParameter,
-        "input" => Causality::Input,
-        "output" => Causality::Output,
-        "local" => Causality::Local,
-        "independent" => Causality::Independent,
-        other => return Err(format!("{what}: unknown causality {other:?}")),
-    })
+    let s = s.unwrap_or("local");
+    Causality::from_name(s).ok_or_else(|| format!("{what}: unknown causality {s:?}"))
 }
 
 fn variability(s: Option<&str>, what: &str) -> Result<Variability, String> {
-    Ok(match s.unwrap_or("continuous") {
-        "constant" => Variability::Constant,
-        "fixed" => Variability::Fixed,
-        "tunable" => Variability::Tunable,
-        "discrete" => Variability::Discrete,
-        "continuous" => Variability::Continuous,
-        other => return Err(format!("{what}: unknown variability {other:?}")),
-    })
+    let s = s.unwrap_or("continuous");
+    Variability::from_name(s).ok_or_else(|| format!("{what}: unknown variability {s:?}"))
 }
 
 fn initial(s: Option<&str>, what: &str) -> Result<Option<Initial>, String> {
-    Ok(match s {
-        None => None,
-        Some("exact") => Some(Initial::Exact),
-        Some("approx") => Some(Initial::Approx),
-        Some("calculated") => Some(Initial::Calculated),
-        Some(other) => return Err(format!("{what}: unknown initial {other:?}")),
-    })
+    s.map(|s| Initial::from_name(s).ok_or_else(|| format!("{what}: unknown initial {s:?}")))
+        .transpose()
 }
 
 struct PendingVar {

@@ -13,7 +13,7 @@ use tempfile::TempDir;
 
 use crate::error::{Error, SystemError};
 use crate::import::Fmu;
-use crate::value::{type_name, Value};
+use crate::value::Value;
 pub use ssd::{ComponentDecl, Connection, Endpoint, Experiment, SystemDescription};
 
 /// The URIS system (controller and vehicle, all connections, default parameters), compiled in.
@@ -288,8 +288,8 @@ pub fn bind(
                         context: format!("connector {}.{}", comp.name, con.name),
                         what: format!(
                             "declared {} but the FMU variable is {}",
-                            type_name(ty),
-                            type_name(var.ty)
+                            ty.name(),
+                            var.ty.name()
                         ),
                     });
                 }
@@ -326,9 +326,9 @@ pub fn bind(
                 what: format!(
                     "{} is {} but {} is {}",
                     c.from,
-                    type_name(s.ty),
+                    s.ty.name(),
                     c.to,
-                    type_name(d.ty)
+                    d.ty.name()
                 ),
             });
         }
@@ -355,8 +355,8 @@ pub fn bind(
                     context: context.to_owned(),
                     what: format!(
                         "value {value} is {} but the FMU variable is {}",
-                        type_name(value.ty()),
-                        type_name(var.ty)
+                        value.ty().name(),
+                        var.ty.name()
                     ),
                 });
             }
