@@ -13,8 +13,9 @@
 //! is visible. Everything else is the controller's: target recovery
 //! ([`fmu_controller::recovery::Recovery`], default configuration) with activation 1 − a_TF, and
 //! the hybrid coordinator node(OA, node(pilot, recovery)) in each plane. Three set-ups, each one
-//! episode of 100,000 iterations of 1 s on the default scenario, seed 1, in-process against the
-//! pure libraries (controller on the sensors at t, then the vehicle over [t, t + 1]):
+//! episode of 100,000 iterations of 1 s on the default scenario (seed 1 by default), in-process
+//! against the pure libraries (controller on the sensors at t, then the vehicle over
+//! [t, t + 1]):
 //!
 //! - `pilot + recovery`: no obstacle avoidance at all;
 //! - `pilot + recovery + learned OA`: the two obstacle-avoidance Q(λ) learners exactly as in the
@@ -24,7 +25,8 @@
 //! For each it prints the share of iterations with the target in view (whole episode and last
 //! 10,000) and the collisions (whole episode and last 10,000).
 //!
-//! `cargo run --release --example pilot_baseline [iterations]`
+//! `cargo run --release --example pilot_baseline [iterations] [seed]` (defaults 100000 and 1;
+//! the experiment gives its hybrid episode k seed k).
 
 use std::sync::Arc;
 
@@ -44,7 +46,6 @@ const K_U: f64 = 0.5;
 const K_W: f64 = 0.5;
 /// The final window (iterations) of the mission goal.
 const WINDOW: usize = 10_000;
-const SEED: i32 = 1;
 
 /// The pilot's set-points `(u, r)` and `w` for a visible target at body-frame `t`.
 fn pilot(t: [f64; 3]) -> ([f64; 2], f64) {
@@ -130,17 +131,17 @@ fn to_sensors(v: &Vehicle) -> Sensors {
     }
 }
 
-fn run(setup: Setup, steps: usize) -> Result<Figures, String> {
+fn run(setup: Setup, steps: usize, seed: i32) -> Result<Figures, String> {
     let mut vehicle = Vehicle::new(
         VehicleConfig {
-            seed: SEED,
+            seed,
             ..VehicleConfig::default()
         },
         Arc::clone(&Scenario::default_shared()),
         0.0,
     )?;
     let cfg = Config {
-        seed: SEED as u64,
+        seed: u64::try_from(seed).map_err(|_| format!("seed must be ≥ 0, not {seed}"))?,
         ..Config::default()
     };
     let mut controller = Controller::new(cfg).map_err(|e| e.to_string())?;
@@ -250,9 +251,15 @@ fn main() -> Result<(), String> {
             .map_err(|e| format!("iterations must be a whole number: {e}"))?,
         None => 100_000,
     };
+    let seed: i32 = match std::env::args().nth(2) {
+        Some(a) => a
+            .parse()
+            .map_err(|e| format!("seed must be an integer: {e}"))?,
+        None => 1,
+    };
     let window = WINDOW.min(steps);
     println!(
-        "default scenario, seed {SEED}, {steps} iterations of 1 s; pilot gains K_R = {K_R}/rad, \
+        "default scenario, seed {seed}, {steps} iterations of 1 s; pilot gains K_R = {K_R}/rad, \
          K_U = {K_U}/m, K_W = {K_W}/m"
     );
     println!(
@@ -264,7 +271,7 @@ fn main() -> Result<(), String> {
         format!("collisions (last {window})")
     );
     for setup in [Setup::PilotRecovery, Setup::PilotRecoveryOa, Setup::Learned] {
-        let f = run(setup, steps)?;
+        let f = run(setup, steps, seed)?;
         println!(
             "{:<32} {:>13.1}% {:>21.1}% {:>11} {:>20}",
             setup.name(),
