@@ -172,6 +172,6 @@ fn recovery_spins_towards_the_side_the_target_was_last_seen() {
         assert!(right <= 2, "side {side}: {right} iterations");
         // Spinning the other way round needs most of a turn: the test can tell the two apart.
         let wrong = recovery_iterations(side * 50.0, -side);
-        assert!(wrong.map_or(true, |k| k >= 6), "side {side}: {wrong:?}");
+        assert!(wrong.is_none_or(|k| k >= 6), "side {side}: {wrong:?}");
     }
 }

@@ -494,8 +494,8 @@ pub(crate) mod tests {
                 }
             }
         }
-        for j in 0..4 {
-            let (reward, avg, share, cl) = (&cols[j][0], &cols[j][1], &cols[j][2], &cols[j][3]);
+        for (j, col) in cols.iter().enumerate() {
+            let (reward, avg, share, cl) = (&col[0], &col[1], &col[2], &col[3]);
             let mask = reward_mask(cl);
             let active: Vec<f64> = (0..n).filter(|i| mask[*i]).map(|i| reward[i]).collect();
             assert!(
