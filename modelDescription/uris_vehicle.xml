@@ -2,12 +2,12 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="uris_vehicle"
-  guid="{d33e0855-7e73-566a-078a-7aa0798b4678}"
+  guid="{3371cbe4-8131-d7ac-0625-33bc667eb66c}"
   description="URIS AUV: 4-DOF dynamics, thrusters, onboard velocity controller, pool with obstacles and a moving target, 7 sonars and a tracking camera with seeded noise"
   version="0.1.0"
   generationTool="uris fmi2"
   variableNamingConvention="flat"
-  numberOfEventIndicators="15">
+  numberOfEventIndicators="19">
 
   <ModelExchange
     modelIdentifier="uris_vehicle"

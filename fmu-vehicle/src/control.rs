@@ -7,7 +7,7 @@
 //! the achievable force corresponds to, with time constant `aw_tau`. Sway is not actuated.
 
 use crate::params::Coefficients;
-use crate::thrusters::{saturate, thrust_for_force, PORT, STBD, VERT_PORT, VERT_STBD};
+use crate::thrusters::{saturate, thrust_for_force, Band, PORT, STBD, VERT_PORT, VERT_STBD};
 
 /// Normalized velocity set-points, each in [−1, 1] (values outside are clamped).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -24,16 +24,28 @@ pub struct Setpoints {
 /// thruster, and the integrator rates.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ControlOutput {
-    /// `thrust_of_command(command_i)` (N), indexed by `thrusters::PORT` etc.
+    /// `thrust_of_command(command_i)` (N), indexed by `thrusters::PORT` etc.; with held
+    /// dead-zone bands, the thrust on each band's branch of the map.
     pub thrust_targets: [f64; 4],
+    /// The force the controller wants of each thruster before the thrust map (N).
+    pub wanted: [f64; 4],
     /// Time derivative of the integrators (surge, heave, yaw).
     pub integrator_rates: [f64; 3],
 }
 
-/// The controller law; `nu` = (u, v, w, r), `integ` = the three integrator states.
+/// The controller law; `nu` = (u, v, w, r), `integ` = the three integrator states. `held`:
+/// `None` puts each wanted force through the thrust map with its dead zone (Co-Simulation, the
+/// continuous-time model); `Some(bands)` keeps each thruster on the branch of its band, a
+/// discrete mode that Model Exchange changes only at events.
 #[must_use]
 #[inline]
-pub fn control(c: &Coefficients, sp: &Setpoints, nu: [f64; 4], integ: [f64; 3]) -> ControlOutput {
+pub fn control(
+    c: &Coefficients,
+    sp: &Setpoints,
+    nu: [f64; 4],
+    integ: [f64; 3],
+    held: Option<&[Band; 4]>,
+) -> ControlOutput {
     let p = &c.p;
     let u_d = p.u_max * sp.u.clamp(-1.0, 1.0);
     let w_d = p.w_max * sp.w.clamp(-1.0, 1.0);
@@ -58,7 +70,10 @@ pub fn control(c: &Coefficients, sp: &Setpoints, nu: [f64; 4], integ: [f64; 3]) 
     let mut thrust_targets = [0.0; 4];
     let mut achieved = [0.0; 4];
     for i in 0..4 {
-        thrust_targets[i] = thrust_for_force(p, wanted[i]);
+        thrust_targets[i] = match held {
+            None => thrust_for_force(p, wanted[i]),
+            Some(bands) => bands[i].thrust(p, wanted[i]),
+        };
         achieved[i] = saturate(p, wanted[i]);
     }
     let f_u_sat = achieved[PORT] + achieved[STBD];
@@ -67,6 +82,7 @@ pub fn control(c: &Coefficients, sp: &Setpoints, nu: [f64; 4], integ: [f64; 3]) 
 
     ControlOutput {
         thrust_targets,
+        wanted,
         integrator_rates: [
             e_u + (f_u_sat - f_u) * c.aw_gain[0],
             e_w + (f_w_sat - f_w) * c.aw_gain[1],

@@ -12,7 +12,9 @@
 //!   g = (0, 0, B − W, 0)   (restoring term on the left-hand side: the net weight W − B acts
 //!                           along +z, so a positive margin B − W makes the vehicle rise)
 //!   τ = (T_port + T_stbd, 0, T_vert_port + T_vert_stbd, a·(T_port − T_stbd))
-//! Ṫ_i = (T(c_i) − T_i) / τ_T          (first-order thrust lag, T(c) the dead-zone map)
+//! Ṫ_i = (T(c_i) − T_i) / τ_T          (first-order thrust lag, T(c) the dead-zone map; under
+//!                                      Model Exchange the dead-zone band of each c_i is held
+//!                                      between events)
 //! İ   = controller integrator rates   (see `control`)
 //! ```
 //!
@@ -22,7 +24,7 @@
 
 use crate::control::{control, Setpoints};
 use crate::params::{Coefficients, VehicleParams};
-use crate::thrusters::{thrust_of_command, PORT, STBD, VERT_PORT, VERT_STBD};
+use crate::thrusters::{thrust_of_command, Band, PORT, STBD, VERT_PORT, VERT_STBD};
 
 /// Number of continuous states.
 pub const N_STATES: usize = 15;
@@ -144,13 +146,19 @@ pub fn body_acceleration(c: &Coefficients, nu: [f64; 4], tau: [f64; 4]) -> [f64;
 
 /// The time derivative of the full state. Pure, allocation-free; time does not appear.
 /// `c` holds the parameters with their derived values ([`Coefficients::new`]).
+///
+/// `held`: the thrusters' dead-zone bands. `None` (Co-Simulation) takes each from the command
+/// of the moment, so the thrust target jumps by `T·dz²` where a command crosses the dead zone's
+/// edge; `Some` (Model Exchange) keeps the given bands, which `exchange` changes at state events,
+/// so that the right-hand side is smooth between events. Direct commands (`Drive::Commands`)
+/// are constant between events and ignore `held`.
 #[must_use]
 #[inline]
-pub fn derivatives(c: &Coefficients, s: &State, drive: &Drive) -> State {
+pub fn derivatives(c: &Coefficients, s: &State, drive: &Drive, held: Option<&[Band; 4]>) -> State {
     let p: &VehicleParams = &c.p;
     let (targets, integ_rates) = match drive {
         Drive::Setpoints(sp) => {
-            let out = control(c, sp, s.nu(), s.integ);
+            let out = control(c, sp, s.nu(), s.integ, held);
             (out.thrust_targets, out.integrator_rates)
         }
         Drive::Commands(cmd) => (cmd.map(|x| thrust_of_command(p, x)), [0.0; 3]),

@@ -17,18 +17,32 @@
 //!   the surface on its own.
 //! * **Time events** at t0 + k·sensor_period: the sensors are sampled (same noise sequence as
 //!   CS for the same seed).
+//! * **Thruster dead zones**: the thrust target of a thruster jumps by `T·dz²` where its command
+//!   crosses ±dead_zone. CS takes the band (reverse / inside / forward) from the command of the
+//!   moment; here each thruster's band is a discrete mode held between events, the derivatives
+//!   stay on the band's branch of the thrust map (smooth), and a state event fires when the
+//!   wanted force leaves the band (command ±dead_zone ⇔ force `T_fwd·dz²` or `−T_rev·dz²`).
+//!   `event_update` then takes the band from the command, as CS does at every evaluation.
+//!   Without this, a set-point of 0 after motion (the PI controller's force hovering at the
+//!   edge) made CVode shrink its step at every jump until it gave up.
 //!
-//! Indicators (15, positive = nothing happening): 0–5 the pool faces (entry clearance, or the
+//! Indicators (19, positive = nothing happening): 0–5 the pool faces (entry clearance, or the
 //! exit margin while sliding), 6 the smallest clearance to a non-sliding obstacle, 7 the exit
 //! margin of a sliding obstacle, 8–13 and 14 the release margins `release − clearance` of the
-//! faces and the obstacles still in contact.
+//! faces and the obstacles still in contact, 15–18 the margin (N) of each thruster's wanted
+//! force to the edges of its held band (port, starboard, vertical port, vertical starboard).
 
-use crate::dynamics::{derivatives, State};
+use crate::control::control;
+use crate::dynamics::{derivatives, Drive, State};
 use crate::geometry::{Obstacle, V3};
+use crate::thrusters::Band;
 use crate::vehicle::{Vehicle, CONTACT_RELEASE, NOT_COLLISIONS};
 
 /// Number of event indicators.
-pub const N_EVENT_INDICATORS: usize = 15;
+pub const N_EVENT_INDICATORS: usize = 19;
+/// Index of the first thruster band indicator (one per thruster follows); the ones before are
+/// the contacts'.
+pub const BAND_INDICATORS: usize = 15;
 
 /// Clearance below which an entry event puts the vehicle on the surface (m).
 const ENTRY_TOLERANCE: f64 = 1e-6;
@@ -131,11 +145,58 @@ impl Vehicle {
         self.time = t;
     }
 
-    /// The derivative of the continuous state under the current contact modes.
+    /// The free derivative (no contact constraint) with the held thruster bands.
+    fn free_derivatives(&self) -> State {
+        derivatives(
+            &self.coefficients,
+            &self.state,
+            &self.drive,
+            Some(&self.bands),
+        )
+    }
+
+    /// The force the onboard controller wants of each thruster now; `None` when the thrusters
+    /// are commanded directly (constant commands: their bands cannot change between events).
+    fn wanted_forces(&self) -> Option<[f64; 4]> {
+        match &self.drive {
+            Drive::Setpoints(sp) => {
+                let s = &self.state;
+                Some(control(&self.coefficients, sp, s.nu(), s.integ, None).wanted)
+            }
+            Drive::Commands(_) => None,
+        }
+    }
+
+    /// The dead-zone band each thruster's command is in now (what CS uses at this state).
+    fn current_bands(&self) -> Option<[Band; 4]> {
+        let p = &self.config.params;
+        self.wanted_forces()
+            .map(|f| f.map(|f| Band::of_force(p, f)))
+    }
+
+    /// Takes the held dead-zone bands from the commands of the current state and drive (Model
+    /// Exchange: at initialization and at events). Returns how many bands changed.
+    pub fn update_bands(&mut self) -> usize {
+        let Some(now) = self.current_bands() else {
+            return 0;
+        };
+        let changed = now.iter().zip(&self.bands).filter(|(a, b)| a != b).count();
+        self.bands = now;
+        changed
+    }
+
+    /// The held dead-zone bands (Model Exchange).
+    #[must_use]
+    pub fn bands(&self) -> [Band; 4] {
+        self.bands
+    }
+
+    /// The derivative of the continuous state under the current contact modes and the held
+    /// thruster bands.
     #[must_use]
     pub fn me_derivatives(&self) -> State {
         let s = &self.state;
-        let mut d = derivatives(&self.coefficients, s, &self.drive);
+        let mut d = self.free_derivatives();
         if self.sliding == 0 {
             return d;
         }
@@ -172,10 +233,7 @@ impl Vehicle {
     /// The event indicators (see the module documentation); `z` has [`N_EVENT_INDICATORS`].
     pub fn event_indicators(&self, z: &mut [f64]) {
         let pos = self.position();
-        let free = Self::motion(
-            &self.state,
-            &derivatives(&self.coefficients, &self.state, &self.drive),
-        );
+        let free = Self::motion(&self.state, &self.free_derivatives());
         let n_obstacles = self.scenario.obstacles.len();
         z.iter_mut().for_each(|v| *v = 1.0);
         for k in 0..6 {
@@ -207,6 +265,12 @@ impl Vehicle {
                 z[i] = v;
             }
         }
+        if let Some(wanted) = self.wanted_forces() {
+            let p = &self.config.params;
+            for i in 0..4 {
+                z[BAND_INDICATORS + i] = self.bands[i].margin(p, wanted[i]);
+            }
+        }
     }
 
     /// Handles the events due at the current time: contact entries and exits, releases, and
@@ -225,10 +289,7 @@ impl Vehicle {
                 continue;
             }
             if surf.clearance >= 0.0 {
-                let free = Self::motion(
-                    &self.state,
-                    &derivatives(&self.coefficients, &self.state, &self.drive),
-                );
+                let free = Self::motion(&self.state, &self.free_derivatives());
                 if free.vel.dot(&surf.normal) >= 0.0 && self.exit_margin(&surf, &free) <= 0.0 {
                     continue;
                 }
@@ -255,10 +316,7 @@ impl Vehicle {
         }
         // Exits: the free dynamics take the vehicle off the surface.
         let pos = self.position();
-        let free = Self::motion(
-            &self.state,
-            &derivatives(&self.coefficients, &self.state, &self.drive),
-        );
+        let free = Self::motion(&self.state, &self.free_derivatives());
         for bit in bits(self.sliding) {
             if self.exit_margin(&self.surface(bit, &pos), &free) <= 0.0 {
                 self.sliding &= !(1 << bit);
@@ -270,6 +328,8 @@ impl Vehicle {
                 self.contacts &= !(1 << bit);
             }
         }
+        // The thruster bands of the (possibly repaired) state and the set-points now in force.
+        self.update_bands();
         // The sensor sample due now (at most one; later ones are time events of their own).
         let period = self.config.sensor_period;
         let eps = 1e-9 * self.time.abs().max(1.0);
@@ -280,6 +340,15 @@ impl Vehicle {
             self.next_sample = elapsed + 1;
         }
         (changed, self.t0 + self.next_sample as f64 * period)
+    }
+
+    /// `true` when the importer should enter event mode at the end of an integrator step: the
+    /// solver has carried the sphere into a surface without an entry event, or a thruster's
+    /// held band is not the band of its command (a missed crossing, or inputs changed without
+    /// an event); `event_update` repairs both.
+    #[must_use]
+    pub fn needs_event(&self) -> bool {
+        self.penetration_detected() || self.current_bands().is_some_and(|b| b != self.bands)
     }
 
     /// `true` when the solver has carried the sphere into a surface without an entry event

@@ -7,10 +7,10 @@ use crate::params::Coefficients;
 #[must_use]
 #[inline]
 pub fn rk4_step(p: &Coefficients, s: &State, drive: &Drive, h: f64) -> State {
-    let k1 = derivatives(p, s, drive);
-    let k2 = derivatives(p, &s.add_scaled(0.5 * h, &k1), drive);
-    let k3 = derivatives(p, &s.add_scaled(0.5 * h, &k2), drive);
-    let k4 = derivatives(p, &s.add_scaled(h, &k3), drive);
+    let k1 = derivatives(p, s, drive, None);
+    let k2 = derivatives(p, &s.add_scaled(0.5 * h, &k1), drive, None);
+    let k3 = derivatives(p, &s.add_scaled(0.5 * h, &k2), drive, None);
+    let k4 = derivatives(p, &s.add_scaled(h, &k3), drive, None);
     let (a, b1, b2, b3, b4) = (
         s.to_array(),
         k1.to_array(),

@@ -57,6 +57,69 @@ pub fn thrust_for_force(p: &VehicleParams, f: f64) -> f64 {
     }
 }
 
+/// Where a command lies relative to the dead zone: the branch of the thrust map in force.
+/// Model Exchange holds each thruster's band as a discrete mode between events (see `exchange`),
+/// so that the right-hand side a solver sees is smooth between them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Band {
+    /// `c ≤ −dead_zone`: reverse thrust.
+    Reverse,
+    /// `|c| < dead_zone`: no thrust.
+    #[default]
+    Inside,
+    /// `c ≥ dead_zone`: forward thrust.
+    Forward,
+}
+
+impl Band {
+    /// The band `thrust_for_force` puts the force `f` in (the same comparisons).
+    #[must_use]
+    #[inline]
+    pub fn of_force(p: &VehicleParams, f: f64) -> Band {
+        let dz2 = p.dead_zone * p.dead_zone;
+        if f >= 0.0 {
+            if f < p.thrust_fwd * dz2 {
+                Band::Inside
+            } else {
+                Band::Forward
+            }
+        } else if -f < p.thrust_rev * dz2 {
+            Band::Inside
+        } else {
+            Band::Reverse
+        }
+    }
+
+    /// Margin (N) of the force `f` to the edges of this band, positive inside it: the
+    /// command crossing ±dead_zone is the force crossing `T_fwd·dz²` or `−T_rev·dz²`. Zero or
+    /// negative means that `f` belongs to another band (`Band::of_force` decides on the
+    /// boundary). Continuous in `f`.
+    #[must_use]
+    #[inline]
+    pub fn margin(self, p: &VehicleParams, f: f64) -> f64 {
+        let dz2 = p.dead_zone * p.dead_zone;
+        let (up, down) = (p.thrust_fwd * dz2, -p.thrust_rev * dz2);
+        match self {
+            Band::Reverse => down - f,
+            Band::Inside => (up - f).min(f - down),
+            Band::Forward => f - up,
+        }
+    }
+
+    /// The steady thrust for the force `f` on this band's branch of the map, continued beyond
+    /// the band's edges (smooth in `f` apart from the saturation). With
+    /// `band = Band::of_force(p, f)` it equals `thrust_for_force(p, f)`.
+    #[must_use]
+    #[inline]
+    pub fn thrust(self, p: &VehicleParams, f: f64) -> f64 {
+        match self {
+            Band::Reverse => f.max(-p.thrust_rev),
+            Band::Inside => 0.0,
+            Band::Forward => f.min(p.thrust_fwd),
+        }
+    }
+}
+
 /// The largest thrust a thruster can give in each direction: `[−T_rev, T_fwd]`.
 #[must_use]
 #[inline]
@@ -96,6 +159,32 @@ mod tests {
                 (thrust_for_force(&p, f) - via_command).abs() < 1e-12,
                 "force {f}"
             );
+            let band = Band::of_force(&p, f);
+            assert_eq!(
+                band.thrust(&p, f).to_bits(),
+                thrust_for_force(&p, f).to_bits(),
+                "force {f}"
+            );
+            // the force is in its own band and in no other one (the boundary belongs to the
+            // outer bands, as `|c| < dead_zone` is the dead zone)
+            for other in [Band::Reverse, Band::Inside, Band::Forward] {
+                let m = other.margin(&p, f);
+                if other == band {
+                    assert!(m > 0.0 || (m == 0.0 && band != Band::Inside), "force {f}");
+                } else {
+                    assert!(m <= 0.0, "force {f} in {other:?}: margin {m}");
+                }
+            }
         }
+        // the edges: T_fwd·dz² = 0.015 N, −T_rev·dz² = −0.01 N
+        let dz2 = p.dead_zone * p.dead_zone;
+        let (up, down) = (p.thrust_fwd * dz2, -p.thrust_rev * dz2);
+        assert!((up - 0.015).abs() < 1e-15 && (down + 0.01).abs() < 1e-15);
+        assert_eq!(Band::of_force(&p, up), Band::Forward);
+        assert_eq!(Band::of_force(&p, 0.0149), Band::Inside);
+        assert_eq!(Band::of_force(&p, down), Band::Reverse);
+        assert_eq!(Band::of_force(&p, -0.0099), Band::Inside);
+        assert!((Band::Inside.margin(&p, 0.0) - 0.01).abs() < 1e-15);
+        assert!((Band::Forward.margin(&p, 0.02) - 0.005).abs() < 1e-15);
     }
 }

@@ -10,7 +10,7 @@ use crate::rk4::rk4_step;
 use crate::rng::NoiseRng;
 use crate::scenario::Scenario;
 use crate::sensors::{self, SensorReadings};
-use crate::thrusters::{VERT_PORT, VERT_STBD};
+use crate::thrusters::{Band, VERT_PORT, VERT_STBD};
 
 /// A contact ends when the clearance grows beyond this (m); a new contact then counts again.
 pub const CONTACT_RELEASE: f64 = 0.01;
@@ -76,6 +76,7 @@ pub struct VehicleSnapshot {
     pub contacts: u64,
     pub collisions: u32,
     pub sliding: u64,
+    pub bands: [Band; 4],
 }
 
 /// The URIS vehicle in its pool.
@@ -99,6 +100,9 @@ pub struct Vehicle {
     /// Model Exchange only: surfaces (bits as in `contacts`) the vehicle slides on, held by a
     /// contact constraint in the derivatives (see `exchange`).
     pub(crate) sliding: u64,
+    /// Model Exchange only: the dead-zone band of each thruster, a discrete mode held between
+    /// events (see `exchange`). Co-Simulation takes the band from the command of the moment.
+    pub(crate) bands: [Band; 4],
 }
 
 impl Vehicle {
@@ -137,12 +141,14 @@ impl Vehicle {
             contacts: 0,
             collisions: 0,
             sliding: 0,
+            bands: [Band::Inside; 4],
         };
         // Start outside every surface; touching at the start is not a collision.
         v.resolve_contacts();
         v.collisions = 0;
         v.sample_sensors(t0);
         v.next_sample = 1;
+        v.update_bands();
         Ok(v)
     }
 
@@ -211,6 +217,7 @@ impl Vehicle {
             contacts: self.contacts,
             collisions: self.collisions,
             sliding: self.sliding,
+            bands: self.bands,
         }
     }
 
@@ -225,6 +232,7 @@ impl Vehicle {
         self.contacts = s.contacts;
         self.collisions = s.collisions;
         self.sliding = s.sliding;
+        self.bands = s.bands;
     }
 
     /// Advances from communication point `t` to `t + h`: RK4 sub-steps of about the internal

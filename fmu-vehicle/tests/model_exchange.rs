@@ -3,8 +3,12 @@
 
 use std::sync::Arc;
 
-use fmu_vehicle::exchange::N_EVENT_INDICATORS;
-use fmu_vehicle::{Scenario, Setpoints, State, Vehicle, VehicleConfig, N_STATES};
+use fmu_vehicle::control::control;
+use fmu_vehicle::exchange::{BAND_INDICATORS, N_EVENT_INDICATORS};
+use fmu_vehicle::thrusters::Band;
+use fmu_vehicle::{
+    derivatives, Coefficients, Drive, Scenario, Setpoints, State, Vehicle, VehicleConfig, N_STATES,
+};
 
 /// A minimal importer: RK4 at a fixed step `h`, state events located by bisection on the
 /// indicators' signs to `1e-10` s, time events from `event_update`.
@@ -12,7 +16,10 @@ struct MeDriver {
     v: Vehicle,
     h: f64,
     next_time_event: f64,
+    /// State events other than thruster band switches (contacts).
     events: Vec<f64>,
+    /// State events at which a thruster's dead-zone band switched.
+    band_events: Vec<f64>,
 }
 
 fn rk4(v: &mut Vehicle, t: f64, h: f64, x0: &State) -> State {
@@ -47,10 +54,18 @@ impl MeDriver {
             h,
             next_time_event: 0.0,
             events: Vec::new(),
+            band_events: Vec::new(),
         };
         let (_, next) = d.v.event_update();
         d.next_time_event = next;
         d
+    }
+
+    /// New set-points at a communication point: an input event, as FMI importers handle it.
+    fn set_setpoints(&mut self, sp: Setpoints) {
+        self.v.set_setpoints(sp);
+        let (_, next) = self.v.event_update();
+        self.next_time_event = next;
     }
 
     fn indicators(&mut self) -> [f64; N_EVENT_INDICATORS] {
@@ -70,9 +85,10 @@ impl MeDriver {
             self.v.set_time(t + h);
             self.v.set_state(x1);
             let z1 = self.indicators();
-            let crossed = |z: &[f64; N_EVENT_INDICATORS]| {
-                z0.iter().zip(z).any(|(a, b)| (*a > 0.0) != (*b > 0.0))
+            let crossed_in = |z: &[f64; N_EVENT_INDICATORS], range: std::ops::Range<usize>| {
+                range.into_iter().any(|i| (z0[i] > 0.0) != (z[i] > 0.0))
             };
+            let crossed = |z: &[f64; N_EVENT_INDICATORS]| crossed_in(z, 0..N_EVENT_INDICATORS);
             if crossed(&z1) {
                 // Bisection on the step length for the first crossing.
                 let (mut lo, mut hi) = (0.0, h);
@@ -91,12 +107,17 @@ impl MeDriver {
                 t += hi;
                 self.v.set_time(t);
                 self.v.set_state(xe);
-                self.events.push(t);
                 assert!(
-                    self.events.len() < 1000,
+                    self.events.len() + self.band_events.len() < 100_000,
                     "event storm near t = {t}: {:?}",
-                    &self.events[990..]
+                    &self.band_events[self.band_events.len().saturating_sub(10)..]
                 );
+                // contacts (indicators before the thruster bands) or band switches only
+                if crossed_in(&self.indicators(), 0..BAND_INDICATORS) {
+                    self.events.push(t);
+                } else {
+                    self.band_events.push(t);
+                }
                 let (_, next) = self.v.event_update();
                 self.next_time_event = next;
                 continue;
@@ -141,7 +162,7 @@ fn me_vs_cs(f: Profile) -> f64 {
     for n in 0..200 {
         let t = f64::from(n);
         cs.set_setpoints(f(t));
-        me.v.set_setpoints(f(t));
+        me.set_setpoints(f(t));
         cs.step(t, 1.0).unwrap();
         me.advance(t, t + 1.0);
         worst = worst.max(distance(cs.state(), me.v.state()));
@@ -229,7 +250,7 @@ fn a_run_into_a_wall_collides_at_the_same_time_and_slides_along_it() {
         ..Setpoints::default()
     };
     cs.set_setpoints(sp);
-    me.v.set_setpoints(sp);
+    me.set_setpoints(sp);
     // CS contact time, to one internal step: the first 10 ms sub-interval that ends in contact.
     let mut cs_contact = None;
     let dt = config.internal_step;
@@ -266,13 +287,13 @@ fn a_run_into_a_wall_collides_at_the_same_time_and_slides_along_it() {
 fn leaving_a_wall_and_coming_back_counts_again() {
     let config = VehicleConfig::default();
     let mut me = MeDriver::new(Vehicle::new(config, wall_scene(), 0.0).unwrap(), 0.005);
-    me.v.set_setpoints(Setpoints {
+    me.set_setpoints(Setpoints {
         u: 1.0,
         ..Setpoints::default()
     });
     me.advance(0.0, 12.0);
     assert_eq!(me.v.collisions(), 1);
-    me.v.set_setpoints(Setpoints {
+    me.set_setpoints(Setpoints {
         u: -1.0,
         ..Setpoints::default()
     });
@@ -282,7 +303,7 @@ fn leaving_a_wall_and_coming_back_counts_again() {
         "backed off: x = {}",
         me.v.state().x
     );
-    me.v.set_setpoints(Setpoints {
+    me.set_setpoints(Setpoints {
         u: 1.0,
         ..Setpoints::default()
     });
@@ -326,7 +347,7 @@ fn sliding_around_a_pillar_neither_penetrates_nor_sticks() {
         ..Setpoints::default()
     };
     cs.set_setpoints(sp);
-    me.v.set_setpoints(sp);
+    me.set_setpoints(sp);
     let mut closest = f64::INFINITY;
     for n in 0..20 {
         let t = f64::from(n);
@@ -352,4 +373,106 @@ fn sliding_around_a_pillar_neither_penetrates_nor_sticks() {
         cs.state(),
         me.v.state()
     );
+}
+
+/// Held bands equal to the bands of the commands give the Co-Simulation derivative bit for bit:
+/// one derivative function, the band taken from the command or held.
+#[test]
+fn held_bands_of_the_current_commands_give_the_same_derivatives() {
+    let config = VehicleConfig::default();
+    let c = Coefficients::new(&config.params);
+    let mut rng = 0x2545_f491_4f6c_dd1d_u64;
+    let mut uniform = |lo: f64, hi: f64| {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        lo + (hi - lo) * (rng >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut bands_seen = [0usize; 3];
+    for _ in 0..20_000 {
+        let mut a = [0.0; N_STATES];
+        for v in &mut a {
+            *v = uniform(-0.05, 0.05);
+        }
+        let s = State::from_array(&a);
+        let sp = Setpoints {
+            u: uniform(-0.1, 0.1),
+            w: uniform(-0.1, 0.1),
+            r: uniform(-0.1, 0.1),
+        };
+        let wanted = control(&c, &sp, s.nu(), s.integ, None).wanted;
+        let bands = wanted.map(|f| Band::of_force(&config.params, f));
+        for b in bands {
+            bands_seen[b as usize] += 1;
+        }
+        let drive = Drive::Setpoints(sp);
+        let free = derivatives(&c, &s, &drive, None).to_array();
+        let held = derivatives(&c, &s, &drive, Some(&bands)).to_array();
+        assert_eq!(
+            free.map(f64::to_bits),
+            held.map(f64::to_bits),
+            "{s:?} {sp:?}"
+        );
+    }
+    // the sample covers every band
+    assert!(bands_seen.iter().all(|&n| n > 100), "{bands_seen:?}");
+}
+
+/// Issue 6's formerly failing case without fmpy: surge 0.4, back to exactly 0 at 30 s. The
+/// onboard controller's wanted force then hovers at the edge of the dead zone, and the held
+/// bands switch at state events: a chattering run of events (the force grazes the edge with
+/// ever shorter pulses of thrust) that ends when the vehicle has come to rest.
+#[test]
+fn a_setpoint_back_to_zero_switches_the_bands_at_events_and_comes_to_rest() {
+    let f = |t: f64| Setpoints {
+        u: if t < 30.0 { 0.4 } else { 0.0 },
+        w: 0.0,
+        r: 0.0,
+    };
+    let config = VehicleConfig {
+        seed: 3,
+        ..VehicleConfig::default()
+    };
+    let mut cs = Vehicle::new(config, open_water(), 0.0).unwrap();
+    let mut me = MeDriver::new(Vehicle::new(config, open_water(), 0.0).unwrap(), 0.001);
+    let mut first_events = 0.0;
+    let mut worst: f64 = 0.0;
+    for n in 0..200 {
+        let t = f64::from(n);
+        cs.set_setpoints(f(t));
+        me.set_setpoints(f(t));
+        cs.step(t, 1.0).unwrap();
+        me.advance(t, t + 1.0);
+        let d = distance(cs.state(), me.v.state());
+        if me.band_events.is_empty() {
+            assert!(d < 1e-5, "t = {}: {d:e} m before any band switch", t + 1.0);
+        } else if first_events == 0.0 {
+            first_events = me.band_events[0];
+        }
+        worst = worst.max(d);
+    }
+    assert!(me.events.is_empty(), "no contact expected: {:?}", me.events);
+    let e = &me.band_events;
+    // measured (RK4 at 1 ms, events to 1e-10 s): 1001 switches between 32.3 s and 47.0 s
+    assert!(
+        e.len() > 100 && e.len() < 10_000,
+        "{} band switches",
+        e.len()
+    );
+    assert!(first_events > 30.0 && *e.last().unwrap() < 60.0, "{e:?}");
+    // at rest, thrusters idle, in both; the held bands are those of the commands
+    for v in [&cs, &me.v] {
+        let s = v.state();
+        assert!(s.u.abs() < 1e-6 && s.r.abs() < 1e-9, "{s:?}");
+        assert!(
+            s.thrust[0].abs() < 1e-9 && s.thrust[1].abs() < 1e-9,
+            "{s:?}"
+        );
+    }
+    assert_eq!(me.v.bands()[..2], [Band::Inside; 2]);
+    assert!(!me.v.needs_event());
+    // The chatter decides how far the vehicle creeps at rest: measured 1.3e-4 m here (1.6e-3 m
+    // with RK4 at 0.1 ms: the grazing switches are not resolved the same way by any two
+    // integrators); 1e-5 m before the first switch.
+    assert!(worst < 5e-3, "ME vs CS position difference {worst:e} m");
 }

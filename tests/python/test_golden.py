@@ -154,3 +154,48 @@ def test_the_loop_under_me_follows_cs_within_5e_4_m(vehicle_fmu):
     assert np.max(g["x"]) > 24.0
     assert np.hypot(g["x"][-1] - 4.0, g["y"][-1] - 6.0) < 1.0
     assert g["collisions"][-1] == 0 and me["collisions"][-1] == 0
+
+
+def test_me_passes_the_dead_zone_chatter_of_a_setpoint_back_to_zero(vehicle_fmu):
+    """Issue 6's formerly failing case: the straight run's surge 0.4 back to exactly 0 at 30 s.
+    The onboard controller's wanted force then hovers at the edge of the thrusters' dead zone
+    (thrust 0 or 0.015 N); before the dead-zone bands were discrete modes, CVode stopped at
+    39 s with "mxstep steps taken". Now each crossing of the edge is a state event.
+
+    Tolerances: until the first crossing, position 1e-5 m as on the smooth profiles. Over 200 s,
+    position 1e-3 m and heading 1e-4 rad (measured 3.5e-5 m and 1.4e-5 rad): in the chatter the
+    force grazes the edge with ever shorter pulses of thrust, and whether a graze crosses is
+    decided at the level of the integration error, so ME and CS (and ME at other tolerances: up
+    to 1.3e-3 m at rtol 1e-12) settle the creep to rest differently; the vehicle moves 0.67 mm
+    after 40 s in all."""
+    sig = np.array(
+        [(0.0, 0.4, 0.0, 0.0), (30.0, 0.4, 0.0, 0.0), (30.0, 0.0, 0.0, 0.0), (200.0, 0.0, 0.0, 0.0)],
+        dtype=[(h, np.float64) for h in ("time", "u_setpoint", "w_setpoint", "r_setpoint")],
+    )
+    out = ["x", "y", "z", "psi", "u", "thrust_port", "thrust_stbd", "collisions"]
+    common = dict(
+        start_time=0.0, stop_time=200.0, input=sig, start_values=START, output=out, output_interval=1.0
+    )
+    cs = simulate_fmu(str(vehicle_fmu), fmi_type="CoSimulation", step_size=1.0, **common)
+    me_all = simulate_fmu(
+        str(vehicle_fmu), fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-8, **common
+    )
+    assert me_all["time"][-1] == 200.0
+    grid = np.arange(0.0, 201.0)
+    me = on_grid(me_all, grid)
+    # event rows (fmpy records each event before and after): the dead-zone crossings, no contact
+    t_ev = np.unique(me_all["time"][np.abs(me_all["time"] - np.round(me_all["time"])) > 1e-9])
+    assert 10 < len(t_ev) < 5000, f"{len(t_ev)} state events"  # measured 121
+    assert 30.0 < t_ev[0] and t_ev[-1] < 60.0, (t_ev[0], t_ev[-1])
+    assert me["collisions"][-1] == 0 and cs["collisions"][-1] == 0
+    pos = np.sqrt((me["x"] - cs["x"]) ** 2 + (me["y"] - cs["y"]) ** 2 + (me["z"] - cs["z"]) ** 2)
+    before = grid < t_ev[0]
+    assert np.max(pos[before]) <= 1e-5, f"before the first crossing: {np.max(pos[before]):.3g} m"
+    assert np.max(pos) <= 1e-3, f"max |ME - CS| position {np.max(pos):.3g} m"
+    psi = max_dev(me, cs, ("psi",))
+    assert psi <= 1e-4, f"max |ME - CS| heading {psi:.3g} rad"
+    # it did run 10 m and stop: at rest with the thrusters idle in both
+    assert np.hypot(cs["x"][-1] - cs["x"][0], cs["y"][-1] - cs["y"][0]) > 5.0
+    for r in (me, cs):
+        assert abs(r["u"][-1]) < 1e-6
+        assert abs(r["thrust_port"][-1]) < 1e-9 and abs(r["thrust_stbd"][-1]) < 1e-9

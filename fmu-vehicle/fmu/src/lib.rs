@@ -14,6 +14,7 @@ use fmi2::{
 use fmu_vehicle::exchange::N_EVENT_INDICATORS;
 use fmu_vehicle::params::NOMINAL;
 use fmu_vehicle::sensors::N_SONARS;
+use fmu_vehicle::thrusters::Band;
 use fmu_vehicle::N_STATES;
 use fmu_vehicle::{
     Drive, Scenario, SensorReadings, Setpoints, State, Vehicle, VehicleConfig, VehicleParams,
@@ -463,7 +464,24 @@ impl VehicleFmu {
     }
 }
 
-const SNAPSHOT_VERSION: u32 = 2;
+const SNAPSHOT_VERSION: u32 = 3;
+
+fn band_code(b: Band) -> u32 {
+    match b {
+        Band::Reverse => 0,
+        Band::Inside => 1,
+        Band::Forward => 2,
+    }
+}
+
+fn band_of_code(code: u32) -> ModelResult<Band> {
+    match code {
+        0 => Ok(Band::Reverse),
+        1 => Ok(Band::Inside),
+        2 => Ok(Band::Forward),
+        _ => Err(format!("vehicle state corrupt: thruster band {code}")),
+    }
+}
 
 fn write_state(w: &mut Writer, s: &State) {
     for x in s.to_array() {
@@ -598,6 +616,7 @@ impl Model for VehicleFmu {
         );
         let mut v = Vehicle::new(self.config, scenario, self.start_time)?;
         v.set_setpoints(self.setpoints);
+        v.update_bands();
         self.vehicle = Some(v);
         Ok(())
     }
@@ -700,9 +719,7 @@ impl Model for VehicleFmu {
     }
 
     fn completed_integrator_step(&mut self) -> bool {
-        self.vehicle
-            .as_ref()
-            .is_some_and(Vehicle::penetration_detected)
+        self.vehicle.as_ref().is_some_and(Vehicle::needs_event)
     }
 
     fn serialize(&self, w: &mut Writer) {
@@ -748,6 +765,9 @@ impl Model for VehicleFmu {
                 w.u64(s.contacts);
                 w.u32(s.collisions);
                 w.u64(s.sliding);
+                for b in s.bands {
+                    w.u32(band_code(b));
+                }
             }
         }
     }
@@ -818,6 +838,12 @@ impl Model for VehicleFmu {
                 contacts: r.u64()?,
                 collisions: r.u32()?,
                 sliding: r.u64()?,
+                bands: [
+                    band_of_code(r.u32()?)?,
+                    band_of_code(r.u32()?)?,
+                    band_of_code(r.u32()?)?,
+                    band_of_code(r.u32()?)?,
+                ],
             };
             // Reuse the loaded scenario when the configuration is unchanged.
             let reusable = self.vehicle.is_some()
