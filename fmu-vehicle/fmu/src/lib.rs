@@ -1019,4 +1019,55 @@ mod tests {
             assert_eq!(m.get_real(vr::DER + i as u32), dx[i], "derivative {i}");
         }
     }
+
+    #[test]
+    fn held_dead_zone_bands_survive_serialization() {
+        struct Quiet;
+        impl Logger for Quiet {
+            fn log(&self, _: LogLevel, _: &str, _: &str) {}
+        }
+        let env = Environment {
+            instance_name: "t".into(),
+            resource_dir: None,
+            model_exchange: true,
+        };
+        let mut m = VehicleFmu::new(&env, &Quiet).unwrap();
+        m.set_real(vr::U_SETPOINT, 0.4).unwrap();
+        m.exit_initialization(&Quiet).unwrap();
+        let bands = |m: &VehicleFmu| m.vehicle.as_ref().unwrap().bands();
+        // surge ahead from rest: the horizontal thrusters are held forward from the start
+        assert_eq!(bands(&m)[..2], [Band::Forward; 2]);
+        // a set-point of 0 at rest puts the force inside the dead zone, at the event only
+        m.set_real(vr::U_SETPOINT, 0.0).unwrap();
+        assert_eq!(bands(&m)[..2], [Band::Forward; 2]);
+        assert!(
+            m.completed_integrator_step(),
+            "stale bands ask for an event"
+        );
+        m.event_update(&Quiet).unwrap();
+        assert_eq!(bands(&m)[..2], [Band::Inside; 2]);
+        assert!(!m.completed_integrator_step());
+        // held bands that differ from the commands' survive a round trip
+        m.set_real(vr::U_SETPOINT, 0.4).unwrap();
+        let mut w = Writer::default();
+        m.serialize(&mut w);
+        let blob = w.bytes;
+        let mut n = VehicleFmu::new(&env, &Quiet).unwrap();
+        n.deserialize(&mut Reader::new(&blob)).unwrap();
+        assert_eq!(bands(&n), bands(&m));
+        let (mut a, mut b) = ([0.0; N_STATES], [0.0; N_STATES]);
+        m.get_derivatives(&mut a);
+        n.get_derivatives(&mut b);
+        assert_eq!(a, b);
+        assert_eq!(
+            a[8], 0.0,
+            "port thrust rate while held inside the dead zone"
+        );
+        // a corrupt band code is an error, not a panic
+        let mut bad = blob.clone();
+        let k = bad.len() - 4;
+        bad[k..].copy_from_slice(&7u32.to_le_bytes());
+        let err = n.deserialize(&mut Reader::new(&bad)).unwrap_err();
+        assert!(err.contains("thruster band"), "{err}");
+    }
 }
