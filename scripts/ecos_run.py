@@ -22,9 +22,7 @@ CLI:  scripts/ecos_run.py uris --steps 1000 --step 1 --seed 1 --out results/ecos
 
 from __future__ import annotations
 
-import argparse
 import sys
-import time
 from pathlib import Path
 from typing import Sequence
 
@@ -32,7 +30,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import systems  # noqa: E402
 from ecospy import EcosLib, EcosSimulation, EcosSimulationStructure  # noqa: E402
-from fmpy_master import REPO, write_csv  # noqa: E402
+from engine_cli import engine_main  # noqa: E402
 
 
 def _getter(sim: EcosSimulation, ty: str):
@@ -108,33 +106,16 @@ def run_ssp(
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("system", choices=["uris", "ssp"], help="the URIS system or an SSP directory")
-    p.add_argument("ssp", nargs="?", type=Path, help="with `ssp`: directory of SystemStructure.ssd, or .ssp")
-    p.add_argument("--steps", type=int, default=1000)
-    p.add_argument("--step", type=float, default=1.0)
-    p.add_argument("--seed", type=int, default=1)
-    p.add_argument("--out", type=Path, default=REPO / "results" / "ecos" / "uris.csv")
-    a = p.parse_args(argv)
-    t = time.perf_counter()
-    try:
-        if a.system == "uris":
-            system = systems.uris(a.seed)
-            for c in system.components.values():
-                if not c.fmu.is_file():
-                    raise FileNotFoundError(f"{c.fmu} not found; run `cargo run --release -- pack` first")
-            header, rows = run(system, a.step, a.steps)
-        else:
-            if a.ssp is None or not a.ssp.is_dir():
-                p.error("`ssp` needs the directory holding SystemStructure.ssd")
-            system = systems.read_ssd(a.ssp)
-            header, rows = run_ssp(a.ssp, a.step, a.steps, system.outputs(), system.variable_types())
-    except Exception as e:  # noqa: BLE001 - one readable line at the CLI
-        print(f"error: {e}", file=sys.stderr)
-        return 1
-    write_csv(a.out, header, rows)
-    print(f"{a.steps} steps in {time.perf_counter() - t:.2f} s -> {a.out}")
-    return 0
+    return engine_main(
+        argv,
+        description=__doc__.split("\n\n")[0],
+        engine="ecos",
+        run=run,
+        run_ssp=run_ssp,
+        ssp_help="with `ssp`: directory of SystemStructure.ssd, or .ssp",
+        ssp_ok=lambda path: path.is_dir(),
+        ssp_error="`ssp` needs the directory holding SystemStructure.ssd",
+    )
 
 
 if __name__ == "__main__":

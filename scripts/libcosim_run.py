@@ -20,17 +20,14 @@ CLI:  scripts/libcosim_run.py uris --steps 1000 --step 1 --seed 1 --out results/
 
 from __future__ import annotations
 
-import argparse
 import sys
-import time
 from pathlib import Path
 from typing import Sequence
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import systems  # noqa: E402
-from fmpy_master import REPO, write_csv  # noqa: E402
-from libcosimpy.CosimEnums import CosimVariableType  # noqa: E402
+from engine_cli import engine_main  # noqa: E402
 from libcosimpy.CosimExecution import CosimExecution  # noqa: E402
 from libcosimpy.CosimLogging import CosimLogLevel, log_output_level  # noqa: E402
 from libcosimpy.CosimObserver import CosimObserver  # noqa: E402
@@ -150,33 +147,16 @@ def run_ssp(
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("system", choices=["uris", "ssp"], help="the URIS system or an SSP file")
-    p.add_argument("ssp", nargs="?", type=Path, help="with `ssp`: the .ssd, its directory or an .ssp")
-    p.add_argument("--steps", type=int, default=1000)
-    p.add_argument("--step", type=float, default=1.0)
-    p.add_argument("--seed", type=int, default=1)
-    p.add_argument("--out", type=Path, default=REPO / "results" / "libcosim" / "uris.csv")
-    a = p.parse_args(argv)
-    t = time.perf_counter()
-    try:
-        if a.system == "uris":
-            system = systems.uris(a.seed)
-            for c in system.components.values():
-                if not c.fmu.is_file():
-                    raise FileNotFoundError(f"{c.fmu} not found; run `cargo run --release -- pack` first")
-            header, rows = run(system, a.step, a.steps)
-        else:
-            if a.ssp is None:
-                p.error("`ssp` needs the path of a SystemStructure.ssd or its directory")
-            system = systems.read_ssd(a.ssp)
-            header, rows = run_ssp(a.ssp, a.step, a.steps, system.outputs(), system.variable_types())
-    except Exception as e:  # noqa: BLE001 - one readable line at the CLI
-        print(f"error: {e}", file=sys.stderr)
-        return 1
-    write_csv(a.out, header, rows)
-    print(f"{a.steps} steps in {time.perf_counter() - t:.2f} s -> {a.out}")
-    return 0
+    return engine_main(
+        argv,
+        description=__doc__.split("\n\n")[0],
+        engine="libcosim",
+        run=run,
+        run_ssp=run_ssp,
+        ssp_help="with `ssp`: the .ssd, its directory or an .ssp",
+        ssp_ok=lambda path: True,
+        ssp_error="`ssp` needs the path of a SystemStructure.ssd or its directory",
+    )
 
 
 if __name__ == "__main__":
