@@ -131,14 +131,36 @@ impl Variable {
         variability: Variability,
         description: &'static str,
     ) -> Self {
+        Self::new(
+            name,
+            vr,
+            VarType::Real,
+            causality,
+            variability,
+            Start::None,
+            description,
+        )
+    }
+
+    /// A variable of any type with its start value and everything else optional left empty.
+    #[must_use]
+    pub const fn new(
+        name: &'static str,
+        vr: ValueReference,
+        ty: VarType,
+        causality: Causality,
+        variability: Variability,
+        start: Start,
+        description: &'static str,
+    ) -> Self {
         Self {
             name,
             vr,
-            ty: VarType::Real,
+            ty,
             causality,
             variability,
             initial: None,
-            start: Start::None,
+            start,
             unit: None,
             min: None,
             max: None,

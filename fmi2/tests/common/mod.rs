@@ -30,10 +30,7 @@ const fn var(
     v: V,
     start: Start,
 ) -> Variable {
-    let mut x = Variable::real(name, vr, c, v, "");
-    x.ty = ty;
-    x.start = start;
-    x
+    Variable::new(name, vr, ty, c, v, start, "")
 }
 
 pub static VARIABLES: &[Variable] = &[

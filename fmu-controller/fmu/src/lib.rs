@@ -53,25 +53,10 @@ pub mod vr {
     pub const RECOVERY_U: ValueReference = 224;
 }
 
-const fn var(
-    name: &'static str,
-    vr: ValueReference,
-    ty: VarType,
-    c: C,
-    v: V,
-    start: Start,
-    description: &'static str,
-) -> Variable {
-    let mut x = Variable::real(name, vr, c, v, description);
-    x.ty = ty;
-    x.start = start;
-    x
-}
-
 const fn sonar(name: &'static str, vr: ValueReference, description: &'static str) -> Variable {
     Variable {
         unit: Some("m"),
-        ..var(
+        ..Variable::new(
             name,
             vr,
             VarType::Real,
@@ -84,7 +69,7 @@ const fn sonar(name: &'static str, vr: ValueReference, description: &'static str
 }
 
 const fn out(name: &'static str, vr: ValueReference, description: &'static str) -> Variable {
-    var(
+    Variable::new(
         name,
         vr,
         VarType::Real,
@@ -104,7 +89,7 @@ const fn param(
     Variable {
         min: Some(0.0),
         max: Some(1.0),
-        ..var(
+        ..Variable::new(
             name,
             vr,
             VarType::Real,
@@ -154,7 +139,7 @@ pub static VARIABLES: &[Variable] = &[
         vr::SONAR_DOWN,
         "Downward sonar range; 6 m = no echo",
     ),
-    var(
+    Variable::new(
         "target_visible",
         vr::TARGET_VISIBLE,
         VarType::Boolean,
@@ -165,7 +150,7 @@ pub static VARIABLES: &[Variable] = &[
     ),
     Variable {
         unit: Some("m"),
-        ..var(
+        ..Variable::new(
             "target_x",
             vr::TARGET_X,
             VarType::Real,
@@ -177,7 +162,7 @@ pub static VARIABLES: &[Variable] = &[
     },
     Variable {
         unit: Some("m"),
-        ..var(
+        ..Variable::new(
             "target_y",
             vr::TARGET_X + 1,
             VarType::Real,
@@ -189,7 +174,7 @@ pub static VARIABLES: &[Variable] = &[
     },
     Variable {
         unit: Some("m"),
-        ..var(
+        ..Variable::new(
             "target_z",
             vr::TARGET_X + 2,
             VarType::Real,
@@ -356,7 +341,7 @@ pub static VARIABLES: &[Variable] = &[
         "Target following (v): share 0..1 of iterations active",
     ),
     // Parameters.
-    var(
+    Variable::new(
         "seed",
         vr::SEED,
         VarType::Integer,
@@ -368,7 +353,7 @@ pub static VARIABLES: &[Variable] = &[
     Variable {
         min: Some(0.0),
         max: Some(2.0),
-        ..var(
+        ..Variable::new(
             "coordination",
             vr::COORDINATION,
             VarType::Integer,
@@ -380,7 +365,7 @@ pub static VARIABLES: &[Variable] = &[
     },
     Variable {
         min: Some(0.0),
-        ..var(
+        ..Variable::new(
             "dominance_k",
             vr::DOMINANCE_K,
             VarType::Real,
@@ -390,7 +375,7 @@ pub static VARIABLES: &[Variable] = &[
             "Dominance exponent k of the hybrid nodes",
         )
     },
-    var(
+    Variable::new(
         "learning",
         vr::LEARNING,
         VarType::Boolean,
@@ -524,7 +509,7 @@ pub static VARIABLES: &[Variable] = &[
         0.5,
         "Target recovery: normalized surge set-point after a whole turn without a sighting (search phase)",
     ),
-    var(
+    Variable::new(
         "q_load_file",
         vr::Q_LOAD_FILE,
         VarType::String,
@@ -533,7 +518,7 @@ pub static VARIABLES: &[Variable] = &[
         Start::String(""),
         "Q-table file loaded at initialization (\"\" = start from empty tables)",
     ),
-    var(
+    Variable::new(
         "q_save_file",
         vr::Q_SAVE_FILE,
         VarType::String,
