@@ -18,7 +18,9 @@ use std::path::Path;
 
 use crate::codec::{Dec, Enc};
 use crate::coordination::{coordinate, Coordination, Response};
-use crate::learners::LEARNERS;
+use crate::guard::Guard;
+use crate::learners::{LearnerDef, PAPER};
+use crate::params::{INT_PARAMS, REAL_PARAMS};
 use crate::qlambda::{QLambda, QParams, QTable};
 use crate::recovery::Recovery;
 use crate::rng::{self, Rng};
@@ -26,7 +28,7 @@ use crate::sensors::Sensors;
 use crate::stats::LearnerStats;
 use crate::tables::{self, TableError};
 
-/// Index of each learner in [`LEARNERS`] and in every per-learner array.
+/// Index of each learner in [`PAPER`] and in every per-learner array.
 pub const OA_H: usize = 0;
 pub const OA_V: usize = 1;
 pub const TF_H: usize = 2;
@@ -47,12 +49,20 @@ pub struct Config {
     pub dominance_k: f64,
     /// When false the tables are frozen (no updates, no traces); statistics still run.
     pub learning: bool,
-    /// Probability of a uniformly random action, in [0, 1].
+    /// Probability of a uniformly random action at the first iteration, in [0, 1].
     pub epsilon: f64,
+    /// ε after `epsilon_iterations` iterations, in [0, 1]: ε goes linearly from `epsilon` to
+    /// `epsilon_end` over the first `epsilon_iterations` iterations and stays there.
+    pub epsilon_end: f64,
+    /// Length of the ε schedule in iterations; 0: ε is `epsilon` throughout.
+    pub epsilon_iterations: u64,
     /// Eligibility traces at or below this are dropped, in [0, 1).
     pub trace_cutoff: f64,
-    /// λ, γ, α of the learners, in [`LEARNERS`] order.
+    /// λ, γ, α of the learners, in [`PAPER`] order.
     pub learners: [QParams; 4],
+    /// The learners' definitions (state coding and ranges, critic, activation), in [`PAPER`]
+    /// order; the defaults are the paper's Tables 1–2.
+    pub defs: [LearnerDef; 4],
     /// Target recovery's normalized yaw-rate magnitude, in [0, 1]. Default 1 (the full
     /// 0.5 rad/s, i.e. 29° per 1 s iteration, less than the camera's 60° field of view): at
     /// full magnitude a partially active obstacle avoidance, whose yaw actions are at most 1,
@@ -73,6 +83,8 @@ pub struct Config {
     /// Target recovery's normalized surge set-point after a whole turn without a sighting, in
     /// [0, 1] (see [`crate::recovery`]).
     pub recovery_u: f64,
+    /// The safety reflex above obstacle avoidance ([`crate::guard`]); off by default.
+    pub guard: Guard,
 }
 
 impl Default for Config {
@@ -83,6 +95,8 @@ impl Default for Config {
             dominance_k: 2.0,
             learning: true,
             epsilon: 0.0,
+            epsilon_end: 0.0,
+            epsilon_iterations: 0,
             trace_cutoff: 1e-4,
             learners: [
                 QParams::OBSTACLE_AVOIDANCE,
@@ -90,11 +104,13 @@ impl Default for Config {
                 QParams::TARGET_FOLLOWING,
                 QParams::TARGET_FOLLOWING,
             ],
+            defs: PAPER,
             recovery_r: 1.0,
             recovery_w: 0.5,
             recovery_w_distance: 0.4,
             recovery_r_angle: 0.5,
             recovery_u: 0.5,
+            guard: Guard::default(),
         }
     }
 }
@@ -127,133 +143,89 @@ impl Config {
         Ok(c)
     }
 
+    /// Seed, learning and every parameter of [`crate::params`], in table order.
     fn encode(&self, e: &mut Enc) {
         e.u64(self.seed);
-        e.u8(self.coordination.code() as u8);
-        e.f64(self.dominance_k);
         e.bool(self.learning);
-        e.f64(self.epsilon);
-        e.f64(self.trace_cutoff);
-        for p in &self.learners {
-            e.f64(p.lambda);
-            e.f64(p.gamma);
-            e.f64(p.alpha);
+        for p in &INT_PARAMS {
+            e.u64(i64::from((p.get)(self)) as u64);
         }
-        e.f64(self.recovery_r);
-        e.f64(self.recovery_w);
-        e.f64(self.recovery_w_distance);
-        e.f64(self.recovery_r_angle);
-        e.f64(self.recovery_u);
+        for p in &REAL_PARAMS {
+            e.f64((p.get)(self));
+        }
     }
 
+    /// The configuration written by [`Config::encode`], validated.
     fn decode(d: &mut Dec<'_>) -> Result<Self, String> {
-        let seed = d.u64()?;
-        let coordination = Coordination::from_code(i32::from(d.u8()?))?;
-        let dominance_k = d.f64()?;
-        let learning = d.bool()?;
-        let epsilon = d.f64()?;
-        let trace_cutoff = d.f64()?;
-        let mut learners = [QParams::OBSTACLE_AVOIDANCE; 4];
-        for p in &mut learners {
-            *p = QParams {
-                lambda: d.f64()?,
-                gamma: d.f64()?,
-                alpha: d.f64()?,
-            };
+        let mut c = Config {
+            seed: d.u64()?,
+            learning: d.bool()?,
+            ..Config::default()
+        };
+        for p in &INT_PARAMS {
+            let v = i32::try_from(d.u64()? as i64)
+                .map_err(|_| format!("configuration state corrupt: {}", p.name))?;
+            (p.set)(&mut c, v).map_err(|e| format!("configuration state corrupt: {e}"))?;
         }
-        let recovery_r = d.f64()?;
-        let recovery_w = d.f64()?;
-        let recovery_w_distance = d.f64()?;
-        let recovery_r_angle = d.f64()?;
-        let recovery_u = d.f64()?;
-        Ok(Config {
-            seed,
-            coordination,
-            dominance_k,
-            learning,
-            epsilon,
-            trace_cutoff,
-            learners,
-            recovery_r,
-            recovery_w,
-            recovery_w_distance,
-            recovery_r_angle,
-            recovery_u,
-        })
+        for p in &REAL_PARAMS {
+            (p.set)(&mut c, d.f64()?);
+        }
+        c.validate()
+            .map_err(|e| format!("configuration state corrupt: {e}"))?;
+        Ok(c)
     }
 
-    /// Check every value against its range.
+    /// ε at iteration `k` (0-based) of the schedule.
+    #[must_use]
+    pub fn epsilon_at(&self, k: u64) -> f64 {
+        if self.epsilon_iterations == 0 {
+            self.epsilon
+        } else if k >= self.epsilon_iterations {
+            self.epsilon_end
+        } else {
+            let f = k as f64 / self.epsilon_iterations as f64;
+            self.epsilon + (self.epsilon_end - self.epsilon) * f
+        }
+    }
+
+    /// Check every value against its domain, and the orderings: critic thresholds decrease,
+    /// binned ranges are not empty.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let check = |name: String, value: f64, ok: bool, range: &'static str| {
-            if ok {
-                Ok(())
-            } else {
-                Err(ConfigError { name, value, range })
+        if i32::try_from(self.epsilon_iterations).is_err() {
+            return Err(ConfigError {
+                name: "epsilon_iterations".into(),
+                value: self.epsilon_iterations as f64,
+                range: "[0, 2147483647]",
+            });
+        }
+        for p in &REAL_PARAMS {
+            let v = (p.get)(self);
+            if !p.domain.contains(v) {
+                return Err(ConfigError {
+                    name: p.name.to_string(),
+                    value: v,
+                    range: p.domain.text(),
+                });
             }
-        };
-        let unit = |v: f64| (0.0..=1.0).contains(&v);
-        check(
-            "dominance_k".into(),
-            self.dominance_k,
-            self.dominance_k >= 0.0 && self.dominance_k.is_finite(),
-            "[0, ∞)",
-        )?;
-        check("epsilon".into(), self.epsilon, unit(self.epsilon), "[0, 1]")?;
-        check(
-            "trace_cutoff".into(),
-            self.trace_cutoff,
-            (0.0..1.0).contains(&self.trace_cutoff),
-            "[0, 1)",
-        )?;
-        check(
-            "recovery_r".into(),
-            self.recovery_r,
-            unit(self.recovery_r),
-            "[0, 1]",
-        )?;
-        check(
-            "recovery_w".into(),
-            self.recovery_w,
-            unit(self.recovery_w),
-            "[0, 1]",
-        )?;
-        check(
-            "recovery_w_distance".into(),
-            self.recovery_w_distance,
-            self.recovery_w_distance >= 0.0 && self.recovery_w_distance.is_finite(),
-            "[0, ∞)",
-        )?;
-        check(
-            "recovery_r_angle".into(),
-            self.recovery_r_angle,
-            self.recovery_r_angle >= 0.0 && self.recovery_r_angle.is_finite(),
-            "[0, ∞)",
-        )?;
-        check(
-            "recovery_u".into(),
-            self.recovery_u,
-            unit(self.recovery_u),
-            "[0, 1]",
-        )?;
-        for (def, p) in LEARNERS.iter().zip(&self.learners) {
-            check(
-                format!("{}_lambda", def.name),
-                p.lambda,
-                unit(p.lambda),
-                "[0, 1]",
-            )?;
-            check(
-                format!("{}_gamma", def.name),
-                p.gamma,
-                unit(p.gamma),
-                "[0, 1]",
-            )?;
-            check(
-                format!("{}_alpha", def.name),
-                p.alpha,
-                unit(p.alpha),
-                "[0, 1]",
-            )?;
+        }
+        for def in &self.defs {
+            let steps = def.critic.steps();
+            if let Some(w) = steps.windows(2).find(|w| w[0].0 < w[1].0) {
+                return Err(ConfigError {
+                    name: format!("{} critic thresholds", def.name),
+                    value: w[1].0,
+                    range: "the thresholds from far to near (each at most the one before)",
+                });
+            }
+            for var in def.state() {
+                if var.bins.lo >= var.bins.hi {
+                    return Err(ConfigError {
+                        name: format!("{} range of {}", def.name, var.name),
+                        value: var.bins.lo,
+                        range: "values below the upper end of the range",
+                    });
+                }
+            }
         }
         Ok(())
     }
@@ -285,7 +257,10 @@ pub struct Outputs {
     /// Control levels of (OA, TF, TR) in the horizontal and the vertical plane.
     pub cl_h: [f64; 3],
     pub cl_v: [f64; 3],
-    /// In [`LEARNERS`] order.
+    /// Activation and control level of the safety reflex in the (horizontal, vertical) plane.
+    pub guard_act: [f64; 2],
+    pub guard_cl: [f64; 2],
+    /// In [`PAPER`] order.
     pub learners: [LearnerOutputs; 4],
 }
 
@@ -297,7 +272,9 @@ impl Outputs {
                 .iter()
                 .chain(&self.act_v)
                 .chain(&self.cl_h)
-                .chain(&self.cl_v),
+                .chain(&self.cl_v)
+                .chain(&self.guard_act)
+                .chain(&self.guard_cl),
         );
         for l in &self.learners {
             v.extend([l.reward, l.avg_reward, l.null_q, l.active_share]);
@@ -306,7 +283,7 @@ impl Outputs {
     }
 
     fn from_slice(v: &[f64]) -> Result<Self, String> {
-        if v.len() != 3 + 12 + 16 {
+        if v.len() != 3 + 16 + 16 {
             return Err("controller state corrupt: outputs".into());
         }
         let three = |i: usize| [v[i], v[i + 1], v[i + 2]];
@@ -318,10 +295,12 @@ impl Outputs {
             act_v: three(6),
             cl_h: three(9),
             cl_v: three(12),
+            guard_act: [v[15], v[16]],
+            guard_cl: [v[17], v[18]],
             ..Self::default()
         };
         for (k, l) in out.learners.iter_mut().enumerate() {
-            let b = 15 + 4 * k;
+            let b = 19 + 4 * k;
             *l = LearnerOutputs {
                 reward: v[b],
                 avg_reward: v[b + 1],
@@ -330,6 +309,24 @@ impl Outputs {
             };
         }
         Ok(out)
+    }
+}
+
+/// Coordinate one plane: over (OA, TF, TR), or with the safety reflex on, over (reflex, OA,
+/// TF, TR). Returns the response, the control levels of (OA, TF, TR) and the reflex's.
+fn with_guard<const N: usize>(
+    on: bool,
+    guard: Response<N>,
+    behaviors: &[Response<N>; 3],
+    cfg: &Config,
+) -> (Response<N>, [f64; 3], f64) {
+    if on {
+        let [g, oa, tf, tr] = [guard, behaviors[0], behaviors[1], behaviors[2]];
+        let (out, cl) = coordinate(cfg.coordination, &[g, oa, tf, tr], cfg.dominance_k);
+        (out, [cl[1], cl[2], cl[3]], cl[0])
+    } else {
+        let (out, cl) = coordinate(cfg.coordination, behaviors, cfg.dominance_k);
+        (out, cl, 0.0)
     }
 }
 
@@ -357,16 +354,18 @@ pub struct Controller {
     recovery: Recovery,
     rng: Rng,
     outputs: Outputs,
+    /// Iterations done (the clock of the ε schedule).
+    iteration: u64,
 }
 
-const STATE_MAGIC: &[u8; 8] = b"URISCTL\x02";
+const STATE_MAGIC: &[u8; 8] = b"URISCTL\x03";
 
 impl Controller {
     /// A controller with empty tables. Outputs are 0 until the first step.
     pub fn new(config: Config) -> Result<Self, ConfigError> {
         config.validate()?;
         let learners = std::array::from_fn(|i| {
-            let def = LEARNERS[i];
+            let def = &config.defs[i];
             Learner {
                 q: QLambda::new(
                     def.n_states(),
@@ -390,6 +389,7 @@ impl Controller {
             ),
             rng: rng::seeded(config.seed),
             outputs: Outputs::default(),
+            iteration: 0,
         };
         c.refresh_table_outputs();
         Ok(c)
@@ -418,7 +418,7 @@ impl Controller {
         &self.learners
     }
 
-    /// The four Q tables in [`LEARNERS`] order.
+    /// The four Q tables in [`PAPER`] order.
     #[must_use]
     pub fn tables(&self) -> [&QTable; 4] {
         std::array::from_fn(|i| &self.learners[i].q.table)
@@ -451,8 +451,10 @@ impl Controller {
         let mut actions = [Default::default(); 4];
         let mut activation = [0.0; 4];
         let mut next = [(0, 0); 4];
+        let epsilon = cfg.epsilon_at(self.iteration);
+        self.iteration += 1;
         for (i, l) in self.learners.iter_mut().enumerate() {
-            let def = LEARNERS[i];
+            let def = &cfg.defs[i];
             let obs = def.observe(s);
             l.stats.last_reward = obs.reward;
             if let Some(p) = l.pending.take() {
@@ -471,7 +473,7 @@ impl Controller {
                     l.q.clear_traces();
                 }
             }
-            let a = l.q.table.choose(obs.state, cfg.epsilon, &mut self.rng);
+            let a = l.q.table.choose(obs.state, epsilon, &mut self.rng);
             actions[i] = def.action(a);
             activation[i] = obs.activation;
             next[i] = (obs.state, a);
@@ -509,8 +511,27 @@ impl Controller {
                 activation: recovery_activation,
             },
         ];
-        let (out_h, cl_h) = coordinate(cfg.coordination, &horizontal, cfg.dominance_k);
-        let (out_v, cl_v) = coordinate(cfg.coordination, &vertical, cfg.dominance_k);
+        let (guard_h, guard_v) = (cfg.guard.horizontal(s), cfg.guard.vertical(s));
+        let guard_act = [guard_h.1, guard_v.1];
+        let [on_h, on_v] = cfg.guard.enabled();
+        let (out_h, cl_h, g_h) = with_guard(
+            on_h,
+            Response {
+                v: guard_h.0,
+                activation: guard_h.1,
+            },
+            &horizontal,
+            &cfg,
+        );
+        let (out_v, cl_v, g_v) = with_guard(
+            on_v,
+            Response {
+                v: [guard_v.0],
+                activation: guard_v.1,
+            },
+            &vertical,
+            &cfg,
+        );
 
         let control = [cl_h[OA], cl_v[OA], cl_h[TF], cl_v[TF]];
         let mut learner_out = [LearnerOutputs::default(); 4];
@@ -537,6 +558,8 @@ impl Controller {
             act_v: vertical.map(|b| b.activation),
             cl_h,
             cl_v,
+            guard_act,
+            guard_cl: [g_h, g_v],
             learners: learner_out,
         };
         self.outputs
@@ -568,6 +591,7 @@ impl Controller {
         e.u64(stream);
         e.u128(pos);
         e.f64s(&self.outputs.to_vec());
+        e.u64(self.iteration);
         e.bytes
     }
 
@@ -591,7 +615,7 @@ impl Controller {
                     action: d.usize()?,
                     control: d.f64()?,
                 };
-                if p.state >= LEARNERS[i].n_states() || p.action >= LEARNERS[i].n_actions() {
+                if p.state >= PAPER[i].n_states() || p.action >= PAPER[i].n_actions() {
                     return Err("controller state corrupt: pending action".into());
                 }
                 Some(p)
@@ -605,6 +629,7 @@ impl Controller {
         let pos = d.u128()?;
         c.rng = rng::restore(seed, stream, pos);
         c.outputs = Outputs::from_slice(&d.f64s()?)?;
+        c.iteration = d.u64()?;
         if !d.is_empty() {
             return Err("controller state corrupt: trailing bytes".into());
         }

@@ -1,5 +1,10 @@
 //! The four learned behaviors of the paper's Tables 1 and 2, written as data.
 //!
+//! [`PAPER`] holds the definitions as the paper gives them; the controller's configuration
+//! holds a copy whose numbers (ranges, critic thresholds, activation range and span, the sonar
+//! range OA uses) are FMU parameters ([`crate::params`]). Bin counts and action sets are the
+//! shape of the tables and stay as the paper gives them.
+//!
 //! Each [`LearnerDef`] says what it perceives, how the perception is coded into a state, which
 //! set-points its actions drive and with which values, its critic (reward) thresholds and its
 //! activation rule. The controller is written against these definitions only; no other file
@@ -8,8 +13,13 @@
 //! Readings made where the paper is terse (also in `documentation/index.html`):
 //! - bins are equal-width over the stated range, values outside fall into the edge bin
 //!   ([`crate::coding::Bins`]);
-//! - OA-h codes the nearest echo among the six horizontal sonars as its body-frame (X, Y);
-//!   with no echo the state is (6, 0) m, which has activation 0;
+//! - OA-h codes X as the body-X of the nearest echo among the fore/aft sonars (0°, ±40°, 180°)
+//!   and Y as the body-Y of the nearest echo among the lateral ones (±40°, ±90°); a coordinate
+//!   without an echo falls into its upper edge bin ([`OaCoding::Split`], SPEC §3). The reward and
+//!   the activation use `d`, the range of the nearest echo among all six. The earlier reading,
+//!   both coordinates of the single nearest echo (no echo: (6, 0) m), is [`OaCoding::Nearest`];
+//! - an obstacle-avoidance learner counts a sonar reading at or beyond its `echo_range` as no
+//!   echo (the paper: the sonars' 6 m);
 //! - OA-v activation is `clamp((6 − Z)/3, 0, 1)` like its horizontal twin (the paper prints
 //!   `Z/3`, which contradicts "proportional to the proximity of obstacles");
 //! - TF-h's critic distance is that of the target from the desired position (4, 0, 0) in the
@@ -50,12 +60,48 @@ pub enum Setpoint {
     R,
 }
 
+/// How obstacle avoidance codes the six horizontal sonars into (X, Y) (FMU parameter
+/// `oa_h_coding`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum OaCoding {
+    /// X = body-X of the nearest echo among the fore/aft sonars (0°, ±40°, 180°), Y = body-Y of
+    /// the nearest echo among the lateral ones (±40°, ±90°); a coordinate without an echo is in
+    /// its upper edge bin (code 0, SPEC §3).
+    #[default]
+    Split,
+    /// Both coordinates of the single nearest echo; no echo is (6, 0) m (code 1, the earlier
+    /// reading: (X, Y) can only lie on the six sonar bearings).
+    Nearest,
+}
+
+impl OaCoding {
+    /// From the FMI Integer code.
+    pub fn from_code(code: i32) -> Result<Self, String> {
+        match code {
+            0 => Ok(Self::Split),
+            1 => Ok(Self::Nearest),
+            _ => Err(format!(
+                "oa_h_coding must be 0 (fore/aft X, lateral Y) or 1 (single nearest echo), not {code}"
+            )),
+        }
+    }
+
+    #[must_use]
+    pub fn code(self) -> i32 {
+        match self {
+            Self::Split => 0,
+            Self::Nearest => 1,
+        }
+    }
+}
+
 /// What a learner perceives: the quantities coded into its state, judged by its critic and
 /// driving its activation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Percept {
-    /// State (X, Y) of the nearest horizontal echo; critic and activation on `d = √(X² + Y²)`.
-    NearestEcho,
+    /// State (X, Y) of the horizontal echoes ([`OaCoding`]); critic and activation on the range
+    /// `d` of the nearest of the six.
+    Echoes(OaCoding),
     /// State Z = the down sonar's range; critic and activation on Z.
     DownSonar,
     /// State (X, yaw = atan2(Y, X) in °) of the target; critic on the horizontal distance from
@@ -81,19 +127,50 @@ pub struct ActionVar {
     pub values: &'static [f64],
 }
 
-/// Reward rule: the first `(threshold, reward)` with `quantity > threshold` gives the reward,
-/// else `otherwise`.
+/// Most reward steps a critic has.
+pub const MAX_CRITIC_STEPS: usize = 3;
+
+/// Reward rule: the first `(threshold, reward)` of [`Critic::steps`] with
+/// `quantity > threshold` gives the reward, else `otherwise`. Thresholds decrease.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Critic {
-    pub steps: &'static [(f64, f64)],
+    step: [(f64, f64); MAX_CRITIC_STEPS],
+    n: usize,
     pub otherwise: f64,
 }
 
 impl Critic {
+    /// A critic of up to [`MAX_CRITIC_STEPS`] steps (more are a programming error).
+    #[must_use]
+    pub const fn new(steps: &[(f64, f64)], otherwise: f64) -> Self {
+        assert!(steps.len() <= MAX_CRITIC_STEPS);
+        let mut step = [(0.0, 0.0); MAX_CRITIC_STEPS];
+        let mut i = 0;
+        while i < steps.len() {
+            step[i] = steps[i];
+            i += 1;
+        }
+        Self {
+            step,
+            n: steps.len(),
+            otherwise,
+        }
+    }
+
+    #[must_use]
+    pub fn steps(&self) -> &[(f64, f64)] {
+        &self.step[..self.n]
+    }
+
+    /// The threshold of step `i` (a parameter; see [`crate::params`]).
+    pub fn threshold_mut(&mut self, i: usize) -> &mut f64 {
+        &mut self.step[..self.n][i].0
+    }
+
     /// The lowest reward the critic gives.
     #[must_use]
     pub fn worst(&self) -> f64 {
-        self.steps
+        self.steps()
             .iter()
             .map(|&(_, r)| r)
             .fold(self.otherwise, f64::min)
@@ -101,7 +178,7 @@ impl Critic {
 
     #[must_use]
     pub fn reward(&self, quantity: f64) -> f64 {
-        self.steps
+        self.steps()
             .iter()
             .find(|&&(threshold, _)| quantity > threshold)
             .map_or(self.otherwise, |&(_, r)| r)
@@ -125,10 +202,14 @@ pub struct LearnerDef {
     pub title: &'static str,
     pub plane: Plane,
     pub percept: Percept,
-    pub state: &'static [StateVar],
+    /// The coded state variables; the first [`LearnerDef::dims`] are used.
+    pub vars: [StateVar; 2],
+    pub dims: usize,
     pub actions: &'static [ActionVar],
     pub critic: Critic,
     pub activation: Activation,
+    /// Sonar percepts: a reading at or beyond this range (m) is no echo.
+    pub echo_range: f64,
 }
 
 /// The result of perceiving the sensors through one learner.
@@ -157,17 +238,16 @@ const TF_SURGE: &[f64] = &[-1.0, -0.5, 0.0, 0.5, 1.0];
 const TF_YAW: &[f64] = &[-1.0, -0.75, -0.5, -0.25, 0.0, 0.25, 0.5, 0.75, 1.0];
 const TF_HEAVE: &[f64] = &[-1.0, -0.8, -0.6, -0.4, -0.2, 0.0, 0.2, 0.4, 0.6, 0.8, 1.0];
 
-const OA_CRITIC: Critic = Critic {
-    steps: &[(4.0, 0.0), (2.5, -1.0)],
-    otherwise: -3.0,
-};
-const TF_CRITIC: Critic = Critic {
-    steps: &[(9.0, -7.0), (5.0, -5.0), (1.0, -3.0)],
-    otherwise: 0.0,
-};
+const OA_CRITIC: Critic = Critic::new(&[(4.0, 0.0), (2.5, -1.0)], -3.0);
+const TF_CRITIC: Critic = Critic::new(&[(9.0, -7.0), (5.0, -5.0), (1.0, -3.0)], 0.0);
 const OA_ACTIVATION: Activation = Activation::Proximity {
     range: SONAR_MAX_RANGE,
     span: 3.0,
+};
+const UNUSED: StateVar = StateVar {
+    name: "",
+    unit: "",
+    bins: Bins::new(1, 0.0, 1.0),
 };
 
 /// Obstacle avoidance, horizontal (Table 1): 143 states × 25 actions = 3575.
@@ -175,8 +255,8 @@ pub const OA_H: LearnerDef = LearnerDef {
     name: "oa_h",
     title: "obstacle avoidance, horizontal",
     plane: Plane::Horizontal,
-    percept: Percept::NearestEcho,
-    state: &[
+    percept: Percept::Echoes(OaCoding::Split),
+    vars: [
         StateVar {
             name: "X",
             unit: "m",
@@ -188,6 +268,7 @@ pub const OA_H: LearnerDef = LearnerDef {
             bins: Bins::new(11, -5.0, 5.0),
         },
     ],
+    dims: 2,
     actions: &[
         ActionVar {
             setpoint: Setpoint::U,
@@ -200,6 +281,7 @@ pub const OA_H: LearnerDef = LearnerDef {
     ],
     critic: OA_CRITIC,
     activation: OA_ACTIVATION,
+    echo_range: SONAR_MAX_RANGE,
 };
 
 /// Obstacle avoidance, vertical (Table 1): 13 states × 7 actions = 91.
@@ -208,17 +290,22 @@ pub const OA_V: LearnerDef = LearnerDef {
     title: "obstacle avoidance, vertical",
     plane: Plane::Vertical,
     percept: Percept::DownSonar,
-    state: &[StateVar {
-        name: "Z",
-        unit: "m",
-        bins: Bins::new(13, 0.0, 6.0),
-    }],
+    vars: [
+        StateVar {
+            name: "Z",
+            unit: "m",
+            bins: Bins::new(13, 0.0, 6.0),
+        },
+        UNUSED,
+    ],
+    dims: 1,
     actions: &[ActionVar {
         setpoint: Setpoint::W,
         values: OA_HEAVE,
     }],
     critic: OA_CRITIC,
     activation: OA_ACTIVATION,
+    echo_range: SONAR_MAX_RANGE,
 };
 
 /// Target following, horizontal (Table 2): 220 states × 45 actions = 9900.
@@ -227,7 +314,7 @@ pub const TF_H: LearnerDef = LearnerDef {
     title: "target following, horizontal",
     plane: Plane::Horizontal,
     percept: Percept::TargetHorizontal,
-    state: &[
+    vars: [
         StateVar {
             name: "X",
             unit: "m",
@@ -239,6 +326,7 @@ pub const TF_H: LearnerDef = LearnerDef {
             bins: Bins::new(11, -30.0, 30.0),
         },
     ],
+    dims: 2,
     actions: &[
         ActionVar {
             setpoint: Setpoint::U,
@@ -251,6 +339,7 @@ pub const TF_H: LearnerDef = LearnerDef {
     ],
     critic: TF_CRITIC,
     activation: Activation::TargetVisible,
+    echo_range: SONAR_MAX_RANGE,
 };
 
 /// Target following, vertical (Table 2): 11 states × 11 actions = 121.
@@ -259,26 +348,42 @@ pub const TF_V: LearnerDef = LearnerDef {
     title: "target following, vertical",
     plane: Plane::Vertical,
     percept: Percept::TargetVertical,
-    state: &[StateVar {
-        name: "pitch",
-        unit: "deg",
-        bins: Bins::new(11, -22.5, 22.5),
-    }],
+    vars: [
+        StateVar {
+            name: "pitch",
+            unit: "deg",
+            bins: Bins::new(11, -22.5, 22.5),
+        },
+        UNUSED,
+    ],
+    dims: 1,
     actions: &[ActionVar {
         setpoint: Setpoint::W,
         values: TF_HEAVE,
     }],
     critic: TF_CRITIC,
     activation: Activation::TargetVisible,
+    echo_range: SONAR_MAX_RANGE,
 };
 
-/// The four learners, in the order used everywhere (outputs, table files, RNG use).
+/// The four learners as the paper defines them, in the order used everywhere (outputs, table
+/// files, RNG use).
+pub const PAPER: [LearnerDef; 4] = [OA_H, OA_V, TF_H, TF_V];
+
+/// The four learners as the paper defines them, by reference: names, table shapes and the
+/// paper's numbers (a configuration's own numbers are in `Config::defs`).
 pub const LEARNERS: [&LearnerDef; 4] = [&OA_H, &OA_V, &TF_H, &TF_V];
 
 impl LearnerDef {
+    /// The coded state variables.
+    #[must_use]
+    pub fn state(&self) -> &[StateVar] {
+        &self.vars[..self.dims]
+    }
+
     #[must_use]
     pub fn n_states(&self) -> usize {
-        self.state.iter().map(|s| s.bins.n).product()
+        self.state().iter().map(|s| s.bins.n).product()
     }
 
     #[must_use]
@@ -295,7 +400,7 @@ impl LearnerDef {
     #[must_use]
     pub fn state_index(&self, values: &[f64]) -> usize {
         mixed_index(
-            self.state
+            self.state()
                 .iter()
                 .zip(values)
                 .map(|(s, &v)| (s.bins.index(v), s.bins.n)),
@@ -320,16 +425,24 @@ impl LearnerDef {
         out
     }
 
-    /// The raw state values, the critic quantity and the activation of the sensors.
+    /// The raw state values, the critic quantity and the activation of the sensors. A sonar
+    /// percept without an echo has quantity +∞ (reward of the farthest step, activation 0).
     #[must_use]
     pub fn perceive(&self, s: &Sensors) -> ([f64; 2], f64, f64) {
         let (state, quantity) = match self.percept {
-            Percept::NearestEcho => {
-                let [x, y] = s.nearest_echo();
-                ([x, y], x.hypot(y))
+            Percept::Echoes(coding) => {
+                let echoes = s.echoes(self.echo_range);
+                match coding {
+                    OaCoding::Split => (echoes.split(), echoes.nearest_range()),
+                    OaCoding::Nearest => match echoes.nearest() {
+                        Some([x, y]) => ([x, y], x.hypot(y)),
+                        None => ([SONAR_MAX_RANGE, 0.0], f64::INFINITY),
+                    },
+                }
             }
             Percept::DownSonar => {
                 let z = s.down.max(0.0);
+                let z = if z < self.echo_range { z } else { f64::INFINITY };
                 ([z, 0.0], z)
             }
             Percept::TargetHorizontal => {
@@ -348,7 +461,13 @@ impl LearnerDef {
             }
         };
         let activation = match self.activation {
-            Activation::Proximity { range, span } => ((range - quantity) / span).clamp(0.0, 1.0),
+            Activation::Proximity { range, span } => {
+                if quantity.is_finite() {
+                    ((range - quantity) / span).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                }
+            }
             Activation::TargetVisible => f64::from(u8::from(s.target_visible)),
         };
         (state, quantity, activation)
@@ -371,7 +490,7 @@ impl LearnerDef {
         let (values, quantity, activation) = self.perceive(s);
         let lost = self.activation == Activation::TargetVisible && !s.target_visible;
         Observation {
-            state: self.state_index(&values[..self.state.len()]),
+            state: self.state_index(&values[..self.dims]),
             reward: if lost {
                 self.critic.worst()
             } else {
@@ -455,13 +574,16 @@ mod tests {
         Sensors::default()
     }
 
+    /// OA-h with the single-nearest-echo coding (`oa_h_coding` = 1, the earlier reading).
     #[test]
-    fn oa_h_coding_on_edges() {
+    fn oa_h_nearest_coding_on_edges() {
+        let mut def = OA_H;
+        def.percept = Percept::Echoes(OaCoding::Nearest);
         let check =
             |sonar: usize, range: f64, want: (usize, usize), reward: f64, activation: f64| {
                 let mut s = sensors();
                 s.horizontal[sonar] = range;
-                let o = OA_H.observe(&s);
+                let o = def.observe(&s);
                 assert_eq!(o.state, want.0 * 11 + want.1, "sonar {sonar} at {range}");
                 assert_eq!(o.reward, reward);
                 assert!(
@@ -480,8 +602,54 @@ mod tests {
         check(0, 4.0, (10, 5), -1.0, 2.0 / 3.0);
         check(0, 4.1, (10, 5), 0.0, 1.9 / 3.0);
         // No echo at all: (6, 0), reward 0, activation 0.
-        let o = OA_H.observe(&sensors());
+        let o = def.observe(&sensors());
         assert_eq!((o.state, o.reward, o.activation), (12 * 11 + 5, 0.0, 0.0));
+    }
+
+    /// The default OA-h coding on hand-made sonar readings: X from the fore/aft sonars, Y from
+    /// the lateral ones, d from all six.
+    #[test]
+    fn oa_h_split_coding_on_hand_made_readings() {
+        let observe = |readings: &[(usize, f64)]| {
+            let mut s = sensors();
+            for &(k, r) in readings {
+                s.horizontal[k] = r;
+            }
+            let o = OA_H.observe(&s);
+            ((o.state / 11, o.state % 11), o.reward, o.activation)
+        };
+        let c40 = 40f64.to_radians().cos();
+        let s40 = 40f64.to_radians().sin();
+        // Nothing in range: both coordinates in their upper edge bins; reward 0, activation 0.
+        assert_eq!(observe(&[]), ((12, 10), 0.0, 0.0));
+        // A wall straight ahead at 2 m (the ±40° beams meet it at 2/cos 40° = 2.61 m): X = 2 m
+        // (bin 8); the nearest lateral echo is the +40° one, Y = 2.61·sin 40° = 1.68 m (bin 7).
+        let w = 2.0 / c40;
+        assert_eq!(observe(&[(0, 2.0), (1, w), (2, w)]), ((8, 7), -3.0, 1.0));
+        // A corner: the wall ahead at 3 m, a wall to port at 1.5 m. The −40° beam meets the
+        // port wall first, at 1.5/sin 40° = 2.33 m: X = 2.33·cos 40° = 1.79 m (bin 8), Y = −1.5
+        // m from the −90° beam (bin 3); d = 1.5 m.
+        let port = 1.5 / s40;
+        assert_eq!(observe(&[(0, 3.0), (2, port), (4, 1.5)]), ((8, 3), -3.0, 1.0));
+        // The single nearest echo would code the same corner as a wall abeam only, X = 0.
+        let mut nearest = OA_H;
+        nearest.percept = Percept::Echoes(OaCoding::Nearest);
+        let mut s = sensors();
+        (s.horizontal[0], s.horizontal[2], s.horizontal[4]) = (3.0, port, 1.5);
+        assert_eq!(nearest.observe(&s).state, 6 * 11 + 3);
+        // Only a wall astern at 4.5 m: X = −4.5 (bin 1), no lateral echo: Y edge; d = 4.5 m.
+        assert_eq!(observe(&[(5, 4.5)]), ((1, 10), 0.0, 0.5));
+        // Only a wall abeam to starboard at 2.6 m: X edge, Y = 2.6 (bin 8); reward −1; (6 − 2.6)/3
+        // > 1: activation 1.
+        assert_eq!(observe(&[(3, 2.6)]), ((12, 8), -1.0, 1.0));
+        // A shorter echo range ignores farther readings.
+        let mut short = OA_H;
+        short.echo_range = 2.0;
+        let mut s = sensors();
+        s.horizontal[0] = 2.5;
+        assert_eq!(short.observe(&s).state, 12 * 11 + 10);
+        s.horizontal[0] = 1.5;
+        assert_eq!(short.observe(&s).state / 11, 8);
     }
 
     #[test]

@@ -43,6 +43,19 @@ impl Default for Sensors {
 }
 
 impl Sensors {
+    /// The horizontal echoes: readings below `range` (m), as (range, bearing in rad).
+    #[must_use]
+    pub fn echoes(&self, range: f64) -> Echoes {
+        let mut e = Echoes::default();
+        for (k, (&r, &(_, bearing))) in self.horizontal.iter().zip(HORIZONTAL_SONARS.iter()).enumerate() {
+            let r = r.max(0.0);
+            if r < range && r < SONAR_MAX_RANGE {
+                e.echo[k] = Some((r, bearing.to_radians()));
+            }
+        }
+        e
+    }
+
     /// The nearest echo among the horizontal sonars as its body-frame position (X, Y) in m.
     ///
     /// A reading at or beyond [`SONAR_MAX_RANGE`] is no echo; when no sonar has an echo the
@@ -50,20 +63,61 @@ impl Sensors {
     /// activation 0 and reward 0. Ties go to the first sonar in [`HORIZONTAL_SONARS`] order.
     #[must_use]
     pub fn nearest_echo(&self) -> [f64; 2] {
-        let mut best: Option<(f64, f64)> = None;
-        for (&range, &(_, bearing)) in self.horizontal.iter().zip(HORIZONTAL_SONARS.iter()) {
-            let range = range.max(0.0);
-            if range < SONAR_MAX_RANGE && best.map(|(r, _)| range < r).unwrap_or(true) {
-                best = Some((range, bearing));
-            }
-        }
-        match best {
-            Some((range, bearing)) => {
-                let b = bearing.to_radians();
-                [range * b.cos(), range * b.sin()]
-            }
-            None => [SONAR_MAX_RANGE, 0.0],
-        }
+        self.echoes(SONAR_MAX_RANGE)
+            .nearest()
+            .unwrap_or([SONAR_MAX_RANGE, 0.0])
+    }
+}
+
+/// Sonars whose beam looks fore or aft (0°, ±40°, 180°): they give obstacle avoidance its X.
+pub const FORE_AFT: [usize; 4] = [0, 1, 2, 5];
+/// Sonars whose beam looks to a side (±40°, ±90°): they give obstacle avoidance its Y.
+pub const LATERAL: [usize; 4] = [1, 2, 3, 4];
+
+/// The echoes of the six horizontal sonars, in [`HORIZONTAL_SONARS`] order: `(range m,
+/// bearing rad)`, `None` without an echo.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Echoes {
+    pub echo: [Option<(f64, f64)>; 6],
+}
+
+impl Echoes {
+    /// The nearest echo among the sonars `among` (ties to the first listed).
+    fn nearest_of(&self, among: &[usize]) -> Option<(f64, f64)> {
+        among
+            .iter()
+            .filter_map(|&k| self.echo[k])
+            .fold(None, |best: Option<(f64, f64)>, e| match best {
+                Some(b) if b.0 <= e.0 => Some(b),
+                _ => Some(e),
+            })
+    }
+
+    /// Range of the nearest echo among all six; +∞ without any.
+    #[must_use]
+    pub fn nearest_range(&self) -> f64 {
+        self.nearest_of(&[0, 1, 2, 3, 4, 5])
+            .map_or(f64::INFINITY, |(r, _)| r)
+    }
+
+    /// Body-frame (X, Y) of the single nearest echo.
+    #[must_use]
+    pub fn nearest(&self) -> Option<[f64; 2]> {
+        self.nearest_of(&[0, 1, 2, 3, 4, 5])
+            .map(|(r, b)| [r * b.cos(), r * b.sin()])
+    }
+
+    /// X = body-X of the nearest fore/aft echo, Y = body-Y of the nearest lateral echo; a
+    /// coordinate without an echo is +∞ (the upper edge bin of any range).
+    #[must_use]
+    pub fn split(&self) -> [f64; 2] {
+        let x = self
+            .nearest_of(&FORE_AFT)
+            .map_or(f64::INFINITY, |(r, b)| r * b.cos());
+        let y = self
+            .nearest_of(&LATERAL)
+            .map_or(f64::INFINITY, |(r, b)| r * b.sin());
+        [x, y]
     }
 }
 

@@ -142,7 +142,7 @@ pub fn avg_reward_figure(
 /// Y (starboard) grid of the learner's state coding.
 #[must_use]
 pub fn oa_h_grids(tables: &[QTable]) -> [Grid; 2] {
-    let (xb, yb) = (OA_H.state[0].bins, OA_H.state[1].bins);
+    let (xb, yb) = (OA_H.vars[0].bins, OA_H.vars[1].bins);
     let mut value = vec![None; xb.n * yb.n];
     let mut null = vec![None; xb.n * yb.n];
     for ix in 0..xb.n {

@@ -8,6 +8,7 @@
 //! `fmi2ExitInitializationMode` and the first step the set-points are 0.
 
 use std::path::Path;
+use std::sync::LazyLock;
 
 use fmi2::state::{Reader, Writer};
 use fmi2::{
@@ -15,7 +16,7 @@ use fmi2::{
     ModelResult, Start, Unit, ValueReference, VarType, Variability as V, Variable,
 };
 use fmu_controller::controller::{OA, TF, TR};
-use fmu_controller::{Config, Controller, Coordination, Sensors};
+use fmu_controller::{params, Config, Controller, Sensors};
 
 /// Value references. Inputs 0–10, outputs 100–130, parameters 200–221.
 pub mod vr {
@@ -37,20 +38,32 @@ pub mod vr {
     pub const STATS: ValueReference = 115; // ..=130
 
     pub const SEED: ValueReference = 200;
-    pub const COORDINATION: ValueReference = 201;
-    pub const DOMINANCE_K: ValueReference = 202;
-    pub const LEARNING: ValueReference = 203;
-    pub const EPSILON: ValueReference = 204;
-    pub const TRACE_CUTOFF: ValueReference = 205;
-    /// Per learner (oa_h, oa_v, tf_h, tf_v): lambda, gamma, alpha.
-    pub const QPARAMS: ValueReference = 206; // ..=217
-    pub const RECOVERY_R: ValueReference = 218;
-    pub const RECOVERY_W: ValueReference = 219;
-    pub const Q_LOAD_FILE: ValueReference = 220;
-    pub const Q_SAVE_FILE: ValueReference = 221;
-    pub const RECOVERY_W_DISTANCE: ValueReference = 222;
-    pub const RECOVERY_R_ANGLE: ValueReference = 223;
-    pub const RECOVERY_U: ValueReference = 224;
+    pub const LEARNING: ValueReference = 201;
+    pub const Q_LOAD_FILE: ValueReference = 202;
+    pub const Q_SAVE_FILE: ValueReference = 203;
+    /// The Integer parameters of `fmu_controller::params::INT_PARAMS`, in order.
+    pub const INT_PARAMS: ValueReference = 210;
+    pub const COORDINATION: ValueReference = INT_PARAMS;
+    /// The Real parameters of `fmu_controller::params::REAL_PARAMS`, in order.
+    pub const REAL_PARAMS: ValueReference = 300;
+
+    /// The value reference of the Real parameter `name`.
+    #[must_use]
+    pub fn real(name: &str) -> Option<ValueReference> {
+        let i = fmu_controller::params::REAL_PARAMS
+            .iter()
+            .position(|p| p.name == name)?;
+        Some(REAL_PARAMS + i as ValueReference)
+    }
+
+    /// The value reference of the Integer parameter `name` (not `seed`).
+    #[must_use]
+    pub fn int(name: &str) -> Option<ValueReference> {
+        let i = fmu_controller::params::INT_PARAMS
+            .iter()
+            .position(|p| p.name == name)?;
+        Some(INT_PARAMS + i as ValueReference)
+    }
 }
 
 const fn sonar(name: &'static str, vr: ValueReference, description: &'static str) -> Variable {
@@ -80,29 +93,8 @@ const fn out(name: &'static str, vr: ValueReference, description: &'static str) 
     )
 }
 
-const fn param(
-    name: &'static str,
-    vr: ValueReference,
-    start: f64,
-    description: &'static str,
-) -> Variable {
-    Variable {
-        min: Some(0.0),
-        max: Some(1.0),
-        ..Variable::new(
-            name,
-            vr,
-            VarType::Real,
-            C::Parameter,
-            V::Fixed,
-            Start::Real(start),
-            description,
-        )
-    }
-}
-
-/// Every variable of the FMU, declared once.
-pub static VARIABLES: &[Variable] = &[
+/// The inputs, the outputs and the parameters that are not in the controller's tables.
+static FIXED_VARIABLES: &[Variable] = &[
     // Inputs: the sensors at the start of the step.
     sonar(
         "sonar_0",
@@ -340,7 +332,7 @@ pub static VARIABLES: &[Variable] = &[
         vr::STATS + 15,
         "Target following (v): share 0..1 of iterations active",
     ),
-    // Parameters.
+    // Parameters not in the controller's parameter tables.
     Variable::new(
         "seed",
         vr::SEED,
@@ -350,31 +342,6 @@ pub static VARIABLES: &[Variable] = &[
         Start::Integer(0),
         "Seed of the controller's random generator (tie-breaking, ε-greedy)",
     ),
-    Variable {
-        min: Some(0.0),
-        max: Some(2.0),
-        ..Variable::new(
-            "coordination",
-            vr::COORDINATION,
-            VarType::Integer,
-            C::Parameter,
-            V::Fixed,
-            Start::Integer(0),
-            "Coordinator: 0 hybrid, 1 competitive, 2 cooperative",
-        )
-    },
-    Variable {
-        min: Some(0.0),
-        ..Variable::new(
-            "dominance_k",
-            vr::DOMINANCE_K,
-            VarType::Real,
-            C::Parameter,
-            V::Fixed,
-            Start::Real(2.0),
-            "Dominance exponent k of the hybrid nodes",
-        )
-    },
     Variable::new(
         "learning",
         vr::LEARNING,
@@ -383,131 +350,6 @@ pub static VARIABLES: &[Variable] = &[
         V::Tunable,
         Start::Boolean(true),
         "Update the Q tables (false freezes them)",
-    ),
-    param(
-        "epsilon",
-        vr::EPSILON,
-        0.0,
-        "Probability of a random action (ε-greedy)",
-    ),
-    Variable {
-        max: None,
-        ..param(
-            "trace_cutoff",
-            vr::TRACE_CUTOFF,
-            1e-4,
-            "Eligibility traces at or below this are dropped (< 1)",
-        )
-    },
-    param(
-        "oa_h_lambda",
-        vr::QPARAMS,
-        0.8,
-        "Obstacle avoidance (h): trace decay λ",
-    ),
-    param(
-        "oa_h_gamma",
-        vr::QPARAMS + 1,
-        0.7,
-        "Obstacle avoidance (h): discount γ",
-    ),
-    param(
-        "oa_h_alpha",
-        vr::QPARAMS + 2,
-        0.2,
-        "Obstacle avoidance (h): learning rate α",
-    ),
-    param(
-        "oa_v_lambda",
-        vr::QPARAMS + 3,
-        0.8,
-        "Obstacle avoidance (v): trace decay λ",
-    ),
-    param(
-        "oa_v_gamma",
-        vr::QPARAMS + 4,
-        0.7,
-        "Obstacle avoidance (v): discount γ",
-    ),
-    param(
-        "oa_v_alpha",
-        vr::QPARAMS + 5,
-        0.2,
-        "Obstacle avoidance (v): learning rate α",
-    ),
-    param(
-        "tf_h_lambda",
-        vr::QPARAMS + 6,
-        0.4,
-        "Target following (h): trace decay λ",
-    ),
-    param(
-        "tf_h_gamma",
-        vr::QPARAMS + 7,
-        0.3,
-        "Target following (h): discount γ",
-    ),
-    param(
-        "tf_h_alpha",
-        vr::QPARAMS + 8,
-        0.1,
-        "Target following (h): learning rate α",
-    ),
-    param(
-        "tf_v_lambda",
-        vr::QPARAMS + 9,
-        0.4,
-        "Target following (v): trace decay λ",
-    ),
-    param(
-        "tf_v_gamma",
-        vr::QPARAMS + 10,
-        0.3,
-        "Target following (v): discount γ",
-    ),
-    param(
-        "tf_v_alpha",
-        vr::QPARAMS + 11,
-        0.1,
-        "Target following (v): learning rate α",
-    ),
-    param(
-        "recovery_r",
-        vr::RECOVERY_R,
-        1.0,
-        "Target recovery: normalized yaw-rate magnitude of the spin",
-    ),
-    param(
-        "recovery_w",
-        vr::RECOVERY_W,
-        0.5,
-        "Target recovery: normalized heave magnitude",
-    ),
-    Variable {
-        max: None,
-        unit: Some("m"),
-        ..param(
-            "recovery_w_distance",
-            vr::RECOVERY_W_DISTANCE,
-            0.4,
-            "Target recovery: vertical distance per iteration at heave set-point 1; it heaves for ceil(|Z| / (recovery_w * recovery_w_distance)) iterations after a loss, then holds depth",
-        )
-    },
-    Variable {
-        max: None,
-        unit: Some("rad"),
-        ..param(
-            "recovery_r_angle",
-            vr::RECOVERY_R_ANGLE,
-            0.5,
-            "Target recovery: yaw angle per iteration at yaw-rate set-point 1; a whole turn of the spin takes ceil(2 pi / (recovery_r * recovery_r_angle)) iterations",
-        )
-    },
-    param(
-        "recovery_u",
-        vr::RECOVERY_U,
-        0.5,
-        "Target recovery: normalized surge set-point after a whole turn without a sighting (search phase)",
     ),
     Variable::new(
         "q_load_file",
@@ -538,23 +380,67 @@ static UNITS: &[Unit] = &[
         rad: 1,
         ..Unit::new("rad")
     },
+    Unit {
+        rad: 1,
+        factor: std::f64::consts::PI / 180.0,
+        ..Unit::new("deg")
+    },
 ];
 
 const LOG_TABLES: &str = "logTables";
 
-static INFO: ModelInfo = ModelInfo {
+/// Every variable of the FMU: [`FIXED_VARIABLES`], then one parameter per entry of
+/// `fmu_controller::params::INT_PARAMS` and `REAL_PARAMS` (declared there once, with the paper's
+/// values from `Config::default()` as start values).
+pub static VARIABLES: LazyLock<Vec<Variable>> = LazyLock::new(|| {
+    let paper = Config::default();
+    let mut v = FIXED_VARIABLES.to_vec();
+    v.extend(params::INT_PARAMS.iter().enumerate().map(|(i, p)| Variable {
+        min: Some(f64::from(p.min)),
+        max: Some(f64::from(p.max)),
+        ..Variable::new(
+            p.name,
+            vr::INT_PARAMS + i as ValueReference,
+            VarType::Integer,
+            C::Parameter,
+            V::Fixed,
+            Start::Integer((p.get)(&paper)),
+            p.description,
+        )
+    }));
+    v.extend(params::REAL_PARAMS.iter().enumerate().map(|(i, p)| {
+        let (min, max) = p.domain.bounds();
+        Variable {
+            min,
+            max,
+            unit: p.unit,
+            ..Variable::new(
+                p.name,
+                vr::REAL_PARAMS + i as ValueReference,
+                VarType::Real,
+                C::Parameter,
+                V::Fixed,
+                Start::Real((p.get)(&paper)),
+                p.description,
+            )
+        }
+    }));
+    v
+});
+
+static INFO: LazyLock<ModelInfo> = LazyLock::new(|| ModelInfo {
     model_name: "uris_controller",
     model_identifier: "uris_controller",
     description: "URIS AUV control architecture: obstacle avoidance, target following and target recovery behaviors, hybrid coordination, Q(lambda) learning",
     author: "URIS co-simulation project",
     version: env!("CARGO_PKG_VERSION"),
-    variables: VARIABLES,
+    variables: &VARIABLES,
     units: UNITS,
     log_categories: &[(LOG_TABLES, "Loading and saving of Q-table files")],
     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 100000.0, step_size: 1.0, tolerance: None },
     can_handle_variable_communication_step_size: true,
     model_exchange: None,
-};
+});
 
 /// The controller FMU instance.
 #[derive(Clone, Debug)]
@@ -576,17 +462,9 @@ impl ControllerFmu {
     }
 }
 
-fn learner_param(vr: ValueReference) -> Option<(usize, usize)> {
-    let i = vr.checked_sub(vr::QPARAMS)? as usize;
-    (i < 12).then_some((i / 3, i % 3))
-}
-
-fn unit_range(name: &str, v: f64) -> ModelResult {
-    if (0.0..=1.0).contains(&v) {
-        Ok(())
-    } else {
-        Err(format!("{name} must be in [0, 1], not {v}"))
-    }
+/// The entry of `table` a value reference in `base..base + table.len()` names.
+fn entry<T>(table: &'static [T], base: ValueReference, r: ValueReference) -> Option<&'static T> {
+    table.get(r.checked_sub(base)? as usize)
 }
 
 impl Model for ControllerFmu {
@@ -641,41 +519,30 @@ impl Model for ControllerFmu {
                 let l = &o.learners[((r - vr::STATS) / 4) as usize];
                 [l.reward, l.avg_reward, l.null_q, l.active_share][((r - vr::STATS) % 4) as usize]
             }
-            vr::DOMINANCE_K => c.dominance_k,
-            vr::EPSILON => c.epsilon,
-            vr::TRACE_CUTOFF => c.trace_cutoff,
-            vr::RECOVERY_R => c.recovery_r,
-            vr::RECOVERY_W => c.recovery_w,
-            vr::RECOVERY_W_DISTANCE => c.recovery_w_distance,
-            vr::RECOVERY_R_ANGLE => c.recovery_r_angle,
-            vr::RECOVERY_U => c.recovery_u,
-            _ => match learner_param(r) {
-                Some((i, 0)) => c.learners[i].lambda,
-                Some((i, 1)) => c.learners[i].gamma,
-                Some((i, _)) => c.learners[i].alpha,
-                None => f64::NAN,
-            },
+            _ => entry(&params::REAL_PARAMS, vr::REAL_PARAMS, r).map_or(f64::NAN, |p| (p.get)(c)),
         }
     }
 
     fn get_integer(&self, r: ValueReference) -> i32 {
         match r {
             vr::SEED => self.seed,
-            _ => self.config.coordination.code(),
+            _ => entry(&params::INT_PARAMS, vr::INT_PARAMS, r).map_or(0, |p| (p.get)(&self.config)),
         }
     }
 
     fn get_boolean(&self, r: ValueReference) -> bool {
         match r {
             vr::TARGET_VISIBLE => self.sensors.target_visible,
-            _ => self.config.learning,
+            vr::LEARNING => self.config.learning,
+            _ => false,
         }
     }
 
     fn get_string(&self, r: ValueReference) -> String {
         match r {
             vr::Q_LOAD_FILE => self.q_load_file.clone(),
-            _ => self.q_save_file.clone(),
+            vr::Q_SAVE_FILE => self.q_save_file.clone(),
+            _ => String::new(),
         }
     }
 
@@ -689,47 +556,13 @@ impl Model for ControllerFmu {
             _ if (vr::TARGET_X..vr::TARGET_X + 3).contains(&r) => {
                 self.sensors.target[(r - vr::TARGET_X) as usize] = v
             }
-            vr::DOMINANCE_K if v < 0.0 => return Err(format!("dominance_k must be ≥ 0, not {v}")),
-            vr::DOMINANCE_K => c.dominance_k = v,
-            vr::EPSILON => {
-                unit_range("epsilon", v)?;
-                c.epsilon = v;
-            }
-            vr::TRACE_CUTOFF if !(0.0..1.0).contains(&v) => {
-                return Err(format!("trace_cutoff must be in [0, 1), not {v}"))
-            }
-            vr::TRACE_CUTOFF => c.trace_cutoff = v,
-            vr::RECOVERY_R => {
-                unit_range("recovery_r", v)?;
-                c.recovery_r = v;
-            }
-            vr::RECOVERY_W => {
-                unit_range("recovery_w", v)?;
-                c.recovery_w = v;
-            }
-            vr::RECOVERY_W_DISTANCE if !(v >= 0.0 && v.is_finite()) => {
-                return Err(format!("recovery_w_distance must be ≥ 0, not {v}"))
-            }
-            vr::RECOVERY_W_DISTANCE => c.recovery_w_distance = v,
-            vr::RECOVERY_R_ANGLE if !(v >= 0.0 && v.is_finite()) => {
-                return Err(format!("recovery_r_angle must be ≥ 0, not {v}"))
-            }
-            vr::RECOVERY_R_ANGLE => c.recovery_r_angle = v,
-            vr::RECOVERY_U => {
-                unit_range("recovery_u", v)?;
-                c.recovery_u = v;
-            }
             _ => {
-                let Some((i, k)) = learner_param(r) else {
-                    return Err(format!("value reference {r} is not a settable Real"));
-                };
-                let name = VARIABLES
-                    .iter()
-                    .find(|x| x.vr == r)
-                    .map_or("parameter", |x| x.name);
-                unit_range(name, v)?;
-                let p = &mut c.learners[i];
-                *[&mut p.lambda, &mut p.gamma, &mut p.alpha][k] = v;
+                let p = entry(&params::REAL_PARAMS, vr::REAL_PARAMS, r)
+                    .ok_or_else(|| format!("value reference {r} is not a settable Real"))?;
+                if !p.domain.contains(v) {
+                    return Err(format!("{} must be in {}, not {v}", p.name, p.domain.text()));
+                }
+                (p.set)(c, v);
             }
         }
         Ok(())
@@ -741,7 +574,11 @@ impl Model for ControllerFmu {
                 self.seed = v;
                 self.config.seed = i64::from(v) as u64;
             }
-            _ => self.config.coordination = Coordination::from_code(v)?,
+            _ => {
+                let p = entry(&params::INT_PARAMS, vr::INT_PARAMS, r)
+                    .ok_or_else(|| format!("value reference {r} is not a settable Integer"))?;
+                (p.set)(&mut self.config, v)?;
+            }
         }
         Ok(())
     }
@@ -749,10 +586,11 @@ impl Model for ControllerFmu {
     fn set_boolean(&mut self, r: ValueReference, v: bool) -> ModelResult {
         match r {
             vr::TARGET_VISIBLE => self.sensors.target_visible = v,
-            _ => {
+            vr::LEARNING => {
                 self.config.learning = v;
                 self.controller.set_learning(v);
             }
+            _ => return Err(format!("value reference {r} is not a settable Boolean")),
         }
         Ok(())
     }
@@ -760,7 +598,8 @@ impl Model for ControllerFmu {
     fn set_string(&mut self, r: ValueReference, v: &str) -> ModelResult {
         match r {
             vr::Q_LOAD_FILE => self.q_load_file = v.to_string(),
-            _ => self.q_save_file = v.to_string(),
+            vr::Q_SAVE_FILE => self.q_save_file = v.to_string(),
+            _ => return Err(format!("value reference {r} is not a settable String")),
         }
         Ok(())
     }

@@ -1,0 +1,130 @@
+//! The safety reflex: a preprogrammed behavior above obstacle avoidance (not in the paper).
+//!
+//! Obstacle avoidance is learned online with Q initialized to 0 and rewards ≤ 0, so in a state
+//! it has seldom visited its greedy action is an *untried* one, and within its nearest critic
+//! band every action earns the same −3 for the one or two iterations it takes the vehicle to
+//! stop: next to an obstacle it cannot yet tell "reverse" from "ahead", and late in an episode
+//! it still explores there (measured: with the obstacle 0.7 m dead ahead and full control it
+//! chose full ahead). The reflex is the shield of safe reinforcement learning: a fixed rule that
+//! overrides the learner only where a collision is imminent, so that learning may explore
+//! everywhere else.
+//!
+//! - **Horizontal plane.** `d_fore` = the nearest echo of the sonars that look ahead (0°, ±40°),
+//!   `d_aft` = the stern sonar's echo. Each gives `clamp((range − d)/span, 0, 1)`; the larger
+//!   wins: ahead → response `(u, r) = (−1, 0)` (full astern), astern → `(1, 0)`.
+//! - **Vertical plane.** The down sonar `Z` gives `clamp((down_range − Z)/down_span, 0, 1)` and
+//!   the response `w = −1` (full up).
+//!
+//! A range of 0 switches the reflex off in that plane (its activation is then 0 and the
+//! coordinator runs over the paper's three behaviors only, exactly as without it). With it on,
+//! the hierarchy is node(reflex, node(OA, node(TF, TR))) and its control level is an output.
+
+use crate::sensors::{Sensors, SONAR_MAX_RANGE};
+
+/// The reflex's parameters (FMU parameters `guard_*`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Guard {
+    /// Horizontal: echo range (m) below which it starts to act; 0 = off.
+    pub range: f64,
+    /// Horizontal: its activation is 1 at `range − span`.
+    pub span: f64,
+    /// Vertical: down-sonar range (m) below which it starts to act; 0 = off.
+    pub down_range: f64,
+    /// Vertical: its activation is 1 at `down_range − down_span`.
+    pub down_span: f64,
+}
+
+impl Default for Guard {
+    /// Off (the paper has no such behavior).
+    fn default() -> Self {
+        Self {
+            range: 0.0,
+            span: 0.5,
+            down_range: 0.0,
+            down_span: 0.5,
+        }
+    }
+}
+
+/// Sonars that look ahead (indices into [`Sensors::horizontal`]): 0°, +40°, −40°.
+const FORE: [usize; 1] = [0];
+/// The stern sonar.
+const AFT: usize = 5;
+
+fn proximity(range: f64, span: f64, d: f64) -> f64 {
+    if range <= 0.0 || d >= SONAR_MAX_RANGE {
+        0.0
+    } else {
+        ((range - d.max(0.0)) / span).clamp(0.0, 1.0)
+    }
+}
+
+impl Guard {
+    /// Whether the reflex takes part in the horizontal, resp. vertical, coordination.
+    #[must_use]
+    pub fn enabled(&self) -> [bool; 2] {
+        [self.range > 0.0, self.down_range > 0.0]
+    }
+
+    /// Horizontal response `((u, r), activation)`.
+    #[must_use]
+    pub fn horizontal(&self, s: &Sensors) -> ([f64; 2], f64) {
+        let fore = FORE
+            .iter()
+            .map(|&k| s.horizontal[k])
+            .fold(f64::INFINITY, f64::min);
+        let a_fore = proximity(self.range, self.span, fore);
+        let a_aft = proximity(self.range, self.span, s.horizontal[AFT]);
+        if a_fore >= a_aft {
+            ([-1.0, 0.0], a_fore)
+        } else {
+            ([1.0, 0.0], a_aft)
+        }
+    }
+
+    /// Vertical response `(w, activation)`.
+    #[must_use]
+    pub fn vertical(&self, s: &Sensors) -> (f64, f64) {
+        (-1.0, proximity(self.down_range, self.down_span, s.down))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn acts_only_near_an_obstacle_and_only_when_on() {
+        let g = Guard {
+            range: 1.2,
+            span: 0.4,
+            down_range: 1.0,
+            down_span: 0.5,
+        };
+        let mut s = Sensors::default();
+        assert_eq!(g.horizontal(&s).1, 0.0);
+        assert_eq!(g.vertical(&s).1, 0.0);
+        // Ahead at 1.0 m (the +40° beam): astern at activation 0.5.
+        s.horizontal[1] = 1.0;
+        let (v, a) = g.horizontal(&s);
+        assert_eq!(v, [-1.0, 0.0]);
+        assert!((a - 0.5).abs() < 1e-12);
+        // A nearer echo astern wins: ahead.
+        s.horizontal[AFT] = 0.7;
+        assert_eq!(g.horizontal(&s), ([1.0, 0.0], 1.0));
+        // Lateral echoes do not trigger it.
+        let mut side = Sensors::default();
+        side.horizontal[3] = 0.3;
+        assert_eq!(g.horizontal(&side).1, 0.0);
+        // The bottom 0.6 m below: up at 0.8.
+        s.down = 0.6;
+        let (w, a) = g.vertical(&s);
+        assert_eq!(w, -1.0);
+        assert!((a - 0.8).abs() < 1e-12);
+        // Off by default.
+        let off = Guard::default();
+        assert_eq!(off.enabled(), [false, false]);
+        assert_eq!(off.horizontal(&s).1, 0.0);
+        assert_eq!(off.vertical(&s).1, 0.0);
+    }
+}

@@ -1,0 +1,532 @@
+//! Every number of the controller's configuration, declared once: name, unit, domain,
+//! description and where it lives in [`Config`].
+//!
+//! The FMU face makes one FMI parameter of each entry, the configuration is serialized and
+//! validated by walking the tables, and the presets ([`crate::presets`]) name entries of them.
+//! The paper's value of a parameter is its value in `Config::default()`.
+
+use crate::controller::Config;
+use crate::coordination::Coordination;
+use crate::learners::{Activation, OaCoding, Percept};
+
+/// The values a Real parameter may take.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Domain {
+    /// [0, 1].
+    Unit,
+    /// [0, 1).
+    UnitOpen,
+    /// [0, ∞), finite.
+    NonNegative,
+    /// (0, ∞), finite.
+    Positive,
+    /// Any finite number.
+    Finite,
+}
+
+impl Domain {
+    #[must_use]
+    pub fn contains(self, v: f64) -> bool {
+        match self {
+            Self::Unit => (0.0..=1.0).contains(&v),
+            Self::UnitOpen => (0.0..1.0).contains(&v),
+            Self::NonNegative => v >= 0.0 && v.is_finite(),
+            Self::Positive => v > 0.0 && v.is_finite(),
+            Self::Finite => v.is_finite(),
+        }
+    }
+
+    #[must_use]
+    pub fn text(self) -> &'static str {
+        match self {
+            Self::Unit => "[0, 1]",
+            Self::UnitOpen => "[0, 1)",
+            Self::NonNegative => "[0, ∞)",
+            Self::Positive => "(0, ∞)",
+            Self::Finite => "the finite numbers",
+        }
+    }
+
+    /// The FMI `min`/`max` attributes of the domain.
+    #[must_use]
+    pub fn bounds(self) -> (Option<f64>, Option<f64>) {
+        match self {
+            Self::Unit => (Some(0.0), Some(1.0)),
+            Self::UnitOpen | Self::NonNegative | Self::Positive => (Some(0.0), None),
+            Self::Finite => (None, None),
+        }
+    }
+}
+
+/// One Real parameter.
+#[derive(Clone, Copy, Debug)]
+pub struct RealParam {
+    pub name: &'static str,
+    pub unit: Option<&'static str>,
+    pub domain: Domain,
+    pub description: &'static str,
+    pub get: fn(&Config) -> f64,
+    pub set: fn(&mut Config, f64),
+}
+
+/// One Integer parameter; `set` checks the value.
+#[derive(Clone, Copy, Debug)]
+pub struct IntParam {
+    pub name: &'static str,
+    pub min: i32,
+    pub max: i32,
+    pub description: &'static str,
+    pub get: fn(&Config) -> i32,
+    pub set: fn(&mut Config, i32) -> Result<(), String>,
+}
+
+macro_rules! real {
+    ($name:expr, $unit:expr, $domain:ident, $desc:expr, |$c:ident| $place:expr) => {
+        RealParam {
+            name: $name,
+            unit: $unit,
+            domain: Domain::$domain,
+            description: $desc,
+            get: |$c: &Config| $place,
+            set: |$c: &mut Config, v: f64| $place = v,
+        }
+    };
+}
+
+/// The range and span of a proximity activation.
+fn proximity(c: &mut Config, i: usize) -> (&mut f64, &mut f64) {
+    match &mut c.defs[i].activation {
+        Activation::Proximity { range, span } => (range, span),
+        Activation::TargetVisible => unreachable!("obstacle avoidance has a proximity activation"),
+    }
+}
+
+fn proximity_of(c: &Config, i: usize) -> (f64, f64) {
+    match c.defs[i].activation {
+        Activation::Proximity { range, span } => (range, span),
+        Activation::TargetVisible => unreachable!("obstacle avoidance has a proximity activation"),
+    }
+}
+
+macro_rules! learner_q {
+    ($i:literal, $p:literal, $what:literal) => {
+        [
+            real!(
+                concat!($p, "_lambda"),
+                None,
+                Unit,
+                concat!($what, ": trace decay λ"),
+                |c| c.learners[$i].lambda
+            ),
+            real!(
+                concat!($p, "_gamma"),
+                None,
+                Unit,
+                concat!($what, ": discount γ"),
+                |c| c.learners[$i].gamma
+            ),
+            real!(
+                concat!($p, "_alpha"),
+                None,
+                Unit,
+                concat!($what, ": learning rate α (scaled by the control level)"),
+                |c| c.learners[$i].alpha
+            ),
+        ]
+    };
+}
+
+macro_rules! bins_range {
+    ($i:literal, $v:literal, $p:literal, $unit:literal, $what:literal) => {
+        [
+            real!(
+                concat!($p, "_min"),
+                Some($unit),
+                Finite,
+                concat!($what, ": lower end of the binned range (values below fall into the first bin)"),
+                |c| c.defs[$i].vars[$v].bins.lo
+            ),
+            real!(
+                concat!($p, "_max"),
+                Some($unit),
+                Finite,
+                concat!($what, ": upper end of the binned range (values above fall into the last bin)"),
+                |c| c.defs[$i].vars[$v].bins.hi
+            ),
+        ]
+    };
+}
+
+macro_rules! oa_zone {
+    ($i:literal, $p:literal, $what:literal, $q:literal) => {
+        [
+            RealParam {
+                name: concat!($p, "_act_range"),
+                unit: Some("m"),
+                domain: Domain::Positive,
+                description: concat!(
+                    $what,
+                    ": activation range: activation = clamp((range − ",
+                    $q,
+                    ") / span, 0, 1)"
+                ),
+                get: |c| proximity_of(c, $i).0,
+                set: |c, v| *proximity(c, $i).0 = v,
+            },
+            RealParam {
+                name: concat!($p, "_act_span"),
+                unit: Some("m"),
+                domain: Domain::Positive,
+                description: concat!(
+                    $what,
+                    ": activation span: the activation reaches 1 at range − span"
+                ),
+                get: |c| proximity_of(c, $i).1,
+                set: |c, v| *proximity(c, $i).1 = v,
+            },
+            RealParam {
+                name: concat!($p, "_critic_far"),
+                unit: Some("m"),
+                domain: Domain::NonNegative,
+                description: concat!($what, ": reward 0 beyond this distance"),
+                get: |c| c.defs[$i].critic.steps()[0].0,
+                set: |c, v| *c.defs[$i].critic.threshold_mut(0) = v,
+            },
+            RealParam {
+                name: concat!($p, "_critic_near"),
+                unit: Some("m"),
+                domain: Domain::NonNegative,
+                description: concat!(
+                    $what,
+                    ": reward −1 beyond this distance (up to critic_far), −3 within it"
+                ),
+                get: |c| c.defs[$i].critic.steps()[1].0,
+                set: |c, v| *c.defs[$i].critic.threshold_mut(1) = v,
+            },
+            real!(
+                concat!($p, "_echo_range"),
+                Some("m"),
+                Positive,
+                concat!($what, ": sonar readings at or beyond this range are no echo"),
+                |c| c.defs[$i].echo_range
+            ),
+        ]
+    };
+}
+
+macro_rules! tf_critic {
+    ($i:literal, $p:literal, $what:literal) => {
+        [
+            RealParam {
+                name: concat!($p, "_critic_far"),
+                unit: Some("m"),
+                domain: Domain::NonNegative,
+                description: concat!($what, ": reward −7 beyond this distance"),
+                get: |c| c.defs[$i].critic.steps()[0].0,
+                set: |c, v| *c.defs[$i].critic.threshold_mut(0) = v,
+            },
+            RealParam {
+                name: concat!($p, "_critic_mid"),
+                unit: Some("m"),
+                domain: Domain::NonNegative,
+                description: concat!($what, ": reward −5 beyond this distance (up to critic_far)"),
+                get: |c| c.defs[$i].critic.steps()[1].0,
+                set: |c, v| *c.defs[$i].critic.threshold_mut(1) = v,
+            },
+            RealParam {
+                name: concat!($p, "_critic_near"),
+                unit: Some("m"),
+                domain: Domain::NonNegative,
+                description: concat!(
+                    $what,
+                    ": reward −3 beyond this distance (up to critic_mid), 0 within it"
+                ),
+                get: |c| c.defs[$i].critic.steps()[2].0,
+                set: |c, v| *c.defs[$i].critic.threshold_mut(2) = v,
+            },
+        ]
+    };
+}
+
+const fn flatten<const N: usize>(groups: &[&[RealParam]]) -> [RealParam; N] {
+    let mut out = [groups[0][0]; N];
+    let (mut g, mut k) = (0, 0);
+    while g < groups.len() {
+        let mut i = 0;
+        while i < groups[g].len() {
+            out[k] = groups[g][i];
+            k += 1;
+            i += 1;
+        }
+        g += 1;
+    }
+    assert!(k == N, "REAL_PARAMS: wrong count");
+    out
+}
+
+const GENERAL: [RealParam; 8] = [
+    real!(
+        "dominance_k",
+        None,
+        NonNegative,
+        "Dominance exponent k of the hybrid nodes",
+        |c| c.dominance_k
+    ),
+    real!(
+        "epsilon",
+        None,
+        Unit,
+        "Probability of a random action (ε-greedy) at the first iteration",
+        |c| c.epsilon
+    ),
+    real!(
+        "epsilon_end",
+        None,
+        Unit,
+        "ε after epsilon_iterations iterations (linear schedule from epsilon); unused when epsilon_iterations = 0",
+        |c| c.epsilon_end
+    ),
+    real!(
+        "trace_cutoff",
+        None,
+        UnitOpen,
+        "Eligibility traces at or below this are dropped (< 1)",
+        |c| c.trace_cutoff
+    ),
+    real!(
+        "guard_range",
+        Some("m"),
+        NonNegative,
+        "Safety reflex (preprogrammed, above obstacle avoidance): full astern (ahead) when the nearest echo ahead (0°, ±40°; astern) is nearer than this; 0 = off",
+        |c| c.guard.range
+    ),
+    real!(
+        "guard_span",
+        Some("m"),
+        Positive,
+        "Safety reflex, horizontal: its activation rises from 0 at guard_range to 1 at guard_range − guard_span",
+        |c| c.guard.span
+    ),
+    real!(
+        "guard_down_range",
+        Some("m"),
+        NonNegative,
+        "Safety reflex, vertical: full up when the down sonar reads less than this; 0 = off",
+        |c| c.guard.down_range
+    ),
+    real!(
+        "guard_down_span",
+        Some("m"),
+        Positive,
+        "Safety reflex, vertical: its activation rises from 0 at guard_down_range to 1 at guard_down_range − guard_down_span",
+        |c| c.guard.down_span
+    ),
+];
+
+const RECOVERY: [RealParam; 5] = [
+    real!(
+        "recovery_r",
+        None,
+        Unit,
+        "Target recovery: normalized yaw-rate magnitude of the spin",
+        |c| c.recovery_r
+    ),
+    real!(
+        "recovery_w",
+        None,
+        Unit,
+        "Target recovery: normalized heave magnitude",
+        |c| c.recovery_w
+    ),
+    real!(
+        "recovery_w_distance",
+        Some("m"),
+        NonNegative,
+        "Target recovery: vertical distance per iteration at heave set-point 1; it heaves for ceil(|Z| / (recovery_w * recovery_w_distance)) iterations after a loss, then holds depth",
+        |c| c.recovery_w_distance
+    ),
+    real!(
+        "recovery_r_angle",
+        Some("rad"),
+        NonNegative,
+        "Target recovery: yaw angle per iteration at yaw-rate set-point 1; a whole turn of the spin takes ceil(2 pi / (recovery_r * recovery_r_angle)) iterations",
+        |c| c.recovery_r_angle
+    ),
+    real!(
+        "recovery_u",
+        None,
+        Unit,
+        "Target recovery: normalized surge set-point after a whole turn without a sighting (search phase)",
+        |c| c.recovery_u
+    ),
+];
+
+/// Every Real parameter of the controller, in a fixed order (the FMU's value references and
+/// the serialized configuration follow it).
+pub static REAL_PARAMS: [RealParam; 53] = flatten(&[
+    &GENERAL,
+    &learner_q!(0, "oa_h", "Obstacle avoidance (h)"),
+    &learner_q!(1, "oa_v", "Obstacle avoidance (v)"),
+    &learner_q!(2, "tf_h", "Target following (h)"),
+    &learner_q!(3, "tf_v", "Target following (v)"),
+    &oa_zone!(0, "oa_h", "Obstacle avoidance (h)", "d"),
+    &oa_zone!(1, "oa_v", "Obstacle avoidance (v)", "Z"),
+    &tf_critic!(2, "tf_h", "Target following (h)"),
+    &tf_critic!(3, "tf_v", "Target following (v)"),
+    &bins_range!(0, 0, "oa_h_x", "m", "Obstacle avoidance (h), state X"),
+    &bins_range!(0, 1, "oa_h_y", "m", "Obstacle avoidance (h), state Y"),
+    &bins_range!(1, 0, "oa_v_z", "m", "Obstacle avoidance (v), state Z"),
+    &bins_range!(2, 0, "tf_h_x", "m", "Target following (h), state X"),
+    &bins_range!(2, 1, "tf_h_yaw", "deg", "Target following (h), state yaw"),
+    &bins_range!(3, 0, "tf_v_pitch", "deg", "Target following (v), state pitch"),
+    &RECOVERY,
+]);
+
+/// Every Integer parameter of the controller but `seed` (the face keeps the FMI value).
+pub static INT_PARAMS: [IntParam; 3] = [
+    IntParam {
+        name: "coordination",
+        min: 0,
+        max: 2,
+        description: "Coordinator: 0 hybrid, 1 competitive, 2 cooperative",
+        get: |c| c.coordination.code(),
+        set: |c, v| {
+            c.coordination = Coordination::from_code(v)?;
+            Ok(())
+        },
+    },
+    IntParam {
+        name: "oa_h_coding",
+        min: 0,
+        max: 1,
+        description: "Obstacle avoidance (h) state coding: 0 X of the nearest fore/aft echo (0°, ±40°, 180°) and Y of the nearest lateral one (±40°, ±90°); 1 both of the single nearest echo",
+        get: |c| match c.defs[0].percept {
+            Percept::Echoes(coding) => coding.code(),
+            _ => unreachable!("obstacle avoidance (h) perceives echoes"),
+        },
+        set: |c, v| {
+            c.defs[0].percept = Percept::Echoes(OaCoding::from_code(v)?);
+            Ok(())
+        },
+    },
+    IntParam {
+        name: "epsilon_iterations",
+        min: 0,
+        max: i32::MAX,
+        description: "Iterations over which ε goes linearly from epsilon to epsilon_end (0 = ε is epsilon throughout)",
+        get: |c| i32::try_from(c.epsilon_iterations).unwrap_or(i32::MAX),
+        set: |c, v| {
+            c.epsilon_iterations =
+                u64::try_from(v).map_err(|_| format!("epsilon_iterations must be ≥ 0, not {v}"))?;
+            Ok(())
+        },
+    },
+];
+
+/// The Real parameter called `name`.
+#[must_use]
+pub fn real(name: &str) -> Option<&'static RealParam> {
+    REAL_PARAMS.iter().find(|p| p.name == name)
+}
+
+/// The Integer parameter called `name`.
+#[must_use]
+pub fn int(name: &str) -> Option<&'static IntParam> {
+    INT_PARAMS.iter().find(|p| p.name == name)
+}
+
+/// Sets the parameter `name` (Real or Integer) of `c` to `value`, checking its domain (an
+/// Integer parameter takes only whole numbers). The cross checks of `Config::validate` are not
+/// made here.
+pub fn set(c: &mut Config, name: &str, value: f64) -> Result<(), String> {
+    if let Some(p) = real(name) {
+        if !p.domain.contains(value) {
+            return Err(format!(
+                "parameter {name} = {value} is outside {}",
+                p.domain.text()
+            ));
+        }
+        (p.set)(c, value);
+        Ok(())
+    } else if let Some(p) = int(name) {
+        if value.fract() != 0.0 || value < f64::from(p.min) || value > f64::from(p.max) {
+            return Err(format!(
+                "parameter {name} = {value} is not a whole number in [{}, {}]",
+                p.min, p.max
+            ));
+        }
+        (p.set)(c, value as i32)
+    } else {
+        Err(format!("the controller has no parameter '{name}'"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_unique_and_every_entry_reads_back_what_it_wrote() {
+        let mut names: Vec<&str> = REAL_PARAMS.iter().map(|p| p.name).collect();
+        names.extend(INT_PARAMS.iter().map(|p| p.name));
+        let n = names.len();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), n, "duplicate parameter names");
+        for (k, p) in REAL_PARAMS.iter().enumerate() {
+            let mut c = Config::default();
+            let before = c;
+            let v = 0.123 + k as f64 * 1e-3;
+            (p.set)(&mut c, v);
+            assert_eq!((p.get)(&c), v, "{}", p.name);
+            assert_ne!(c, before, "{} changes nothing", p.name);
+            // Every other parameter is unchanged: each entry has its own place.
+            for q in REAL_PARAMS.iter().filter(|q| q.name != p.name) {
+                assert_eq!((q.get)(&c).to_bits(), (q.get)(&before).to_bits(), "{} aliases {}", p.name, q.name);
+            }
+        }
+    }
+
+    #[test]
+    fn paper_values_are_tables_1_to_3() {
+        let c = Config::default();
+        let get = |n: &str| (real(n).unwrap().get)(&c);
+        for (name, want) in [
+            ("oa_h_lambda", 0.8),
+            ("oa_v_gamma", 0.7),
+            ("tf_h_gamma", 0.3),
+            ("tf_v_alpha", 0.1),
+            ("oa_h_act_range", 6.0),
+            ("oa_h_act_span", 3.0),
+            ("oa_v_critic_far", 4.0),
+            ("oa_h_critic_near", 2.5),
+            ("oa_h_echo_range", 6.0),
+            ("tf_h_critic_far", 9.0),
+            ("tf_v_critic_mid", 5.0),
+            ("tf_h_critic_near", 1.0),
+            ("oa_h_x_min", -6.0),
+            ("oa_h_y_max", 5.0),
+            ("tf_h_yaw_min", -30.0),
+            ("tf_v_pitch_max", 22.5),
+            ("epsilon", 0.0),
+        ] {
+            assert_eq!(get(name), want, "{name}");
+        }
+        assert_eq!((int("oa_h_coding").unwrap().get)(&c), 0);
+        assert_eq!((int("epsilon_iterations").unwrap().get)(&c), 0);
+    }
+
+    #[test]
+    fn set_checks_domains_and_names() {
+        let mut c = Config::default();
+        assert!(set(&mut c, "epsilon", 1.5).is_err());
+        assert!(set(&mut c, "oa_h_act_span", 0.0).is_err());
+        assert!(set(&mut c, "oa_h_coding", 0.5).is_err());
+        assert!(set(&mut c, "oa_h_coding", 2.0).is_err());
+        assert!(set(&mut c, "no_such", 1.0).unwrap_err().contains("no parameter"));
+        set(&mut c, "oa_h_coding", 1.0).unwrap();
+        assert_eq!(c.defs[0].percept, Percept::Echoes(OaCoding::Nearest));
+        set(&mut c, "tf_h_critic_mid", 4.0).unwrap();
+        assert_eq!(c.defs[2].critic.steps()[1], (4.0, -5.0));
+    }
+}
