@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="uris_controller"
-  guid="{a6e205a5-97c0-1a72-1649-8fd96a74b544}"
+  guid="{aa79eefb-5429-022f-0fa8-c715c1a97312}"
   description="URIS AUV control architecture: obstacle avoidance, target following and target recovery behaviors, hybrid coordination, Q(lambda) learning"
   author="URIS co-simulation project"
   version="0.1.0"
@@ -28,6 +28,9 @@
     </Unit>
     <Unit name="rad">
       <BaseUnit rad="1"/>
+    </Unit>
+    <Unit name="deg">
+      <BaseUnit rad="1" factor="0.017453292519943295"/>
     </Unit>
   </UnitDefinitions>
 
@@ -209,104 +212,260 @@
       <Real/>
     </ScalarVariable>
     <!-- 43 -->
+    <ScalarVariable name="act_guard_h" valueReference="131" description="Activation of the safety reflex, horizontal plane (0 while guard_range = 0)" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 44 -->
+    <ScalarVariable name="act_guard_v" valueReference="132" description="Activation of the safety reflex, vertical plane (0 while guard_down_range = 0)" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 45 -->
+    <ScalarVariable name="cl_guard_h" valueReference="133" description="Control level of the safety reflex, horizontal plane" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 46 -->
+    <ScalarVariable name="cl_guard_v" valueReference="134" description="Control level of the safety reflex, vertical plane" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- 47 -->
     <ScalarVariable name="seed" valueReference="200" description="Seed of the controller&apos;s random generator (tie-breaking, ε-greedy)" causality="parameter" variability="fixed">
       <Integer start="0"/>
     </ScalarVariable>
-    <!-- 44 -->
-    <ScalarVariable name="coordination" valueReference="201" description="Coordinator: 0 hybrid, 1 competitive, 2 cooperative" causality="parameter" variability="fixed">
-      <Integer min="0" max="2" start="0"/>
-    </ScalarVariable>
-    <!-- 45 -->
-    <ScalarVariable name="dominance_k" valueReference="202" description="Dominance exponent k of the hybrid nodes" causality="parameter" variability="fixed">
-      <Real min="0" start="2"/>
-    </ScalarVariable>
-    <!-- 46 -->
-    <ScalarVariable name="learning" valueReference="203" description="Update the Q tables (false freezes them)" causality="parameter" variability="tunable">
+    <!-- 48 -->
+    <ScalarVariable name="learning" valueReference="201" description="Update the Q tables (false freezes them)" causality="parameter" variability="tunable">
       <Boolean start="true"/>
     </ScalarVariable>
-    <!-- 47 -->
-    <ScalarVariable name="epsilon" valueReference="204" description="Probability of a random action (ε-greedy)" causality="parameter" variability="fixed">
-      <Real min="0" max="1" start="0"/>
-    </ScalarVariable>
-    <!-- 48 -->
-    <ScalarVariable name="trace_cutoff" valueReference="205" description="Eligibility traces at or below this are dropped (&lt; 1)" causality="parameter" variability="fixed">
-      <Real min="0" start="0.0001"/>
-    </ScalarVariable>
     <!-- 49 -->
-    <ScalarVariable name="oa_h_lambda" valueReference="206" description="Obstacle avoidance (h): trace decay λ" causality="parameter" variability="fixed">
-      <Real min="0" max="1" start="0.8"/>
+    <ScalarVariable name="q_load_file" valueReference="202" description="Q-table file loaded at initialization (&quot;&quot; = start from empty tables)" causality="parameter" variability="fixed">
+      <String start=""/>
     </ScalarVariable>
     <!-- 50 -->
-    <ScalarVariable name="oa_h_gamma" valueReference="207" description="Obstacle avoidance (h): discount γ" causality="parameter" variability="fixed">
-      <Real min="0" max="1" start="0.7"/>
+    <ScalarVariable name="q_save_file" valueReference="203" description="Q-table file written at termination (&quot;&quot; = none)" causality="parameter" variability="fixed">
+      <String start=""/>
     </ScalarVariable>
     <!-- 51 -->
-    <ScalarVariable name="oa_h_alpha" valueReference="208" description="Obstacle avoidance (h): learning rate α" causality="parameter" variability="fixed">
-      <Real min="0" max="1" start="0.2"/>
+    <ScalarVariable name="coordination" valueReference="210" description="Coordinator: 0 hybrid, 1 competitive, 2 cooperative" causality="parameter" variability="fixed">
+      <Integer min="0" max="2" start="0"/>
     </ScalarVariable>
     <!-- 52 -->
-    <ScalarVariable name="oa_v_lambda" valueReference="209" description="Obstacle avoidance (v): trace decay λ" causality="parameter" variability="fixed">
-      <Real min="0" max="1" start="0.8"/>
+    <ScalarVariable name="oa_h_coding" valueReference="211" description="Obstacle avoidance (h) state coding: 0 X of the nearest fore/aft echo (0°, ±40°, 180°) and Y of the nearest lateral one (±40°, ±90°); 1 both of the single nearest echo" causality="parameter" variability="fixed">
+      <Integer min="0" max="1" start="0"/>
     </ScalarVariable>
     <!-- 53 -->
-    <ScalarVariable name="oa_v_gamma" valueReference="210" description="Obstacle avoidance (v): discount γ" causality="parameter" variability="fixed">
-      <Real min="0" max="1" start="0.7"/>
+    <ScalarVariable name="epsilon_iterations" valueReference="212" description="Iterations over which ε goes linearly from epsilon to epsilon_end (0 = ε is epsilon throughout)" causality="parameter" variability="fixed">
+      <Integer min="0" max="2147483647" start="0"/>
     </ScalarVariable>
     <!-- 54 -->
-    <ScalarVariable name="oa_v_alpha" valueReference="211" description="Obstacle avoidance (v): learning rate α" causality="parameter" variability="fixed">
-      <Real min="0" max="1" start="0.2"/>
+    <ScalarVariable name="dominance_k" valueReference="300" description="Dominance exponent k of the hybrid nodes" causality="parameter" variability="fixed">
+      <Real min="0" start="2"/>
     </ScalarVariable>
     <!-- 55 -->
-    <ScalarVariable name="tf_h_lambda" valueReference="212" description="Target following (h): trace decay λ" causality="parameter" variability="fixed">
-      <Real min="0" max="1" start="0.4"/>
+    <ScalarVariable name="epsilon" valueReference="301" description="Probability of a random action (ε-greedy) at the first iteration" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0"/>
     </ScalarVariable>
     <!-- 56 -->
-    <ScalarVariable name="tf_h_gamma" valueReference="213" description="Target following (h): discount γ" causality="parameter" variability="fixed">
-      <Real min="0" max="1" start="0.3"/>
+    <ScalarVariable name="epsilon_end" valueReference="302" description="ε after epsilon_iterations iterations (linear schedule from epsilon); unused when epsilon_iterations = 0" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0"/>
     </ScalarVariable>
     <!-- 57 -->
-    <ScalarVariable name="tf_h_alpha" valueReference="214" description="Target following (h): learning rate α" causality="parameter" variability="fixed">
-      <Real min="0" max="1" start="0.1"/>
+    <ScalarVariable name="trace_cutoff" valueReference="303" description="Eligibility traces at or below this are dropped (&lt; 1)" causality="parameter" variability="fixed">
+      <Real min="0" start="0.0001"/>
     </ScalarVariable>
     <!-- 58 -->
-    <ScalarVariable name="tf_v_lambda" valueReference="215" description="Target following (v): trace decay λ" causality="parameter" variability="fixed">
-      <Real min="0" max="1" start="0.4"/>
+    <ScalarVariable name="guard_range" valueReference="304" description="Safety reflex (preprogrammed, above obstacle avoidance): full astern (ahead) when the nearest echo ahead (0°, ±40°; astern) is nearer than this; 0 = off" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="0"/>
     </ScalarVariable>
     <!-- 59 -->
-    <ScalarVariable name="tf_v_gamma" valueReference="216" description="Target following (v): discount γ" causality="parameter" variability="fixed">
-      <Real min="0" max="1" start="0.3"/>
+    <ScalarVariable name="guard_span" valueReference="305" description="Safety reflex, horizontal: its activation rises from 0 at guard_range to 1 at guard_range − guard_span" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="0.5"/>
     </ScalarVariable>
     <!-- 60 -->
-    <ScalarVariable name="tf_v_alpha" valueReference="217" description="Target following (v): learning rate α" causality="parameter" variability="fixed">
-      <Real min="0" max="1" start="0.1"/>
+    <ScalarVariable name="guard_down_range" valueReference="306" description="Safety reflex, vertical: full up when the down sonar reads less than this; 0 = off" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="0"/>
     </ScalarVariable>
     <!-- 61 -->
-    <ScalarVariable name="recovery_r" valueReference="218" description="Target recovery: normalized yaw-rate magnitude of the spin" causality="parameter" variability="fixed">
-      <Real min="0" max="1" start="1"/>
+    <ScalarVariable name="guard_down_span" valueReference="307" description="Safety reflex, vertical: its activation rises from 0 at guard_down_range to 1 at guard_down_range − guard_down_span" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="0.5"/>
     </ScalarVariable>
     <!-- 62 -->
-    <ScalarVariable name="recovery_w" valueReference="219" description="Target recovery: normalized heave magnitude" causality="parameter" variability="fixed">
-      <Real min="0" max="1" start="0.5"/>
+    <ScalarVariable name="oa_h_lambda" valueReference="308" description="Obstacle avoidance (h): trace decay λ" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.8"/>
     </ScalarVariable>
     <!-- 63 -->
-    <ScalarVariable name="recovery_w_distance" valueReference="222" description="Target recovery: vertical distance per iteration at heave set-point 1; it heaves for ceil(|Z| / (recovery_w * recovery_w_distance)) iterations after a loss, then holds depth" causality="parameter" variability="fixed">
-      <Real unit="m" min="0" start="0.4"/>
+    <ScalarVariable name="oa_h_gamma" valueReference="309" description="Obstacle avoidance (h): discount γ" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.7"/>
     </ScalarVariable>
     <!-- 64 -->
-    <ScalarVariable name="recovery_r_angle" valueReference="223" description="Target recovery: yaw angle per iteration at yaw-rate set-point 1; a whole turn of the spin takes ceil(2 pi / (recovery_r * recovery_r_angle)) iterations" causality="parameter" variability="fixed">
-      <Real unit="rad" min="0" start="0.5"/>
+    <ScalarVariable name="oa_h_alpha" valueReference="310" description="Obstacle avoidance (h): learning rate α (scaled by the control level)" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.2"/>
     </ScalarVariable>
     <!-- 65 -->
-    <ScalarVariable name="recovery_u" valueReference="224" description="Target recovery: normalized surge set-point after a whole turn without a sighting (search phase)" causality="parameter" variability="fixed">
-      <Real min="0" max="1" start="0.5"/>
+    <ScalarVariable name="oa_v_lambda" valueReference="311" description="Obstacle avoidance (v): trace decay λ" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.8"/>
     </ScalarVariable>
     <!-- 66 -->
-    <ScalarVariable name="q_load_file" valueReference="220" description="Q-table file loaded at initialization (&quot;&quot; = start from empty tables)" causality="parameter" variability="fixed">
-      <String start=""/>
+    <ScalarVariable name="oa_v_gamma" valueReference="312" description="Obstacle avoidance (v): discount γ" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.7"/>
     </ScalarVariable>
     <!-- 67 -->
-    <ScalarVariable name="q_save_file" valueReference="221" description="Q-table file written at termination (&quot;&quot; = none)" causality="parameter" variability="fixed">
-      <String start=""/>
+    <ScalarVariable name="oa_v_alpha" valueReference="313" description="Obstacle avoidance (v): learning rate α (scaled by the control level)" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.2"/>
+    </ScalarVariable>
+    <!-- 68 -->
+    <ScalarVariable name="tf_h_lambda" valueReference="314" description="Target following (h): trace decay λ" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.4"/>
+    </ScalarVariable>
+    <!-- 69 -->
+    <ScalarVariable name="tf_h_gamma" valueReference="315" description="Target following (h): discount γ" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.3"/>
+    </ScalarVariable>
+    <!-- 70 -->
+    <ScalarVariable name="tf_h_alpha" valueReference="316" description="Target following (h): learning rate α (scaled by the control level)" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.1"/>
+    </ScalarVariable>
+    <!-- 71 -->
+    <ScalarVariable name="tf_v_lambda" valueReference="317" description="Target following (v): trace decay λ" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.4"/>
+    </ScalarVariable>
+    <!-- 72 -->
+    <ScalarVariable name="tf_v_gamma" valueReference="318" description="Target following (v): discount γ" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.3"/>
+    </ScalarVariable>
+    <!-- 73 -->
+    <ScalarVariable name="tf_v_alpha" valueReference="319" description="Target following (v): learning rate α (scaled by the control level)" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.1"/>
+    </ScalarVariable>
+    <!-- 74 -->
+    <ScalarVariable name="oa_h_act_range" valueReference="320" description="Obstacle avoidance (h): activation range: activation = clamp((range − d) / span, 0, 1)" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="6"/>
+    </ScalarVariable>
+    <!-- 75 -->
+    <ScalarVariable name="oa_h_act_span" valueReference="321" description="Obstacle avoidance (h): activation span: the activation reaches 1 at range − span" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="3"/>
+    </ScalarVariable>
+    <!-- 76 -->
+    <ScalarVariable name="oa_h_critic_far" valueReference="322" description="Obstacle avoidance (h): reward 0 beyond this distance" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="4"/>
+    </ScalarVariable>
+    <!-- 77 -->
+    <ScalarVariable name="oa_h_critic_near" valueReference="323" description="Obstacle avoidance (h): reward −1 beyond this distance (up to critic_far), −3 within it" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="2.5"/>
+    </ScalarVariable>
+    <!-- 78 -->
+    <ScalarVariable name="oa_h_echo_range" valueReference="324" description="Obstacle avoidance (h): sonar readings at or beyond this range are no echo" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="6"/>
+    </ScalarVariable>
+    <!-- 79 -->
+    <ScalarVariable name="oa_v_act_range" valueReference="325" description="Obstacle avoidance (v): activation range: activation = clamp((range − Z) / span, 0, 1)" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="6"/>
+    </ScalarVariable>
+    <!-- 80 -->
+    <ScalarVariable name="oa_v_act_span" valueReference="326" description="Obstacle avoidance (v): activation span: the activation reaches 1 at range − span" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="3"/>
+    </ScalarVariable>
+    <!-- 81 -->
+    <ScalarVariable name="oa_v_critic_far" valueReference="327" description="Obstacle avoidance (v): reward 0 beyond this distance" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="4"/>
+    </ScalarVariable>
+    <!-- 82 -->
+    <ScalarVariable name="oa_v_critic_near" valueReference="328" description="Obstacle avoidance (v): reward −1 beyond this distance (up to critic_far), −3 within it" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="2.5"/>
+    </ScalarVariable>
+    <!-- 83 -->
+    <ScalarVariable name="oa_v_echo_range" valueReference="329" description="Obstacle avoidance (v): sonar readings at or beyond this range are no echo" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="6"/>
+    </ScalarVariable>
+    <!-- 84 -->
+    <ScalarVariable name="tf_h_critic_far" valueReference="330" description="Target following (h): reward −7 beyond this distance" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="9"/>
+    </ScalarVariable>
+    <!-- 85 -->
+    <ScalarVariable name="tf_h_critic_mid" valueReference="331" description="Target following (h): reward −5 beyond this distance (up to critic_far)" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="5"/>
+    </ScalarVariable>
+    <!-- 86 -->
+    <ScalarVariable name="tf_h_critic_near" valueReference="332" description="Target following (h): reward −3 beyond this distance (up to critic_mid), 0 within it" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="1"/>
+    </ScalarVariable>
+    <!-- 87 -->
+    <ScalarVariable name="tf_v_critic_far" valueReference="333" description="Target following (v): reward −7 beyond this distance" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="9"/>
+    </ScalarVariable>
+    <!-- 88 -->
+    <ScalarVariable name="tf_v_critic_mid" valueReference="334" description="Target following (v): reward −5 beyond this distance (up to critic_far)" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="5"/>
+    </ScalarVariable>
+    <!-- 89 -->
+    <ScalarVariable name="tf_v_critic_near" valueReference="335" description="Target following (v): reward −3 beyond this distance (up to critic_mid), 0 within it" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="1"/>
+    </ScalarVariable>
+    <!-- 90 -->
+    <ScalarVariable name="oa_h_x_min" valueReference="336" description="Obstacle avoidance (h), state X: lower end of the binned range (values below fall into the first bin)" causality="parameter" variability="fixed">
+      <Real unit="m" start="-6"/>
+    </ScalarVariable>
+    <!-- 91 -->
+    <ScalarVariable name="oa_h_x_max" valueReference="337" description="Obstacle avoidance (h), state X: upper end of the binned range (values above fall into the last bin)" causality="parameter" variability="fixed">
+      <Real unit="m" start="6"/>
+    </ScalarVariable>
+    <!-- 92 -->
+    <ScalarVariable name="oa_h_y_min" valueReference="338" description="Obstacle avoidance (h), state Y: lower end of the binned range (values below fall into the first bin)" causality="parameter" variability="fixed">
+      <Real unit="m" start="-5"/>
+    </ScalarVariable>
+    <!-- 93 -->
+    <ScalarVariable name="oa_h_y_max" valueReference="339" description="Obstacle avoidance (h), state Y: upper end of the binned range (values above fall into the last bin)" causality="parameter" variability="fixed">
+      <Real unit="m" start="5"/>
+    </ScalarVariable>
+    <!-- 94 -->
+    <ScalarVariable name="oa_v_z_min" valueReference="340" description="Obstacle avoidance (v), state Z: lower end of the binned range (values below fall into the first bin)" causality="parameter" variability="fixed">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <!-- 95 -->
+    <ScalarVariable name="oa_v_z_max" valueReference="341" description="Obstacle avoidance (v), state Z: upper end of the binned range (values above fall into the last bin)" causality="parameter" variability="fixed">
+      <Real unit="m" start="6"/>
+    </ScalarVariable>
+    <!-- 96 -->
+    <ScalarVariable name="tf_h_x_min" valueReference="342" description="Target following (h), state X: lower end of the binned range (values below fall into the first bin)" causality="parameter" variability="fixed">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <!-- 97 -->
+    <ScalarVariable name="tf_h_x_max" valueReference="343" description="Target following (h), state X: upper end of the binned range (values above fall into the last bin)" causality="parameter" variability="fixed">
+      <Real unit="m" start="20"/>
+    </ScalarVariable>
+    <!-- 98 -->
+    <ScalarVariable name="tf_h_yaw_min" valueReference="344" description="Target following (h), state yaw: lower end of the binned range (values below fall into the first bin)" causality="parameter" variability="fixed">
+      <Real unit="deg" start="-30"/>
+    </ScalarVariable>
+    <!-- 99 -->
+    <ScalarVariable name="tf_h_yaw_max" valueReference="345" description="Target following (h), state yaw: upper end of the binned range (values above fall into the last bin)" causality="parameter" variability="fixed">
+      <Real unit="deg" start="30"/>
+    </ScalarVariable>
+    <!-- 100 -->
+    <ScalarVariable name="tf_v_pitch_min" valueReference="346" description="Target following (v), state pitch: lower end of the binned range (values below fall into the first bin)" causality="parameter" variability="fixed">
+      <Real unit="deg" start="-22.5"/>
+    </ScalarVariable>
+    <!-- 101 -->
+    <ScalarVariable name="tf_v_pitch_max" valueReference="347" description="Target following (v), state pitch: upper end of the binned range (values above fall into the last bin)" causality="parameter" variability="fixed">
+      <Real unit="deg" start="22.5"/>
+    </ScalarVariable>
+    <!-- 102 -->
+    <ScalarVariable name="recovery_r" valueReference="348" description="Target recovery: normalized yaw-rate magnitude of the spin" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="1"/>
+    </ScalarVariable>
+    <!-- 103 -->
+    <ScalarVariable name="recovery_w" valueReference="349" description="Target recovery: normalized heave magnitude" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.5"/>
+    </ScalarVariable>
+    <!-- 104 -->
+    <ScalarVariable name="recovery_w_distance" valueReference="350" description="Target recovery: vertical distance per iteration at heave set-point 1; it heaves for ceil(|Z| / (recovery_w * recovery_w_distance)) iterations after a loss, then holds depth" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="0.4"/>
+    </ScalarVariable>
+    <!-- 105 -->
+    <ScalarVariable name="recovery_r_angle" valueReference="351" description="Target recovery: yaw angle per iteration at yaw-rate set-point 1; a whole turn of the spin takes ceil(2 pi / (recovery_r * recovery_r_angle)) iterations" causality="parameter" variability="fixed">
+      <Real unit="rad" min="0" start="0.5"/>
+    </ScalarVariable>
+    <!-- 106 -->
+    <ScalarVariable name="recovery_u" valueReference="352" description="Target recovery: normalized surge set-point after a whole turn without a sighting (search phase)" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0.5"/>
     </ScalarVariable>
   </ModelVariables>
 
@@ -343,6 +502,10 @@
       <Unknown index="40"/>
       <Unknown index="41"/>
       <Unknown index="42"/>
+      <Unknown index="43"/>
+      <Unknown index="44"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="12"/>
@@ -376,6 +539,10 @@
       <Unknown index="40"/>
       <Unknown index="41"/>
       <Unknown index="42"/>
+      <Unknown index="43"/>
+      <Unknown index="44"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
     </InitialUnknowns>
   </ModelStructure>
 

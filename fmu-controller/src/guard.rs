@@ -9,9 +9,13 @@
 //! overrides the learner only where a collision is imminent, so that learning may explore
 //! everywhere else.
 //!
-//! - **Horizontal plane.** `d_fore` = the nearest echo of the sonars that look ahead (0°, ±40°),
-//!   `d_aft` = the stern sonar's echo. Each gives `clamp((range − d)/span, 0, 1)`; the larger
-//!   wins: ahead → response `(u, r) = (−1, 0)` (full astern), astern → `(1, 0)`.
+//! - **Horizontal plane.** The prow sonar's echo `d_0` and the stern sonar's `d_180` each give
+//!   `clamp((range − d)/span, 0, 1)`; the larger wins: ahead → response `(u, r) = (−1, 0)`
+//!   (full astern), astern → `(1, 0)`. The ±40° beams are not used: a wall alongside meets them
+//!   at `lateral / sin 40°`, and a reflex triggered by it backed the vehicle along the wall for
+//!   good (measured: target in view 0 % in one episode of four). A rule for the sides (stop and
+//!   turn away from an echo to port or starboard nearer than 0.6 m) was tried and gave more
+//!   late collisions than none (5 against 0 over 16 episodes), so there is none.
 //! - **Vertical plane.** The down sonar `Z` gives `clamp((down_range − Z)/down_span, 0, 1)` and
 //!   the response `w = −1` (full up).
 //!
@@ -104,17 +108,17 @@ mod tests {
         let mut s = Sensors::default();
         assert_eq!(g.horizontal(&s).1, 0.0);
         assert_eq!(g.vertical(&s).1, 0.0);
-        // Ahead at 1.0 m (the +40° beam): astern at activation 0.5.
-        s.horizontal[1] = 1.0;
+        // Ahead at 1.0 m: astern at activation 0.5.
+        s.horizontal[0] = 1.0;
         let (v, a) = g.horizontal(&s);
         assert_eq!(v, [-1.0, 0.0]);
         assert!((a - 0.5).abs() < 1e-12);
         // A nearer echo astern wins: ahead.
         s.horizontal[AFT] = 0.7;
         assert_eq!(g.horizontal(&s), ([1.0, 0.0], 1.0));
-        // Lateral echoes do not trigger it.
+        // Echoes of the ±40° and lateral beams do not trigger it.
         let mut side = Sensors::default();
-        side.horizontal[3] = 0.3;
+        (side.horizontal[1], side.horizontal[2], side.horizontal[3]) = (0.3, 0.3, 0.3);
         assert_eq!(g.horizontal(&side).1, 0.0);
         // The bottom 0.6 m below: up at 0.8.
         s.down = 0.6;

@@ -297,7 +297,7 @@ const GENERAL: [RealParam; 8] = [
         "guard_range",
         Some("m"),
         NonNegative,
-        "Safety reflex (preprogrammed, above obstacle avoidance): full astern (ahead) when the nearest echo ahead (0°, ±40°; astern) is nearer than this; 0 = off",
+        "Safety reflex (preprogrammed, above obstacle avoidance): full astern (ahead) when the prow (stern) sonar's echo is nearer than this; 0 = off",
         |c| c.guard.range
     ),
     real!(

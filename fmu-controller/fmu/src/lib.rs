@@ -18,7 +18,8 @@ use fmi2::{
 use fmu_controller::controller::{OA, TF, TR};
 use fmu_controller::{params, Config, Controller, Sensors};
 
-/// Value references. Inputs 0–10, outputs 100–130, parameters 200–221.
+/// Value references. Inputs 0–10, outputs 100–134, parameters 200–203, 210– (Integer
+/// tables), 300– (Real tables).
 pub mod vr {
     use fmi2::ValueReference;
     /// The six horizontal sonars in `fmu_controller::sensors::HORIZONTAL_SONARS` order.
@@ -36,6 +37,8 @@ pub mod vr {
     pub const CL: ValueReference = 109; // ..=114
     /// Per learner (oa_h, oa_v, tf_h, tf_v), 4 apart: reward, avg_reward, null_q, active_share.
     pub const STATS: ValueReference = 115; // ..=130
+    /// act_guard_h, act_guard_v, cl_guard_h, cl_guard_v (the safety reflex).
+    pub const GUARD: ValueReference = 131; // ..=134
 
     pub const SEED: ValueReference = 200;
     pub const LEARNING: ValueReference = 201;
@@ -332,6 +335,26 @@ static FIXED_VARIABLES: &[Variable] = &[
         vr::STATS + 15,
         "Target following (v): share 0..1 of iterations active",
     ),
+    out(
+        "act_guard_h",
+        vr::GUARD,
+        "Activation of the safety reflex, horizontal plane (0 while guard_range = 0)",
+    ),
+    out(
+        "act_guard_v",
+        vr::GUARD + 1,
+        "Activation of the safety reflex, vertical plane (0 while guard_down_range = 0)",
+    ),
+    out(
+        "cl_guard_h",
+        vr::GUARD + 2,
+        "Control level of the safety reflex, horizontal plane",
+    ),
+    out(
+        "cl_guard_v",
+        vr::GUARD + 3,
+        "Control level of the safety reflex, vertical plane",
+    ),
     // Parameters not in the controller's parameter tables.
     Variable::new(
         "seed",
@@ -514,6 +537,10 @@ impl Model for ControllerFmu {
                 } else {
                     o.cl_v[[OA, TF, TR][b]]
                 }
+            }
+            _ if (vr::GUARD..vr::GUARD + 4).contains(&r) => {
+                let k = (r - vr::GUARD) as usize;
+                [o.guard_act, o.guard_cl][k / 2][k % 2]
             }
             _ if (vr::STATS..vr::STATS + 16).contains(&r) => {
                 let l = &o.learners[((r - vr::STATS) / 4) as usize];

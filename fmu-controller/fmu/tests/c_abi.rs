@@ -232,7 +232,7 @@ fn bad_parameter_values_are_errors() {
         fmi2Status::fmi2Error
     );
     let f = Fmu::new("bad2");
-    let r = vr::QPARAMS + 1;
+    let r = vr::real("oa_h_gamma").unwrap();
     assert_eq!(
         unsafe { fmi2SetReal(f.0, &r, 1, &1.5) },
         fmi2Status::fmi2Error

@@ -108,29 +108,47 @@ fn load_errors_name_the_file_and_the_problem() {
 fn invalid_parameters_are_rejected_with_their_name() {
     let log = Recorder::default();
     let mut m = ControllerFmu::new(&env(), &log).unwrap();
-    let e = m.set_real(vr::QPARAMS + 4, 2.0).unwrap_err();
+    let real = |n: &str| vr::real(n).unwrap();
+    let e = m.set_real(real("oa_v_gamma"), 2.0).unwrap_err();
     assert!(e.contains("oa_v_gamma"), "{e}");
     assert!(m.set_integer(vr::COORDINATION, 3).is_err());
-    assert!(m.set_real(vr::TRACE_CUTOFF, 1.0).is_err());
-    assert!(m.set_real(vr::DOMINANCE_K, -1.0).is_err());
+    assert!(m.set_integer(vr::int("oa_h_coding").unwrap(), 2).is_err());
+    assert!(m.set_integer(vr::int("epsilon_iterations").unwrap(), -1).is_err());
+    assert!(m.set_real(real("trace_cutoff"), 1.0).is_err());
+    assert!(m.set_real(real("dominance_k"), -1.0).is_err());
+    assert!(m.set_real(real("oa_h_act_span"), 0.0).is_err());
+    // Each value alone is in its domain, together they are not: refused at initialization.
+    m.set_real(real("tf_h_critic_near"), 7.0).unwrap();
+    let e = m.exit_initialization(&log).unwrap_err();
+    assert!(e.contains("tf_h critic thresholds"), "{e}");
 }
 
 #[test]
 fn parameters_read_back_and_reach_the_controller() {
     let log = Recorder::default();
     let mut m = ControllerFmu::new(&env(), &log).unwrap();
-    assert_eq!(m.get_real(vr::QPARAMS), 0.8);
-    assert_eq!(m.get_real(vr::QPARAMS + 8), 0.1);
-    m.set_real(vr::QPARAMS + 6, 0.5).unwrap();
+    let real = |n: &str| vr::real(n).unwrap();
+    assert_eq!(m.get_real(real("oa_h_lambda")), 0.8);
+    assert_eq!(m.get_real(real("tf_h_alpha")), 0.1);
+    m.set_real(real("tf_h_lambda"), 0.5).unwrap();
     m.set_integer(vr::SEED, -3).unwrap();
     m.set_integer(vr::COORDINATION, 2).unwrap();
-    m.set_real(vr::DOMINANCE_K, 3.0).unwrap();
+    m.set_real(real("dominance_k"), 3.0).unwrap();
+    m.set_real(real("oa_h_critic_near"), 1.25).unwrap();
+    m.set_real(real("guard_range"), 1.2).unwrap();
+    m.set_real(real("epsilon_end"), 0.05).unwrap();
+    m.set_integer(vr::int("epsilon_iterations").unwrap(), 1000).unwrap();
+    m.set_integer(vr::int("oa_h_coding").unwrap(), 1).unwrap();
     m.exit_initialization(&log).unwrap();
     let c = m.controller().config();
     assert_eq!(
         (c.learners[2].lambda, c.coordination.code(), c.dominance_k),
         (0.5, 2, 3.0)
     );
+    assert_eq!(c.defs[0].critic.steps()[1].0, 1.25);
+    assert_eq!((c.guard.range, c.epsilon_end, c.epsilon_iterations), (1.2, 0.05, 1000));
+    assert_eq!(m.get_integer(vr::int("oa_h_coding").unwrap()), 1);
+    assert_eq!(m.get_real(real("oa_h_critic_near")), 1.25);
     assert_eq!(m.get_integer(vr::SEED), -3);
     // learning is tunable: it reaches the running controller.
     m.set_boolean(vr::LEARNING, false).unwrap();
