@@ -79,6 +79,9 @@ struct Figures {
     /// Mean control level of (OA, TF, TR, guard) in the horizontal plane over the window.
     cl_h: [f64; 3],
     cl_v: [f64; 3],
+    /// Losses of the target in the window, by the behavior with the largest horizontal control
+    /// level in the step before (OA, TF, TR, reflex).
+    losses: [u32; 4],
     log: Vec<String>,
 }
 
@@ -111,6 +114,7 @@ fn episode(a: &Args, seed: i32) -> Result<Figures, String> {
             target_visible: s.target_visible,
             target: s.target_body,
         };
+        let was_visible = vehicle.sensors().target_visible;
         let out = controller.step(&sensors);
         vehicle.set_setpoints(Setpoints {
             u: out.u,
@@ -121,6 +125,16 @@ fn episode(a: &Args, seed: i32) -> Result<Figures, String> {
         vehicle.step(k as f64, 1.0)?;
         let hit = vehicle.collisions() - before;
         f.collisions += hit;
+        if k >= start && was_visible && !vehicle.sensors().target_visible {
+            let levels = [out.cl_h[0], out.cl_h[1], out.cl_h[2], out.guard_cl[0]];
+            let mut best = 0;
+            for (b, &l) in levels.iter().enumerate() {
+                if l > levels[best] {
+                    best = b;
+                }
+            }
+            f.losses[best] += 1;
+        }
         if k >= start {
             f.visible_window += u64::from(sensors.target_visible);
             f.collisions_window += hit;
@@ -193,9 +207,9 @@ fn main() {
                 shares.push(share);
                 late += f.collisions_window;
                 println!(
-                    "seed {seed:3}: in view {share:5.1} %  collisions late {:2} all {:4}  cl_h OA {:.2} TF {:.2} TR {:.2}  cl_v OA {:.2} TF {:.2} TR {:.2}",
+                    "seed {seed:3}: in view {share:5.1} %  collisions late {:2} all {:4}  cl_h OA {:.2} TF {:.2} TR {:.2}  cl_v OA {:.2} TF {:.2} TR {:.2}  losses by OA/TF/TR/reflex {:?}",
                     f.collisions_window, f.collisions, f.cl_h[0], f.cl_h[1], f.cl_h[2],
-                    f.cl_v[0], f.cl_v[1], f.cl_v[2]
+                    f.cl_v[0], f.cl_v[1], f.cl_v[2], f.losses
                 );
                 for l in &f.log {
                     println!("{l}");

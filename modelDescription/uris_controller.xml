@@ -272,7 +272,7 @@
       <Real min="0" start="0.0001"/>
     </ScalarVariable>
     <!-- 58 -->
-    <ScalarVariable name="guard_range" valueReference="304" description="Safety reflex (preprogrammed, above obstacle avoidance): full astern (ahead) when the nearest echo ahead (0°, ±40°; astern) is nearer than this; 0 = off" causality="parameter" variability="fixed">
+    <ScalarVariable name="guard_range" valueReference="304" description="Safety reflex (preprogrammed, above obstacle avoidance): full astern (ahead) when the prow (stern) sonar&apos;s echo is nearer than this; 0 = off" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="0"/>
     </ScalarVariable>
     <!-- 59 -->

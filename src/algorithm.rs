@@ -171,6 +171,9 @@ pub struct RunConfig {
     pub verbosity: Verbosity,
     /// Show a progress bar (only if stderr is a terminal).
     pub progress: bool,
+    /// Advance this bar (e.g. one line of a caller's `MultiProgress`) by the steps done instead
+    /// of drawing one; the caller draws and finishes it.
+    pub progress_bar: Option<indicatif::ProgressBar>,
     /// Gauss-Seidel order (component names) instead of the one derived from the connections.
     pub order: Option<Vec<String>>,
     /// CSV of input signals, zero-order hold (see [`crate::input`]).
@@ -198,6 +201,7 @@ impl Default for RunConfig {
             log_fmi_calls: false,
             verbosity: Verbosity::Warning,
             progress: false,
+            progress_bar: None,
             order: None,
             input: None,
         }
@@ -1155,7 +1159,8 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
         eprintln!("warning: an FMU can be instantiated only once per process: episodes run one after another");
         jobs = 1;
     }
-    let progress = (cfg.progress && std::io::stderr().is_terminal()).then(|| {
+    let own_progress = cfg.progress_bar.is_none();
+    let progress = cfg.progress_bar.clone().or_else(|| (cfg.progress && std::io::stderr().is_terminal()).then(|| {
         let bar = indicatif::ProgressBar::new(schedule.len() * cfg.episodes as u64);
         if let Ok(style) = indicatif::ProgressStyle::with_template(
             "{bar:40} {percent:>3}% {pos}/{len} steps, eta {eta}",
@@ -1163,7 +1168,7 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
             bar.set_style(style);
         }
         bar
-    });
+    }));
 
     let next = std::sync::atomic::AtomicUsize::new(0);
     let cancel = AtomicBool::new(false);
@@ -1185,7 +1190,7 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
             });
         }
     });
-    if let Some(p) = &progress {
+    if let Some(p) = progress.as_ref().filter(|_| own_progress) {
         p.finish_and_clear();
     }
     let mut episodes = Vec::new();

@@ -94,9 +94,13 @@ struct RunArgs {
     /// Log every FMI call to <output>/fmi_calls_<episode>.log
     #[arg(long)]
     log_fmi_calls: bool,
-    /// Start value `component.variable=value` (repeatable; wins over the system's)
+    /// Start value `component.variable=value` (repeatable; wins over the system's and the
+    /// preset's)
     #[arg(long = "param", value_name = "COMP.VAR=VALUE")]
     params: Vec<ParamOverride>,
+    /// Controller preset (`paper`, `mission`) as start values of the component `controller`
+    #[arg(long)]
+    preset: Option<String>,
     /// Which FMU log messages are shown (info also switches FMU debug logging on)
     #[arg(long, value_enum, default_value = "warning")]
     verbosity: VerbosityArg,
@@ -139,9 +143,19 @@ struct ExperimentArgs {
     /// Skip building and packing (use the FMUs already in target/fmu)
     #[arg(long)]
     no_pack: bool,
-    /// Start value `component.variable=value` for every episode (repeatable)
+    /// Start value `component.variable=value` for every episode (repeatable; after the preset's)
     #[arg(long = "param", value_name = "COMP.VAR=VALUE")]
     params: Vec<ParamOverride>,
+    /// Controller preset: `paper` (Tables 1-3, the reproduction) or `mission`
+    #[arg(long, default_value = "paper")]
+    preset: String,
+    /// Then also measure, from `paper` to the `mission` preset, each of its changes alone and
+    /// cumulatively (hybrid coordinator): ablation.md and ablation.json in the output directory
+    #[arg(long)]
+    ablation: bool,
+    /// Episodes per variant of the ablation (seeds --seed, --seed + 1, ...)
+    #[arg(long, default_value_t = 8)]
+    ablation_episodes: usize,
 }
 
 fn experiment(a: ExperimentArgs) -> uris::Result<()> {
@@ -153,6 +167,7 @@ fn experiment(a: ExperimentArgs) -> uris::Result<()> {
     cfg.seed = a.seed;
     cfg.scenario = a.scenario;
     cfg.params = a.params;
+    cfg.preset = a.preset;
     cfg.coordinators = a
         .coordinators
         .iter()
@@ -185,6 +200,40 @@ fn experiment(a: ExperimentArgs) -> uris::Result<()> {
         "{}",
         experiment::summary_text(&summary, started.elapsed().as_secs_f64())
     );
+    if a.ablation {
+        use uris::experiment::ablation;
+        let ab = ablation::AblationConfig {
+            preset: fmu_controller::presets::Preset::named("mission")
+                .ok_or_else(|| uris::Error::Other("no mission preset".into()))?,
+            episodes: a.ablation_episodes.max(1),
+            iterations: cfg.iterations,
+            step: cfg.step,
+            seed: cfg.seed,
+            fmu_dir: cfg.fmu_dir.clone(),
+            scenario: cfg.scenario.clone(),
+            params: cfg.params.clone(),
+            metrics: cfg.report.metrics,
+            verbose: true,
+        };
+        let t = std::time::Instant::now();
+        let results = ablation::run(&ab).map_err(|e| uris::Error::Other(e.to_string()))?;
+        for p in ablation::write(&cfg.output, &ab, &results)
+            .map_err(|e| uris::Error::Other(e.to_string()))?
+        {
+            println!("wrote {}", p.display());
+        }
+        println!("ablation: {:.1} s wall", t.elapsed().as_secs_f64());
+        for r in &results {
+            println!(
+                "  {:<40} target in view {:>5.1} % (min {:>5.1} %), late collisions in {} of {} episodes",
+                r.variant.label,
+                r.visible_pct.map_or(f64::NAN, |m| m.mean),
+                r.visible_pct_min.unwrap_or(f64::NAN),
+                r.episodes_with_late_collisions,
+                r.episodes.len()
+            );
+        }
+    }
     println!("results in {}", cfg.output.display());
     Ok(())
 }
@@ -214,6 +263,13 @@ enum Cmd {
         /// Skip building and packing (use the FMUs already in target/fmu)
         #[arg(long)]
         no_pack: bool,
+        /// Controller preset: `mission` (the configuration that carries out the mission) or
+        /// `paper` (Tables 1-3)
+        #[arg(long, default_value = "mission")]
+        preset: String,
+        /// Start value `component.variable=value` (repeatable; after the preset's)
+        #[arg(long = "param", value_name = "COMP.VAR=VALUE")]
+        params: Vec<ParamOverride>,
     },
     /// The paper's experiment: episodes of every coordinator in parallel, Table 3 and the figures
     Experiment(ExperimentArgs),
@@ -241,8 +297,10 @@ fn coordination(c: CoordinationArg) -> i32 {
     }
 }
 
-fn run_config(a: RunArgs) -> RunConfig {
-    RunConfig {
+fn run_config(a: RunArgs) -> uris::Result<RunConfig> {
+    let params = uris::experiment::preset::with_preset(a.preset.as_deref(), &a.params)
+        .map_err(uris::Error::Config)?;
+    Ok(RunConfig {
         system: a
             .system
             .map_or(SystemSource::DefaultUris, SystemSource::Path),
@@ -258,7 +316,7 @@ fn run_config(a: RunArgs) -> RunConfig {
             AlgorithmArg::Jacobi => Algorithm::Jacobi,
         },
         coordination: a.coordination.map(coordination),
-        params: a.params,
+        params,
         variables: a.variables,
         decimate: a.decimate,
         output: Some(a.output),
@@ -273,7 +331,7 @@ fn run_config(a: RunArgs) -> RunConfig {
         progress: true,
         order: a.order,
         input: a.input,
-    }
+    })
 }
 
 fn run(cfg: &RunConfig) -> uris::Result<()> {
@@ -294,7 +352,7 @@ fn info(path: &std::path::Path) -> uris::Result<()> {
 fn main_inner(cli: Cli) -> uris::Result<()> {
     match cli.command {
         Cmd::Run(a) => {
-            let cfg = run_config(a);
+            let cfg = run_config(a)?;
             cfg.validate()?;
             run(&cfg)
         }
@@ -312,7 +370,11 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
             stop_time,
             coordination: c,
             no_pack,
+            preset,
+            params: user,
         } => {
+            let mut params = uris::experiment::preset::with_preset(Some(&preset), &user)
+                .map_err(uris::Error::Config)?;
             let out = uris::pack::default_out_dir();
             if !no_pack {
                 for p in uris::pack::pack(&out)? {
@@ -327,19 +389,22 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
                 start_time: Some(0.0),
                 seed: Some(seed),
                 coordination: Some(coordination(c)),
-                params: vec![
-                    ParamOverride {
-                        component: "controller".into(),
-                        variable: "learning".into(),
-                        value: "true".into(),
-                    },
-                    // the learned tables are the mission's result too: saved at termination
-                    ParamOverride {
-                        component: "controller".into(),
-                        variable: "q_save_file".into(),
-                        value: q_tables.to_string_lossy().into_owned(),
-                    },
-                ],
+                params: {
+                    params.extend([
+                        ParamOverride {
+                            component: "controller".into(),
+                            variable: "learning".into(),
+                            value: "true".into(),
+                        },
+                        // the learned tables are the mission's result too: saved at termination
+                        ParamOverride {
+                            component: "controller".into(),
+                            variable: "q_save_file".into(),
+                            value: q_tables.to_string_lossy().into_owned(),
+                        },
+                    ]);
+                    params
+                },
                 decimate: 10,
                 output: Some(output),
                 progress: true,

@@ -833,6 +833,109 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn epsilon_schedule_is_linear_then_holds_and_survives_the_state() {
+        let cfg = Config {
+            epsilon: 0.1,
+            epsilon_end: 0.02,
+            epsilon_iterations: 1000,
+            ..Config::default()
+        };
+        assert_eq!(cfg.epsilon_at(0), 0.1);
+        assert!((cfg.epsilon_at(500) - 0.06).abs() < 1e-15);
+        assert_eq!(cfg.epsilon_at(1000), 0.02);
+        assert_eq!(cfg.epsilon_at(u64::MAX), 0.02);
+        let constant = Config {
+            epsilon: 0.3,
+            ..Config::default()
+        };
+        assert_eq!(constant.epsilon_at(123_456), 0.3);
+        // The schedule's clock is the iteration count, restored with the state: a controller
+        // restored mid-schedule continues exactly as the original.
+        let mut a = Controller::new(Config {
+            epsilon: 1.0,
+            epsilon_end: 0.0,
+            epsilon_iterations: 400,
+            ..cfg
+        })
+        .unwrap();
+        for k in 0..200 {
+            a.step(&sensors_at(k));
+        }
+        let mut b = Controller::from_bytes(&a.to_bytes()).unwrap();
+        for k in 200..600 {
+            assert_eq!(a.step(&sensors_at(k)), b.step(&sensors_at(k)));
+        }
+        // ε = 1 at the start: decisions differ from the greedy controller's; after the schedule
+        // (ε = 0) a controller given the same tables decides greedily again.
+        let greedy = |c: &Controller| {
+            let mut g = c.clone();
+            g.config.epsilon_iterations = 0;
+            g.config.epsilon = 0.0;
+            g
+        };
+        let mut late = greedy(&a);
+        for k in 600..700 {
+            assert_eq!(a.step(&sensors_at(k)), late.step(&sensors_at(k)));
+        }
+    }
+
+    #[test]
+    fn the_safety_reflex_sits_above_obstacle_avoidance_and_its_share_is_an_output() {
+        let cfg = Config {
+            guard: Guard {
+                range: 1.2,
+                span: 0.4,
+                down_range: 2.5,
+                down_span: 0.5,
+            },
+            ..Config::default()
+        };
+        let mut c = Controller::new(cfg).unwrap();
+        let mut s = Sensors::default();
+        s.horizontal[0] = 0.5; // wall 0.5 m dead ahead: the reflex at full activation
+        s.down = 2.25; // half-way into the vertical reflex's band
+        let o = c.step(&s);
+        assert_eq!(o.guard_act, [1.0, 0.5]);
+        assert_eq!(o.guard_cl[0], 1.0);
+        assert_eq!(o.cl_h, [0.0, 0.0, 0.0]);
+        assert_eq!((o.u, o.r), (-1.0, 0.0));
+        // Vertical: node(reflex 0.5, node(OA 1, ...)): shares 0.5 / (0.5 + 0.25) and the rest.
+        assert!((o.guard_cl[1] - 2.0 / 3.0).abs() < 1e-12, "{o:?}");
+        let sum: f64 = o.cl_v.iter().sum::<f64>() + o.guard_cl[1];
+        assert!((sum - 1.0).abs() < 1e-12);
+        // OA's learning rate is scaled by its control level: with the reflex in full control of
+        // the horizontal plane OA-h neither acts nor learns.
+        c.step(&s);
+        assert_eq!(c.learners()[OA_H].q.table.null_share(), 1.0);
+        // Far from everything the reflex is silent and the paper's hierarchy decides.
+        let o = c.step(&Sensors::default());
+        assert_eq!((o.guard_act, o.guard_cl), ([0.0, 0.0], [0.0, 0.0]));
+        assert_eq!(o.cl_h, [0.0, 0.0, 1.0]);
+    }
+
+    #[test]
+    fn a_reflex_that_is_off_leaves_the_paper_controller_exactly() {
+        // Ranges 0 switch it off whatever the spans: the coordinator then runs over the paper's
+        // three behaviors only, bit for bit.
+        let off = Config {
+            guard: Guard {
+                range: 0.0,
+                span: 0.9,
+                down_range: 0.0,
+                down_span: 0.1,
+            },
+            ..Config::default()
+        };
+        let mut paper = Controller::new(Config::default()).unwrap();
+        let mut other = Controller::new(off).unwrap();
+        for k in 0..3000 {
+            let o = paper.step(&sensors_at(k));
+            assert_eq!(o, other.step(&sensors_at(k)));
+            assert_eq!((o.guard_act, o.guard_cl), ([0.0; 2], [0.0; 2]));
+        }
+    }
+
+    #[test]
     fn config_is_validated() {
         assert!(Controller::new(Config {
             epsilon: 1.5,

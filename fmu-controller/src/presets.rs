@@ -13,7 +13,7 @@
 use crate::controller::Config;
 use crate::params;
 
-/// One named change of a preset, with the reason for it.
+/// One parameter value of a preset.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Change {
     pub name: &'static str,
@@ -47,10 +47,55 @@ pub const PAPER: Preset = Preset {
     steps: &[],
 };
 
+/// Obstacle avoidance's zone halved in both planes: critic 0 beyond 2 m, −1 beyond 1.25 m, −3
+/// within; activation clamp((2 − d)/0.75, 0, 1).
+const OA_ZONE: &[Change] = &[
+    ch("oa_h_critic_far", 2.0),
+    ch("oa_h_critic_near", 1.25),
+    ch("oa_h_act_range", 2.0),
+    ch("oa_h_act_span", 0.75),
+    ch("oa_v_critic_far", 2.0),
+    ch("oa_v_critic_near", 1.25),
+    ch("oa_v_act_range", 2.0),
+    ch("oa_v_act_span", 0.75),
+];
+
+/// Target following looks further ahead: γ 0.7, λ 0.8 in both planes.
+const TF_HORIZON: &[Change] = &[
+    ch("tf_h_gamma", 0.7),
+    ch("tf_h_lambda", 0.8),
+    ch("tf_v_gamma", 0.7),
+    ch("tf_v_lambda", 0.8),
+];
+
+/// The safety reflex above obstacle avoidance ([`crate::guard`]): full astern from 1.2 m ahead
+/// (full at 0.8 m), full up from 2.5 m above the bottom (full at 2 m, `guard_down_span` 0.5).
+const GUARD: &[Change] = &[
+    ch("guard_range", 1.2),
+    ch("guard_span", 0.4),
+    ch("guard_down_range", 2.5),
+];
+
 pub const MISSION: Preset = Preset {
     name: "mission",
     description: "the configuration that carries out the mission, found by measurement",
-    steps: &[],
+    steps: &[
+        Step {
+            label: "OA zone halved",
+            reason: "in the paper's 4-6 m band OA's reward is 0 for every action while its activation reaches 2/3: it takes control where it has nothing to learn and the target is lost",
+            changes: OA_ZONE,
+        },
+        Step {
+            label: "TF gamma 0.7, lambda 0.8",
+            reason: "with gamma 0.3 target following sees the loss of the target one step ahead only and had not learned to turn towards it after 100,000 iterations",
+            changes: TF_HORIZON,
+        },
+        Step {
+            label: "safety reflex",
+            reason: "the learned OA, greedy on Q tables that start at 0, still tries untried actions next to obstacles late in an episode (full ahead with an obstacle 0.7 m dead ahead); the reflex overrides it only where a collision is imminent",
+            changes: GUARD,
+        },
+    ],
 };
 
 /// Every preset.
@@ -81,5 +126,43 @@ impl Preset {
             params::set(c, change.name, change.value)?;
         }
         c.validate().map_err(|e| e.to_string())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params;
+
+    #[test]
+    fn paper_is_the_default_configuration() {
+        assert_eq!(PAPER.config().unwrap(), Config::default());
+        assert_eq!(PAPER.changes().count(), 0);
+    }
+
+    #[test]
+    fn mission_names_real_parameters_and_changes_each_once() {
+        let c = MISSION.config().unwrap();
+        let mut names: Vec<&str> = MISSION.changes().map(|ch| ch.name).collect();
+        let n = names.len();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), n, "a parameter changed twice");
+        for ch in MISSION.changes() {
+            let p = params::real(ch.name).expect("a Real parameter");
+            assert_eq!((p.get)(&c), ch.value, "{}", ch.name);
+            assert_ne!((p.get)(&Config::default()), ch.value, "{} is no change", ch.name);
+        }
+        // The values the closing note and the ablation describe.
+        assert_eq!(c.defs[0].critic.steps(), &[(2.0, 0.0), (1.25, -1.0)]);
+        assert_eq!((c.learners[2].gamma, c.learners[3].lambda), (0.7, 0.8));
+        assert_eq!((c.guard.range, c.guard.down_range), (1.2, 2.5));
+        assert_eq!(c.epsilon, 0.0);
+    }
+
+    #[test]
+    fn presets_are_found_by_name() {
+        assert_eq!(Preset::named("mission").unwrap().name, "mission");
+        assert!(Preset::named("best").is_none());
     }
 }

@@ -22,6 +22,8 @@ pub struct EpisodeSpec {
     pub params: Vec<ParamOverride>,
     /// Where the controller saves its Q tables at termination (`q_save_file`).
     pub q_save_file: PathBuf,
+    /// A progress bar the episode advances by its iterations (drawn by the caller).
+    pub progress: Option<indicatif::ProgressBar>,
 }
 
 impl EpisodeSpec {
@@ -70,6 +72,7 @@ impl EpisodeSpec {
             log_fmi_calls: false,
             verbosity: Verbosity::Warning,
             progress: false,
+            progress_bar: self.progress.clone(),
             // Everything else (Gauss-Seidel order from the connections, no input file, ...) as
             // the master's defaults.
             ..RunConfig::default()
@@ -132,6 +135,7 @@ mod tests {
             scenario: Some("pool.json".into()),
             params: vec!["controller.epsilon=0.05".parse().unwrap()],
             q_save_file: "out/q.qtab".into(),
+            progress: None,
         };
         let cfg = spec.run_config().unwrap();
         cfg.validate().unwrap();

@@ -11,13 +11,16 @@
 //! [`table`] (Table 3), [`figures`] (plotters drawing), [`report`] (files from records),
 //! [`episode`] (one episode through the FMUs).
 
+pub mod ablation;
 pub mod episode;
 pub mod figures;
+pub mod preset;
 pub mod record;
 pub mod report;
 pub mod stats;
 pub mod table;
 
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -31,7 +34,7 @@ pub use report::ReportConfig;
 
 /// The goals of the experiment for the hybrid coordinator after learning, checked on the
 /// convergence window of every hybrid episode.
-pub const GOAL_MIN_VISIBLE_SHARE: f64 = 0.8;
+pub const GOAL_MIN_VISIBLE_SHARE: f64 = 0.9;
 
 /// Validated configuration of `uris experiment`.
 #[derive(Clone, Debug, Serialize)]
@@ -50,6 +53,8 @@ pub struct ExperimentConfig {
     pub coordinators: Vec<Coordinator>,
     /// Scenario file for the vehicle (`None`: the FMU's own resources/scenario.json).
     pub scenario: Option<PathBuf>,
+    /// The controller preset (`paper`, `mission`), applied before `params`.
+    pub preset: String,
     /// Extra start values `component.variable=value` for every episode (e.g.
     /// `controller.epsilon=0.05`); the experiment's own (seed, coordination, q_save_file,
     /// scenario) are set after them and win.
@@ -81,6 +86,7 @@ impl ExperimentConfig {
             seed: 1,
             coordinators: vec![Coordinator::Hybrid, Coordinator::Competitive],
             scenario: None,
+            preset: "paper".into(),
             params: Vec::new(),
             report: ReportConfig::default(),
         }
@@ -104,6 +110,9 @@ impl ExperimentConfig {
         if self.coordinators.is_empty() {
             return bad("at least one coordinator is needed".into());
         }
+        if let Err(e) = preset::named(&self.preset) {
+            return bad(e);
+        }
         let n = self.episodes * self.coordinators.len();
         if i64::from(self.seed) + n as i64 > i64::from(i32::MAX) {
             return bad(format!(
@@ -123,6 +132,7 @@ impl ExperimentConfig {
     /// The episodes to run, coordinator by coordinator, each with its own seed and table file.
     #[must_use]
     pub fn episodes(&self) -> Vec<episode::EpisodeSpec> {
+        let params = preset::with_preset(Some(&self.preset), &self.params).unwrap_or_default();
         let mut out = Vec::new();
         for (ci, c) in self.coordinators.iter().enumerate() {
             for index in 0..self.episodes {
@@ -138,12 +148,13 @@ impl ExperimentConfig {
                     step: self.step,
                     fmu_dir: self.fmu_dir.clone(),
                     scenario: self.scenario.clone(),
-                    params: self.params.clone(),
+                    params: params.clone(),
                     q_save_file: self.output.join("q_tables").join(format!(
                         "{}_{}.qtab",
                         c.name(),
                         index + 1
                     )),
+                    progress: None,
                 });
             }
         }
@@ -247,7 +258,28 @@ pub fn run_with(
         Some(p) => Scenario::from_file(p)?,
         None => (*Scenario::default_shared()).clone(),
     };
-    let specs = cfg.episodes();
+    let mut specs = cfg.episodes();
+    // On a terminal: one line per episode with its iterations.
+    let bars = std::io::stderr().is_terminal().then(indicatif::MultiProgress::new);
+    if let Some(multi) = &bars {
+        let style = indicatif::ProgressStyle::with_template(
+            "{prefix:<28} {bar:30} {pos:>7}/{len} iterations, eta {eta}",
+        )
+        .ok();
+        for spec in &mut specs {
+            let bar = multi.add(indicatif::ProgressBar::new(spec.iterations as u64));
+            if let Some(s) = &style {
+                bar.set_style(s.clone());
+            }
+            bar.set_prefix(format!(
+                "{} episode {} (seed {})",
+                spec.id.coordinator.name(),
+                spec.id.index + 1,
+                spec.id.seed
+            ));
+            spec.progress = Some(bar);
+        }
+    }
     let started = Instant::now();
     let results: Vec<Result<EpisodeRecord, String>> = std::thread::scope(|scope| {
         let handles: Vec<_> = specs
@@ -256,7 +288,9 @@ pub fn run_with(
                 scope.spawn(move || {
                     let t0 = Instant::now();
                     let r = run_one(spec);
-                    if r.is_ok() {
+                    if let Some(bar) = &spec.progress {
+                        bar.finish();
+                    } else if r.is_ok() {
                         eprintln!(
                             "  {} episode {} (seed {}) done in {:.1} s",
                             spec.id.coordinator.name(),
@@ -311,9 +345,12 @@ pub fn run_with(
         &records,
         &oa_tables,
         &plan_scene(&scenario),
-        &cfg.params
-            .iter()
-            .map(|p| format!("{}.{}={}", p.component, p.variable, p.value))
+        &std::iter::once(format!("preset {}", cfg.preset))
+            .chain(
+                cfg.params
+                    .iter()
+                    .map(|p| format!("{}.{}={}", p.component, p.variable, p.value)),
+            )
             .collect::<Vec<_>>(),
         &cfg.report,
     )?;

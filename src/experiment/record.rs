@@ -86,7 +86,9 @@ pub fn recorded_variables() -> Vec<(&'static str, String)> {
             names.push(("controller", format!("{}_{suffix}", l.prefix)));
         }
     }
-    for b in ["oa_h", "oa_v", "tf_h", "tf_v", "tr_h", "tr_v"] {
+    for b in [
+        "oa_h", "oa_v", "tf_h", "tf_v", "tr_h", "tr_v", "guard_h", "guard_v",
+    ] {
         names.push(("controller", format!("act_{b}")));
         names.push(("controller", format!("cl_{b}")));
     }
@@ -233,6 +235,9 @@ pub struct EpisodeMetrics {
     /// Mission indexes of the convergence window (the last `window` iterations).
     pub last_window: MissionBlock,
     pub total_collisions: i64,
+    /// Mean control level of the safety reflex over the convergence window, (horizontal,
+    /// vertical); `None` when the controller has no such outputs.
+    pub reflex_control: Option<[f64; 2]>,
 }
 
 /// How the indexes are computed.
@@ -332,12 +337,21 @@ pub fn episode_metrics(
     let total_collisions = collisions
         .last()
         .map_or(0, |c| (c - rec.collisions_before).round() as i64);
+    let reflex_control = match (rec.column("cl_guard_h"), rec.column("cl_guard_v")) {
+        (Ok(h), Ok(v)) => {
+            let all = vec![true; n];
+            let mean = |c: &[f64]| stats::masked_mean(&c[..n], &all, w.clone()).unwrap_or(0.0);
+            Some([mean(h), mean(v)])
+        }
+        _ => None,
+    };
     Ok(EpisodeMetrics {
         id: rec.id.clone(),
         iterations: n,
         learners,
         blocks,
         last_window,
+        reflex_control,
         total_collisions,
     })
 }

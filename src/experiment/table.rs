@@ -393,6 +393,7 @@ mod tests {
             blocks: vec![block.clone()],
             last_window: block,
             total_collisions: 0,
+            reflex_control: None,
         }
     }
 

@@ -716,4 +716,42 @@ impl Model for ControllerFmu {
     }
 }
 
+/// The rows of the parameter table in `documentation/index.html` (between its
+/// `parameters:begin`/`parameters:end` markers), made from [`VARIABLES`]; a test checks the
+/// committed page.
+#[must_use]
+pub fn parameter_table_html() -> String {
+    let esc = |s: &str| s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;");
+    let mission = fmu_controller::presets::MISSION;
+    let mut out = String::from(
+        "<table>\n<tr><th>name</th><th>type</th><th>unit</th><th>paper (default)</th><th>mission</th><th>min</th><th>max</th><th>meaning</th></tr>\n",
+    );
+    for v in VARIABLES.iter().filter(|v| v.causality == C::Parameter) {
+        let start = match v.start {
+            Start::Real(x) => format!("{x}"),
+            Start::Integer(i) => format!("{i}"),
+            Start::Boolean(b) => format!("{b}"),
+            Start::String(s) => format!("\"{}\"", esc(s)),
+            Start::None => String::new(),
+        };
+        let preset = mission
+            .changes()
+            .find(|c| c.name == v.name)
+            .map_or(String::new(), |c| format!("{}", c.value));
+        let bound = |b: Option<f64>| b.map_or(String::new(), |x| format!("{x}"));
+        out.push_str(&format!(
+            "<tr><td><code>{}</code></td><td>{}{}</td><td>{}</td><td>{start}</td><td>{preset}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            v.name,
+            v.ty.name(),
+            if v.variability == V::Tunable { ", tunable" } else { "" },
+            v.unit.unwrap_or(""),
+            bound(v.min),
+            bound(v.max),
+            esc(v.description),
+        ));
+    }
+    out.push_str("</table>\n");
+    out
+}
+
 fmi2::export_fmu!(ControllerFmu);

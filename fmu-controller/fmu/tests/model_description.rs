@@ -56,7 +56,7 @@ fn agreed_interface_names_are_declared() {
     .into_iter()
     .map(String::from)
     .collect::<Vec<_>>();
-    for b in ["oa", "tf", "tr"] {
+    for b in ["oa", "tf", "tr", "guard"] {
         for p in ["h", "v"] {
             want.push(format!("act_{b}_{p}"));
             want.push(format!("cl_{b}_{p}"));
@@ -78,4 +78,25 @@ fn agreed_interface_names_are_declared() {
     for w in &want {
         assert!(names.contains(&w.as_str()), "{w} is not declared");
     }
+}
+
+/// The parameter table of `documentation/index.html` is the one generated from the variable
+/// list (rewritten with `UPDATE_MODEL_DESCRIPTION=1`).
+#[test]
+fn documented_parameters_are_current() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../documentation/index.html");
+    let page = std::fs::read_to_string(&path).expect("documentation/index.html");
+    let (begin, end) = ("<!-- parameters:begin -->\n", "<!-- parameters:end -->");
+    let a = page.find(begin).expect("begin marker") + begin.len();
+    let b = page.find(end).expect("end marker");
+    let generated = uris_controller::parameter_table_html();
+    if std::env::var_os("UPDATE_MODEL_DESCRIPTION").is_some() {
+        let new = format!("{}{generated}{}", &page[..a], &page[b..]);
+        std::fs::write(&path, new).expect("write documentation/index.html");
+        return;
+    }
+    assert!(
+        page[a..b] == generated,
+        "the parameter table of fmu-controller/documentation/index.html is stale; regenerate it with UPDATE_MODEL_DESCRIPTION=1 cargo test -p uris_controller"
+    );
 }
