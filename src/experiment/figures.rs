@@ -89,8 +89,17 @@ pub struct Panel {
     pub x_label: String,
     pub y_label: String,
     pub curves: Vec<Curve>,
-    /// Fixed y range; computed from the data when `None`.
+    /// Fixed y range (both ends exact, e.g. 0 to 100 % for a share); computed from the data when
+    /// `None`.
     pub y_range: Option<(f64, f64)>,
+    /// When set (and `y_range` is not), the lower end of the y axis is exactly this value (e.g. 0
+    /// for a count); data below it are clipped.
+    pub y_min: Option<f64>,
+    /// When set (and `y_range` is not), the upper end of the y axis is exactly this value (e.g. 0
+    /// for a reward that is never positive); data above it are clipped.
+    pub y_max: Option<f64>,
+    /// Fixed x range; the range of the data when `None`.
+    pub x_range: Option<(f64, f64)>,
     /// Draw y increasing downwards (depth).
     pub y_down: bool,
     /// Intervals of x shaded in the background, with their legend label.
@@ -110,6 +119,9 @@ impl Panel {
             y_label: y_label.into(),
             curves: Vec::new(),
             y_range: None,
+            y_min: None,
+            y_max: None,
+            x_range: None,
             y_down: false,
             shade: None,
         }
@@ -153,6 +165,170 @@ fn segments(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
     out
 }
 
+/// A corner of the plotting area, for the legend.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Corner {
+    UpperLeft,
+    UpperRight,
+    LowerLeft,
+    LowerRight,
+}
+
+impl Corner {
+    fn position(self) -> SeriesLabelPosition {
+        match self {
+            Corner::UpperLeft => SeriesLabelPosition::UpperLeft,
+            Corner::UpperRight => SeriesLabelPosition::UpperRight,
+            Corner::LowerLeft => SeriesLabelPosition::LowerLeft,
+            Corner::LowerRight => SeriesLabelPosition::LowerRight,
+        }
+    }
+}
+
+/// The axes of a panel as drawn: x and y ranges in data units (`y.0 < y.1`; on a depth axis
+/// `y.0` is drawn at the top) and where the legend goes (`None`: no legend).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Layout {
+    pub x: (f64, f64),
+    pub y: (f64, f64),
+    pub legend: Option<Corner>,
+}
+
+/// Share of the y span added beside the data for the legend, on an end of the axis that is not
+/// fixed.
+const LEGEND_ROOM: f64 = 0.3;
+
+/// Where the data of `panel` (curves and bands) lie, as (x, y) points.
+fn data_points(panel: &Panel) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for c in &panel.curves {
+        for (i, (x, y)) in c.x.iter().zip(&c.y).enumerate() {
+            if !(x.is_finite() && y.is_finite()) {
+                continue;
+            }
+            out.push((*x, *y));
+            if let Some(b) = c
+                .band
+                .as_ref()
+                .and_then(|b| b.get(i))
+                .filter(|b| b.is_finite())
+            {
+                out.push((*x, y - b.max(0.0)));
+                out.push((*x, y + b.max(0.0)));
+            }
+        }
+    }
+    out
+}
+
+/// Computes the axes of `panel`: the x range of the data; the y range of the data padded by 5 %,
+/// with the ends fixed by `y_range`, `y_min` or `y_max` kept exactly, and room for the legend added
+/// on an end that is not fixed (the deep end of a depth axis, else the top). When both ends are
+/// fixed, the legend goes into the corner with the fewest data points.
+#[must_use]
+pub fn layout(panel: &Panel) -> Layout {
+    let points = data_points(panel);
+    let x = panel
+        .x_range
+        .filter(|(a, b)| a < b)
+        .or_else(|| {
+            finite_range(panel.curves.iter().flat_map(|c| c.x.iter().copied()))
+                .map(|r| padded(r, 0.0))
+        })
+        .unwrap_or((0.0, 1.0));
+    let data = finite_range(points.iter().map(|p| p.1));
+    let (mut lo, mut hi, lo_fixed, hi_fixed) = match panel.y_range {
+        Some((a, b)) => (a, b, true, true),
+        None => {
+            let (mut lo, mut hi) = data.map_or((0.0, 1.0), |r| padded(r, 0.05));
+            if let Some(m) = panel.y_min {
+                lo = m;
+                if hi <= m {
+                    hi = m + data.map_or(1.0, |(a, b)| (b - a).max(0.0)).max(1.0);
+                }
+            }
+            if let Some(m) = panel.y_max {
+                hi = m;
+                if lo >= m {
+                    lo = m - data.map_or(1.0, |(a, b)| (b - a).max(0.0)).max(1.0);
+                }
+            }
+            (lo, hi, panel.y_min.is_some(), panel.y_max.is_some())
+        }
+    };
+    if hi <= lo {
+        hi = lo + 1e-9;
+    }
+    let has_legend = panel.curves.iter().any(|c| !c.label.is_empty()) || panel.shade.is_some();
+    if !has_legend {
+        return Layout {
+            x,
+            y: (lo, hi),
+            legend: None,
+        };
+    }
+    // The data's high end is the top of a normal axis and the bottom (deep end) of a depth axis,
+    // so that a depth axis does not reach above the water surface.
+    let room = LEGEND_ROOM * (hi - lo);
+    let at_high = |screen_top: bool| {
+        if screen_top {
+            Corner::UpperRight
+        } else {
+            Corner::LowerRight
+        }
+    };
+    let preferred = if !hi_fixed {
+        hi += room;
+        Some(at_high(!panel.y_down))
+    } else if !lo_fixed {
+        lo -= room;
+        Some(at_high(panel.y_down))
+    } else {
+        None
+    };
+    // Count the data points under each corner's legend box (about 45 % of the width and 28 % of
+    // the height of the plot).
+    let count = |corner: Corner| {
+        points
+            .iter()
+            .filter(|(px, py)| {
+                let u = (px - x.0) / (x.1 - x.0);
+                let mut v = (py - lo) / (hi - lo);
+                if panel.y_down {
+                    v = 1.0 - v;
+                }
+                let right = u > 0.55;
+                let left = u < 0.45;
+                let top = v > 0.72;
+                let bottom = v < 0.28;
+                match corner {
+                    Corner::UpperRight => right && top,
+                    Corner::UpperLeft => left && top,
+                    Corner::LowerRight => right && bottom,
+                    Corner::LowerLeft => left && bottom,
+                }
+            })
+            .count()
+    };
+    let candidates: Vec<Corner> = match preferred {
+        Some(Corner::UpperRight) => vec![Corner::UpperRight, Corner::UpperLeft],
+        Some(_) => vec![Corner::LowerRight, Corner::LowerLeft],
+        None => vec![
+            Corner::UpperRight,
+            Corner::LowerRight,
+            Corner::UpperLeft,
+            Corner::LowerLeft,
+        ],
+    };
+    // The first of the candidates with the fewest points (min_by_key keeps the first minimum).
+    let legend = candidates.into_iter().min_by_key(|c| count(*c));
+    Layout {
+        x,
+        y: (lo, hi),
+        legend,
+    }
+}
+
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     panel: &Panel,
@@ -160,41 +336,19 @@ fn draw_panel<DB: DrawingBackend>(
 ) -> Result<()> {
     let e = err(path);
     let sign = if panel.y_down { -1.0 } else { 1.0 };
-    let (x0, x1) = finite_range(panel.curves.iter().flat_map(|c| c.x.iter().copied()))
-        .map(|r| padded(r, 0.0))
-        .unwrap_or((0.0, 1.0));
-    let y_data = panel.curves.iter().flat_map(|c| {
-        let band = c.band.clone().unwrap_or_else(|| vec![0.0; c.y.len()]);
-        c.y.iter()
-            .zip(band)
-            .flat_map(|(y, b)| [y - b.max(0.0), y + b.max(0.0)])
-            .collect::<Vec<_>>()
-    });
-    let (ylo, yhi) = panel
-        .y_range
-        .or_else(|| finite_range(y_data).map(|r| padded(r, 0.05)))
-        .unwrap_or((0.0, 1.0));
-    let (mut ya, mut yb) = if panel.y_down {
-        (-yhi, -ylo)
-    } else {
-        (ylo, yhi)
-    };
-    let has_legend = panel.curves.iter().any(|c| !c.label.is_empty()) || panel.shade.is_some();
-    // Room for the legend beside the data: above it, or below it on a depth axis (so that the
-    // axis does not reach above the water surface).
-    let room = 0.3 * (yb - ya);
-    if has_legend && panel.y_down {
-        ya -= room;
-    } else if has_legend {
-        yb += room;
-    }
+    let lay = layout(panel);
+    let (x0, x1) = lay.x;
+    let (lo, hi) = lay.y;
+    let (ya, yb) = if panel.y_down { (-hi, -lo) } else { (lo, hi) };
+    // Keeps a value inside the y axis (a band of counts must not reach below 0).
+    let clip = |v: f64| if v.is_finite() { v.clamp(lo, hi) } else { v };
     let (xd, yd) = (tick_decimals(x1 - x0), tick_decimals(yb - ya));
     let mut chart = ChartBuilder::on(area)
         .caption(&panel.title, (FONT, 22))
         .margin(12)
         .x_label_area_size(45)
         .y_label_area_size(70)
-        .build_cartesian_2d(x0..x1.max(x0 + 1e-9), ya..yb.max(ya + 1e-9))
+        .build_cartesian_2d(x0..x1, ya..yb)
         .map_err(&e)?;
     chart
         .configure_mesh()
@@ -222,8 +376,16 @@ fn draw_panel<DB: DrawingBackend>(
     }
     for c in &panel.curves {
         if let Some(band) = &c.band {
-            let up: Vec<f64> = c.y.iter().zip(band).map(|(y, b)| sign * (y + b)).collect();
-            let down: Vec<f64> = c.y.iter().zip(band).map(|(y, b)| sign * (y - b)).collect();
+            let up: Vec<f64> =
+                c.y.iter()
+                    .zip(band)
+                    .map(|(y, b)| sign * clip(y + b))
+                    .collect();
+            let down: Vec<f64> =
+                c.y.iter()
+                    .zip(band)
+                    .map(|(y, b)| sign * clip(y - b))
+                    .collect();
             for (su, sd) in segments(&c.x, &up).into_iter().zip(segments(&c.x, &down)) {
                 let mut poly = su.clone();
                 poly.extend(sd.iter().rev());
@@ -235,18 +397,28 @@ fn draw_panel<DB: DrawingBackend>(
                     .map_err(&e)?;
             }
         }
-        let ys: Vec<f64> = c.y.iter().map(|y| sign * y).collect();
+        let ys: Vec<f64> = c.y.iter().map(|y| sign * clip(*y)).collect();
         let style = c.color.stroke_width(2);
+        let color = c.color;
+        let legend = move |(x, y): (i32, i32)| {
+            PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3))
+        };
+        let segs = segments(&c.x, &ys);
+        if segs.is_empty() && !c.label.is_empty() {
+            // A curve without a single value still names itself in the legend.
+            chart
+                .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
+                .map_err(&e)?
+                .label(c.label.clone())
+                .legend(legend);
+        }
         let mut first = true;
-        for seg in segments(&c.x, &ys) {
+        for seg in segs {
             let series = chart
                 .draw_series(LineSeries::new(seg.clone(), style))
                 .map_err(&e)?;
             if first && !c.label.is_empty() {
-                let color = c.color;
-                series.label(c.label.clone()).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3))
-                });
+                series.label(c.label.clone()).legend(legend);
                 first = false;
             }
             if c.markers {
@@ -256,14 +428,10 @@ fn draw_panel<DB: DrawingBackend>(
             }
         }
     }
-    if has_legend {
+    if let Some(corner) = lay.legend {
         chart
             .configure_series_labels()
-            .position(if panel.y_down {
-                SeriesLabelPosition::LowerRight
-            } else {
-                SeriesLabelPosition::UpperRight
-            })
+            .position(corner.position())
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK.mix(0.4))
             .label_font((FONT, 15))
@@ -498,25 +666,84 @@ pub fn heat_maps(path: &Path, title: &str, grids: &[Grid], size: (u32, u32)) -> 
 pub struct PlanScene {
     /// Pool outline: (x_min, x_max, y_min, y_max).
     pub pool: (f64, f64, f64, f64),
-    /// Boxes seen from above: (x_min, x_max, y_min, y_max, label).
+    /// Boxes seen from above: (x_min, x_max, y_min, y_max, label). A label with the obstacle's
+    /// depth range in the form `z 6.0 to 8.0 m` (see [`label_z_range`]) lets the plan view tell
+    /// whether the tracks pass over or under it.
     pub boxes: Vec<(f64, f64, f64, f64, String)>,
-    /// Vertical cylinders: (x, y, radius, label).
+    /// Vertical cylinders: (x, y, radius, label), the label as for boxes.
     pub cylinders: Vec<(f64, f64, f64, String)>,
     /// The target's closed path, (x, y) points, drawn thin.
     pub loop_path: Vec<(f64, f64)>,
 }
 
-/// A path in the plan view: world (x, y) points.
+/// A path in the plan view: world (x, y) points, and the depths z (m, down) of the same points
+/// (empty when unknown), from which the plan view tells which obstacles lie below the tracks.
 #[derive(Clone, Debug)]
 pub struct Track {
     pub label: String,
     pub color: RGBColor,
     pub x: Vec<f64>,
     pub y: Vec<f64>,
+    pub z: Vec<f64>,
+}
+
+/// The depth range `(z_min, z_max)` written in an obstacle's label as `z <min> to <max> m`
+/// (e.g. `box, z 6.0 to 8.0 m`); `None` when the label has none.
+#[must_use]
+pub fn label_z_range(label: &str) -> Option<(f64, f64)> {
+    let rest = &label[label.rfind("z ")? + 2..];
+    let mut words = rest.split_whitespace();
+    let num = |w: Option<&str>| w?.trim_end_matches([',', ';', ')']).parse::<f64>().ok();
+    let a = num(words.next())?;
+    (words.next()? == "to").then_some(())?;
+    let b = num(words.next())?;
+    (a.is_finite() && b.is_finite()).then_some((a.min(b), a.max(b)))
+}
+
+/// The shallowest and deepest z (m, down) of the drawn tracks; `None` when no track has depths.
+#[must_use]
+pub fn track_depths(tracks: &[Track]) -> Option<(f64, f64)> {
+    finite_range(tracks.iter().flat_map(|t| t.z.iter().copied()))
+}
+
+/// Where an obstacle lies relative to the depths of the drawn tracks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ObstacleDepth {
+    /// Its z range overlaps the tracks' z range: the tracks must go round it.
+    AtTrackDepth,
+    /// Its top (min z, z down) is deeper than the deepest point of the tracks: they pass over it.
+    BelowTrack,
+    /// Its bottom is shallower than the shallowest point of the tracks: they pass under it.
+    AboveTrack,
+    /// The obstacle's or the tracks' depths are not known.
+    Unknown,
+}
+
+/// How an obstacle labelled `label` lies relative to tracks spanning `tracks` = (z_min, z_max),
+/// and its legend text (the label, followed by "below the track" or "above the track" with the
+/// tracks' deepest or shallowest z when the tracks do not reach its depth).
+#[must_use]
+pub fn obstacle_depth(label: &str, tracks: Option<(f64, f64)>) -> (ObstacleDepth, String) {
+    let name = if label.is_empty() { "obstacle" } else { label };
+    match (label_z_range(label), tracks) {
+        (Some((top, _)), Some((_, deepest))) if top > deepest => (
+            ObstacleDepth::BelowTrack,
+            format!("{name}: below the track (track z ≤ {deepest:.1} m)"),
+        ),
+        (Some((_, bottom)), Some((shallowest, _))) if bottom < shallowest => (
+            ObstacleDepth::AboveTrack,
+            format!("{name}: above the track (track z ≥ {shallowest:.1} m)"),
+        ),
+        (Some(_), Some(_)) => (ObstacleDepth::AtTrackDepth, name.to_string()),
+        _ => (ObstacleDepth::Unknown, name.to_string()),
+    }
 }
 
 /// Plan view (seen from above, north up, east to the right) of the pool, the obstacles and tracks.
-/// The image height follows from `width` and the pool's aspect ratio.
+/// The image height follows from `width` and the pool's aspect ratio. Obstacles at the depth of
+/// the tracks are filled dark; those entirely below (or above) every drawn track are drawn light
+/// with a dashed outline, marked "below the track" ("above the track") on the map and in the
+/// legend.
 pub fn plan_view(
     path: &Path,
     title: &str,
@@ -533,7 +760,7 @@ pub fn plan_view(
         y0 - margin,
         y1 + margin,
         x0 - margin,
-        x1 + margin + 0.15 * (x1 - x0),
+        x1 + margin + 0.2 * (x1 - x0),
     );
     let plot_w = width.saturating_sub(110).max(100) as f64;
     let height = ((plot_w * (v1 - v0) / (h1 - h0)) as u32 + 120).clamp(200, 3000);
@@ -564,40 +791,72 @@ pub fn plan_view(
         .map_err(&e)?
         .label("pool wall")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(3)));
-    let obstacle = RGBColor(110, 110, 110);
-    let mut labelled = false;
-    for (bx0, bx1, by0, by1, _) in &scene.boxes {
-        let s = chart
-            .draw_series(std::iter::once(Rectangle::new(
-                [(*by0, *bx0), (*by1, *bx1)],
-                obstacle.mix(0.55).filled(),
-            )))
-            .map_err(&e)?;
-        if !labelled {
-            s.label("obstacle").legend(move |(x, y)| {
-                Rectangle::new([(x, y - 6), (x + 20, y + 6)], obstacle.mix(0.55).filled())
-            });
-            labelled = true;
-        }
+    // Obstacles as (outline in plot coordinates, label, text anchor), boxes first.
+    type Shape<'a> = (Vec<(f64, f64)>, &'a str, (f64, f64));
+    let mut shapes: Vec<Shape> = Vec::new();
+    for (bx0, bx1, by0, by1, label) in &scene.boxes {
+        let pts = vec![(*by0, *bx0), (*by1, *bx0), (*by1, *bx1), (*by0, *bx1)];
+        shapes.push((pts, label, ((by0 + by1) / 2.0, (bx0 + bx1) / 2.0)));
     }
-    for (cx, cy, r, _) in &scene.cylinders {
-        let pts: Vec<(f64, f64)> = (0..=48)
+    for (cx, cy, r, label) in &scene.cylinders {
+        let pts: Vec<(f64, f64)> = (0..48)
             .map(|k| {
                 let a = k as f64 / 48.0 * std::f64::consts::TAU;
                 (cy + r * a.sin(), cx + r * a.cos())
             })
             .collect();
+        shapes.push((pts, label, (*cy, cx - r - 0.6)));
+    }
+    let depths = track_depths(tracks);
+    let dark = RGBColor(110, 110, 110);
+    let mut legends: Vec<String> = Vec::new();
+    for (pts, label, anchor) in &shapes {
+        let (kind, legend) = obstacle_depth(label, depths);
+        let passed = matches!(kind, ObstacleDepth::BelowTrack | ObstacleDepth::AboveTrack);
+        let fill = if passed {
+            dark.mix(0.15).filled()
+        } else {
+            dark.mix(0.55).filled()
+        };
         let s = chart
-            .draw_series(std::iter::once(Polygon::new(
-                pts,
-                obstacle.mix(0.55).filled(),
-            )))
+            .draw_series(std::iter::once(Polygon::new(pts.clone(), fill)))
             .map_err(&e)?;
-        if !labelled {
-            s.label("obstacle").legend(move |(x, y)| {
-                Rectangle::new([(x, y - 6), (x + 20, y + 6)], obstacle.mix(0.55).filled())
+        // One legend entry per distinct text (e.g. two identical pillars share one).
+        if !legends.contains(&legend) {
+            // The swatch of an obstacle the tracks pass is outlined like the obstacle.
+            let edge = if passed { dark.stroke_width(1) } else { fill };
+            s.label(legend.clone()).legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + Rectangle::new([(0, -6), (20, 6)], fill)
+                    + Rectangle::new([(0, -6), (20, 6)], edge)
             });
-            labelled = true;
+            legends.push(legend);
+        }
+        if passed {
+            let mut ring = pts.clone();
+            ring.push(pts[0]);
+            chart
+                .draw_series(std::iter::once(plotters::element::DashedPathElement::new(
+                    ring,
+                    6,
+                    4,
+                    dark.stroke_width(2),
+                )))
+                .map_err(&e)?;
+            let text = if kind == ObstacleDepth::BelowTrack {
+                "below the track"
+            } else {
+                "above the track"
+            };
+            let style = TextStyle::from((FONT, 14).into_font()).color(&BLACK).pos(
+                plotters::style::text_anchor::Pos::new(
+                    plotters::style::text_anchor::HPos::Center,
+                    plotters::style::text_anchor::VPos::Center,
+                ),
+            );
+            chart
+                .draw_series(std::iter::once(Text::new(text, *anchor, style)))
+                .map_err(&e)?;
         }
     }
     if !scene.loop_path.is_empty() {
@@ -766,8 +1025,11 @@ pub(crate) mod tests {
         assert_eq!(png_size(&std::fs::read(&path).unwrap()), (1000, 520));
         let scene = PlanScene {
             pool: (0.0, 30.0, 0.0, 20.0),
-            boxes: vec![(10.0, 12.0, 4.0, 7.0, "block".into())],
-            cylinders: vec![(20.0, 14.0, 0.5, "pillar".into())],
+            boxes: vec![
+                (10.0, 12.0, 4.0, 7.0, "block".into()),
+                (22.0, 25.0, 4.0, 7.0, "box, z 6.0 to 8.0 m".into()),
+            ],
+            cylinders: vec![(20.0, 14.0, 0.5, "pillar, z 0.0 to 8.0 m".into())],
             loop_path: vec![(5.0, 5.0), (25.0, 5.0), (25.0, 15.0), (5.0, 15.0)],
         };
         let t: Vec<f64> = (0..100).map(|i| i as f64 / 10.0).collect();
@@ -776,6 +1038,7 @@ pub(crate) mod tests {
             color: BLUE,
             x: t.iter().map(|a| 15.0 + 5.0 * a.cos()).collect(),
             y: t.iter().map(|a| 10.0 + 5.0 * a.sin()).collect(),
+            z: t.iter().map(|a| 3.5 + 1.5 * a.sin()).collect(),
         };
         let path = dir.path().join("plan.png");
         plan_view(&path, "Plan", &scene, &[track], 700).unwrap();
@@ -785,6 +1048,130 @@ pub(crate) mod tests {
             h > w,
             "a 30 m (north) × 20 m (east) pool is drawn taller than wide: {w}×{h}"
         );
+    }
+
+    fn panel_with(y: Vec<f64>, band: Option<Vec<f64>>) -> Panel {
+        let x: Vec<f64> = (0..y.len()).map(|i| i as f64).collect();
+        let mut p = Panel::new("t", "x", "y");
+        let mut c = Curve::new("curve", BLUE, x, y);
+        c.band = band;
+        p.curves.push(c);
+        p
+    }
+
+    #[test]
+    fn a_reward_axis_ends_exactly_at_0_with_the_legend_below_the_data() {
+        // Rewards rising from -4 towards -0.5; the band would reach above 0.
+        let y: Vec<f64> = (0..50).map(|i| -4.0 + 3.5 * i as f64 / 49.0).collect();
+        let mut p = panel_with(y, Some(vec![0.8; 50]));
+        p.y_max = Some(0.0);
+        let l = layout(&p);
+        assert_eq!(l.y.1, 0.0, "the upper end is exactly 0");
+        assert!(
+            l.y.0 < -4.8,
+            "the lower end below the data and its band: {:?}",
+            l.y
+        );
+        assert!(matches!(
+            l.legend,
+            Some(Corner::LowerRight | Corner::LowerLeft)
+        ));
+        // All rewards 0 (nothing learned yet): the axis still ends at 0, below it.
+        let mut p = panel_with(vec![0.0; 5], None);
+        p.y_max = Some(0.0);
+        let l = layout(&p);
+        assert_eq!(l.y.1, 0.0);
+        assert!(l.y.0 < 0.0);
+    }
+
+    #[test]
+    fn a_share_axis_spans_exactly_0_to_100_and_a_count_axis_starts_at_0() {
+        // A share high everywhere: the legend room is not added above 100 %, and the legend goes
+        // into a lower corner, away from the data.
+        let mut p = panel_with(vec![80.0, 90.0, 95.0, 92.0, 97.0], None);
+        p.y_range = Some((0.0, 100.0));
+        let l = layout(&p);
+        assert_eq!(l.y, (0.0, 100.0));
+        assert!(matches!(
+            l.legend,
+            Some(Corner::LowerRight | Corner::LowerLeft)
+        ));
+        // Collisions with a ± sd band reaching below 0: the axis starts at 0, the legend room
+        // goes on top.
+        let mut p = panel_with(vec![3.0, 1.0, 0.5, 0.0], Some(vec![2.0, 1.5, 1.0, 0.5]));
+        p.y_min = Some(0.0);
+        let l = layout(&p);
+        assert_eq!(l.y.0, 0.0);
+        assert!(l.y.1 > 5.0);
+        assert_eq!(l.legend, Some(Corner::UpperRight));
+        // No anchor: padded on both sides as before (and a depth axis keeps its legend at the
+        // deep end).
+        let mut p = panel_with(vec![2.0, 5.0], None);
+        p.y_down = true;
+        let l = layout(&p);
+        assert!(l.y.0 < 2.0 && l.y.0 > 1.0 && l.y.1 > 5.5);
+        // The deep end is drawn at the bottom; the curve ends deep on the right, so the legend
+        // goes to the lower left.
+        assert_eq!(l.legend, Some(Corner::LowerLeft));
+    }
+
+    #[test]
+    fn obstacles_below_the_tracks_are_told_apart() {
+        assert_eq!(label_z_range("box, z 6.0 to 8.0 m"), Some((6.0, 8.0)));
+        assert_eq!(label_z_range("pillar, z 0.0 to 8.0 m"), Some((0.0, 8.0)));
+        assert_eq!(label_z_range("block"), None);
+        let t = |z: Vec<f64>| Track {
+            label: "vehicle".into(),
+            color: BLUE,
+            x: vec![0.0; z.len()],
+            y: vec![0.0; z.len()],
+            z,
+        };
+        let tracks = [t(vec![2.0, 4.0, 5.0]), t(vec![3.0, f64::NAN])];
+        let depths = track_depths(&tracks);
+        assert_eq!(depths, Some((2.0, 5.0)));
+        // The box on the bottom (z 6 to 8 m) lies below a track at 2 to 5 m depth.
+        let (kind, legend) = obstacle_depth("box, z 6.0 to 8.0 m", depths);
+        assert_eq!(kind, ObstacleDepth::BelowTrack);
+        assert!(legend.contains("below the track"), "{legend}");
+        assert!(legend.starts_with("box, z 6.0 to 8.0 m"), "{legend}");
+        assert!(
+            legend.contains("5.0 m"),
+            "names the deepest track point: {legend}"
+        );
+        // A pillar from the surface to the bottom is at the track's depth.
+        let (kind, legend) = obstacle_depth("pillar, z 0.0 to 8.0 m", depths);
+        assert_eq!(kind, ObstacleDepth::AtTrackDepth);
+        assert_eq!(legend, "pillar, z 0.0 to 8.0 m");
+        // A box whose top (4.5 m) is above the deepest point (5 m) is not passed over.
+        let (kind, _) = obstacle_depth("box, z 4.5 to 8.0 m", depths);
+        assert_eq!(kind, ObstacleDepth::AtTrackDepth);
+        let (kind, legend) = obstacle_depth("raft, z 0.0 to 1.0 m", depths);
+        assert_eq!(kind, ObstacleDepth::AboveTrack);
+        assert!(legend.contains("above the track"));
+        // Without depths (of the obstacle or of the tracks) nothing is claimed.
+        assert_eq!(obstacle_depth("block", depths).0, ObstacleDepth::Unknown);
+        assert_eq!(
+            obstacle_depth("box, z 6.0 to 8.0 m", track_depths(&[t(Vec::new())])).0,
+            ObstacleDepth::Unknown
+        );
+    }
+
+    #[test]
+    fn a_curve_without_values_and_a_gap_at_the_start_render() {
+        let mut p = Panel::new("rewards", "iteration", "reward");
+        p.y_max = Some(0.0);
+        let x: Vec<f64> = (0..20).map(f64::from).collect();
+        let y: Vec<f64> = (0..20)
+            .map(|i| if i < 8 { f64::NAN } else { -1.0 })
+            .collect();
+        p.curves.push(Curve::new("late", BLUE, x.clone(), y));
+        p.curves
+            .push(Curve::new("never active", ORANGE, x, vec![f64::NAN; 20]));
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("gap.png");
+        panels(&path, "Gap", &[p], 1, 1, (600, 400)).unwrap();
+        assert_eq!(png_size(&std::fs::read(&path).unwrap()), (600, 400));
     }
 
     #[test]

@@ -5,12 +5,14 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use fmu_controller::learners::OA_H;
+use fmu_controller::stats::REWARD_WINDOW;
 use fmu_controller::QTable;
 use serde::Serialize;
 
 use super::figures::{self, Curve, Grid, Panel, PlanScene, Track, BLUE, GREEN, ORANGE, RED};
 use super::record::{
-    episode_metrics, Coordinator, EpisodeMetrics, EpisodeRecord, MetricsConfig, LEARNERS,
+    episode_metrics, reward_mask, Coordinator, EpisodeMetrics, EpisodeRecord, Learner,
+    MetricsConfig, LEARNERS,
 };
 use super::stats::{decimate, mean_curve, mean_sd};
 use super::table::{table3, Table3};
@@ -83,16 +85,85 @@ fn coordinators(records: &[EpisodeRecord]) -> Vec<Coordinator> {
     out
 }
 
-/// Figures 10–11: the average reward of the last 500 active iterations along the episode for two
-/// learners (indexes into [`LEARNERS`]), one panel each, mean ± sd over the episodes of each
-/// coordinator.
-pub fn avg_reward_figure(
-    path: &Path,
-    title: &str,
+/// The metrics configuration actually used for episodes of `iterations` iterations: the
+/// convergence window and the block length clipped to the episode (a quick run of 5000 iterations
+/// with the default window of 10,000 has a window and a single block of 5000). At least 1.
+#[must_use]
+pub fn effective_metrics(cfg: &MetricsConfig, iterations: usize) -> MetricsConfig {
+    let n = iterations.max(1);
+    MetricsConfig {
+        window: cfg.window.clamp(1, n),
+        block: cfg.block.clamp(1, n),
+    }
+}
+
+/// "1 episode", "4 episodes".
+fn episodes(n: usize) -> String {
+    if n == 1 {
+        "1 episode".to_string()
+    } else {
+        format!("{n} episodes")
+    }
+}
+
+/// Legend label of a coordinator's curve over `n` episodes: "± sd" only when there is a spread.
+fn spread_label(c: Coordinator, n: usize) -> String {
+    if n >= 2 {
+        format!("{} (mean ± sd of {n} episodes)", c.name())
+    } else {
+        format!("{} ({})", c.name(), episodes(n))
+    }
+}
+
+/// Point-wise mean of `curves` and the half-width of the ± sd band: the sample standard deviation
+/// where at least two curves have a value, NaN (no band) where fewer do.
+fn mean_and_band(curves: &[Vec<f64>]) -> (Vec<f64>, Vec<f64>) {
+    let refs: Vec<&[f64]> = curves.iter().map(Vec::as_slice).collect();
+    let (mean, mut sd) = mean_curve(&refs);
+    for (i, s) in sd.iter_mut().enumerate() {
+        let n = curves.iter().filter(|c| c[i].is_finite()).count();
+        if n < 2 {
+            *s = f64::NAN;
+        }
+    }
+    (mean, sd)
+}
+
+/// Title of Figure 10 or 11: `behavior`'s average reward, stating that it is the average over the
+/// learner's last [`REWARD_WINDOW`] *active* iterations (as the controller computes it).
+#[must_use]
+pub fn avg_reward_title(figure: u32, behavior: &str) -> String {
+    format!(
+        "Figure {figure}: {behavior}, average reward of the last {REWARD_WINDOW} active iterations"
+    )
+}
+
+/// The learner's `{p}_avg_reward` column with NaN in the rows before its first rewarded active
+/// iteration: there the controller's window of active rewards is still empty and it outputs 0,
+/// which is no reward. Row `i`'s reward belongs to the action of row `i − 1` (see
+/// [`reward_mask`]), so the first defined row is the one after the first row with the learner's
+/// control level > 0.
+pub fn avg_reward_series(rec: &EpisodeRecord, l: &Learner) -> Result<Vec<f64>, ReportError> {
+    let avg = rec.column(&format!("{}_avg_reward", l.prefix))?;
+    let mask = reward_mask(rec.column(l.control_level)?);
+    let first = mask.iter().position(|m| *m).unwrap_or(mask.len());
+    Ok(avg
+        .iter()
+        .enumerate()
+        .map(|(i, v)| if i < first { f64::NAN } else { *v })
+        .collect())
+}
+
+/// The panels of Figures 10–11 for two learners (indexes into [`LEARNERS`]): per coordinator the
+/// average reward of the learner's last 500 active iterations, one point every `stride`
+/// iterations, mean ± sd over the episodes (the value alone for one episode). Points before a
+/// learner's first activity are left out; the reward axis ends at 0.
+pub fn avg_reward_panels(
     records: &[EpisodeRecord],
     learners: [usize; 2],
     stride: usize,
-) -> Result<(), ReportError> {
+) -> Result<Vec<Panel>, ReportError> {
+    let stride = stride.max(1);
     let mut panels = Vec::new();
     for j in learners {
         let l = LEARNERS[j];
@@ -109,29 +180,48 @@ pub fn avg_reward_figure(
         let mut p = Panel::new(
             format!("{behavior}, {plane} ({})", l.prefix),
             "iteration (thousands)",
-            "average reward, last 500 active iterations",
+            format!("average reward, last {REWARD_WINDOW} active iterations"),
         );
+        // Rewards are never positive: the axis ends at 0. Iterations from 0 to the episode's end.
+        p.y_max = Some(0.0);
+        let iterations = records.iter().map(EpisodeRecord::len).max().unwrap_or(0);
+        p.x_range = Some((0.0, iterations as f64 / 1000.0));
         for c in coordinators(records) {
             let eps: Vec<&EpisodeRecord> =
                 records.iter().filter(|r| r.id.coordinator == c).collect();
             let mut curves = Vec::new();
             for r in &eps {
-                curves.push(decimate(
-                    r.column(&format!("{}_avg_reward", l.prefix))?,
-                    stride,
-                ));
+                curves.push(decimate(&avg_reward_series(r, &l)?, stride));
             }
-            let refs: Vec<&[f64]> = curves.iter().map(Vec::as_slice).collect();
-            let (mean, sd) = mean_curve(&refs);
+            let (mean, sd) = mean_and_band(&curves);
+            // Point k is the value after iteration (k + 1)·stride.
             let x: Vec<f64> = (0..mean.len())
                 .map(|i| ((i + 1) * stride) as f64 / 1000.0)
                 .collect();
-            let label = format!("{} (mean ± sd of {} episodes)", c.name(), eps.len());
-            p.curves
-                .push(Curve::new(label, color(c), x, mean).with_band(sd));
+            let mut label = spread_label(c, eps.len());
+            if mean.iter().all(|v| !v.is_finite()) {
+                label.push_str(": never active");
+            }
+            let mut curve = Curve::new(label, color(c), x, mean);
+            if eps.len() >= 2 {
+                curve = curve.with_band(sd);
+            }
+            p.curves.push(curve);
         }
         panels.push(p);
     }
+    Ok(panels)
+}
+
+/// Figures 10–11: [`avg_reward_panels`] one above the other.
+pub fn avg_reward_figure(
+    path: &Path,
+    title: &str,
+    records: &[EpisodeRecord],
+    learners: [usize; 2],
+    stride: usize,
+) -> Result<(), ReportError> {
+    let panels = avg_reward_panels(records, learners, stride)?;
     figures::panels(path, title, &panels, 2, 1, (1100, 900))?;
     Ok(())
 }
@@ -190,16 +280,51 @@ pub fn oa_h_grids(tables: &[QTable]) -> [Grid; 2] {
 
 /// Figure 12: the learned OA-horizontal table of `tables` (the hybrid episodes).
 pub fn q_table_figure(path: &Path, tables: &[QTable]) -> Result<(), ReportError> {
-    let title = format!(
-        "Figure 12: learned obstacle-avoidance table (horizontal), mean of {} hybrid episodes",
-        tables.len()
-    );
+    let title = if tables.len() == 1 {
+        "Figure 12: learned obstacle-avoidance table (horizontal), 1 hybrid episode".to_string()
+    } else {
+        format!(
+            "Figure 12: learned obstacle-avoidance table (horizontal), mean of {} hybrid episodes",
+            tables.len()
+        )
+    };
     figures::heat_maps(path, &title, &oa_h_grids(tables), (1500, 720))?;
     Ok(())
 }
 
 fn window_of(rec: &EpisodeRecord, window: usize) -> std::ops::Range<usize> {
     rec.len().saturating_sub(window)..rec.len()
+}
+
+/// The tracks of the vehicle and the target over the last `window` iterations of `rec`, with
+/// their depths (each legend names its z range).
+pub fn plan_tracks(rec: &EpisodeRecord, window: usize) -> Result<Vec<Track>, ReportError> {
+    let w = window_of(rec, window);
+    let col = |n: &str| -> Result<Vec<f64>, ReportError> { Ok(rec.column(n)?[w.clone()].to_vec()) };
+    // Each track's legend names its depth range, against which the obstacles are classed.
+    let track = |label: &str, color, x: &str, y: &str, z: &str| -> Result<Track, ReportError> {
+        let mut t = Track {
+            label: label.to_string(),
+            color,
+            x: col(x)?,
+            y: col(y)?,
+            z: col(z)?,
+        };
+        if let Some((a, b)) = figures::track_depths(std::slice::from_ref(&t)) {
+            t.label = format!("{label} (z {a:.1} to {b:.1} m)");
+        }
+        Ok(t)
+    };
+    Ok(vec![
+        track("vehicle", BLUE, "x", "y", "z")?,
+        track(
+            "target",
+            RED,
+            "target_world_x",
+            "target_world_y",
+            "target_world_z",
+        )?,
+    ])
 }
 
 /// Plan view of the vehicle and the target over the last `window` iterations of `rec`.
@@ -210,21 +335,7 @@ pub fn plan_figure(
     window: usize,
 ) -> Result<(), ReportError> {
     let w = window_of(rec, window);
-    let col = |n: &str| -> Result<Vec<f64>, ReportError> { Ok(rec.column(n)?[w.clone()].to_vec()) };
-    let tracks = [
-        Track {
-            label: "vehicle".into(),
-            color: BLUE,
-            x: col("x")?,
-            y: col("y")?,
-        },
-        Track {
-            label: "target".into(),
-            color: RED,
-            x: col("target_world_x")?,
-            y: col("target_world_y")?,
-        },
-    ];
+    let tracks = plan_tracks(rec, window)?;
     let title = format!(
         "Plan view, {} episode {}, t = {:.0} to {:.0} s (dot: start, triangle: end)",
         rec.id.coordinator.name(),
@@ -280,19 +391,18 @@ pub fn depth_figure(path: &Path, rec: &EpisodeRecord, window: usize) -> Result<(
     Ok(())
 }
 
-/// Mission indexes per block of iterations, mean ± sd over each coordinator's episodes.
-pub fn mission_figure(
-    path: &Path,
-    metrics: &[EpisodeMetrics],
-    block: usize,
-) -> Result<(), ReportError> {
+/// The title and panels of the mission figure: indexes per block of `block` iterations (the
+/// block length actually used), mean ± sd over each coordinator's episodes (the value alone for
+/// one episode). Collisions and distances start at 0, the share in view spans exactly 0–100 %.
+#[must_use]
+pub fn mission_panels(metrics: &[EpisodeMetrics], block: usize) -> (String, Vec<Panel>) {
     let mut cs: Vec<Coordinator> = Vec::new();
     for m in metrics {
         if !cs.contains(&m.id.coordinator) {
             cs.push(m.id.coordinator);
         }
     }
-    let mut panels = [
+    let mut panels = vec![
         Panel::new(
             "Collisions",
             "iteration (thousands, block centre)",
@@ -309,7 +419,14 @@ pub fn mission_figure(
             "mean distance when in view (m)",
         ),
     ];
+    panels[0].y_min = Some(0.0);
     panels[1].y_range = Some((0.0, 100.0));
+    panels[2].y_min = Some(0.0);
+    // Iterations from 0 to the end of the longest episode.
+    let iterations = metrics.iter().map(|m| m.iterations).max().unwrap_or(0);
+    for p in &mut panels {
+        p.x_range = Some((0.0, iterations as f64 / 1000.0));
+    }
     for c in cs {
         let eps: Vec<&EpisodeMetrics> = metrics.iter().filter(|m| m.id.coordinator == c).collect();
         let nb = eps.iter().map(|m| m.blocks.len()).min().unwrap_or(0);
@@ -324,31 +441,40 @@ pub fn mission_figure(
                 .iter()
                 .map(|m| m.blocks[..nb].iter().map(f).collect())
                 .collect();
-            let refs: Vec<&[f64]> = curves.iter().map(Vec::as_slice).collect();
-            mean_curve(&refs)
+            mean_and_band(&curves)
         };
-        let label = format!("{} ({} episodes)", c.name(), eps.len());
-        let (m, s) = series(&|b| b.collisions_per_1000);
-        panels[0].curves.push(
-            Curve::new(label.clone(), color(c), x.clone(), m)
-                .with_band(s)
-                .with_markers(),
-        );
-        let (m, s) = series(&|b| 100.0 * b.visible_share);
-        panels[1].curves.push(
-            Curve::new(label.clone(), color(c), x.clone(), m)
-                .with_band(s)
-                .with_markers(),
-        );
-        let (m, s) = series(&|b| b.mean_distance.unwrap_or(f64::NAN));
-        panels[2].curves.push(
-            Curve::new(label, color(c), x, m)
-                .with_band(s)
-                .with_markers(),
-        );
+        let label = spread_label(c, eps.len());
+        let curve = |(m, s): (Vec<f64>, Vec<f64>)| {
+            let curve = Curve::new(label.clone(), color(c), x.clone(), m).with_markers();
+            if eps.len() >= 2 {
+                curve.with_band(s)
+            } else {
+                curve
+            }
+        };
+        panels[0]
+            .curves
+            .push(curve(series(&|b| b.collisions_per_1000)));
+        panels[1]
+            .curves
+            .push(curve(series(&|b| 100.0 * b.visible_share)));
+        panels[2]
+            .curves
+            .push(curve(series(&|b| b.mean_distance.unwrap_or(f64::NAN))));
     }
-    let title =
-        format!("Mission indexes per block of {block} iterations (mean ± sd over episodes)");
+    (
+        format!("Mission indexes per block of {block} iterations"),
+        panels,
+    )
+}
+
+/// Mission indexes per block of iterations ([`mission_panels`]).
+pub fn mission_figure(
+    path: &Path,
+    metrics: &[EpisodeMetrics],
+    block: usize,
+) -> Result<(), ReportError> {
+    let (title, panels) = mission_panels(metrics, block);
     figures::panels(path, &title, &panels, 3, 1, (1000, 1200))?;
     Ok(())
 }
@@ -369,31 +495,44 @@ pub fn write_report(
         path: dir.display().to_string(),
         source,
     })?;
+    // The window and block lengths used (and named in every label): clipped to the episodes.
+    let iterations = records.iter().map(EpisodeRecord::len).max().unwrap_or(0);
+    let mcfg = effective_metrics(&cfg.metrics, iterations);
     let metrics = records
         .iter()
-        .map(|r| episode_metrics(r, &cfg.metrics))
+        .map(|r| episode_metrics(r, &mcfg))
         .collect::<Result<Vec<_>, _>>()?;
     let step = records.first().map_or(1.0, |r| r.step);
-    let mut table = table3(&metrics, cfg.metrics.window, step);
+    let mut table = table3(&metrics, mcfg.window, step);
     table.settings = settings.to_vec();
+    let single_episode =
+        !table.coordinators.is_empty() && table.coordinators.iter().all(|r| r.episodes == 1);
+    if single_episode {
+        table.definitions.spread = "One episode per coordinator (n = 1): each of our values is \
+                                    that episode's own; there is no standard deviation."
+            .to_string();
+    }
     let mut files = Vec::new();
     let mut out = |name: &str| {
         let p = dir.join(name);
         files.push(p.clone());
         p
     };
-    write(&out("table3.md"), &table.to_markdown())?;
+    write(
+        &out("table3.md"),
+        &table.to_markdown(),
+    )?;
     write(&out("table3.json"), &table.to_json())?;
     avg_reward_figure(
         &out("fig10_oa_avg_reward.png"),
-        "Figure 10: obstacle avoidance, average reward of the last 500 iterations",
+        &avg_reward_title(10, "obstacle avoidance"),
         records,
         [0, 1],
         cfg.curve_stride,
     )?;
     avg_reward_figure(
         &out("fig11_tf_avg_reward.png"),
-        "Figure 11: target following, average reward of the last 500 iterations",
+        &avg_reward_title(11, "target following"),
         records,
         [2, 3],
         cfg.curve_stride,
@@ -410,7 +549,7 @@ pub fn write_report(
         plan_figure(&out("plan_view.png"), rec, scene, cfg.track_window)?;
         depth_figure(&out("depth_time.png"), rec, cfg.track_window)?;
     }
-    mission_figure(&out("mission.png"), &metrics, cfg.metrics.block)?;
+    mission_figure(&out("mission.png"), &metrics, mcfg.block)?;
     Ok(Report {
         table,
         metrics,
@@ -451,6 +590,234 @@ mod tests {
             (v.h_bins, v.v_bins, v.h_range, v.v_range),
             (11, 13, (-5.0, 5.0), (-6.0, 6.0))
         );
+    }
+
+    /// A synthetic episode in which the TF-horizontal learner is inactive (control level 0) in
+    /// the first `quiet` rows and its avg_reward output is 0 there, as the controller's is while
+    /// its window of active rewards is empty; the TF-vertical learner is never active.
+    fn late_learner(c: Coordinator, index: usize, n: usize, quiet: usize) -> EpisodeRecord {
+        let mut r = synthetic(c, index, n);
+        for i in 0..n {
+            if i < quiet {
+                r.columns.get_mut("cl_tf_h").unwrap()[i] = 0.0;
+            }
+            if i <= quiet {
+                r.columns.get_mut("tf_h_avg_reward").unwrap()[i] = 0.0;
+            }
+            r.columns.get_mut("cl_tf_v").unwrap()[i] = 0.0;
+            r.columns.get_mut("tf_v_avg_reward").unwrap()[i] = 0.0;
+        }
+        r
+    }
+
+    #[test]
+    fn reward_curves_start_after_the_learners_first_activity() {
+        // Active from row 1500 on (the synthetic control level is 0 every third row: 1500 is
+        // one of those, so the first active row is 1501 and its reward arrives at row 1502).
+        let rec = late_learner(Coordinator::Hybrid, 0, 3000, 1500);
+        let series = avg_reward_series(&rec, &LEARNERS[2]).unwrap();
+        let first = series.iter().position(|v| v.is_finite()).unwrap();
+        assert_eq!(first, 1502);
+        assert_eq!(series[first], rec.column("tf_h_avg_reward").unwrap()[first]);
+        let records = [
+            rec.clone(),
+            late_learner(Coordinator::Competitive, 0, 3000, 1500),
+        ];
+        let panels = avg_reward_panels(&records, [2, 3], 10).unwrap();
+        for c in &panels[0].curves {
+            // Points at iterations 10, 20, ...: none before the first activity, none drawn as a
+            // reward of 0, all after it.
+            for (x, y) in c.x.iter().zip(&c.y) {
+                let iteration = (x * 1000.0).round() as usize;
+                assert_eq!(
+                    y.is_finite(),
+                    iteration > first,
+                    "{}: point at iteration {iteration} = {y}",
+                    c.label
+                );
+                assert!(!y.is_finite() || *y < 0.0);
+            }
+        }
+        // The learner never active has no point at all and says so.
+        for c in &panels[1].curves {
+            assert!(c.y.iter().all(|y| y.is_nan()));
+            assert!(c.label.ends_with("never active"), "{}", c.label);
+        }
+        // A learner active from the start keeps (almost) every point.
+        let panels = avg_reward_panels(&records, [0, 1], 10).unwrap();
+        assert!(panels[0].curves[0].y.iter().all(|y| y.is_finite()));
+    }
+
+    #[test]
+    fn reward_figures_say_active_iterations_and_end_at_0() {
+        let t = avg_reward_title(10, "obstacle avoidance");
+        assert!(t.contains("last 500 active iterations"), "{t}");
+        assert!(avg_reward_title(11, "target following").contains("last 500 active iterations"));
+        let records: Vec<EpisodeRecord> = (0..2)
+            .map(|i| synthetic(Coordinator::Hybrid, i, 2000))
+            .collect();
+        for p in avg_reward_panels(&records, [0, 1], 20).unwrap() {
+            assert_eq!(p.y_max, Some(0.0));
+            assert_eq!(figures::layout(&p).y.1, 0.0, "{}", p.title);
+            assert!(p.y_label.contains("last 500 active iterations"));
+        }
+    }
+
+    #[test]
+    fn one_episode_shows_no_spread_and_two_do() {
+        let one: Vec<EpisodeRecord> = [Coordinator::Hybrid, Coordinator::Competitive]
+            .into_iter()
+            .map(|c| synthetic(c, 0, 2000))
+            .collect();
+        for p in avg_reward_panels(&one, [0, 2], 10).unwrap() {
+            for c in &p.curves {
+                assert!(
+                    !c.label.contains('±') && c.label.contains("1 episode"),
+                    "{}",
+                    c.label
+                );
+                assert!(c.band.is_none());
+            }
+        }
+        let metrics: Vec<EpisodeMetrics> = one
+            .iter()
+            .map(|r| {
+                episode_metrics(
+                    r,
+                    &MetricsConfig {
+                        window: 500,
+                        block: 500,
+                    },
+                )
+                .unwrap()
+            })
+            .collect();
+        let (title, panels) = mission_panels(&metrics, 500);
+        assert!(!title.contains('±'), "{title}");
+        for c in panels.iter().flat_map(|p| &p.curves) {
+            assert!(!c.label.contains('±') && c.band.is_none(), "{}", c.label);
+        }
+        // The text files of a one-episode report.
+        let dir = tempfile::tempdir().unwrap();
+        let rep = write_report(
+            dir.path(),
+            &one,
+            &[QTable::new(143, 25)],
+            &PlanScene::default(),
+            &[],
+            &ReportConfig::default(),
+        )
+        .unwrap();
+        let md = fs::read_to_string(dir.path().join("table3.md")).unwrap();
+        assert!(!md.contains('±'), "{md}");
+        assert!(md.contains("n = 1"), "{md}");
+        // The values are still there, alone.
+        let oa = rep.table.learners[0].ours[0].avg_reward.unwrap();
+        assert!(md.contains(&format!("| {:.3} |", oa.mean)), "{md}");
+        let json = fs::read_to_string(dir.path().join("table3.json")).unwrap();
+        assert!(!json.contains('±'), "{json}");
+        // Two episodes: mean ± sd in the legends, with a band.
+        let two: Vec<EpisodeRecord> = (0..2)
+            .map(|i| synthetic(Coordinator::Hybrid, i, 2000))
+            .collect();
+        let p = &avg_reward_panels(&two, [0, 1], 10).unwrap()[0];
+        assert_eq!(p.curves[0].label, "hybrid (mean ± sd of 2 episodes)");
+        assert!(p.curves[0].band.as_ref().unwrap().iter().any(|b| *b > 0.0));
+    }
+
+    #[test]
+    fn a_quick_run_labels_the_window_and_block_it_used() {
+        assert_eq!(
+            effective_metrics(&MetricsConfig::default(), 5000),
+            MetricsConfig {
+                window: 5000,
+                block: 5000
+            }
+        );
+        assert_eq!(
+            effective_metrics(
+                &MetricsConfig {
+                    window: 2000,
+                    block: 1000
+                },
+                5000
+            ),
+            MetricsConfig {
+                window: 2000,
+                block: 1000
+            }
+        );
+        let dir = tempfile::tempdir().unwrap();
+        let records: Vec<EpisodeRecord> = (0..2)
+            .map(|i| synthetic(Coordinator::Hybrid, i, 3000))
+            .collect();
+        // The defaults (window and block of 10,000) on episodes of 3000 iterations.
+        let rep = write_report(
+            dir.path(),
+            &records,
+            &[],
+            &PlanScene::default(),
+            &[],
+            &ReportConfig::default(),
+        )
+        .unwrap();
+        assert_eq!(rep.table.convergence_window, 3000);
+        let md = fs::read_to_string(dir.path().join("table3.md")).unwrap();
+        assert!(md.contains("last 3000 iterations"), "{md}");
+        assert!(!md.contains("10000") && !md.contains("10,000"), "{md}");
+        // One block of the whole episode, and the mission figure names it.
+        assert_eq!(rep.metrics[0].blocks.len(), 1);
+        assert_eq!(rep.metrics[0].blocks[0].iterations, 3000);
+        let (title, panels) = mission_panels(&rep.metrics, 3000);
+        assert_eq!(title, "Mission indexes per block of 3000 iterations");
+        assert_eq!(panels[0].curves[0].x, vec![1.5]);
+    }
+
+    #[test]
+    fn mission_axes_start_at_0_and_shares_end_at_100() {
+        let records: Vec<EpisodeRecord> = (0..2)
+            .map(|i| synthetic(Coordinator::Hybrid, i, 3000))
+            .collect();
+        let metrics: Vec<EpisodeMetrics> = records
+            .iter()
+            .map(|r| {
+                episode_metrics(
+                    r,
+                    &MetricsConfig {
+                        window: 500,
+                        block: 500,
+                    },
+                )
+                .unwrap()
+            })
+            .collect();
+        let (_, panels) = mission_panels(&metrics, 500);
+        assert_eq!(figures::layout(&panels[0]).y.0, 0.0, "collisions from 0");
+        assert_eq!(
+            figures::layout(&panels[1]).y,
+            (0.0, 100.0),
+            "share 0 to 100 %"
+        );
+        assert_eq!(figures::layout(&panels[2]).y.0, 0.0, "distance from 0");
+    }
+
+    #[test]
+    fn the_plan_view_tells_which_obstacles_the_tracks_pass_over() {
+        // The synthetic vehicle and target stay between z 3 and 5 m.
+        let rec = synthetic(Coordinator::Hybrid, 0, 3000);
+        let tracks = plan_tracks(&rec, 600).unwrap();
+        assert!(
+            tracks[0].label.starts_with("vehicle (z "),
+            "{}",
+            tracks[0].label
+        );
+        let depths = figures::track_depths(&tracks).unwrap();
+        assert!(depths.0 >= 3.0 && depths.1 <= 5.0, "{depths:?}");
+        let (kind, legend) = figures::obstacle_depth("box, z 6.0 to 8.0 m", Some(depths));
+        assert_eq!(kind, figures::ObstacleDepth::BelowTrack);
+        assert!(legend.contains("below the track"));
+        let (kind, _) = figures::obstacle_depth("pillar, z 0.0 to 8.0 m", Some(depths));
+        assert_eq!(kind, figures::ObstacleDepth::AtTrackDepth);
     }
 
     #[test]

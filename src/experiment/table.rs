@@ -212,6 +212,8 @@ pub fn table3(metrics: &[EpisodeMetrics], window: usize, step_s: f64) -> Table3 
 
 fn fmt_ms(v: &Option<MeanSd>, decimals: usize, unit: &str) -> String {
     match v {
+        // One value has no spread: the value alone.
+        Some(s) if s.n <= 1 => format!("{:.d$}{unit}", s.mean, d = decimals),
         Some(s) => format!("{:.d$} ± {:.d$}{unit}", s.mean, s.sd, d = decimals),
         None => "n/a".to_string(),
     }
@@ -238,7 +240,14 @@ impl Table3 {
         let runs: Vec<String> = self
             .coordinators
             .iter()
-            .map(|r| format!("{} {} episodes", r.episodes, r.coordinator.name()))
+            .map(|r| {
+                format!(
+                    "{} {} episode{}",
+                    r.episodes,
+                    r.coordinator.name(),
+                    if r.episodes == 1 { "" } else { "s" }
+                )
+            })
             .collect();
         s.push_str(&format!(
             "This run: {} of {} iterations of {} s each.\n\n",
@@ -306,8 +315,13 @@ impl Table3 {
                 ));
             }
         }
+        let spread = if self.coordinators.iter().all(|r| r.episodes <= 1) {
+            "one episode per coordinator, no standard deviation"
+        } else {
+            "mean ± sd over the episodes"
+        };
         s.push_str(&format!(
-            "\nMission over the last {} iterations of each episode (mean ± sd over the episodes; \
+            "\nMission over the last {} iterations of each episode ({spread}; \
              collisions count new contacts with a wall, the bottom or an obstacle, not the surface; \
              distance of the target from the desired position (4, 0, 0) m while in view):\n\n",
             self.convergence_window
@@ -465,7 +479,7 @@ mod tests {
         assert!(md.contains("Parameters: the FMUs' defaults (Table 3"));
         assert_eq!(
             fmt_ms_of(&mean_sd(&[-3.04]), 4, 3, ""),
-            "-3.040 ± 0.000 (n = 1)"
+            "-3.040 (n = 1)"
         );
         assert_eq!(fmt_ms_of(&mean_sd(&[1.0, 3.0]), 2, 1, " %"), "2.0 ± 1.4 %");
         let mut t = fake_table();
