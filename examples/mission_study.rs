@@ -82,6 +82,9 @@ struct Figures {
     /// Losses of the target in the window, by the behavior with the largest horizontal control
     /// level in the step before (OA, TF, TR, reflex).
     losses: [u32; 4],
+    /// Losses of the target in the window by where it was last seen: yaw beyond ±24°, pitch
+    /// beyond ±18°, farther than 15 m, elsewhere (occlusion, a sharp move).
+    loss_where: [u32; 4],
     log: Vec<String>,
 }
 
@@ -134,6 +137,18 @@ fn episode(a: &Args, seed: i32) -> Result<Figures, String> {
                 }
             }
             f.losses[best] += 1;
+            let [x, y, z] = sensors.target;
+            let (yaw, pitch) = (y.atan2(x).to_degrees(), z.atan2(x).to_degrees());
+            let w = if yaw.abs() > 24.0 {
+                0
+            } else if pitch.abs() > 18.0 {
+                1
+            } else if x > 15.0 {
+                2
+            } else {
+                3
+            };
+            f.loss_where[w] += 1;
         }
         if k >= start {
             f.visible_window += u64::from(sensors.target_visible);
@@ -207,9 +222,9 @@ fn main() {
                 shares.push(share);
                 late += f.collisions_window;
                 println!(
-                    "seed {seed:3}: in view {share:5.1} %  collisions late {:2} all {:4}  cl_h OA {:.2} TF {:.2} TR {:.2}  cl_v OA {:.2} TF {:.2} TR {:.2}  losses by OA/TF/TR/reflex {:?}",
+                    "seed {seed:3}: in view {share:5.1} %  collisions late {:2} all {:4}  cl_h OA {:.2} TF {:.2} TR {:.2}  cl_v OA {:.2} TF {:.2} TR {:.2}  losses by OA/TF/TR/reflex {:?} at yaw/pitch/far/other {:?}",
                     f.collisions_window, f.collisions, f.cl_h[0], f.cl_h[1], f.cl_h[2],
-                    f.cl_v[0], f.cl_v[1], f.cl_v[2], f.losses
+                    f.cl_v[0], f.cl_v[1], f.cl_v[2], f.losses, f.loss_where
                 );
                 for l in &f.log {
                     println!("{l}");

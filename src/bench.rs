@@ -41,8 +41,14 @@ fn fmi_config(fmu_dir: &Path, steps: u64, episodes: usize) -> RunConfig {
     }
 }
 
-/// Runs the in-process loop; returns the final (x, y, z).
+/// Runs the in-process loop with the paper's controller; returns the final (x, y, z).
 pub fn in_process(steps: u64, scenario: &Path) -> Result<[f64; 3]> {
+    in_process_with(steps, scenario, Config::default())
+}
+
+/// Runs the in-process loop with the controller configuration `controller` (its seed is
+/// replaced by the benchmark's); returns the final (x, y, z).
+pub fn in_process_with(steps: u64, scenario: &Path, controller: Config) -> Result<[f64; 3]> {
     let scenario = if scenario.is_file() {
         Arc::new(Scenario::from_file(scenario).map_err(|e| Error::Other(e.to_string()))?)
     } else {
@@ -55,7 +61,7 @@ pub fn in_process(steps: u64, scenario: &Path) -> Result<[f64; 3]> {
     let mut vehicle = Vehicle::new(config, scenario, 0.0).map_err(Error::Other)?;
     let mut controller = Controller::new(Config {
         seed: i64::from(SEED) as u64,
-        ..Config::default()
+        ..controller
     })
     .map_err(|e| Error::Other(e.to_string()))?;
     for k in 0..steps {

@@ -329,6 +329,7 @@ fn run_config(a: RunArgs) -> uris::Result<RunConfig> {
             VerbosityArg::Info => Verbosity::Info,
         },
         progress: true,
+        progress_bar: None,
         order: a.order,
         input: a.input,
     })

@@ -130,6 +130,32 @@ fn the_fmi_path_equals_the_libraries_in_process() {
 }
 
 #[test]
+fn the_mission_preset_through_the_fmus_is_the_library_configuration() {
+    // `--preset mission` is start values of the controller FMU; the same changes applied to the
+    // library's configuration give the same trajectory bit for bit.
+    let steps = 3000;
+    let mut cfg = config(steps, 1);
+    cfg.params = uris::experiment::preset::with_preset(Some("mission"), &[]).unwrap();
+    let r = uris::run_system(&cfg).unwrap();
+    let scenario = uris::pack::workspace_root().join("fmu-vehicle/resources/scenario.json");
+    let mission = fmu_controller::presets::MISSION.config().unwrap();
+    let end = uris::bench::in_process_with(steps, &scenario, mission).unwrap();
+    let fmi = [
+        column(&r, "vehicle.x"),
+        column(&r, "vehicle.y"),
+        column(&r, "vehicle.z"),
+    ]
+    .map(|s| *s.last().unwrap());
+    assert_eq!(fmi.map(f64::to_bits), end.map(f64::to_bits));
+    // The paper's controller goes elsewhere, and the reflex of the mission preset acts.
+    let paper = uris::bench::in_process(steps, &scenario).unwrap();
+    assert_ne!(paper, end);
+    let reflex = column(&r, "controller.cl_guard_h");
+    assert!(reflex.iter().any(|&c| c > 0.0), "the reflex never acted");
+    assert!(reflex.iter().all(|&c| (0.0..=1.0).contains(&c)));
+}
+
+#[test]
 fn jacobi_and_the_other_coordinators_run() {
     let mut cfg = config(100, 1);
     cfg.algorithm = Algorithm::Jacobi;

@@ -885,6 +885,8 @@ pub(crate) mod tests {
             guard: Guard {
                 range: 1.2,
                 span: 0.4,
+                side_range: 0.0,
+                side_span: 0.2,
                 down_range: 2.5,
                 down_span: 0.5,
             },
@@ -921,6 +923,8 @@ pub(crate) mod tests {
             guard: Guard {
                 range: 0.0,
                 span: 0.9,
+                side_range: 0.0,
+                side_span: 0.3,
                 down_range: 0.0,
                 down_span: 0.1,
             },

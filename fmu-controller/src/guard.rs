@@ -9,13 +9,20 @@
 //! overrides the learner only where a collision is imminent, so that learning may explore
 //! everywhere else.
 //!
-//! - **Horizontal plane.** The prow sonar's echo `d_0` and the stern sonar's `d_180` each give
-//!   `clamp((range − d)/span, 0, 1)`; the larger wins: ahead → response `(u, r) = (−1, 0)`
-//!   (full astern), astern → `(1, 0)`. The ±40° beams are not used: a wall alongside meets them
-//!   at `lateral / sin 40°`, and a reflex triggered by it backed the vehicle along the wall for
-//!   good (measured: target in view 0 % in one episode of four). A rule for the sides (stop and
-//!   turn away from an echo to port or starboard nearer than 0.6 m) was tried and gave more
-//!   late collisions than none (5 against 0 over 16 episodes), so there is none.
+//! - **Horizontal plane, ahead and astern.** The prow sonar's echo `d_0` and the stern sonar's
+//!   `d_180` each give `clamp((range − d)/span, 0, 1)` with the responses `(u, r) = (−1, 0)`
+//!   (full astern) and `(1, 0)` (full ahead). The ±40° beams are not used for this: a wall
+//!   alongside meets them at `lateral / sin 40°`, and a reflex triggered by it backed the vehicle
+//!   along the wall for good (measured: target in view 0 % in one episode of four).
+//! - **Horizontal plane, the sides.** The nearest echo to port (−40°, −90°) and to starboard
+//!   (+40°, +90°) each give `clamp((side_range − d)/side_span, 0, 1)` with the response "stop
+//!   and turn away", `(0, +1)` for port and `(0, −1)` for starboard: sway is not actuated, so a
+//!   turn in place does not move the hull towards the obstacle, while any surge with a turn
+//!   drifts it outwards. (Measured over 80 episodes: late collisions in 2 episodes with this
+//!   rule against 11 without; "straight ahead at half speed" instead drove the vehicle along
+//!   the walls into the corners, 32 of 80.)
+//!
+//!   The largest of the four activations wins (ties: ahead first).
 //! - **Vertical plane.** The down sonar `Z` gives `clamp((down_range − Z)/down_span, 0, 1)` and
 //!   the response `w = −1` (full up).
 //!
@@ -28,10 +35,15 @@ use crate::sensors::{Sensors, SONAR_MAX_RANGE};
 /// The reflex's parameters (FMU parameters `guard_*`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Guard {
-    /// Horizontal: echo range (m) below which it starts to act; 0 = off.
+    /// Ahead and astern: echo range (m) below which it starts to act; 0 = off.
     pub range: f64,
-    /// Horizontal: its activation is 1 at `range − span`.
+    /// Ahead and astern: its activation is 1 at `range − span`.
     pub span: f64,
+    /// Sides: echo range (m) of the ±40° and ±90° beams below which it stops and turns away;
+    /// 0 = off.
+    pub side_range: f64,
+    /// Sides: its activation is 1 at `side_range − side_span`.
+    pub side_span: f64,
     /// Vertical: down-sonar range (m) below which it starts to act; 0 = off.
     pub down_range: f64,
     /// Vertical: its activation is 1 at `down_range − down_span`.
@@ -44,6 +56,8 @@ impl Default for Guard {
         Self {
             range: 0.0,
             span: 0.5,
+            side_range: 0.0,
+            side_span: 0.2,
             down_range: 0.0,
             down_span: 0.5,
         }
@@ -54,6 +68,9 @@ impl Default for Guard {
 const FORE: [usize; 1] = [0];
 /// The stern sonar.
 const AFT: usize = 5;
+/// The port sonars (−40°, −90°) and the starboard ones (+40°, +90°).
+const PORT: [usize; 2] = [2, 4];
+const STARBOARD: [usize; 2] = [1, 3];
 
 fn proximity(range: f64, span: f64, d: f64) -> f64 {
     if range <= 0.0 || d >= SONAR_MAX_RANGE {
@@ -67,7 +84,10 @@ impl Guard {
     /// Whether the reflex takes part in the horizontal, resp. vertical, coordination.
     #[must_use]
     pub fn enabled(&self) -> [bool; 2] {
-        [self.range > 0.0, self.down_range > 0.0]
+        [
+            self.range > 0.0 || self.side_range > 0.0,
+            self.down_range > 0.0,
+        ]
     }
 
     /// Horizontal response `((u, r), activation)`.
@@ -79,11 +99,18 @@ impl Guard {
             .fold(f64::INFINITY, f64::min);
         let a_fore = proximity(self.range, self.span, fore);
         let a_aft = proximity(self.range, self.span, s.horizontal[AFT]);
-        if a_fore >= a_aft {
-            ([-1.0, 0.0], a_fore)
-        } else {
-            ([1.0, 0.0], a_aft)
-        }
+        let side = |k: [usize; 2]| {
+            let d = s.horizontal[k[0]].min(s.horizontal[k[1]]);
+            proximity(self.side_range, self.side_span, d)
+        };
+        let (a_port, a_stbd) = (side(PORT), side(STARBOARD));
+        [
+            ([1.0, 0.0], a_aft),
+            ([0.0, 1.0], a_port),
+            ([0.0, -1.0], a_stbd),
+        ]
+        .into_iter()
+        .fold(([-1.0, 0.0], a_fore), |best, c| if c.1 > best.1 { c } else { best })
     }
 
     /// Vertical response `(w, activation)`.
@@ -102,6 +129,8 @@ mod tests {
         let g = Guard {
             range: 1.2,
             span: 0.4,
+            side_range: 0.0,
+            side_span: 0.2,
             down_range: 1.0,
             down_span: 0.5,
         };
@@ -116,7 +145,8 @@ mod tests {
         // A nearer echo astern wins: ahead.
         s.horizontal[AFT] = 0.7;
         assert_eq!(g.horizontal(&s), ([1.0, 0.0], 1.0));
-        // Echoes of the ±40° and lateral beams do not trigger it.
+        // Echoes of the ±40° and lateral beams do not trigger the ahead/astern rule, and the
+        // side rule is off here.
         let mut side = Sensors::default();
         (side.horizontal[1], side.horizontal[2], side.horizontal[3]) = (0.3, 0.3, 0.3);
         assert_eq!(g.horizontal(&side).1, 0.0);
@@ -125,6 +155,39 @@ mod tests {
         let (w, a) = g.vertical(&s);
         assert_eq!(w, -1.0);
         assert!((a - 0.8).abs() < 1e-12);
+        // The side rule: an obstacle 0.45 m to port stops the vehicle and turns it to starboard
+        // at activation 0.75; one to starboard (the +40° beam) turns it to port.
+        let sides = Guard {
+            side_range: 0.6,
+            side_span: 0.2,
+            ..g
+        };
+        let mut port = Sensors::default();
+        port.horizontal[4] = 0.45;
+        let (v, a) = sides.horizontal(&port);
+        assert_eq!(v, [0.0, 1.0]);
+        assert!((a - 0.75).abs() < 1e-12);
+        let mut stbd = Sensors::default();
+        stbd.horizontal[1] = 0.3;
+        assert_eq!(sides.horizontal(&stbd), ([0.0, -1.0], 1.0));
+        // A wall alongside at 0.8 m (the +40° beam meets it at 1.24 m) does not trigger it.
+        let mut wall = Sensors::default();
+        (wall.horizontal[3], wall.horizontal[1]) = (0.8, 0.8 / 40f64.to_radians().sin());
+        assert_eq!(sides.horizontal(&wall).1, 0.0);
+        // The nearer danger wins: an obstacle ahead at 0.9 m (0.75) against one to port at
+        // 0.5 m (0.5).
+        let mut both = Sensors::default();
+        (both.horizontal[0], both.horizontal[4]) = (0.9, 0.5);
+        assert_eq!(sides.horizontal(&both).0, [-1.0, 0.0]);
+        // The side rule alone switches the horizontal plane on.
+        assert_eq!(
+            Guard {
+                range: 0.0,
+                ..sides
+            }
+            .enabled(),
+            [true, true]
+        );
         // Off by default.
         let off = Guard::default();
         assert_eq!(off.enabled(), [false, false]);

@@ -264,7 +264,7 @@ const fn flatten<const N: usize>(groups: &[&[RealParam]]) -> [RealParam; N] {
     out
 }
 
-const GENERAL: [RealParam; 8] = [
+const GENERAL: [RealParam; 10] = [
     real!(
         "dominance_k",
         None,
@@ -306,6 +306,20 @@ const GENERAL: [RealParam; 8] = [
         Positive,
         "Safety reflex, horizontal: its activation rises from 0 at guard_range to 1 at guard_range − guard_span",
         |c| c.guard.span
+    ),
+    real!(
+        "guard_side_range",
+        Some("m"),
+        NonNegative,
+        "Safety reflex, sides: stop and turn away when the nearest echo to port (−40°, −90°) or starboard (+40°, +90°) is nearer than this; 0 = off",
+        |c| c.guard.side_range
+    ),
+    real!(
+        "guard_side_span",
+        Some("m"),
+        Positive,
+        "Safety reflex, sides: its activation rises from 0 at guard_side_range to 1 at guard_side_range − guard_side_span",
+        |c| c.guard.side_span
     ),
     real!(
         "guard_down_range",
@@ -363,7 +377,7 @@ const RECOVERY: [RealParam; 5] = [
 
 /// Every Real parameter of the controller, in a fixed order (the FMU's value references and
 /// the serialized configuration follow it).
-pub static REAL_PARAMS: [RealParam; 53] = flatten(&[
+pub static REAL_PARAMS: [RealParam; 55] = flatten(&[
     &GENERAL,
     &learner_q!(0, "oa_h", "Obstacle avoidance (h)"),
     &learner_q!(1, "oa_v", "Obstacle avoidance (v)"),

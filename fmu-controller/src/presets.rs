@@ -69,11 +69,13 @@ const TF_HORIZON: &[Change] = &[
 ];
 
 /// The safety reflex above obstacle avoidance ([`crate::guard`]): full astern from 1.2 m ahead
-/// (full at 0.8 m), full up from 2.5 m above the bottom (full at 2 m, `guard_down_span` 0.5).
+/// (full at 0.8 m); stop and turn away from 0.6 m to a side (full at 0.4 m, `guard_side_span`
+/// 0.2); full up from 3 m above the bottom (full at 2.5 m, `guard_down_span` 0.5).
 const GUARD: &[Change] = &[
     ch("guard_range", 1.2),
     ch("guard_span", 0.4),
-    ch("guard_down_range", 2.5),
+    ch("guard_side_range", 0.6),
+    ch("guard_down_range", 3.0),
 ];
 
 pub const MISSION: Preset = Preset {
@@ -92,7 +94,7 @@ pub const MISSION: Preset = Preset {
         },
         Step {
             label: "safety reflex",
-            reason: "the learned OA, greedy on Q tables that start at 0, still tries untried actions next to obstacles late in an episode (full ahead with an obstacle 0.7 m dead ahead); the reflex overrides it only where a collision is imminent",
+            reason: "the learned OA, greedy on Q tables that start at 0, still tries untried actions next to obstacles late in an episode (full ahead with an obstacle 0.7 m dead ahead, a turn towards a wall 0.2 m abeam), and target following backs and dives into what the sonars do not see (the top edge of the block lies between the horizontal beams and the down beam); the reflex overrides them only where a collision is imminent, and keeps the vehicle 3 m above what the down sonar sees",
             changes: GUARD,
         },
     ],
@@ -156,7 +158,7 @@ mod tests {
         // The values the closing note and the ablation describe.
         assert_eq!(c.defs[0].critic.steps(), &[(2.0, 0.0), (1.25, -1.0)]);
         assert_eq!((c.learners[2].gamma, c.learners[3].lambda), (0.7, 0.8));
-        assert_eq!((c.guard.range, c.guard.down_range), (1.2, 2.5));
+        assert_eq!((c.guard.range, c.guard.side_range, c.guard.down_range), (1.2, 0.6, 3.0));
         assert_eq!(c.epsilon, 0.0);
     }
 
