@@ -15,7 +15,7 @@
 
 use std::sync::{Arc, Mutex};
 
-use fmu_controller::{params, Config, Controller, Preset, Sensors};
+use fmu_controller::{params, Controller, Preset, Sensors};
 use fmu_vehicle::{Scenario, Setpoints, Vehicle, VehicleConfig};
 
 struct Args {
@@ -76,7 +76,7 @@ struct Figures {
     visible_window: u64,
     collisions_window: u32,
     collisions: u32,
-    /// Mean control level of (OA, TF, TR, guard) in the horizontal plane over the window.
+    /// Mean control level of (OA, TF, TR) in each plane over the window.
     cl_h: [f64; 3],
     cl_v: [f64; 3],
     /// Losses of the target in the window, by the behavior with the largest horizontal control

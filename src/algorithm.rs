@@ -1160,15 +1160,17 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
         jobs = 1;
     }
     let own_progress = cfg.progress_bar.is_none();
-    let progress = cfg.progress_bar.clone().or_else(|| (cfg.progress && std::io::stderr().is_terminal()).then(|| {
-        let bar = indicatif::ProgressBar::new(schedule.len() * cfg.episodes as u64);
-        if let Ok(style) = indicatif::ProgressStyle::with_template(
-            "{bar:40} {percent:>3}% {pos}/{len} steps, eta {eta}",
-        ) {
-            bar.set_style(style);
-        }
-        bar
-    }));
+    let progress = cfg.progress_bar.clone().or_else(|| {
+        (cfg.progress && std::io::stderr().is_terminal()).then(|| {
+            let bar = indicatif::ProgressBar::new(schedule.len() * cfg.episodes as u64);
+            if let Ok(style) = indicatif::ProgressStyle::with_template(
+                "{bar:40} {percent:>3}% {pos}/{len} steps, eta {eta}",
+            ) {
+                bar.set_style(style);
+            }
+            bar
+        })
+    });
 
     let next = std::sync::atomic::AtomicUsize::new(0);
     let cancel = AtomicBool::new(false);

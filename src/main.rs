@@ -150,12 +150,15 @@ struct ExperimentArgs {
     #[arg(long, default_value = "paper")]
     preset: String,
     /// Then also measure, from `paper` to the `mission` preset, each of its changes alone and
-    /// cumulatively (hybrid coordinator): ablation.md and ablation.json in the output directory
+    /// cumulatively (hybrid coordinator): ablation_<N>k.md and .json in the output directory
     #[arg(long)]
     ablation: bool,
     /// Episodes per variant of the ablation (seeds --seed, --seed + 1, ...)
     #[arg(long, default_value_t = 8)]
     ablation_episodes: usize,
+    /// Iterations per episode of the ablation (default: --iterations)
+    #[arg(long)]
+    ablation_iterations: Option<usize>,
 }
 
 fn experiment(a: ExperimentArgs) -> uris::Result<()> {
@@ -206,7 +209,7 @@ fn experiment(a: ExperimentArgs) -> uris::Result<()> {
             preset: fmu_controller::presets::Preset::named("mission")
                 .ok_or_else(|| uris::Error::Other("no mission preset".into()))?,
             episodes: a.ablation_episodes.max(1),
-            iterations: cfg.iterations,
+            iterations: a.ablation_iterations.unwrap_or(cfg.iterations).max(1),
             step: cfg.step,
             seed: cfg.seed,
             fmu_dir: cfg.fmu_dir.clone(),

@@ -110,7 +110,10 @@ impl Guard {
             ([0.0, -1.0], a_stbd),
         ]
         .into_iter()
-        .fold(([-1.0, 0.0], a_fore), |best, c| if c.1 > best.1 { c } else { best })
+        .fold(
+            ([-1.0, 0.0], a_fore),
+            |best, c| if c.1 > best.1 { c } else { best },
+        )
     }
 
     /// Vertical response `(w, activation)`.

@@ -442,7 +442,11 @@ impl LearnerDef {
             }
             Percept::DownSonar => {
                 let z = s.down.max(0.0);
-                let z = if z < self.echo_range { z } else { f64::INFINITY };
+                let z = if z < self.echo_range {
+                    z
+                } else {
+                    f64::INFINITY
+                };
                 ([z, 0.0], z)
             }
             Percept::TargetHorizontal => {
@@ -630,7 +634,10 @@ mod tests {
         // port wall first, at 1.5/sin 40° = 2.33 m: X = 2.33·cos 40° = 1.79 m (bin 8), Y = −1.5
         // m from the −90° beam (bin 3); d = 1.5 m.
         let port = 1.5 / s40;
-        assert_eq!(observe(&[(0, 3.0), (2, port), (4, 1.5)]), ((8, 3), -3.0, 1.0));
+        assert_eq!(
+            observe(&[(0, 3.0), (2, port), (4, 1.5)]),
+            ((8, 3), -3.0, 1.0)
+        );
         // The single nearest echo would code the same corner as a wall abeam only, X = 0.
         let mut nearest = OA_H;
         nearest.percept = Percept::Echoes(OaCoding::Nearest);

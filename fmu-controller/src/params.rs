@@ -143,14 +143,20 @@ macro_rules! bins_range {
                 concat!($p, "_min"),
                 Some($unit),
                 Finite,
-                concat!($what, ": lower end of the binned range (values below fall into the first bin)"),
+                concat!(
+                    $what,
+                    ": lower end of the binned range (values below fall into the first bin)"
+                ),
                 |c| c.defs[$i].vars[$v].bins.lo
             ),
             real!(
                 concat!($p, "_max"),
                 Some($unit),
                 Finite,
-                concat!($what, ": upper end of the binned range (values above fall into the last bin)"),
+                concat!(
+                    $what,
+                    ": upper end of the binned range (values above fall into the last bin)"
+                ),
                 |c| c.defs[$i].vars[$v].bins.hi
             ),
         ]
@@ -207,7 +213,10 @@ macro_rules! oa_zone {
                 concat!($p, "_echo_range"),
                 Some("m"),
                 Positive,
-                concat!($what, ": sonar readings at or beyond this range are no echo"),
+                concat!(
+                    $what,
+                    ": sonar readings at or beyond this range are no echo"
+                ),
                 |c| c.defs[$i].echo_range
             ),
         ]
@@ -392,7 +401,13 @@ pub static REAL_PARAMS: [RealParam; 55] = flatten(&[
     &bins_range!(1, 0, "oa_v_z", "m", "Obstacle avoidance (v), state Z"),
     &bins_range!(2, 0, "tf_h_x", "m", "Target following (h), state X"),
     &bins_range!(2, 1, "tf_h_yaw", "deg", "Target following (h), state yaw"),
-    &bins_range!(3, 0, "tf_v_pitch", "deg", "Target following (v), state pitch"),
+    &bins_range!(
+        3,
+        0,
+        "tf_v_pitch",
+        "deg",
+        "Target following (v), state pitch"
+    ),
     &RECOVERY,
 ]);
 
@@ -496,7 +511,13 @@ mod tests {
             assert_ne!(c, before, "{} changes nothing", p.name);
             // Every other parameter is unchanged: each entry has its own place.
             for q in REAL_PARAMS.iter().filter(|q| q.name != p.name) {
-                assert_eq!((q.get)(&c).to_bits(), (q.get)(&before).to_bits(), "{} aliases {}", p.name, q.name);
+                assert_eq!(
+                    (q.get)(&c).to_bits(),
+                    (q.get)(&before).to_bits(),
+                    "{} aliases {}",
+                    p.name,
+                    q.name
+                );
             }
         }
     }
@@ -537,7 +558,9 @@ mod tests {
         assert!(set(&mut c, "oa_h_act_span", 0.0).is_err());
         assert!(set(&mut c, "oa_h_coding", 0.5).is_err());
         assert!(set(&mut c, "oa_h_coding", 2.0).is_err());
-        assert!(set(&mut c, "no_such", 1.0).unwrap_err().contains("no parameter"));
+        assert!(set(&mut c, "no_such", 1.0)
+            .unwrap_err()
+            .contains("no parameter"));
         set(&mut c, "oa_h_coding", 1.0).unwrap();
         assert_eq!(c.defs[0].percept, Percept::Echoes(OaCoding::Nearest));
         set(&mut c, "tf_h_critic_mid", 4.0).unwrap();

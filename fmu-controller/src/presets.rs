@@ -153,12 +153,20 @@ mod tests {
         for ch in MISSION.changes() {
             let p = params::real(ch.name).expect("a Real parameter");
             assert_eq!((p.get)(&c), ch.value, "{}", ch.name);
-            assert_ne!((p.get)(&Config::default()), ch.value, "{} is no change", ch.name);
+            assert_ne!(
+                (p.get)(&Config::default()),
+                ch.value,
+                "{} is no change",
+                ch.name
+            );
         }
         // The values the closing note and the ablation describe.
         assert_eq!(c.defs[0].critic.steps(), &[(2.0, 0.0), (1.25, -1.0)]);
         assert_eq!((c.learners[2].gamma, c.learners[3].lambda), (0.7, 0.8));
-        assert_eq!((c.guard.range, c.guard.side_range, c.guard.down_range), (1.2, 0.6, 3.0));
+        assert_eq!(
+            (c.guard.range, c.guard.side_range, c.guard.down_range),
+            (1.2, 0.6, 3.0)
+        );
         assert_eq!(c.epsilon, 0.0);
     }
 

@@ -47,7 +47,12 @@ impl Sensors {
     #[must_use]
     pub fn echoes(&self, range: f64) -> Echoes {
         let mut e = Echoes::default();
-        for (k, (&r, &(_, bearing))) in self.horizontal.iter().zip(HORIZONTAL_SONARS.iter()).enumerate() {
+        for (k, (&r, &(_, bearing))) in self
+            .horizontal
+            .iter()
+            .zip(HORIZONTAL_SONARS.iter())
+            .enumerate()
+        {
             let r = r.max(0.0);
             if r < range && r < SONAR_MAX_RANGE {
                 e.echo[k] = Some((r, bearing.to_radians()));

@@ -19,7 +19,9 @@ use serde::Serialize;
 
 use super::episode::{run_episode, EpisodeSpec};
 use super::preset;
-use super::record::{episode_metrics, Coordinator, EpisodeId, EpisodeMetrics, MetricsConfig, LEARNERS};
+use super::record::{
+    episode_metrics, Coordinator, EpisodeId, EpisodeMetrics, MetricsConfig, LEARNERS,
+};
 use super::stats::{self, MeanSd};
 use super::ExperimentError;
 use crate::system::ParamOverride;
@@ -207,9 +209,8 @@ pub fn run_with(
                 let Some((v, spec)) = queue.lock().map_or(None, |mut q| q.pop_front()) else {
                     break;
                 };
-                let r = run_one(&spec).and_then(|rec| {
-                    episode_metrics(&rec, &cfg.metrics).map_err(|e| e.to_string())
-                });
+                let r = run_one(&spec)
+                    .and_then(|rec| episode_metrics(&rec, &cfg.metrics).map_err(|e| e.to_string()));
                 if let Ok(mut d) = done.lock() {
                     d.push((v, r));
                     if cfg.verbose && spec.progress.is_none() {
@@ -233,10 +234,12 @@ pub fn run_with(
     }
     let mut per: Vec<Vec<EpisodeMetrics>> = vec![Vec::new(); variants.len()];
     for (v, r) in done {
-        let m = r.map_err(|message| ExperimentError::Config(format!(
-            "ablation, variant '{}': {message}",
-            variants[v].label
-        )))?;
+        let m = r.map_err(|message| {
+            ExperimentError::Config(format!(
+                "ablation, variant '{}': {message}",
+                variants[v].label
+            ))
+        })?;
         per[v].push(m);
     }
     Ok(variants
@@ -269,13 +272,21 @@ pub fn markdown(cfg: &AblationConfig, results: &[VariantResult]) -> String {
     let n = cfg.episodes;
     let mut s = String::new();
     let _ = writeln!(s, "# Ablation: from `paper` to `{}`\n", cfg.preset.name);
+    let seeds = if n == 1 {
+        format!("seed {}", cfg.seed)
+    } else {
+        format!("seeds {}–{}", cfg.seed, cfg.seed + n as i32 - 1)
+    };
+    let spread = if n == 1 {
+        "one episode, no standard deviation"
+    } else {
+        "mean ± sd over the episodes"
+    };
     let _ = writeln!(
         s,
-        "Hybrid coordinator, {n} episode{} per variant (seeds {}–{}, the same for every variant) × {} iterations of {} s; \
-         window = the last {w} iterations; mean ± sd over the episodes. Produced by `uris experiment --ablation`.\n",
+        "Hybrid coordinator, {n} episode{} per variant ({seeds}, the same for every variant) × {} iterations of {} s; \
+         window = the last {w} iterations; {spread}. Produced by `uris experiment --ablation`.\n",
         if n == 1 { "" } else { "s" },
-        cfg.seed,
-        cfg.seed + n as i32 - 1,
         cfg.iterations,
         cfg.step
     );
@@ -290,7 +301,8 @@ pub fn markdown(cfg: &AblationConfig, results: &[VariantResult]) -> String {
             "| {} | {} | {} | {} | {} of {} | {} | {} / {} |",
             r.variant.label,
             fmt(&r.visible_pct, 1, " %"),
-            r.visible_pct_min.map_or("n/a".into(), |v| format!("{v:.1} %")),
+            r.visible_pct_min
+                .map_or("n/a".into(), |v| format!("{v:.1} %")),
             fmt(&r.collisions_in_window, 2, ""),
             r.episodes_with_late_collisions,
             r.episodes.len(),
@@ -299,8 +311,14 @@ pub fn markdown(cfg: &AblationConfig, results: &[VariantResult]) -> String {
             fmt(&r.reflex_pct[1], 1, " %"),
         );
     }
-    let _ = writeln!(s, "\nTable 3's indexes of every variant (OA h / OA v / TF h / TF v):\n");
-    let _ = writeln!(s, "| Variant | Index | OA horiz. | OA vert. | TF horiz. | TF vert. |");
+    let _ = writeln!(
+        s,
+        "\nTable 3's indexes of every variant (OA h / OA v / TF h / TF v):\n"
+    );
+    let _ = writeln!(
+        s,
+        "| Variant | Index | OA horiz. | OA vert. | TF horiz. | TF vert. |"
+    );
     let _ = writeln!(s, "|---|---|---|---|---|---|");
     for r in results {
         for (name, vals, d, unit) in [
@@ -344,7 +362,17 @@ pub fn markdown(cfg: &AblationConfig, results: &[VariantResult]) -> String {
     s
 }
 
-/// Writes `ablation.md` and `ablation.json` into `dir`; returns their paths.
+/// The file stem of an ablation of `iterations` per episode: `ablation_100k`, `ablation_2500`.
+#[must_use]
+pub fn file_stem(iterations: usize) -> String {
+    if iterations % 1000 == 0 {
+        format!("ablation_{}k", iterations / 1000)
+    } else {
+        format!("ablation_{iterations}")
+    }
+}
+
+/// Writes `<stem>.md` and `<stem>.json` ([`file_stem`]) into `dir`; returns their paths.
 pub fn write(
     dir: &Path,
     cfg: &AblationConfig,
@@ -358,9 +386,10 @@ pub fn write(
         }
     };
     std::fs::create_dir_all(dir).map_err(io(dir))?;
-    let md = dir.join("ablation.md");
+    let stem = file_stem(cfg.iterations);
+    let md = dir.join(format!("{stem}.md"));
     std::fs::write(&md, markdown(cfg, results)).map_err(io(&md))?;
-    let json = dir.join("ablation.json");
+    let json = dir.join(format!("{stem}.json"));
     let text = serde_json::to_string_pretty(results).map_err(|e| ExperimentError::Io {
         path: json.display().to_string(),
         message: e.to_string(),
@@ -372,7 +401,104 @@ pub fn write(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::experiment::record;
     use fmu_controller::presets::MISSION;
+
+    fn config(episodes: usize) -> AblationConfig {
+        AblationConfig {
+            preset: &MISSION,
+            episodes,
+            iterations: 2000,
+            step: 1.0,
+            seed: 3,
+            fmu_dir: "fmus".into(),
+            scenario: None,
+            params: vec!["controller.trace_cutoff=0.001".parse().unwrap()],
+            metrics: MetricsConfig {
+                window: 1000,
+                block: 1000,
+            },
+            verbose: false,
+        }
+    }
+
+    #[test]
+    fn every_variant_runs_the_same_seeds_and_the_report_names_each_step() {
+        let seen = Mutex::new(Vec::new());
+        let fake = |spec: &EpisodeSpec| -> Result<super::super::EpisodeRecord, String> {
+            let mut p: Vec<String> = spec
+                .params
+                .iter()
+                .map(|p| format!("{}={}", p.variable, p.value))
+                .collect();
+            p.sort();
+            seen.lock().unwrap().push((spec.id.seed, p));
+            let mut r =
+                record::tests::synthetic(Coordinator::Hybrid, spec.id.index, spec.iterations);
+            r.id = spec.id.clone();
+            Ok(r)
+        };
+        let cfg = config(2);
+        let results = run_with(&cfg, &fake).unwrap();
+        let v = variants(&MISSION);
+        assert_eq!(results.len(), v.len());
+        let seen = seen.into_inner().unwrap();
+        assert_eq!(seen.len(), v.len() * 2);
+        // Seeds 3 and 4 for every variant; the user's parameter reaches every episode.
+        for r in &results {
+            let seeds: Vec<i32> = r.episodes.iter().map(|m| m.id.seed).collect();
+            assert_eq!(seeds, [3, 4], "{}", r.variant.label);
+            assert_eq!(r.episodes_with_late_collisions, 2);
+            assert!((r.visible_pct.unwrap().mean - 75.0).abs() < 1e-9);
+        }
+        assert!(seen
+            .iter()
+            .all(|(_, p)| p.contains(&"trace_cutoff=0.001".to_string())));
+        // The paper variant has no preset change; the last has all of them.
+        assert_eq!(seen.iter().filter(|(_, p)| p.len() == 1).count(), 2);
+        let n_mission = MISSION.changes().count() + 1;
+        assert_eq!(seen.iter().filter(|(_, p)| p.len() == n_mission).count(), 2);
+        let md = markdown(&cfg, &results);
+        for s in MISSION.steps {
+            assert!(md.contains(s.label), "{}", s.label);
+        }
+        assert!(md.contains("| paper | 75.0 ± 0.0 %"), "{md}");
+        assert!(md.contains("seeds 3–4"));
+        let dir = tempfile::tempdir().unwrap();
+        let files = write(dir.path(), &cfg, &results).unwrap();
+        assert!(files.iter().all(|f| f.is_file()));
+        assert!(dir.path().join("ablation_2k.json").is_file());
+    }
+
+    #[test]
+    fn one_episode_per_variant_shows_no_spread() {
+        let fake = |spec: &EpisodeSpec| -> Result<super::super::EpisodeRecord, String> {
+            let mut r =
+                record::tests::synthetic(Coordinator::Hybrid, spec.id.index, spec.iterations);
+            r.id = spec.id.clone();
+            Ok(r)
+        };
+        let cfg = config(1);
+        let md = markdown(&cfg, &run_with(&cfg, &fake).unwrap());
+        assert!(!md.contains('±'), "{md}");
+        assert!(md.contains("1 episode per variant"));
+    }
+
+    #[test]
+    fn a_failing_episode_names_its_variant() {
+        let fake = |spec: &EpisodeSpec| -> Result<super::super::EpisodeRecord, String> {
+            if spec.params.iter().any(|p| p.variable == "guard_range") {
+                Err("boom".into())
+            } else {
+                let mut r =
+                    record::tests::synthetic(Coordinator::Hybrid, spec.id.index, spec.iterations);
+                r.id = spec.id.clone();
+                Ok(r)
+            }
+        };
+        let e = run_with(&config(1), &fake).unwrap_err().to_string();
+        assert!(e.contains("boom") && e.contains("safety reflex"), "{e}");
+    }
 
     #[test]
     fn variants_are_paper_each_step_alone_then_cumulative_ending_at_the_preset() {
@@ -388,5 +514,7 @@ mod tests {
         let last = v.last().unwrap();
         assert_eq!(last.params, preset::params_of(&MISSION));
         assert!(last.label.starts_with("mission"));
+        assert_eq!(file_stem(100_000), "ablation_100k");
+        assert_eq!(file_stem(2500), "ablation_2500");
     }
 }

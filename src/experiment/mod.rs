@@ -260,7 +260,9 @@ pub fn run_with(
     };
     let mut specs = cfg.episodes();
     // On a terminal: one line per episode with its iterations.
-    let bars = std::io::stderr().is_terminal().then(indicatif::MultiProgress::new);
+    let bars = std::io::stderr()
+        .is_terminal()
+        .then(indicatif::MultiProgress::new);
     if let Some(multi) = &bars {
         let style = indicatif::ProgressStyle::with_template(
             "{prefix:<28} {bar:30} {pos:>7}/{len} iterations, eta {eta}",

@@ -45,7 +45,10 @@ pub fn params_of(preset: &Preset) -> Vec<ParamOverride> {
 }
 
 /// `--preset` followed by the user's `--param`s (the user's come later and win).
-pub fn with_preset(name: Option<&str>, user: &[ParamOverride]) -> Result<Vec<ParamOverride>, String> {
+pub fn with_preset(
+    name: Option<&str>,
+    user: &[ParamOverride],
+) -> Result<Vec<ParamOverride>, String> {
     let mut out = match name {
         Some(n) => params_of(named(n)?),
         None => Vec::new(),
@@ -63,8 +66,12 @@ mod tests {
         let user: ParamOverride = "controller.guard_range=0".parse().unwrap();
         let p = with_preset(Some("mission"), std::slice::from_ref(&user)).unwrap();
         assert_eq!(p.last(), Some(&user));
-        assert!(p.iter().any(|p| p.variable == "oa_h_act_range" && p.value == "2"));
-        assert!(p.iter().any(|p| p.variable == "guard_span" && p.value == "0.4"));
+        assert!(p
+            .iter()
+            .any(|p| p.variable == "oa_h_act_range" && p.value == "2"));
+        assert!(p
+            .iter()
+            .any(|p| p.variable == "guard_span" && p.value == "0.4"));
         assert!(p.iter().all(|p| p.component == CONTROLLER));
         assert_eq!(with_preset(Some("paper"), &[]).unwrap(), vec![]);
         assert_eq!(with_preset(None, &[]).unwrap(), vec![]);

@@ -518,10 +518,7 @@ pub fn write_report(
         files.push(p.clone());
         p
     };
-    write(
-        &out("table3.md"),
-        &table.to_markdown(),
-    )?;
+    write(&out("table3.md"), &table.to_markdown())?;
     write(&out("table3.json"), &table.to_json())?;
     avg_reward_figure(
         &out("fig10_oa_avg_reward.png"),

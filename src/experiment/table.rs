@@ -477,10 +477,7 @@ mod tests {
         );
         assert!(md.contains("last 10000 of the episode"));
         assert!(md.contains("Parameters: the FMUs' defaults (Table 3"));
-        assert_eq!(
-            fmt_ms_of(&mean_sd(&[-3.04]), 4, 3, ""),
-            "-3.040 (n = 1)"
-        );
+        assert_eq!(fmt_ms_of(&mean_sd(&[-3.04]), 4, 3, ""), "-3.040 (n = 1)");
         assert_eq!(fmt_ms_of(&mean_sd(&[1.0, 3.0]), 2, 1, " %"), "2.0 ± 1.4 %");
         let mut t = fake_table();
         t.settings = vec!["controller.epsilon=0.01".into()];

@@ -418,19 +418,24 @@ const LOG_TABLES: &str = "logTables";
 pub static VARIABLES: LazyLock<Vec<Variable>> = LazyLock::new(|| {
     let paper = Config::default();
     let mut v = FIXED_VARIABLES.to_vec();
-    v.extend(params::INT_PARAMS.iter().enumerate().map(|(i, p)| Variable {
-        min: Some(f64::from(p.min)),
-        max: Some(f64::from(p.max)),
-        ..Variable::new(
-            p.name,
-            vr::INT_PARAMS + i as ValueReference,
-            VarType::Integer,
-            C::Parameter,
-            V::Fixed,
-            Start::Integer((p.get)(&paper)),
-            p.description,
-        )
-    }));
+    v.extend(
+        params::INT_PARAMS
+            .iter()
+            .enumerate()
+            .map(|(i, p)| Variable {
+                min: Some(f64::from(p.min)),
+                max: Some(f64::from(p.max)),
+                ..Variable::new(
+                    p.name,
+                    vr::INT_PARAMS + i as ValueReference,
+                    VarType::Integer,
+                    C::Parameter,
+                    V::Fixed,
+                    Start::Integer((p.get)(&paper)),
+                    p.description,
+                )
+            }),
+    );
     v.extend(params::REAL_PARAMS.iter().enumerate().map(|(i, p)| {
         let (min, max) = p.domain.bounds();
         Variable {
@@ -451,7 +456,8 @@ pub static VARIABLES: LazyLock<Vec<Variable>> = LazyLock::new(|| {
     v
 });
 
-static INFO: LazyLock<ModelInfo> = LazyLock::new(|| ModelInfo {
+static INFO: LazyLock<ModelInfo> = LazyLock::new(|| {
+    ModelInfo {
     model_name: "uris_controller",
     model_identifier: "uris_controller",
     description: "URIS AUV control architecture: obstacle avoidance, target following and target recovery behaviors, hybrid coordination, Q(lambda) learning",
@@ -463,6 +469,7 @@ static INFO: LazyLock<ModelInfo> = LazyLock::new(|| ModelInfo {
     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 100000.0, step_size: 1.0, tolerance: None },
     can_handle_variable_communication_step_size: true,
     model_exchange: None,
+}
 });
 
 /// The controller FMU instance.
@@ -587,7 +594,11 @@ impl Model for ControllerFmu {
                 let p = entry(&params::REAL_PARAMS, vr::REAL_PARAMS, r)
                     .ok_or_else(|| format!("value reference {r} is not a settable Real"))?;
                 if !p.domain.contains(v) {
-                    return Err(format!("{} must be in {}, not {v}", p.name, p.domain.text()));
+                    return Err(format!(
+                        "{} must be in {}, not {v}",
+                        p.name,
+                        p.domain.text()
+                    ));
                 }
                 (p.set)(c, v);
             }
@@ -721,7 +732,11 @@ impl Model for ControllerFmu {
 /// committed page.
 #[must_use]
 pub fn parameter_table_html() -> String {
-    let esc = |s: &str| s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;");
+    let esc = |s: &str| {
+        s.replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('>', "&gt;")
+    };
     let mission = fmu_controller::presets::MISSION;
     let mut out = String::from(
         "<table>\n<tr><th>name</th><th>type</th><th>unit</th><th>paper (default)</th><th>mission</th><th>min</th><th>max</th><th>meaning</th></tr>\n",

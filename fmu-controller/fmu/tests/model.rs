@@ -113,7 +113,9 @@ fn invalid_parameters_are_rejected_with_their_name() {
     assert!(e.contains("oa_v_gamma"), "{e}");
     assert!(m.set_integer(vr::COORDINATION, 3).is_err());
     assert!(m.set_integer(vr::int("oa_h_coding").unwrap(), 2).is_err());
-    assert!(m.set_integer(vr::int("epsilon_iterations").unwrap(), -1).is_err());
+    assert!(m
+        .set_integer(vr::int("epsilon_iterations").unwrap(), -1)
+        .is_err());
     assert!(m.set_real(real("trace_cutoff"), 1.0).is_err());
     assert!(m.set_real(real("dominance_k"), -1.0).is_err());
     assert!(m.set_real(real("oa_h_act_span"), 0.0).is_err());
@@ -137,7 +139,8 @@ fn parameters_read_back_and_reach_the_controller() {
     m.set_real(real("oa_h_critic_near"), 1.25).unwrap();
     m.set_real(real("guard_range"), 1.2).unwrap();
     m.set_real(real("epsilon_end"), 0.05).unwrap();
-    m.set_integer(vr::int("epsilon_iterations").unwrap(), 1000).unwrap();
+    m.set_integer(vr::int("epsilon_iterations").unwrap(), 1000)
+        .unwrap();
     m.set_integer(vr::int("oa_h_coding").unwrap(), 1).unwrap();
     m.exit_initialization(&log).unwrap();
     let c = m.controller().config();
@@ -146,7 +149,10 @@ fn parameters_read_back_and_reach_the_controller() {
         (0.5, 2, 3.0)
     );
     assert_eq!(c.defs[0].critic.steps()[1].0, 1.25);
-    assert_eq!((c.guard.range, c.epsilon_end, c.epsilon_iterations), (1.2, 0.05, 1000));
+    assert_eq!(
+        (c.guard.range, c.epsilon_end, c.epsilon_iterations),
+        (1.2, 0.05, 1000)
+    );
     assert_eq!(m.get_integer(vr::int("oa_h_coding").unwrap()), 1);
     assert_eq!(m.get_real(real("oa_h_critic_near")), 1.25);
     assert_eq!(m.get_integer(vr::SEED), -3);
