@@ -171,6 +171,10 @@ pub struct RunConfig {
     pub verbosity: Verbosity,
     /// Show a progress bar (only if stderr is a terminal).
     pub progress: bool,
+    /// Also summarize the last this many steps of each episode (Boolean outputs: share true;
+    /// Integer outputs: change), e.g. a learning run's converged behavior; `None`: the whole
+    /// episode only.
+    pub summary_window: Option<u64>,
     /// Advance this bar (e.g. one line of a caller's `MultiProgress`) by the steps done instead
     /// of drawing one; the caller draws and finishes it.
     pub progress_bar: Option<indicatif::ProgressBar>,
@@ -201,6 +205,7 @@ impl Default for RunConfig {
             log_fmi_calls: false,
             verbosity: Verbosity::Warning,
             progress: false,
+            summary_window: None,
             progress_bar: None,
             order: None,
             input: None,
@@ -463,6 +468,7 @@ struct Engine<'a> {
     seeds: Vec<(usize, usize, i32)>,
     seed_base: Option<i32>,
     decimate: u64,
+    summary_window: Option<u64>,
     output: Option<PathBuf>,
     column_names: Vec<String>,
     keep_series: bool,
@@ -604,7 +610,8 @@ impl Engine<'_> {
             self.learners.clone(),
             self.integers.clone(),
             self.booleans.clone(),
-        );
+        )
+        .with_window(self.summary_window, self.schedule.len());
 
         let outcome = self.simulate(
             &mut insts,
@@ -615,6 +622,8 @@ impl Engine<'_> {
             &mut |t, samples: &[Sample], after_step: bool, k: u64| -> Result<()> {
                 if after_step {
                     acc.step(|p| samples[p.component].value(p.slot));
+                } else {
+                    acc.initial(|p| samples[p.component].value(p.slot));
                 }
                 let last = after_step && k + 1 == self.schedule.len();
                 let index = if after_step { k + 1 } else { 0 };
@@ -1138,6 +1147,7 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
         seeds,
         seed_base: cfg.seed,
         decimate: cfg.decimate,
+        summary_window: cfg.summary_window,
         output: cfg.output.clone(),
         column_names: column_names.clone(),
         keep_series: cfg.keep_series,

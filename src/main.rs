@@ -101,6 +101,10 @@ struct RunArgs {
     /// Controller preset (`paper`, `mission`) as start values of the component `controller`
     #[arg(long)]
     preset: Option<String>,
+    /// Also summarize the last N steps of each episode (Boolean outputs: share true; Integer
+    /// outputs: change)
+    #[arg(long, value_name = "N")]
+    window: Option<u64>,
     /// Which FMU log messages are shown (info also switches FMU debug logging on)
     #[arg(long, value_enum, default_value = "warning")]
     verbosity: VerbosityArg,
@@ -253,14 +257,20 @@ enum Cmd {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Pack, then run the URIS mission through the packed FMUs: one episode of 100,000 s
+    /// Pack, then run the URIS mission through the packed FMUs: one episode of 300,000 s with
+    /// the `mission` preset, learning from empty tables; the summary shows the last 10,000 s
     Mission {
         #[arg(long, short, default_value = "results/mission")]
         output: PathBuf,
         #[arg(long, default_value_t = 1)]
         seed: i32,
-        #[arg(long, default_value_t = 100_000.0)]
+        /// Episode length in s (one iteration per second); the learned behaviors carry out the
+        /// mission after about 300,000 (100,000 is the paper's episode)
+        #[arg(long, default_value_t = 300_000.0)]
         stop_time: f64,
+        /// Length of the summary's final window in s
+        #[arg(long, default_value_t = 10_000)]
+        window: u64,
         #[arg(long, value_enum, default_value = "hybrid")]
         coordination: CoordinationArg,
         /// Skip building and packing (use the FMUs already in target/fmu)
@@ -332,6 +342,7 @@ fn run_config(a: RunArgs) -> uris::Result<RunConfig> {
             VerbosityArg::Info => Verbosity::Info,
         },
         progress: true,
+        summary_window: a.window,
         progress_bar: None,
         order: a.order,
         input: a.input,
@@ -376,6 +387,7 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
             no_pack,
             preset,
             params: user,
+            window,
         } => {
             let mut params = uris::experiment::preset::with_preset(Some(&preset), &user)
                 .map_err(uris::Error::Config)?;
@@ -412,6 +424,7 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
                 decimate: 10,
                 output: Some(output),
                 progress: true,
+                summary_window: Some(window),
                 ..RunConfig::default()
             };
             cfg.validate()?;

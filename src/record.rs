@@ -104,6 +104,19 @@ pub struct EpisodeSummary {
     pub integers_final: BTreeMap<String, i64>,
     /// Share of steps (after each step, t0 excluded) in which each Boolean output was true.
     pub booleans_true_share: BTreeMap<String, f64>,
+    /// The last `steps` steps of the episode, when asked for (`RunConfig::summary_window`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub window: Option<WindowSummary>,
+}
+
+/// The figures of the last steps of an episode.
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct WindowSummary {
+    pub steps: u64,
+    /// Change of every Integer output over the window (`vehicle.collisions`: new collisions).
+    pub integers_change: BTreeMap<String, i64>,
+    /// Share of the window's steps in which each Boolean output was true.
+    pub booleans_true_share: BTreeMap<String, f64>,
 }
 
 /// Accumulates an [`EpisodeSummary`] step by step.
@@ -115,6 +128,11 @@ pub struct SummaryAccumulator {
     reward_n: Vec<u64>,
     true_n: Vec<u64>,
     steps: u64,
+    /// Steps after which the window starts (its first step is `window_from + 1`), and its length.
+    window: Option<(u64, u64)>,
+    window_true_n: Vec<u64>,
+    /// Integer values just before the window.
+    window_start: Vec<f64>,
 }
 
 impl SummaryAccumulator {
@@ -128,10 +146,36 @@ impl SummaryAccumulator {
             reward_sum: vec![0.0; learners.len()],
             reward_n: vec![0; learners.len()],
             true_n: vec![0; booleans.len()],
+            window_true_n: vec![0; booleans.len()],
+            window_start: vec![0.0; integers.len()],
             learners,
             integers,
             booleans,
             steps: 0,
+            window: None,
+        }
+    }
+
+    /// Also summarize the last `window` of `total` steps (`None`: no window).
+    #[must_use]
+    pub fn with_window(mut self, window: Option<u64>, total: u64) -> Self {
+        self.window = window.map(|w| {
+            let w = w.min(total);
+            (total - w, w)
+        });
+        self
+    }
+
+    /// Called once with the values at the start time.
+    pub fn initial(&mut self, value: impl Fn(Probe) -> f64) {
+        if self.window.is_some_and(|(from, _)| from == 0) {
+            self.mark_window_start(&value);
+        }
+    }
+
+    fn mark_window_start(&mut self, value: &impl Fn(Probe) -> f64) {
+        for (v, (_, p)) in self.window_start.iter_mut().zip(&self.integers) {
+            *v = value(*p);
         }
     }
 
@@ -145,10 +189,20 @@ impl SummaryAccumulator {
                 self.reward_n[i] += 1;
             }
         }
+        let in_window = self.window.is_some_and(|(from, _)| self.steps > from);
         for (i, (_, p)) in self.booleans.iter().enumerate() {
             if value(*p) != 0.0 {
                 self.true_n[i] += 1;
+                if in_window {
+                    self.window_true_n[i] += 1;
+                }
             }
+        }
+        if self
+            .window
+            .is_some_and(|(from, _)| from > 0 && self.steps == from)
+        {
+            self.mark_window_start(&value);
         }
     }
 
@@ -181,6 +235,26 @@ impl SummaryAccumulator {
                 self.true_n[i] as f64 / self.steps as f64
             };
             s.booleans_true_share.insert(name.clone(), share);
+        }
+        if let Some((from, len)) = self.window {
+            let done = self.steps.saturating_sub(from);
+            let mut w = WindowSummary {
+                steps: done.min(len),
+                ..WindowSummary::default()
+            };
+            for ((name, p), start) in self.integers.iter().zip(&self.window_start) {
+                let change = if done > 0 { value(*p) - start } else { 0.0 };
+                w.integers_change.insert(name.clone(), change as i64);
+            }
+            for (i, (name, _)) in self.booleans.iter().enumerate() {
+                let share = if w.steps == 0 {
+                    0.0
+                } else {
+                    self.window_true_n[i] as f64 / w.steps as f64
+                };
+                w.booleans_true_share.insert(name.clone(), share);
+            }
+            s.window = Some(w);
         }
         s
     }
@@ -298,6 +372,15 @@ pub fn format_summary(episodes: &[(usize, &EpisodeSummary)]) -> String {
         for (name, v) in &s.booleans_true_share {
             let _ = writeln!(out, "  {name}: true {:.1}% of steps", 100.0 * v);
         }
+        if let Some(w) = &s.window {
+            let _ = writeln!(out, "  last {} steps:", w.steps);
+            for (name, v) in &w.integers_change {
+                let _ = writeln!(out, "    {name}: {v:+}");
+            }
+            for (name, v) in &w.booleans_true_share {
+                let _ = writeln!(out, "    {name}: true {:.1}% of steps", 100.0 * v);
+            }
+        }
     }
     out
 }
@@ -324,6 +407,48 @@ mod tests {
             let back: f64 = s.parse().unwrap();
             assert_eq!(back.to_bits(), v.to_bits(), "{v} -> {s}");
         }
+    }
+
+    #[test]
+    fn the_final_window_counts_only_its_own_steps() {
+        let p = |slot| Probe { component: 0, slot };
+        let make = |window| {
+            SummaryAccumulator::new(
+                Vec::new(),
+                vec![("v.collisions".into(), p(0))],
+                vec![("v.seen".into(), p(1))],
+            )
+            .with_window(window, 6)
+        };
+        // (collisions after the step, seen): 2 collisions and 1 sighting in the last 3 steps.
+        let rows = [
+            (0.0, 1.0),
+            (1.0, 1.0),
+            (1.0, 0.0),
+            (2.0, 0.0),
+            (3.0, 1.0),
+            (3.0, 0.0),
+        ];
+        let run = |mut acc: SummaryAccumulator| {
+            acc.initial(|_| 0.0);
+            for (c, seen) in rows {
+                acc.step(|q| [c, seen][q.slot]);
+            }
+            acc.finish(|q| [3.0, 0.0][q.slot])
+        };
+        let s = run(make(Some(3)));
+        let w = s.window.as_ref().unwrap();
+        assert_eq!(w.steps, 3);
+        assert_eq!(w.integers_change["v.collisions"], 2);
+        assert!((w.booleans_true_share["v.seen"] - 1.0 / 3.0).abs() < 1e-12);
+        assert!((s.booleans_true_share["v.seen"] - 0.5).abs() < 1e-12);
+        assert!(format_summary(&[(0, &s)]).contains("last 3 steps:\n    v.collisions: +2"));
+        // A window longer than the episode is the whole episode, from the initial value.
+        let all = run(make(Some(100)));
+        let w = all.window.unwrap();
+        assert_eq!((w.steps, w.integers_change["v.collisions"]), (6, 3));
+        // No window asked for: none reported.
+        assert!(run(make(None)).window.is_none());
     }
 
     #[test]
