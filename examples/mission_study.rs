@@ -108,15 +108,7 @@ fn episode(a: &Args, seed: i32) -> Result<Figures, String> {
     let mut recent: std::collections::VecDeque<String> = std::collections::VecDeque::new();
     let start = a.iterations.saturating_sub(a.window);
     for k in 0..a.iterations {
-        let s = vehicle.sensors();
-        let mut horizontal = [0.0; 6];
-        horizontal.copy_from_slice(&s.sonar[..6]);
-        let sensors = Sensors {
-            horizontal,
-            down: s.sonar[6],
-            target_visible: s.target_visible,
-            target: s.target_body,
-        };
+        let sensors = uris::bench::controller_sensors(vehicle.sensors());
         let was_visible = vehicle.sensors().target_visible;
         let out = controller.step(&sensors);
         vehicle.set_setpoints(Setpoints {

@@ -120,15 +120,7 @@ struct Figures {
 }
 
 fn to_sensors(v: &Vehicle) -> Sensors {
-    let s = v.sensors();
-    let mut horizontal = [0.0; 6];
-    horizontal.copy_from_slice(&s.sonar[..6]);
-    Sensors {
-        horizontal,
-        down: s.sonar[6],
-        target_visible: s.target_visible,
-        target: s.target_body,
-    }
+    uris::bench::controller_sensors(v.sensors())
 }
 
 fn run(setup: Setup, steps: usize, seed: i32) -> Result<Figures, String> {

@@ -14,7 +14,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use fmu_controller::{Config, Controller, Sensors};
-use fmu_vehicle::{Scenario, Setpoints, Vehicle, VehicleConfig};
+use fmu_vehicle::{Scenario, SensorReadings, Setpoints, Vehicle, VehicleConfig};
 
 use crate::algorithm::{run_system, RunConfig};
 use crate::error::{Error, Result};
@@ -38,6 +38,20 @@ fn fmi_config(fmu_dir: &Path, steps: u64, episodes: usize) -> RunConfig {
         keep_series: true,
         decimate: steps.max(1),
         ..RunConfig::default()
+    }
+}
+
+/// The controller's inputs from the vehicle's readings: the wiring of the URIS system
+/// (sonars in the same order, the down sonar, the camera).
+#[must_use]
+pub fn controller_sensors(s: &SensorReadings) -> Sensors {
+    let mut horizontal = [0.0; 6];
+    horizontal.copy_from_slice(&s.sonar[..6]);
+    Sensors {
+        horizontal,
+        down: s.sonar[6],
+        target_visible: s.target_visible,
+        target: s.target_body,
     }
 }
 
@@ -66,15 +80,7 @@ pub fn in_process_with(steps: u64, scenario: &Path, controller: Config) -> Resul
     .map_err(|e| Error::Other(e.to_string()))?;
     for k in 0..steps {
         let t = k as f64;
-        let s = vehicle.sensors();
-        let mut horizontal = [0.0; 6];
-        horizontal.copy_from_slice(&s.sonar[..6]);
-        let sensors = Sensors {
-            horizontal,
-            down: s.sonar[6],
-            target_visible: s.target_visible,
-            target: s.target_body,
-        };
+        let sensors = controller_sensors(vehicle.sensors());
         let out = controller.step(&sensors);
         vehicle.set_setpoints(Setpoints {
             u: out.u,

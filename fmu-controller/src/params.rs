@@ -93,6 +93,20 @@ macro_rules! real {
     };
 }
 
+/// Threshold `$k` of learner `$i`'s critic (m).
+macro_rules! threshold {
+    ($i:literal, $k:literal, $name:expr, $desc:expr) => {
+        RealParam {
+            name: $name,
+            unit: Some("m"),
+            domain: Domain::NonNegative,
+            description: $desc,
+            get: |c| c.defs[$i].critic.steps()[$k].0,
+            set: |c, v| *c.defs[$i].critic.threshold_mut($k) = v,
+        }
+    };
+}
+
 /// The range and span of a proximity activation.
 fn proximity(c: &mut Config, i: usize) -> (&mut f64, &mut f64) {
     match &mut c.defs[i].activation {
@@ -190,25 +204,21 @@ macro_rules! oa_zone {
                 get: |c| proximity_of(c, $i).1,
                 set: |c, v| *proximity(c, $i).1 = v,
             },
-            RealParam {
-                name: concat!($p, "_critic_far"),
-                unit: Some("m"),
-                domain: Domain::NonNegative,
-                description: concat!($what, ": reward 0 beyond this distance"),
-                get: |c| c.defs[$i].critic.steps()[0].0,
-                set: |c, v| *c.defs[$i].critic.threshold_mut(0) = v,
-            },
-            RealParam {
-                name: concat!($p, "_critic_near"),
-                unit: Some("m"),
-                domain: Domain::NonNegative,
-                description: concat!(
+            threshold!(
+                $i,
+                0,
+                concat!($p, "_critic_far"),
+                concat!($what, ": reward 0 beyond this distance")
+            ),
+            threshold!(
+                $i,
+                1,
+                concat!($p, "_critic_near"),
+                concat!(
                     $what,
                     ": reward −1 beyond this distance (up to critic_far), −3 within it"
-                ),
-                get: |c| c.defs[$i].critic.steps()[1].0,
-                set: |c, v| *c.defs[$i].critic.threshold_mut(1) = v,
-            },
+                )
+            ),
             real!(
                 concat!($p, "_echo_range"),
                 Some("m"),
@@ -226,33 +236,27 @@ macro_rules! oa_zone {
 macro_rules! tf_critic {
     ($i:literal, $p:literal, $what:literal) => {
         [
-            RealParam {
-                name: concat!($p, "_critic_far"),
-                unit: Some("m"),
-                domain: Domain::NonNegative,
-                description: concat!($what, ": reward −7 beyond this distance"),
-                get: |c| c.defs[$i].critic.steps()[0].0,
-                set: |c, v| *c.defs[$i].critic.threshold_mut(0) = v,
-            },
-            RealParam {
-                name: concat!($p, "_critic_mid"),
-                unit: Some("m"),
-                domain: Domain::NonNegative,
-                description: concat!($what, ": reward −5 beyond this distance (up to critic_far)"),
-                get: |c| c.defs[$i].critic.steps()[1].0,
-                set: |c, v| *c.defs[$i].critic.threshold_mut(1) = v,
-            },
-            RealParam {
-                name: concat!($p, "_critic_near"),
-                unit: Some("m"),
-                domain: Domain::NonNegative,
-                description: concat!(
+            threshold!(
+                $i,
+                0,
+                concat!($p, "_critic_far"),
+                concat!($what, ": reward −7 beyond this distance")
+            ),
+            threshold!(
+                $i,
+                1,
+                concat!($p, "_critic_mid"),
+                concat!($what, ": reward −5 beyond this distance (up to critic_far)")
+            ),
+            threshold!(
+                $i,
+                2,
+                concat!($p, "_critic_near"),
+                concat!(
                     $what,
                     ": reward −3 beyond this distance (up to critic_mid), 0 within it"
-                ),
-                get: |c| c.defs[$i].critic.steps()[2].0,
-                set: |c, v| *c.defs[$i].critic.threshold_mut(2) = v,
-            },
+                )
+            ),
         ]
     };
 }

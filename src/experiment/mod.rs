@@ -347,12 +347,10 @@ pub fn run_with(
         &records,
         &oa_tables,
         &plan_scene(&scenario),
-        &std::iter::once(format!("preset {}", cfg.preset))
-            .chain(
-                cfg.params
-                    .iter()
-                    .map(|p| format!("{}.{}={}", p.component, p.variable, p.value)),
-            )
+        &preset::with_preset(Some(&cfg.preset), &cfg.params)
+            .unwrap_or_default()
+            .iter()
+            .map(|p| format!("{}.{}={}", p.component, p.variable, p.value))
             .collect::<Vec<_>>(),
         &cfg.report,
     )?;
