@@ -15,7 +15,7 @@
 
 use std::sync::{Arc, Mutex};
 
-use fmu_controller::{params, Controller, Preset, Sensors};
+use fmu_controller::{params, Controller, Preset};
 use fmu_vehicle::{Scenario, Setpoints, Vehicle, VehicleConfig};
 
 struct Args {

@@ -365,7 +365,7 @@ pub fn markdown(cfg: &AblationConfig, results: &[VariantResult]) -> String {
 /// The file stem of an ablation of `iterations` per episode: `ablation_100k`, `ablation_2500`.
 #[must_use]
 pub fn file_stem(iterations: usize) -> String {
-    if iterations % 1000 == 0 {
+    if iterations.is_multiple_of(1000) {
         format!("ablation_{}k", iterations / 1000)
     } else {
         format!("ablation_{iterations}")
