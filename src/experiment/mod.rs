@@ -417,7 +417,11 @@ pub fn summary_text(s: &Summary, total_wall_s: f64) -> String {
             let ms = |f: &dyn Fn(&EpisodeMetrics) -> Option<f64>, d: usize| {
                 let v: Vec<f64> = eps.iter().filter_map(|m| f(m)).collect();
                 stats::mean_sd(&v).map_or("n/a".to_string(), |m| {
-                    format!("{:.d$} ± {:.d$}", m.mean, m.sd, d = d)
+                    if m.n <= 1 {
+                        format!("{:.d$}", m.mean, d = d)
+                    } else {
+                        format!("{:.d$} ± {:.d$}", m.mean, m.sd, d = d)
+                    }
                 })
             };
             out.push_str(&format!(
