@@ -560,6 +560,18 @@ mod tests {
     use crate::experiment::figures::tests::png_size;
     use crate::experiment::record::tests::synthetic;
 
+    /// Every record's indexes with a window and block of 500 iterations.
+    fn metrics_500(records: &[EpisodeRecord]) -> Vec<EpisodeMetrics> {
+        let cfg = MetricsConfig {
+            window: 500,
+            block: 500,
+        };
+        records
+            .iter()
+            .map(|r| episode_metrics(r, &cfg).unwrap())
+            .collect()
+    }
+
     #[test]
     fn oa_h_grid_averages_visited_states_and_counts_null_entries() {
         let n = 143 * 25;
@@ -676,19 +688,7 @@ mod tests {
                 assert!(c.band.is_none());
             }
         }
-        let metrics: Vec<EpisodeMetrics> = one
-            .iter()
-            .map(|r| {
-                episode_metrics(
-                    r,
-                    &MetricsConfig {
-                        window: 500,
-                        block: 500,
-                    },
-                )
-                .unwrap()
-            })
-            .collect();
+        let metrics = metrics_500(&one);
         let (title, panels) = mission_panels(&metrics, 500);
         assert!(!title.contains('±'), "{title}");
         for c in panels.iter().flat_map(|p| &p.curves) {
@@ -775,19 +775,7 @@ mod tests {
         let records: Vec<EpisodeRecord> = (0..2)
             .map(|i| synthetic(Coordinator::Hybrid, i, 3000))
             .collect();
-        let metrics: Vec<EpisodeMetrics> = records
-            .iter()
-            .map(|r| {
-                episode_metrics(
-                    r,
-                    &MetricsConfig {
-                        window: 500,
-                        block: 500,
-                    },
-                )
-                .unwrap()
-            })
-            .collect();
+        let metrics = metrics_500(&records);
         let (_, panels) = mission_panels(&metrics, 500);
         assert_eq!(figures::layout(&panels[0]).y.0, 0.0, "collisions from 0");
         assert_eq!(
