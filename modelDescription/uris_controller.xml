@@ -212,7 +212,7 @@
       <Real/>
     </ScalarVariable>
     <!-- 43 -->
-    <ScalarVariable name="act_guard_h" valueReference="131" description="Activation of the safety reflex, horizontal plane (0 while guard_range = 0)" causality="output" variability="discrete">
+    <ScalarVariable name="act_guard_h" valueReference="131" description="Activation of the safety reflex, horizontal plane (0 while guard_range and guard_side_range are 0)" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
     <!-- 44 -->

@@ -19,8 +19,10 @@
 //!   and turn away", `(0, +1)` for port and `(0, −1)` for starboard: sway is not actuated, so a
 //!   turn in place does not move the hull towards the obstacle, while any surge with a turn
 //!   drifts it outwards. (Measured over 80 episodes: late collisions in 2 episodes with this
-//!   rule against 11 without; "straight ahead at half speed" instead drove the vehicle along
-//!   the walls into the corners, 32 of 80.)
+//!   rule at 0.6 m against 11 without; "straight ahead at half speed" instead drove the vehicle
+//!   along the walls into the corners, 32 of 80. Acting from 0.8 m, full at 0.5 m, cut the
+//!   collisions of whole episodes by a further 19–27 % on four sets of seeds, but met both mission
+//!   goals in 150 of 208 episodes against 159 from 0.6 m, so the `mission` preset keeps 0.6 m.)
 //!
 //!   The largest of the four activations wins (ties: ahead first).
 //! - **Vertical plane.** The down sonar `Z` gives `clamp((down_range − Z)/down_span, 0, 1)` and

@@ -338,7 +338,7 @@ static FIXED_VARIABLES: &[Variable] = &[
     out(
         "act_guard_h",
         vr::GUARD,
-        "Activation of the safety reflex, horizontal plane (0 while guard_range = 0)",
+        "Activation of the safety reflex, horizontal plane (0 while guard_range and guard_side_range are 0)",
     ),
     out(
         "act_guard_v",
