@@ -46,7 +46,9 @@ pub struct ExperimentConfig {
     pub iterations: usize,
     /// Communication step, s.
     pub step: f64,
-    /// Directory holding `uris_vehicle.fmu` and `uris_controller.fmu`.
+    /// Directory holding `uris_vehicle.fmu` and `uris_controller.fmu` (written to `summary.json`
+    /// relative to the workspace when it lies inside it, so reports name no machine's paths).
+    #[serde(serialize_with = "path_in_workspace")]
     pub fmu_dir: PathBuf,
     /// Seed of the first episode; episode k of the run (over all coordinators) gets `seed + k`.
     pub seed: i32,
@@ -61,6 +63,12 @@ pub struct ExperimentConfig {
     #[serde(serialize_with = "params_as_text")]
     pub params: Vec<crate::system::ParamOverride>,
     pub report: ReportConfig,
+}
+
+fn path_in_workspace<S: serde::Serializer>(p: &Path, s: S) -> Result<S::Ok, S::Error> {
+    let root = crate::pack::workspace_root();
+    let shown = p.strip_prefix(&root).unwrap_or(p);
+    s.serialize_str(&shown.to_string_lossy())
 }
 
 fn params_as_text<S: serde::Serializer>(
@@ -511,7 +519,9 @@ mod tests {
     #[test]
     fn run_with_a_fake_runner_writes_every_file_and_checks_the_goals() {
         let dir = tempfile::tempdir().unwrap();
-        let cfg = small(dir.path());
+        let mut cfg = small(dir.path());
+        // An absolute directory inside the workspace is reported relative to it.
+        cfg.fmu_dir = crate::pack::workspace_root().join("target").join("fmu");
         let fake = |spec: &episode::EpisodeSpec| -> Result<EpisodeRecord, String> {
             let mut r =
                 record::tests::synthetic(spec.id.coordinator, spec.id.index, spec.iterations);
@@ -544,6 +554,7 @@ mod tests {
         .unwrap();
         assert_eq!(v["episodes"].as_array().unwrap().len(), 4);
         assert_eq!(v["goals_met"], false);
+        assert_eq!(v["config"]["fmu_dir"], "target/fmu", "relative to the workspace");
         let text = summary_text(&s, 1.0);
         assert!(text.contains("hybrid       oa_h"));
         assert!(text.contains("NOT met"));
