@@ -447,7 +447,9 @@ impl Controller {
 
     /// One iteration: learn from the sensors at the start of the step, decide, coordinate.
     pub fn step(&mut self, s: &Sensors) -> Outputs {
-        let cfg = self.config;
+        // Borrowed, not copied: the configuration (with its four learner definitions) is read
+        // every step while the other fields change.
+        let cfg = &self.config;
         let mut actions = [Default::default(); 4];
         let mut activation = [0.0; 4];
         let mut next = [(0, 0); 4];
@@ -521,7 +523,7 @@ impl Controller {
                 activation: guard_h.1,
             },
             &horizontal,
-            &cfg,
+            cfg,
         );
         let (out_v, cl_v, g_v) = with_guard(
             on_v,
@@ -530,7 +532,7 @@ impl Controller {
                 activation: guard_v.1,
             },
             &vertical,
-            &cfg,
+            cfg,
         );
 
         let control = [cl_h[OA], cl_v[OA], cl_h[TF], cl_v[TF]];

@@ -23,6 +23,7 @@ use super::record::{
     episode_metrics, Coordinator, EpisodeId, EpisodeMetrics, MetricsConfig, LEARNERS,
 };
 use super::stats::{self, MeanSd};
+use super::table::fmt_ms;
 use super::ExperimentError;
 use crate::system::ParamOverride;
 
@@ -257,14 +258,6 @@ pub fn run(cfg: &AblationConfig) -> Result<Vec<VariantResult>, ExperimentError> 
     run_with(cfg, &run_episode)
 }
 
-fn fmt(m: &Option<MeanSd>, d: usize, unit: &str) -> String {
-    match m {
-        None => "n/a".into(),
-        Some(m) if m.n <= 1 => format!("{:.d$}{unit}", m.mean, d = d),
-        Some(m) => format!("{:.d$} ± {:.d$}{unit}", m.mean, m.sd, d = d),
-    }
-}
-
 /// `ablation.md`: the table, the changes of every step and why.
 #[must_use]
 pub fn markdown(cfg: &AblationConfig, results: &[VariantResult]) -> String {
@@ -300,15 +293,15 @@ pub fn markdown(cfg: &AblationConfig, results: &[VariantResult]) -> String {
             s,
             "| {} | {} | {} | {} | {} of {} | {} | {} / {} |",
             r.variant.label,
-            fmt(&r.visible_pct, 1, " %"),
+            fmt_ms(&r.visible_pct, 1, " %"),
             r.visible_pct_min
                 .map_or("n/a".into(), |v| format!("{v:.1} %")),
-            fmt(&r.collisions_in_window, 2, ""),
+            fmt_ms(&r.collisions_in_window, 2, ""),
             r.episodes_with_late_collisions,
             r.episodes.len(),
-            fmt(&r.collisions_total, 1, ""),
-            fmt(&r.reflex_pct[0], 1, " %"),
-            fmt(&r.reflex_pct[1], 1, " %"),
+            fmt_ms(&r.collisions_total, 1, ""),
+            fmt_ms(&r.reflex_pct[0], 1, " %"),
+            fmt_ms(&r.reflex_pct[1], 1, " %"),
         );
     }
     let _ = writeln!(
@@ -326,7 +319,7 @@ pub fn markdown(cfg: &AblationConfig, results: &[VariantResult]) -> String {
             ("Null Q values", &r.null_q_pct, 1, " %"),
             ("Number of iter.", &r.iterations_pct, 1, " %"),
         ] {
-            let cells: Vec<String> = vals.iter().map(|m| fmt(m, d, unit)).collect();
+            let cells: Vec<String> = vals.iter().map(|m| fmt_ms(m, d, unit)).collect();
             let label = if name == "Average reward" {
                 r.variant.label.as_str()
             } else {

@@ -424,13 +424,7 @@ pub fn summary_text(s: &Summary, total_wall_s: f64) -> String {
         for (j, l) in LEARNERS.iter().enumerate() {
             let ms = |f: &dyn Fn(&EpisodeMetrics) -> Option<f64>, d: usize| {
                 let v: Vec<f64> = eps.iter().filter_map(|m| f(m)).collect();
-                stats::mean_sd(&v).map_or("n/a".to_string(), |m| {
-                    if m.n <= 1 {
-                        format!("{:.d$}", m.mean, d = d)
-                    } else {
-                        format!("{:.d$} ± {:.d$}", m.mean, m.sd, d = d)
-                    }
-                })
+                table::fmt_ms(&stats::mean_sd(&v), d, "")
             };
             out.push_str(&format!(
                 "{:<12} {:<10} {:>18} {:>14} {:>14}\n",
@@ -554,7 +548,10 @@ mod tests {
         .unwrap();
         assert_eq!(v["episodes"].as_array().unwrap().len(), 4);
         assert_eq!(v["goals_met"], false);
-        assert_eq!(v["config"]["fmu_dir"], "target/fmu", "relative to the workspace");
+        assert_eq!(
+            v["config"]["fmu_dir"], "target/fmu",
+            "relative to the workspace"
+        );
         let text = summary_text(&s, 1.0);
         assert!(text.contains("hybrid       oa_h"));
         assert!(text.contains("NOT met"));

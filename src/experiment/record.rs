@@ -339,8 +339,14 @@ pub fn episode_metrics(
         .map_or(0, |c| (c - rec.collisions_before).round() as i64);
     let reflex_control = match (rec.column("cl_guard_h"), rec.column("cl_guard_v")) {
         (Ok(h), Ok(v)) => {
-            let all = vec![true; n];
-            let mean = |c: &[f64]| stats::masked_mean(&c[..n], &all, w.clone()).unwrap_or(0.0);
+            let mean = |c: &[f64]| {
+                let c = &c[..n][w.clone()];
+                if c.is_empty() {
+                    0.0
+                } else {
+                    c.iter().sum::<f64>() / c.len() as f64
+                }
+            };
             Some([mean(h), mean(v)])
         }
         _ => None,

@@ -210,7 +210,7 @@ pub fn table3(metrics: &[EpisodeMetrics], window: usize, step_s: f64) -> Table3 
     }
 }
 
-fn fmt_ms(v: &Option<MeanSd>, decimals: usize, unit: &str) -> String {
+pub(super) fn fmt_ms(v: &Option<MeanSd>, decimals: usize, unit: &str) -> String {
     match v {
         // One value has no spread: the value alone.
         Some(s) if s.n <= 1 => format!("{:.d$}{unit}", s.mean, d = decimals),
