@@ -227,12 +227,12 @@
       <String start=""/>
     </ScalarVariable>
     <!-- 33 -->
-    <ScalarVariable name="internal_step" valueReference="110" description="Internal RK4 step" causality="parameter" variability="fixed">
-      <Real unit="s" start="0.01"/>
+    <ScalarVariable name="internal_step" valueReference="110" description="Internal RK4 step (at least 1e-6 s; a step may take at most 1e7 sub-steps and samples)" causality="parameter" variability="fixed">
+      <Real unit="s" min="0.000001" start="0.01"/>
     </ScalarVariable>
     <!-- 34 -->
-    <ScalarVariable name="sensor_period" valueReference="111" description="Sensors are sampled at t0 + k*sensor_period and held" causality="parameter" variability="fixed">
-      <Real unit="s" start="1"/>
+    <ScalarVariable name="sensor_period" valueReference="111" description="Sensors are sampled at t0 + k*sensor_period and held (at least 1e-6 s)" causality="parameter" variability="fixed">
+      <Real unit="s" min="0.000001" start="1"/>
     </ScalarVariable>
     <!-- 35 -->
     <ScalarVariable name="mass" valueReference="120" description="Rigid-body mass m" causality="parameter" variability="fixed">

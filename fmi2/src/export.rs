@@ -12,6 +12,8 @@
 //! The success paths of `fmi2DoStep` and `fmi2Get/SetReal` neither allocate nor format.
 #![allow(clippy::missing_safety_doc)]
 
+use std::cell::{Cell, RefCell};
+use std::collections::HashSet;
 use std::ffi::{CStr, CString};
 use std::os::raw::{c_char, c_int, c_void};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -19,7 +21,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use crate::logger::FmiLogger;
 use crate::model::{Environment, Model, ValueReference, VarType};
 use crate::schema::{settable, Settable};
-use crate::state::{Reader, Writer};
+use crate::state::{checksum, Reader, Writer};
 use crate::types::*;
 use crate::uri::resource_dir;
 use crate::xml::{guid, log_categories};
@@ -122,15 +124,25 @@ mod mask {
     pub const NEW_DISCRETE_STATES: u32 = m(EventMode);
     pub const ENTER_CONTINUOUS_TIME_MODE: u32 = m(EventMode);
     pub const COMPLETED_INTEGRATOR_STEP: u32 = m(ContinuousTimeMode);
-    pub const SET_TIME: u32 = m(EventMode) | m(ContinuousTimeMode);
+    /// FMI 2.0 §3.2.3: the time of an event instant is fixed; the time advances in
+    /// Continuous-Time Mode only.
+    pub const SET_TIME: u32 = m(ContinuousTimeMode);
     pub const SET_CONTINUOUS_STATES: u32 = m(ContinuousTimeMode);
     pub const GET_EVENT_INDICATORS: u32 =
         m(InitializationMode) | m(EventMode) | m(ContinuousTimeMode) | m(Terminated) | m(Error);
     pub const GET_CONTINUOUS_STATES: u32 = GET_EVENT_INDICATORS;
-    pub const GET_DERIVATIVES: u32 =
-        m(EventMode) | m(ContinuousTimeMode) | m(Terminated) | m(Error);
-    pub const GET_NOMINALS: u32 =
-        m(Instantiated) | m(EventMode) | m(ContinuousTimeMode) | m(Terminated) | m(Error);
+    /// FMI 2.0.3 allows both in Initialization Mode as well.
+    pub const GET_DERIVATIVES: u32 = m(InitializationMode)
+        | m(EventMode)
+        | m(ContinuousTimeMode)
+        | m(Terminated)
+        | m(Error);
+    pub const GET_NOMINALS: u32 = m(Instantiated)
+        | m(InitializationMode)
+        | m(EventMode)
+        | m(ContinuousTimeMode)
+        | m(Terminated)
+        | m(Error);
     // Co-Simulation
     pub const SET_REAL_INPUT_DERIVATIVES: u32 =
         m(Instantiated) | m(InitializationMode) | m(StepComplete);
@@ -233,6 +245,10 @@ pub struct Instance<M: Model> {
     glue: GlueState,
     /// Keeps the strings handed out by `fmi2GetString` alive until the next call.
     strings: Vec<CString>,
+    /// The FMU states this instance has handed out and not yet freed (their addresses). A
+    /// pointer not in here is refused without being read, so a freed or foreign state is an
+    /// error rather than a read of freed memory.
+    live_states: HashSet<usize>,
 }
 
 /// The glue's part of an FMU state.
@@ -244,6 +260,11 @@ struct GlueState {
     stop_time: Option<f64>,
     last_step: fmi2Status,
     terminate_requested: bool,
+    /// `fmi2SetupExperiment` was called (it must precede `fmi2EnterInitializationMode`).
+    experiment_set_up: bool,
+    /// Model Exchange: the time of the last completed integrator step or event; `fmi2SetTime`
+    /// may not go back before it.
+    committed_time: f64,
 }
 
 impl GlueState {
@@ -254,22 +275,22 @@ impl GlueState {
         stop_time: None,
         last_step: fmi2Status::fmi2OK,
         terminate_requested: false,
+        experiment_set_up: false,
+        committed_time: 0.0,
     };
 }
 
 /// What `fmi2GetFMUstate` hands out.
 struct Snapshot<M> {
-    magic: u64,
     model_exchange: bool,
     glue: GlueState,
     model: M,
 }
 
-const SNAPSHOT_MAGIC: u64 = u64::from_le_bytes(*b"fmi2snap");
 /// First bytes of a serialized FMU state.
 pub const SERIALIZED_MAGIC: [u8; 8] = *b"FMI2STAT";
 /// Version of the serialized format; bump when the layout changes.
-pub const SERIALIZED_VERSION: u32 = 1;
+pub const SERIALIZED_VERSION: u32 = 2;
 
 // ---------------------------------------------------------------------------------------------
 // The guard
@@ -286,6 +307,7 @@ unsafe fn guard<M: Model>(c: fmi2Component, func: Func, body: Body<'_, M>) -> fm
     // SAFETY: a non-null component is one returned by `instantiate::<M>` and not yet freed
     // (the importer's obligation); nothing else holds a reference into it during the call.
     let phase = unsafe { (*inst).glue.phase };
+    let _inside = InsideFmu::enter();
     let result = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: as above.
         let inst = unsafe { &mut *inst };
@@ -348,13 +370,60 @@ unsafe fn guard<M: Model>(c: fmi2Component, func: Func, body: Body<'_, M>) -> fm
     }
 }
 
+/// The message of a caught panic, with the location the panic hook recorded for it.
 fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
-    if let Some(s) = payload.downcast_ref::<&str>() {
+    let text = if let Some(s) = payload.downcast_ref::<&str>() {
         (*s).to_string()
     } else if let Some(s) = payload.downcast_ref::<String>() {
         s.clone()
     } else {
         "(no message)".to_string()
+    };
+    match LAST_PANIC_AT.with(RefCell::take) {
+        Some(at) => format!("{text} (at {at})"),
+        None => text,
+    }
+}
+
+thread_local! {
+    /// How many FMI calls of this library are running on this thread (calls can nest only
+    /// through the importer's logger callback).
+    static FMI_DEPTH: Cell<u32> = const { Cell::new(0) };
+    /// Where the last panic inside an FMI call happened, for the log message.
+    static LAST_PANIC_AT: RefCell<Option<String>> = const { RefCell::new(None) };
+}
+
+/// Marks the current thread as inside an FMI call for its lifetime. While inside, a panic is
+/// not reported by the default panic hook (which would print it and a backtrace on the
+/// importer's stderr): the hook records its location and the guard sends the message to the
+/// FMI logger only. Panics outside FMI calls go to the hook that was installed before.
+struct InsideFmu;
+
+impl InsideFmu {
+    fn enter() -> Self {
+        static HOOK: std::sync::Once = std::sync::Once::new();
+        HOOK.call_once(|| {
+            let previous = std::panic::take_hook();
+            std::panic::set_hook(Box::new(move |info| {
+                if FMI_DEPTH.with(Cell::get) > 0 {
+                    let at = info
+                        .location()
+                        .map_or_else(String::new, |l| format!("{}:{}", l.file(), l.line()));
+                    LAST_PANIC_AT.with(|p| *p.borrow_mut() = Some(at));
+                } else {
+                    previous(info);
+                }
+            }));
+        });
+        FMI_DEPTH.with(|d| d.set(d.get() + 1));
+        LAST_PANIC_AT.with(|p| p.borrow_mut().take());
+        Self
+    }
+}
+
+impl Drop for InsideFmu {
+    fn drop(&mut self) {
+        FMI_DEPTH.with(|d| d.set(d.get().saturating_sub(1)));
     }
 }
 
@@ -435,6 +504,7 @@ pub unsafe fn instantiate<M: Model>(
     }
     // SAFETY: non-null; the importer passes a valid callback struct.
     let callbacks = unsafe { *functions };
+    let _inside = InsideFmu::enter();
     let result = catch_unwind(AssertUnwindSafe(|| {
         let info = M::info();
         let categories = log_categories(info).into_iter().map(|(n, _)| n).collect();
@@ -452,6 +522,12 @@ pub unsafe fn instantiate<M: Model>(
             std::ptr::null_mut()
         };
         let name = match name {
+            Ok(n) if n.trim().is_empty() => {
+                return fail(
+                    &log,
+                    format!("instanceName {n:?} is blank; give each instance a name"),
+                )
+            }
             Ok(n) => n.to_string(),
             Err(e) => return fail(&log, e),
         };
@@ -514,6 +590,7 @@ pub unsafe fn instantiate<M: Model>(
             table: Table::new::<M>(),
             glue: GlueState::INITIAL,
             strings: Vec::new(),
+            live_states: HashSet::new(),
         });
         Box::into_raw(inst).cast::<c_void>()
     }));
@@ -548,7 +625,16 @@ pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
     }
     // SAFETY: `c` came from `instantiate::<M>` and is freed once (the importer's obligation).
     let inst = unsafe { Box::from_raw(c.cast::<Instance<M>>()) };
-    let _ = catch_unwind(AssertUnwindSafe(move || drop(inst)));
+    let _inside = InsideFmu::enter();
+    let _ = catch_unwind(AssertUnwindSafe(move || {
+        // The FMU states still alive belong to this instance and die with it.
+        for &p in &inst.live_states {
+            // SAFETY: every address in `live_states` came from `Box::into_raw` of a
+            // `Snapshot<M>` in `store_snapshot` and has not been freed (freeing removes it).
+            drop(unsafe { Box::from_raw(p as *mut Snapshot<M>) });
+        }
+        drop(inst);
+    }));
 }
 
 pub unsafe fn set_debug_logging<M: Model>(
@@ -557,6 +643,8 @@ pub unsafe fn set_debug_logging<M: Model>(
     n: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(
             c,
@@ -583,6 +671,8 @@ pub unsafe fn setup_experiment<M: Model>(
     stop_time_defined: fmi2Boolean,
     stop_time: fmi2Real,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(
             c,
@@ -602,7 +692,9 @@ pub unsafe fn setup_experiment<M: Model>(
                 }
                 inst.glue.start_time = start;
                 inst.glue.time = start;
+                inst.glue.committed_time = start;
                 inst.glue.stop_time = stop;
+                inst.glue.experiment_set_up = true;
                 Ok(fmi2Status::fmi2OK)
             },
         )
@@ -610,6 +702,8 @@ pub unsafe fn setup_experiment<M: Model>(
 }
 
 pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(
             c,
@@ -618,6 +712,12 @@ pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Statu
                 mask::ENTER_INITIALIZATION_MODE,
             ),
             &mut |inst| {
+                if !inst.glue.experiment_set_up {
+                    return Err(
+                        "fmi2SetupExperiment must be called first (it gives the start time)"
+                            .into(),
+                    );
+                }
                 inst.model
                     .enter_initialization(inst.glue.start_time, &inst.log)?;
                 inst.glue.phase = Phase::InitializationMode;
@@ -628,6 +728,8 @@ pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Statu
 }
 
 pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(
             c,
@@ -646,6 +748,8 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status
 }
 
 pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(c, f("fmi2Terminate", mask::TERMINATE), &mut |inst| {
             inst.model.terminate(&inst.log)?;
@@ -656,6 +760,8 @@ pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
 }
 
 pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(c, f("fmi2Reset", mask::RESET), &mut |inst| {
             inst.model = M::new(&inst.env, &inst.log)?;
@@ -676,6 +782,8 @@ pub unsafe fn get_real<M: Model>(
     nvr: usize,
     value: *mut fmi2Real,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(c, f("fmi2GetReal", mask::GET), &mut |inst| {
             let refs = slice_in(vr, nvr, "vr[]")?;
@@ -695,6 +803,8 @@ pub unsafe fn get_integer<M: Model>(
     nvr: usize,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(c, f("fmi2GetInteger", mask::GET), &mut |inst| {
             let refs = slice_in(vr, nvr, "vr[]")?;
@@ -714,6 +824,8 @@ pub unsafe fn get_boolean<M: Model>(
     nvr: usize,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(c, f("fmi2GetBoolean", mask::GET), &mut |inst| {
             let refs = slice_in(vr, nvr, "vr[]")?;
@@ -737,6 +849,8 @@ pub unsafe fn get_string<M: Model>(
     nvr: usize,
     value: *mut fmi2String,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(c, f("fmi2GetString", mask::GET), &mut |inst| {
             let refs = slice_in(vr, nvr, "vr[]")?;
@@ -789,6 +903,8 @@ pub unsafe fn set_real<M: Model>(
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(c, f("fmi2SetReal", mask::SET_REAL), &mut |inst| {
             let refs = slice_in(vr, nvr, "vr[]")?;
@@ -813,6 +929,8 @@ pub unsafe fn set_integer<M: Model>(
     nvr: usize,
     value: *const fmi2Integer,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(c, f("fmi2SetInteger", mask::SET_OTHER), &mut |inst| {
             let refs = slice_in(vr, nvr, "vr[]")?;
@@ -834,6 +952,8 @@ pub unsafe fn set_boolean<M: Model>(
     nvr: usize,
     value: *const fmi2Boolean,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(c, f("fmi2SetBoolean", mask::SET_OTHER), &mut |inst| {
             let refs = slice_in(vr, nvr, "vr[]")?;
@@ -855,6 +975,8 @@ pub unsafe fn set_string<M: Model>(
     nvr: usize,
     value: *const fmi2String,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(c, f("fmi2SetString", mask::SET_OTHER), &mut |inst| {
             let refs = slice_in(vr, nvr, "vr[]")?;
@@ -876,50 +998,67 @@ pub unsafe fn set_string<M: Model>(
 // FMU state
 // ---------------------------------------------------------------------------------------------
 
-unsafe fn snapshot_ref<'a, M: Model>(p: fmi2FMUstate) -> Result<&'a mut Snapshot<M>, String> {
+/// The live FMU state `p` of this instance; anything else (NULL, freed, another instance's,
+/// a stray pointer) is an error, found without reading the memory behind `p`.
+fn snapshot_ref<M: Model>(
+    live: &mut HashSet<usize>,
+    p: fmi2FMUstate,
+) -> Result<&mut Snapshot<M>, String> {
     if p.is_null() {
         return Err("argument FMUstate is NULL".into());
     }
-    // SAFETY: a non-null FMU state is one this FMU handed out (the importer's obligation); the
-    // magic number catches some misuse.
-    let s = unsafe { &mut *p.cast::<Snapshot<M>>() };
-    if s.magic != SNAPSHOT_MAGIC {
-        return Err("FMUstate was not created by this FMU or was already freed".into());
+    if !live.contains(&(p as usize)) {
+        return Err(
+            "FMUstate is not a live state of this instance (already freed, or from another \
+             instance)"
+                .into(),
+        );
     }
-    Ok(s)
+    // SAFETY: `p` is in the registry, so it came from `Box::into_raw` of a `Snapshot<M>` in
+    // `store_snapshot` and has not been freed; the borrow of the registry keeps any other
+    // access to the snapshot out for its lifetime.
+    Ok(unsafe { &mut *p.cast::<Snapshot<M>>() })
 }
 
-fn store_snapshot<M: Model>(slot: &mut fmi2FMUstate, snap: Snapshot<M>) -> Result<(), String> {
+/// Stores `snap` in the state `*slot` (a new state if NULL, else overwrites that live state).
+fn store_snapshot<M: Model>(
+    live: &mut HashSet<usize>,
+    slot: &mut fmi2FMUstate,
+    snap: Snapshot<M>,
+) -> Result<(), String> {
     if slot.is_null() {
-        *slot = Box::into_raw(Box::new(snap)).cast::<c_void>();
+        let p = Box::into_raw(Box::new(snap));
+        live.insert(p as usize);
+        *slot = p.cast::<c_void>();
     } else {
-        // SAFETY: see `snapshot_ref`.
-        let old = unsafe { snapshot_ref::<M>(*slot)? };
-        *old = snap;
+        *snapshot_ref::<M>(live, *slot)? = snap;
     }
     Ok(())
 }
 
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(c, f("fmi2GetFMUstate", mask::FMU_STATE), &mut |inst| {
             let slot = out_ref(state, "FMUstate")?;
             let snap = Snapshot {
-                magic: SNAPSHOT_MAGIC,
                 model_exchange: inst.env.model_exchange,
                 glue: inst.glue,
                 model: inst.model.clone(),
             };
-            store_snapshot(slot, snap)?;
+            store_snapshot(&mut inst.live_states, slot, snap)?;
             Ok(fmi2Status::fmi2OK)
         })
     }
 }
 
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(c, f("fmi2SetFMUstate", mask::FMU_STATE), &mut |inst| {
-            let snap = snapshot_ref::<M>(state)?;
+            let snap = snapshot_ref::<M>(&mut inst.live_states, state)?;
             if snap.model_exchange != inst.env.model_exchange {
                 return Err("FMUstate belongs to an instance of the other interface type".into());
             }
@@ -931,17 +1070,19 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> 
 }
 
 pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
-        guard::<M>(c, f("fmi2FreeFMUstate", mask::FMU_STATE), &mut |_inst| {
+        guard::<M>(c, f("fmi2FreeFMUstate", mask::FMU_STATE), &mut |inst| {
             let slot = out_ref(state, "FMUstate")?;
             if slot.is_null() {
                 return Ok(fmi2Status::fmi2OK);
             }
-            snapshot_ref::<M>(*slot)?;
-            let p = (*slot).cast::<Snapshot<M>>();
-            // Poison the magic so that a second free of the same pointer is likely caught.
-            (*p).magic = 0;
-            drop(Box::from_raw(p));
+            snapshot_ref::<M>(&mut inst.live_states, *slot)?;
+            inst.live_states.remove(&(*slot as usize));
+            // SAFETY: `*slot` was live (checked above): a `Box<Snapshot<M>>` from
+            // `store_snapshot`, now out of the registry, so it is freed exactly once.
+            drop(Box::from_raw((*slot).cast::<Snapshot<M>>()));
             *slot = std::ptr::null_mut();
             Ok(fmi2Status::fmi2OK)
         })
@@ -949,7 +1090,8 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
 }
 
 /// Serialized FMU state: magic, format version, GUID, interface flag, glue fields, the model
-/// payload (length-prefixed), and the total length as the last 8 bytes.
+/// payload (length-prefixed), the total length, and the checksum of everything before it
+/// ([`checksum`]) as the last 8 bytes.
 fn serialize<M: Model>(guid: &str, snap: &Snapshot<M>) -> Vec<u8> {
     let mut w = Writer::default();
     w.bytes.extend_from_slice(&SERIALIZED_MAGIC);
@@ -964,12 +1106,25 @@ fn serialize<M: Model>(guid: &str, snap: &Snapshot<M>) -> Vec<u8> {
     w.f64(g.stop_time.unwrap_or(0.0));
     w.u32(g.last_step as u32);
     w.bool(g.terminate_requested);
+    w.bool(g.experiment_set_up);
+    w.f64(g.committed_time);
     let mut payload = Writer::default();
     snap.model.serialize(&mut payload);
     w.raw(&payload.bytes);
-    let total = w.bytes.len() as u64 + 8;
+    let total = w.bytes.len() as u64 + 16;
     w.u64(total);
+    let sum = checksum(&w.bytes);
+    w.u64(sum);
     w.bytes
+}
+
+/// Recomputes the checksum at the end of a serialized FMU state after its bytes were edited on
+/// purpose (by a test or a fuzzer that wants the field checks behind the checksum to run).
+pub fn reseal_serialized_state(bytes: &mut [u8]) {
+    if let Some(at) = bytes.len().checked_sub(8) {
+        let sum = checksum(&bytes[..at]);
+        bytes[at..].copy_from_slice(&sum.to_le_bytes());
+    }
 }
 
 fn deserialize<M: Model>(inst: &Instance<M>, data: &[u8]) -> Result<Snapshot<M>, String> {
@@ -985,6 +1140,14 @@ fn deserialize<M: Model>(inst: &Instance<M>, data: &[u8]) -> Result<Snapshot<M>,
         return Err(format!(
             "serialized state has format version {version}, this FMU reads {SERIALIZED_VERSION}"
         ));
+    }
+    let (body, sum) = data.split_at(data.len().saturating_sub(8).max(12));
+    let stored = sum
+        .try_into()
+        .map(u64::from_le_bytes)
+        .map_err(|_| "serialized state truncated: no checksum".to_string())?;
+    if checksum(body) != stored {
+        return Err("serialized state corrupt: checksum mismatch".into());
     }
     let g = r.str()?;
     if g != inst.guid {
@@ -1002,18 +1165,26 @@ fn deserialize<M: Model>(inst: &Instance<M>, data: &[u8]) -> Result<Snapshot<M>,
     let phase = Phase::from_bits(phase_bits)
         .filter(|&p| p != Phase::Fatal)
         .ok_or_else(|| format!("serialized state corrupt: state {phase_bits}"))?;
-    let time = r.f64()?;
-    let start_time = r.f64()?;
+    let time = r.finite_f64("time")?;
+    let start_time = r.finite_f64("start time")?;
     let has_stop = r.bool()?;
-    let stop = r.f64()?;
+    let stop = r.finite_f64("stop time")?;
+    if has_stop && stop < start_time {
+        return Err(format!(
+            "serialized state corrupt: stop time {stop} before start time {start_time}"
+        ));
+    }
     let last = r.u32()?;
     let last_step = match last {
         0..=5 => fmi2Status::from_raw(last as c_int),
         _ => return Err(format!("serialized state corrupt: status {last}")),
     };
     let terminate_requested = r.bool()?;
+    let experiment_set_up = r.bool()?;
+    let committed_time = r.finite_f64("committed time")?;
     let payload = r.raw()?;
     let total = r.u64()?;
+    let _checksum = r.u64()?;
     if r.remaining() != 0 {
         return Err(format!(
             "serialized state has {} bytes after its end",
@@ -1033,7 +1204,6 @@ fn deserialize<M: Model>(inst: &Instance<M>, data: &[u8]) -> Result<Snapshot<M>,
         return Err(format!("model payload has {} unread bytes", pr.remaining()));
     }
     Ok(Snapshot {
-        magic: SNAPSHOT_MAGIC,
         model_exchange,
         glue: GlueState {
             phase,
@@ -1042,6 +1212,8 @@ fn deserialize<M: Model>(inst: &Instance<M>, data: &[u8]) -> Result<Snapshot<M>,
             stop_time: has_stop.then_some(stop),
             last_step,
             terminate_requested,
+            experiment_set_up,
+            committed_time,
         },
         model,
     })
@@ -1052,13 +1224,15 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     state: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(
             c,
             f("fmi2SerializedFMUstateSize", mask::FMU_STATE),
             &mut |inst| {
                 let size = out_ref(size, "size")?;
-                let snap = snapshot_ref::<M>(state)?;
+                let snap = snapshot_ref::<M>(&mut inst.live_states, state)?;
                 *size = serialize(&inst.guid, snap).len();
                 Ok(fmi2Status::fmi2OK)
             },
@@ -1072,12 +1246,14 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     buffer: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(
             c,
             f("fmi2SerializeFMUstate", mask::FMU_STATE),
             &mut |inst| {
-                let snap = snapshot_ref::<M>(state)?;
+                let snap = snapshot_ref::<M>(&mut inst.live_states, state)?;
                 let bytes = serialize(&inst.guid, snap);
                 if size != bytes.len() {
                     return Err(format!(
@@ -1099,6 +1275,8 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     size: usize,
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(
             c,
@@ -1107,7 +1285,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
                 let slot = out_ref(state, "FMUstate")?;
                 let data = slice_in(buffer.cast::<u8>(), size, "serializedState[]")?;
                 let snap = deserialize(inst, data)?;
-                store_snapshot(slot, snap)?;
+                store_snapshot(&mut inst.live_states, slot, snap)?;
                 Ok(fmi2Status::fmi2OK)
             },
         )
@@ -1115,6 +1293,8 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 }
 
 pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(
             c,
@@ -1132,6 +1312,8 @@ pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Stat
 // ---------------------------------------------------------------------------------------------
 
 pub unsafe fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(
             c,
@@ -1145,6 +1327,8 @@ pub unsafe fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Stat
 }
 
 pub unsafe fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(
             c,
@@ -1163,6 +1347,8 @@ pub unsafe fn do_step<M: Model>(
     communication_step_size: fmi2Real,
     _no_set_prior: fmi2Boolean,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(c, cs("fmi2DoStep", mask::DO_STEP), &mut |inst| {
             let t = current_communication_point;
@@ -1178,6 +1364,21 @@ pub unsafe fn do_step<M: Model>(
                     "currentCommunicationPoint {t} is not the time of the FMU {now}"
                 ));
             }
+            if let Some(stop) = inst.glue.stop_time {
+                if t + h > stop + 1e-9 * stop.abs().max(1.0) {
+                    return Err(format!(
+                        "the step from {t} by {h} ends after stopTime {stop} (fmi2SetupExperiment)"
+                    ));
+                }
+            }
+            // A step size the time cannot resolve would advance the time by something else.
+            let advance = (t + h) - t;
+            if (advance - h).abs() > 1e-3 * h {
+                return Err(format!(
+                    "communicationStepSize {h} is below the resolution of the time {t} \
+                     (t + h - t = {advance})"
+                ));
+            }
             inst.glue.last_step = fmi2Status::fmi2Error;
             inst.model.do_step(t, h, &inst.log)?;
             // The end point the master asked for, not an accumulated sum.
@@ -1189,6 +1390,8 @@ pub unsafe fn do_step<M: Model>(
 }
 
 pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(c, cs("fmi2CancelStep", mask::CANCEL_STEP), &mut |_| {
             Err("canRunAsynchronuously is false: no step is in progress".into())
@@ -1230,6 +1433,8 @@ pub unsafe fn get_status<M: Model>(
     kind: c_int,
     value: *mut fmi2Status,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(c, cs("fmi2GetStatus", mask::GET_STATUS), &mut |inst| {
             let kind = status_kind(kind)?;
@@ -1250,6 +1455,8 @@ pub unsafe fn get_real_status<M: Model>(
     kind: c_int,
     value: *mut fmi2Real,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(c, cs("fmi2GetRealStatus", mask::GET_STATUS), &mut |inst| {
             let kind = status_kind(kind)?;
@@ -1270,6 +1477,8 @@ pub unsafe fn get_integer_status<M: Model>(
     kind: c_int,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(
             c,
@@ -1288,6 +1497,8 @@ pub unsafe fn get_boolean_status<M: Model>(
     kind: c_int,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(
             c,
@@ -1316,6 +1527,8 @@ pub unsafe fn get_string_status<M: Model>(
     kind: c_int,
     value: *mut fmi2String,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(
             c,
@@ -1334,11 +1547,14 @@ pub unsafe fn get_string_status<M: Model>(
 // ---------------------------------------------------------------------------------------------
 
 pub unsafe fn enter_event_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(
             c,
             me("fmi2EnterEventMode", mask::ENTER_EVENT_MODE),
             &mut |inst| {
+                inst.glue.committed_time = inst.glue.time;
                 inst.glue.phase = Phase::EventMode;
                 Ok(fmi2Status::fmi2OK)
             },
@@ -1350,6 +1566,8 @@ pub unsafe fn new_discrete_states<M: Model>(
     c: fmi2Component,
     event_info: *mut fmi2EventInfo,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(
             c,
@@ -1388,6 +1606,8 @@ pub unsafe fn new_discrete_states<M: Model>(
 }
 
 pub unsafe fn enter_continuous_time_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(
             c,
@@ -1409,6 +1629,8 @@ pub unsafe fn completed_integrator_step<M: Model>(
     enter_event_mode: *mut fmi2Boolean,
     terminate_simulation: *mut fmi2Boolean,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(
             c,
@@ -1419,6 +1641,7 @@ pub unsafe fn completed_integrator_step<M: Model>(
             &mut |inst| {
                 let enter = out_ref(enter_event_mode, "enterEventMode")?;
                 let term = out_ref(terminate_simulation, "terminateSimulation")?;
+                inst.glue.committed_time = inst.glue.time;
                 *enter = if inst.model.completed_integrator_step() {
                     fmi2True
                 } else {
@@ -1436,9 +1659,18 @@ pub unsafe fn completed_integrator_step<M: Model>(
 }
 
 pub unsafe fn set_time<M: Model>(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(c, me("fmi2SetTime", mask::SET_TIME), &mut |inst| {
             let t = finite("time", time)?;
+            if t < inst.glue.committed_time {
+                return Err(format!(
+                    "time {t} is before {}, the time of the last completed integrator step \
+                     or event",
+                    inst.glue.committed_time
+                ));
+            }
             inst.glue.time = t;
             inst.model.set_time(t);
             Ok(fmi2Status::fmi2OK)
@@ -1465,6 +1697,8 @@ pub unsafe fn set_continuous_states<M: Model>(
     x: *const fmi2Real,
     nx: usize,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(
             c,
@@ -1487,6 +1721,8 @@ pub unsafe fn get_derivatives<M: Model>(
     dx: *mut fmi2Real,
     nx: usize,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(
             c,
@@ -1506,6 +1742,8 @@ pub unsafe fn get_event_indicators<M: Model>(
     z: *mut fmi2Real,
     ni: usize,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(
             c,
@@ -1525,6 +1763,8 @@ pub unsafe fn get_continuous_states<M: Model>(
     x: *mut fmi2Real,
     nx: usize,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(
             c,
@@ -1544,6 +1784,8 @@ pub unsafe fn get_nominals_of_continuous_states<M: Model>(
     x: *mut fmi2Real,
     nx: usize,
 ) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
         guard::<M>(
             c,
@@ -1567,14 +1809,17 @@ pub unsafe fn get_nominals_of_continuous_states<M: Model>(
 #[macro_export]
 macro_rules! export_fmu {
     ($model:ty) => {
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub extern "C" fn fmi2GetTypesPlatform() -> *const ::std::os::raw::c_char {
             $crate::export::get_types_platform()
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub extern "C" fn fmi2GetVersion() -> *const ::std::os::raw::c_char {
             $crate::export::get_version()
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetDebugLogging(
             c: $crate::types::fmi2Component,
@@ -1582,8 +1827,10 @@ macro_rules! export_fmu {
             n: usize,
             categories: *const $crate::types::fmi2String,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::set_debug_logging::<$model>(c, logging_on, n, categories) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2Instantiate(
             instance_name: $crate::types::fmi2String,
@@ -1594,6 +1841,7 @@ macro_rules! export_fmu {
             visible: $crate::types::fmi2Boolean,
             logging_on: $crate::types::fmi2Boolean,
         ) -> $crate::types::fmi2Component {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe {
                 $crate::export::instantiate::<$model>(
                     instance_name,
@@ -1606,10 +1854,13 @@ macro_rules! export_fmu {
                 )
             }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2FreeInstance(c: $crate::types::fmi2Component) {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::free_instance::<$model>(c) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetupExperiment(
             c: $crate::types::fmi2Component,
@@ -1619,6 +1870,7 @@ macro_rules! export_fmu {
             stop_time_defined: $crate::types::fmi2Boolean,
             stop_time: $crate::types::fmi2Real,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe {
                 $crate::export::setup_experiment::<$model>(
                     c,
@@ -1630,30 +1882,39 @@ macro_rules! export_fmu {
                 )
             }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2EnterInitializationMode(
             c: $crate::types::fmi2Component,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::enter_initialization_mode::<$model>(c) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2ExitInitializationMode(
             c: $crate::types::fmi2Component,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::exit_initialization_mode::<$model>(c) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2Terminate(
             c: $crate::types::fmi2Component,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::terminate::<$model>(c) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2Reset(
             c: $crate::types::fmi2Component,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::reset::<$model>(c) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetReal(
             c: $crate::types::fmi2Component,
@@ -1661,8 +1922,10 @@ macro_rules! export_fmu {
             nvr: usize,
             value: *mut $crate::types::fmi2Real,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::get_real::<$model>(c, vr, nvr, value) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetInteger(
             c: $crate::types::fmi2Component,
@@ -1670,8 +1933,10 @@ macro_rules! export_fmu {
             nvr: usize,
             value: *mut $crate::types::fmi2Integer,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::get_integer::<$model>(c, vr, nvr, value) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetBoolean(
             c: $crate::types::fmi2Component,
@@ -1679,8 +1944,10 @@ macro_rules! export_fmu {
             nvr: usize,
             value: *mut $crate::types::fmi2Boolean,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::get_boolean::<$model>(c, vr, nvr, value) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetString(
             c: $crate::types::fmi2Component,
@@ -1688,8 +1955,10 @@ macro_rules! export_fmu {
             nvr: usize,
             value: *mut $crate::types::fmi2String,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::get_string::<$model>(c, vr, nvr, value) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetReal(
             c: $crate::types::fmi2Component,
@@ -1697,8 +1966,10 @@ macro_rules! export_fmu {
             nvr: usize,
             value: *const $crate::types::fmi2Real,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::set_real::<$model>(c, vr, nvr, value) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetInteger(
             c: $crate::types::fmi2Component,
@@ -1706,8 +1977,10 @@ macro_rules! export_fmu {
             nvr: usize,
             value: *const $crate::types::fmi2Integer,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::set_integer::<$model>(c, vr, nvr, value) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetBoolean(
             c: $crate::types::fmi2Component,
@@ -1715,8 +1988,10 @@ macro_rules! export_fmu {
             nvr: usize,
             value: *const $crate::types::fmi2Boolean,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::set_boolean::<$model>(c, vr, nvr, value) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetString(
             c: $crate::types::fmi2Component,
@@ -1724,37 +1999,47 @@ macro_rules! export_fmu {
             nvr: usize,
             value: *const $crate::types::fmi2String,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::set_string::<$model>(c, vr, nvr, value) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetFMUstate(
             c: $crate::types::fmi2Component,
             state: *mut $crate::types::fmi2FMUstate,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::get_fmu_state::<$model>(c, state) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetFMUstate(
             c: $crate::types::fmi2Component,
             state: $crate::types::fmi2FMUstate,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::set_fmu_state::<$model>(c, state) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2FreeFMUstate(
             c: $crate::types::fmi2Component,
             state: *mut $crate::types::fmi2FMUstate,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::free_fmu_state::<$model>(c, state) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
             c: $crate::types::fmi2Component,
             state: $crate::types::fmi2FMUstate,
             size: *mut usize,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::serialized_fmu_state_size::<$model>(c, state, size) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SerializeFMUstate(
             c: $crate::types::fmi2Component,
@@ -1762,8 +2047,10 @@ macro_rules! export_fmu {
             buffer: *mut $crate::types::fmi2Byte,
             size: usize,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::serialize_fmu_state::<$model>(c, state, buffer, size) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
             c: $crate::types::fmi2Component,
@@ -1771,8 +2058,10 @@ macro_rules! export_fmu {
             size: usize,
             state: *mut $crate::types::fmi2FMUstate,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::deserialize_fmu_state::<$model>(c, buffer, size, state) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
             c: $crate::types::fmi2Component,
@@ -1783,8 +2072,10 @@ macro_rules! export_fmu {
             _dv_known: *const $crate::types::fmi2Real,
             _dv_unknown: *mut $crate::types::fmi2Real,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::get_directional_derivative::<$model>(c) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
             c: $crate::types::fmi2Component,
@@ -1793,8 +2084,10 @@ macro_rules! export_fmu {
             _order: *const $crate::types::fmi2Integer,
             _value: *const $crate::types::fmi2Real,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::set_real_input_derivatives::<$model>(c) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
             c: $crate::types::fmi2Component,
@@ -1803,8 +2096,10 @@ macro_rules! export_fmu {
             _order: *const $crate::types::fmi2Integer,
             _value: *mut $crate::types::fmi2Real,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::get_real_output_derivatives::<$model>(c) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2DoStep(
             c: $crate::types::fmi2Component,
@@ -1812,6 +2107,7 @@ macro_rules! export_fmu {
             communication_step_size: $crate::types::fmi2Real,
             no_set_prior: $crate::types::fmi2Boolean,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe {
                 $crate::export::do_step::<$model>(
                     c,
@@ -1821,71 +2117,90 @@ macro_rules! export_fmu {
                 )
             }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2CancelStep(
             c: $crate::types::fmi2Component,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::cancel_step::<$model>(c) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetStatus(
             c: $crate::types::fmi2Component,
             kind: ::std::os::raw::c_int,
             value: *mut $crate::types::fmi2Status,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::get_status::<$model>(c, kind, value) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetRealStatus(
             c: $crate::types::fmi2Component,
             kind: ::std::os::raw::c_int,
             value: *mut $crate::types::fmi2Real,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::get_real_status::<$model>(c, kind, value) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetIntegerStatus(
             c: $crate::types::fmi2Component,
             kind: ::std::os::raw::c_int,
             value: *mut $crate::types::fmi2Integer,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::get_integer_status::<$model>(c, kind, value) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetBooleanStatus(
             c: $crate::types::fmi2Component,
             kind: ::std::os::raw::c_int,
             value: *mut $crate::types::fmi2Boolean,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::get_boolean_status::<$model>(c, kind, value) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetStringStatus(
             c: $crate::types::fmi2Component,
             kind: ::std::os::raw::c_int,
             value: *mut $crate::types::fmi2String,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::get_string_status::<$model>(c, kind, value) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2EnterEventMode(
             c: $crate::types::fmi2Component,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::enter_event_mode::<$model>(c) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2NewDiscreteStates(
             c: $crate::types::fmi2Component,
             event_info: *mut $crate::types::fmi2EventInfo,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::new_discrete_states::<$model>(c, event_info) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(
             c: $crate::types::fmi2Component,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::enter_continuous_time_mode::<$model>(c) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
             c: $crate::types::fmi2Component,
@@ -1893,6 +2208,7 @@ macro_rules! export_fmu {
             enter_event_mode: *mut $crate::types::fmi2Boolean,
             terminate_simulation: *mut $crate::types::fmi2Boolean,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe {
                 $crate::export::completed_integrator_step::<$model>(
                     c,
@@ -1902,51 +2218,63 @@ macro_rules! export_fmu {
                 )
             }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetTime(
             c: $crate::types::fmi2Component,
             time: $crate::types::fmi2Real,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::set_time::<$model>(c, time) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2SetContinuousStates(
             c: $crate::types::fmi2Component,
             x: *const $crate::types::fmi2Real,
             nx: usize,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::set_continuous_states::<$model>(c, x, nx) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetDerivatives(
             c: $crate::types::fmi2Component,
             dx: *mut $crate::types::fmi2Real,
             nx: usize,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::get_derivatives::<$model>(c, dx, nx) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetEventIndicators(
             c: $crate::types::fmi2Component,
             z: *mut $crate::types::fmi2Real,
             ni: usize,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::get_event_indicators::<$model>(c, z, ni) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetContinuousStates(
             c: $crate::types::fmi2Component,
             x: *mut $crate::types::fmi2Real,
             nx: usize,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::get_continuous_states::<$model>(c, x, nx) }
         }
+        #[allow(unsafe_code)]
         #[no_mangle]
         pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
             c: $crate::types::fmi2Component,
             x: *mut $crate::types::fmi2Real,
             nx: usize,
         ) -> $crate::types::fmi2Status {
+            // SAFETY: the importer's arguments, passed on unchanged (see `export`).
             unsafe { $crate::export::get_nominals_of_continuous_states::<$model>(c, x, nx) }
         }
     };

@@ -1,7 +1,9 @@
 //! FMI 2.0 in Rust: the C types, the variable schema a model declares once, the generated
 //! `modelDescription.xml`, and the export glue that turns a [`Model`] into the `fmi2*` C ABI.
 //!
-//! This is the only crate on the FMU side that contains `unsafe`.
+//! This is the only crate on the FMU side that contains `unsafe`: every block says why it is
+//! sound (`// SAFETY:`), and an `unsafe fn` does nothing unsafe outside such a block. The face
+//! crates deny `unsafe_code`; only the items [`export_fmu!`] generates are allowed it.
 //!
 //! - [`model`]: the contract a model implements ([`Model`], [`ModelInfo`], [`Variable`]).
 //! - [`xml`]: [`xml::model_description`], [`xml::guid`] and [`validate`], all computed from the
@@ -15,6 +17,8 @@
 //!
 //! In Model Exchange the continuous state vector is ordered as the variables that declare
 //! `derivative_of` appear in [`ModelInfo::variables`] (the order of `<Derivatives>`).
+
+#![deny(unsafe_op_in_unsafe_fn, clippy::undocumented_unsafe_blocks)]
 
 pub mod export;
 pub mod logger;

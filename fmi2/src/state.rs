@@ -69,6 +69,15 @@ impl<'a> Reader<'a> {
             self.take(8)?.try_into().expect("8 bytes"),
         ))
     }
+    /// A number that must be finite (a state never holds NaN or an infinity).
+    pub fn finite_f64(&mut self, what: &str) -> Result<f64, String> {
+        let v = self.f64()?;
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(format!("serialized state corrupt: {what} is {v}"))
+        }
+    }
     pub fn u64(&mut self) -> Result<u64, String> {
         Ok(u64::from_le_bytes(
             self.take(8)?.try_into().expect("8 bytes"),
@@ -112,4 +121,14 @@ impl<'a> Reader<'a> {
         let n = self.len(1)?;
         self.take(n)
     }
+}
+
+/// FNV-1a (64 bit) of `bytes`: the checksum that ends a serialized FMU state, so that a
+/// changed byte anywhere is found before any field is read. (It detects corruption; it is
+/// not a defence against a state crafted on purpose, which the field checks are for.)
+#[must_use]
+pub fn checksum(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
 }

@@ -199,10 +199,15 @@ enum Stage {
     StepComplete,
     Event,
     ContinuousTime,
+    /// A Model Exchange instance, just instantiated.
+    MeInstantiated,
 }
 
 fn at(stage: Stage) -> Fmu {
-    let kind = if matches!(stage, Stage::Event | Stage::ContinuousTime) {
+    let kind = if matches!(
+        stage,
+        Stage::Event | Stage::ContinuousTime | Stage::MeInstantiated
+    ) {
         ME
     } else {
         CS
@@ -210,8 +215,14 @@ fn at(stage: Stage) -> Fmu {
     let f = Fmu::new(kind);
     unsafe {
         match stage {
-            Stage::Instantiated => {}
-            Stage::Initialization => assert_eq!(fmi2EnterInitializationMode(f.c), OK),
+            Stage::Instantiated | Stage::MeInstantiated => {}
+            Stage::Initialization => {
+                assert_eq!(
+                    fmi2SetupExperiment(f.c, fmi2False, 0.0, 0.0, fmi2False, 0.0),
+                    OK
+                );
+                assert_eq!(fmi2EnterInitializationMode(f.c), OK);
+            }
             Stage::StepComplete | Stage::Event => f.init(),
             Stage::ContinuousTime => {
                 f.init();
@@ -349,6 +360,59 @@ fn call_sequence_and_arguments() {
         Case { what: "ME NaN state", stage: ContinuousTime, call: |f| unsafe { fmi2SetContinuousStates(f.c, &f64::NAN, 1) }, status: ERROR, message: "x[0] = NaN is not finite" },
         Case { what: "ME states in event mode", stage: Event, call: |f| unsafe { fmi2SetContinuousStates(f.c, &1.0, 1) }, status: ERROR, message: "fmi2SetContinuousStates: Illegal call sequence." },
         Case { what: "ME NULL eventInfo", stage: Event, call: |f| unsafe { fmi2NewDiscreteStates(f.c, null_mut()) }, status: ERROR, message: "eventInfo is NULL" },
+        // FMI 2.0 §2.1.6: fmi2SetupExperiment comes before fmi2EnterInitializationMode.
+        Case { what: "enter init without setup", stage: Instantiated, call: |f| unsafe { fmi2EnterInitializationMode(f.c) }, status: ERROR, message: "fmi2SetupExperiment must be called first" },
+        // With a stop time, no step may end after it.
+        Case { what: "step past stopTime", stage: Instantiated, call: |f| unsafe {
+            assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 1, 2.5), OK);
+            assert_eq!(fmi2EnterInitializationMode(f.c), OK);
+            assert_eq!(fmi2ExitInitializationMode(f.c), OK);
+            assert_eq!(f.step(0.0, 2.0), OK);
+            assert_eq!(f.step(2.0, 0.5), OK, "ending on the stop time is fine");
+            f.step(2.5, 0.5)
+        }, status: ERROR, message: "ends after stopTime 2.5" },
+        Case { what: "step past stopTime at once", stage: Instantiated, call: |f| unsafe {
+            assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 1, 2.5), OK);
+            assert_eq!(fmi2EnterInitializationMode(f.c), OK);
+            assert_eq!(fmi2ExitInitializationMode(f.c), OK);
+            f.step(0.0, 3.0)
+        }, status: ERROR, message: "ends after stopTime" },
+        // A step size the time cannot represent.
+        Case { what: "step below the time's resolution", stage: Instantiated, call: |f| unsafe {
+            assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, 1e17, 0, 0.0), OK);
+            assert_eq!(fmi2EnterInitializationMode(f.c), OK);
+            assert_eq!(fmi2ExitInitializationMode(f.c), OK);
+            f.step(1e17, 1.0)
+        }, status: ERROR, message: "below the resolution of the time" },
+        Case { what: "large time, resolvable step", stage: Instantiated, call: |f| unsafe {
+            assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, 1e15, 0, 0.0), OK);
+            assert_eq!(fmi2EnterInitializationMode(f.c), OK);
+            assert_eq!(fmi2ExitInitializationMode(f.c), OK);
+            f.step(1e15, 1.0)
+        }, status: OK, message: "" },
+        // ME: the time advances in Continuous-Time Mode only, and never before a completed step.
+        Case { what: "ME SetTime in event mode", stage: Event, call: |f| unsafe { fmi2SetTime(f.c, 0.5) }, status: ERROR, message: "fmi2SetTime: Illegal call sequence." },
+        Case { what: "ME SetTime back after completed step", stage: ContinuousTime, call: |f| unsafe {
+            assert_eq!(fmi2SetTime(f.c, 0.2), OK);
+            assert_eq!(fmi2SetTime(f.c, 0.1), OK, "a rejected trial step may go back");
+            let (mut e, mut t) = (0, 0);
+            assert_eq!(fmi2CompletedIntegratorStep(f.c, 1, &mut e, &mut t), OK);
+            assert_eq!(fmi2SetTime(f.c, 0.3), OK);
+            fmi2SetTime(f.c, 0.05)
+        }, status: ERROR, message: "time 0.05 is before 0.1" },
+        Case { what: "ME SetTime before the event", stage: ContinuousTime, call: |f| unsafe {
+            assert_eq!(fmi2SetTime(f.c, 0.2), OK);
+            assert_eq!(fmi2EnterEventMode(f.c), OK);
+            assert_eq!(fmi2EnterContinuousTimeMode(f.c), OK);
+            fmi2SetTime(f.c, 0.15)
+        }, status: ERROR, message: "is before 0.2" },
+        // FMI 2.0.3: derivatives and nominals may be read in Initialization Mode.
+        Case { what: "ME derivatives in init", stage: MeInstantiated, call: |f| unsafe {
+            assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 0, 0.0), OK);
+            assert_eq!(fmi2EnterInitializationMode(f.c), OK);
+            let mut v = [0.0];
+            fmi2GetDerivatives(f.c, v.as_mut_ptr(), 1).max(fmi2GetNominalsOfContinuousStates(f.c, v.as_mut_ptr(), 1))
+        }, status: OK, message: "" },
     ]);
 }
 
@@ -719,6 +783,7 @@ fn serialize_roundtrip_across_instances() {
 
 #[test]
 fn corrupt_serialized_states_are_errors() {
+    use fmi2::export::reseal_serialized_state as reseal;
     let a = Fmu::ready();
     run(&a, 0.0, 2, 0.5);
     let mut s: fmi2FMUstate = null_mut();
@@ -730,24 +795,26 @@ fn corrupt_serialized_states_are_errors() {
         b[i] ^= 0x01; // stays ASCII inside the GUID string
         b
     };
+    let resealed = |mut b: Vec<u8>| {
+        reseal(&mut b);
+        b
+    };
     let mut long = good.clone();
     long.push(0);
     let mut version = good.clone();
-    version[8] = 2;
+    version[8] = 1;
+    let n = good.len();
     let cases: Vec<(&str, Vec<u8>, &str)> = vec![
         ("empty", Vec::new(), "too short"),
         ("magic", flip(0), "wrong magic bytes"),
-        ("version", version, "format version 2"),
-        ("guid", flip(guid_at + 1), "serialized state is for GUID"),
-        (
-            "truncated by one",
-            good[..good.len() - 1].to_vec(),
-            "truncated",
-        ),
-        ("half", good[..good.len() / 2].to_vec(), "truncated"),
-        ("overlong", long, "1 bytes after its end"),
-        ("length field", flip(good.len() - 8), "length field"),
-        ("phase", flip(guid_at + 38 + 1), "corrupt: state"),
+        ("version", version, "format version 1"),
+        ("guid", flip(guid_at + 1), "checksum mismatch"),
+        ("guid, resealed", resealed(flip(guid_at + 1)), "serialized state is for GUID"),
+        ("truncated by one", good[..n - 1].to_vec(), "checksum mismatch"),
+        ("half", good[..n / 2].to_vec(), "checksum mismatch"),
+        ("overlong, resealed", resealed(long), "1 bytes after its end"),
+        ("length field, resealed", resealed(flip(n - 16)), "length field"),
+        ("phase, resealed", resealed(flip(guid_at + 38 + 1)), "corrupt: state"),
     ];
     for (what, bytes, message) in cases {
         let b = Fmu::ready();
@@ -762,6 +829,20 @@ fn corrupt_serialized_states_are_errors() {
             b.messages()
         );
     }
+    // Any one changed byte is refused.
+    let b = Fmu::ready();
+    for i in 0..n {
+        for bit in [0x01, 0x80] {
+            let mut bytes = good.clone();
+            bytes[i] ^= bit;
+            let mut t: fmi2FMUstate = null_mut();
+            let st = unsafe {
+                fmi2DeSerializeFMUstate(b.c, bytes.as_ptr().cast(), bytes.len(), &mut t)
+            };
+            assert_eq!(st, ERROR, "byte {i} ^ {bit:#x}");
+            unsafe { assert_eq!(fmi2Reset(b.c), OK) };
+        }
+    }
     // Serialize with a wrong size.
     let mut buf = vec![0u8; good.len() + 1];
     unsafe {
@@ -771,6 +852,63 @@ fn corrupt_serialized_states_are_errors() {
         )
     };
     assert!(a.logged("see fmi2SerializedFMUstateSize"));
+}
+
+#[test]
+fn fmu_states_are_checked_against_a_registry_not_by_reading_them() {
+    let a = Fmu::ready();
+    let b = Fmu::ready();
+    let mut s: fmi2FMUstate = null_mut();
+    unsafe {
+        assert_eq!(fmi2GetFMUstate(a.c, &mut s), OK);
+        // Another instance's state is refused.
+        assert_eq!(fmi2SetFMUstate(b.c, s), ERROR);
+        assert!(b.logged("not a live state of this instance"));
+        // A stray pointer is refused without being dereferenced.
+        let mut junk = 0u64;
+        let stray: fmi2FMUstate = (&raw mut junk).cast();
+        assert_eq!(fmi2Reset(a.c), OK);
+        a.init();
+        assert_eq!(fmi2SetFMUstate(a.c, stray), ERROR);
+        assert_eq!(fmi2Reset(a.c), OK, "states survive a reset");
+        a.init();
+        assert_eq!(fmi2SetFMUstate(a.c, s), OK);
+        // A double free is an error, found without reading freed memory.
+        let copy = s;
+        assert_eq!(fmi2FreeFMUstate(a.c, &mut s), OK);
+        let mut again = copy;
+        assert_eq!(fmi2FreeFMUstate(a.c, &mut again), ERROR);
+        assert!(a.logged("already freed"));
+        // States still alive when the instance is freed are freed with it (no leak, no error).
+        let mut t: fmi2FMUstate = null_mut();
+        assert_eq!(fmi2GetFMUstate(b.c, &mut t), OK);
+    }
+}
+
+#[test]
+fn blank_instance_names_are_refused() {
+    for name in ["", "  ", "\t\n"] {
+        let log = Box::<Log>::default();
+        let cb = callbacks(&log, true);
+        let n = CString::new(name).unwrap();
+        let c = unsafe {
+            fmi2Instantiate(
+                n.as_ptr(),
+                CS,
+                the_guid().as_ptr(),
+                null(),
+                &*cb,
+                fmi2False,
+                fmi2False,
+            )
+        };
+        assert!(c.is_null(), "{name:?} accepted");
+        let msgs: Vec<String> = log.0.lock().unwrap().iter().map(|r| r.message.clone()).collect();
+        assert!(
+            msgs.iter().any(|m| m.contains("is blank")),
+            "{name:?}: {msgs:?}"
+        );
+    }
 }
 
 #[test]
@@ -789,9 +927,10 @@ fn panic_is_fatal_and_contained() {
     assert!(
         fatal
             .message
-            .contains("fmi2DoStep: panic in the model: mode 2 makes the step panic"),
+            .contains("fmi2DoStep: panic in the model: mode 2 makes the step panic (at "),
         "{fatal:?}"
     );
+    assert!(fatal.message.contains("common/mod.rs:"), "location: {fatal:?}");
     // Every further call is refused, even those allowed after an error.
     let mut v = 0.0;
     unsafe {

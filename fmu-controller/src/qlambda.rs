@@ -87,7 +87,9 @@ impl QTable {
         q: Vec<f64>,
         updated: Vec<bool>,
     ) -> Result<Self, String> {
-        let n = n_states * n_actions;
+        let n = n_states
+            .checked_mul(n_actions)
+            .ok_or_else(|| format!("table of {n_states}×{n_actions} entries is too large"))?;
         if q.len() != n || updated.len() != n {
             return Err(format!(
                 "table of {n_states}×{n_actions} needs {n} entries, got {} values and {} flags",

@@ -29,6 +29,7 @@
 //! the file, the line and the problem. A table is never silently empty.
 
 use std::fmt::Write as _;
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use crate::learners::LEARNERS;
@@ -224,18 +225,35 @@ fn clip(s: &str) -> String {
     }
 }
 
+/// Largest Q table file read (bytes). The four paper tables in text are about 1 MB; this
+/// leaves room for configurations with much finer state bins.
+pub const MAX_TABLE_FILE_BYTES: u64 = 256 << 20;
+
 /// Load the four tables of a file.
 pub fn load(path: &Path) -> Result<Vec<QTable>, TableError> {
     let err = |problem: String| TableError {
         path: path.to_path_buf(),
         problem,
     };
-    let bytes = std::fs::read(path).map_err(|e| {
+    let io = |e: std::io::Error| {
         err(match e.kind() {
             std::io::ErrorKind::NotFound => "no such file".to_string(),
             _ => format!("cannot read it: {e}"),
         })
-    })?;
+    };
+    // A regular file of bounded size: `/dev/zero`, a FIFO or a huge file is an error, not a hang.
+    if !std::fs::metadata(path).map_err(io)?.is_file() {
+        return Err(err("not a regular file".into()));
+    }
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_TABLE_FILE_BYTES + 1).read_to_end(&mut bytes))
+        .map_err(io)?;
+    if bytes.len() as u64 > MAX_TABLE_FILE_BYTES {
+        return Err(err(format!(
+            "larger than {MAX_TABLE_FILE_BYTES} bytes: not a Q table file"
+        )));
+    }
     let text =
         String::from_utf8(bytes).map_err(|_| err("not a text file (invalid UTF-8)".into()))?;
     from_text(&text).map_err(err)

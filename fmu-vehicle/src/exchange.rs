@@ -36,7 +36,7 @@ use crate::control::control;
 use crate::dynamics::{derivatives, Drive, State};
 use crate::geometry::{Obstacle, V3};
 use crate::thrusters::Band;
-use crate::vehicle::{Vehicle, CONTACT_RELEASE, NOT_COLLISIONS};
+use crate::vehicle::{sample_tolerance, Vehicle, CONTACT_RELEASE, NOT_COLLISIONS};
 
 /// Number of event indicators.
 pub const N_EVENT_INDICATORS: usize = 19;
@@ -331,13 +331,13 @@ impl Vehicle {
         // The thruster bands of the (possibly repaired) state and the set-points now in force.
         self.update_bands();
         // The sensor sample due now (at most one; later ones are time events of their own).
+        // In elapsed time, as `Vehicle::step`: the tolerance does not grow with the time.
         let period = self.config.sensor_period;
-        let eps = 1e-9 * self.time.abs().max(1.0);
-        let due = self.t0 + self.next_sample as f64 * period;
-        if due <= self.time + eps {
-            self.sample_sensors(self.time);
-            let elapsed = ((self.time + eps - self.t0) / period).floor().max(0.0) as u64;
-            self.next_sample = elapsed + 1;
+        let elapsed = self.time - self.t0;
+        let eps = sample_tolerance(period, elapsed);
+        if self.next_sample as f64 * period <= elapsed + eps {
+            self.sample_sensors(elapsed);
+            self.next_sample = ((elapsed + eps) / period).floor().max(0.0) as u64 + 1;
         }
         (changed, self.t0 + self.next_sample as f64 * period)
     }

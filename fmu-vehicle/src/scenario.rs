@@ -31,6 +31,8 @@ pub const DEFAULT_SCENARIO_JSON: &str = include_str!("../resources/scenario.json
 
 /// Samples per spline segment in the arc-length table.
 const SAMPLES_PER_SEGMENT: usize = 64;
+/// Largest scenario file read (bytes); a scenario is a few kilobytes.
+pub const MAX_SCENARIO_BYTES: u64 = 4 << 20;
 /// Largest number of obstacles (contacts are tracked in a 64-bit mask with the 6 pool faces).
 pub const MAX_OBSTACLES: usize = 58;
 
@@ -212,12 +214,29 @@ impl Scenario {
         })
     }
 
-    /// Reads, parses and validates a scenario file.
+    /// Reads, parses and validates a scenario file: a regular file of at most
+    /// [`MAX_SCENARIO_BYTES`] (so `/dev/zero`, a FIFO or a huge file is an error, not a hang).
     pub fn from_file(path: &Path) -> Result<Scenario, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+        use std::io::Read;
+        let io = |source| ScenarioError::Io {
             path: path.display().to_string(),
             source,
-        })?;
+        };
+        let meta = std::fs::metadata(path).map_err(io)?;
+        if !meta.is_file() {
+            return Err(io(std::io::Error::other("not a regular file")));
+        }
+        let mut bytes = Vec::new();
+        std::fs::File::open(path)
+            .and_then(|f| f.take(MAX_SCENARIO_BYTES + 1).read_to_end(&mut bytes))
+            .map_err(io)?;
+        if bytes.len() as u64 > MAX_SCENARIO_BYTES {
+            return Err(io(std::io::Error::other(format!(
+                "larger than {MAX_SCENARIO_BYTES} bytes"
+            ))));
+        }
+        let text = String::from_utf8(bytes)
+            .map_err(|_| io(std::io::Error::other("not UTF-8 text")))?;
         Self::from_json(&text, &path.display().to_string())
     }
 

@@ -21,6 +21,27 @@ pub const CONTACT_RELEASE: f64 = 0.01;
 /// meant to avoid it. Walls, the bottom and obstacles are collisions.
 pub const NOT_COLLISIONS: u64 = 1 << 4;
 
+/// Smallest `internal_step` and `sensor_period` (s). Anything positive used to be accepted, and
+/// 1e-300 made a step never return.
+pub const MIN_PERIOD: f64 = 1e-6;
+
+/// Most RK4 sub-steps plus sensor samples one call of [`Vehicle::step`] may take (about 2 s of
+/// work); a longer step is an error that names a shorter one.
+pub const MAX_WORK_PER_STEP: f64 = 1e7;
+
+/// Distance from `x` to the next larger double: the resolution of a time near `x`.
+fn ulp(x: f64) -> f64 {
+    let a = x.abs();
+    f64::from_bits(a.to_bits() + 1) - a
+}
+
+/// Tolerance when comparing a sensor sample instant with a time: a billionth of the period,
+/// plus the rounding of the time itself. It depends on the elapsed time only through its
+/// rounding, so the work of a step does not grow with the time.
+pub(crate) fn sample_tolerance(period: f64, elapsed: f64) -> f64 {
+    1e-9 * period + 4.0 * ulp(elapsed)
+}
+
 /// Simulation settings besides the physical parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VehicleConfig {
@@ -47,19 +68,19 @@ impl Default for VehicleConfig {
 impl VehicleConfig {
     pub fn validate(&self) -> Result<(), String> {
         self.params.validate()?;
-        if !(self.internal_step > 0.0 && self.internal_step.is_finite()) {
-            return Err(format!(
-                "internal_step must be positive, got {}",
-                self.internal_step
-            ));
+        Self::check_period("internal_step", self.internal_step)?;
+        Self::check_period("sensor_period", self.sensor_period)
+    }
+
+    /// `internal_step` and `sensor_period` are finite and at least [`MIN_PERIOD`].
+    pub fn check_period(name: &str, value: f64) -> Result<(), String> {
+        if value >= MIN_PERIOD && value.is_finite() {
+            Ok(())
+        } else {
+            Err(format!(
+                "{name} must be at least {MIN_PERIOD} s and finite, got {value}"
+            ))
         }
-        if !(self.sensor_period > 0.0 && self.sensor_period.is_finite()) {
-            return Err(format!(
-                "sensor_period must be positive, got {}",
-                self.sensor_period
-            ));
-        }
-        Ok(())
     }
 }
 
@@ -146,7 +167,7 @@ impl Vehicle {
         // Start outside every surface; touching at the start is not a collision.
         v.resolve_contacts();
         v.collisions = 0;
-        v.sample_sensors(t0);
+        v.sample_sensors(0.0);
         v.next_sample = 1;
         v.update_bands();
         Ok(v)
@@ -221,7 +242,66 @@ impl Vehicle {
         }
     }
 
-    pub fn restore(&mut self, s: &VehicleSnapshot) {
+    /// Checks that `s` is a state this vehicle (its configuration and scenario) can be in:
+    /// finite numbers, time not before the start, the sample counter near the time, contact
+    /// bits only for surfaces that exist, sliding only on surfaces in contact, sensor readings
+    /// in range. A corrupt state is an error here, not a panic later.
+    pub fn check_snapshot(&self, s: &VehicleSnapshot) -> Result<(), String> {
+        let bad = |what: String| Err(format!("vehicle state corrupt: {what}"));
+        if let Some(i) = s.state.to_array().iter().position(|v| !v.is_finite()) {
+            return bad(format!("state component {i} is not finite"));
+        }
+        if !(s.t0.is_finite() && s.time.is_finite() && s.time >= s.t0) {
+            return bad(format!("time {} with start time {}", s.time, s.t0));
+        }
+        let drive: &[f64] = match &s.drive {
+            Drive::Setpoints(sp) => &[sp.u, sp.w, sp.r],
+            Drive::Commands(c) => c,
+        };
+        if drive.iter().any(|v| !v.is_finite()) {
+            return bad("a set-point or command is not finite".into());
+        }
+        if s.rng_word_pos >> 68 != 0 {
+            return bad(format!("noise stream position {}", s.rng_word_pos));
+        }
+        let max_range = self.config.params.sonar_max_range;
+        if let Some(r) = s.sensors.sonar.iter().find(|r| !(0.0..=max_range).contains(*r)) {
+            return bad(format!("sonar reading {r} outside 0..={max_range}"));
+        }
+        if s.sensors.target_body.iter().any(|v| !v.is_finite()) {
+            return bad("camera reading is not finite".into());
+        }
+        let due = (s.time - s.t0) / self.config.sensor_period;
+        if s.next_sample == 0 || (s.next_sample as f64 - due).abs() > 2.0 {
+            return bad(format!(
+                "next sensor sample {} at {} sample periods",
+                s.next_sample, due
+            ));
+        }
+        let surfaces = 6 + self.scenario.obstacles.len();
+        let valid = if surfaces >= 64 {
+            u64::MAX
+        } else {
+            (1u64 << surfaces) - 1
+        };
+        if s.contacts & !valid != 0 || s.sliding & !valid != 0 {
+            return bad(format!(
+                "contact bits {:#x} / sliding bits {:#x} for {surfaces} surfaces",
+                s.contacts, s.sliding
+            ));
+        }
+        if s.sliding & !s.contacts != 0 {
+            return bad(format!(
+                "sliding bits {:#x} outside the contact bits {:#x}",
+                s.sliding, s.contacts
+            ));
+        }
+        Ok(())
+    }
+
+    /// Continues from `s` (see [`Vehicle::check_snapshot`]; an invalid one changes nothing).
+    pub fn restore(&mut self, s: &VehicleSnapshot) -> Result<(), String> {
+        self.check_snapshot(s)?;
         self.state = s.state;
         self.t0 = s.t0;
         self.time = s.time;
@@ -233,42 +313,66 @@ impl Vehicle {
         self.collisions = s.collisions;
         self.sliding = s.sliding;
         self.bands = s.bands;
+        Ok(())
     }
 
     /// Advances from communication point `t` to `t + h`: RK4 sub-steps of about the internal
     /// step (round(length / internal_step) of them per interval, the last ending exactly on the
     /// interval's end), split at the sensor sample instants t0 + k·sensor_period that fall in
     /// (t, t + h], with contacts resolved after every sub-step.
+    ///
+    /// The arithmetic is in the time elapsed since the start t0 (the dynamics do not depend on
+    /// the absolute time), so a start at 1e15 s steps like a start at 0, and the work of a
+    /// step depends on h only; more than [`MAX_WORK_PER_STEP`] sub-steps and samples, or an
+    /// elapsed time too large to resolve the internal step, is an error.
     pub fn step(&mut self, t: f64, h: f64) -> Result<(), String> {
         if !(h > 0.0 && h.is_finite() && t.is_finite()) {
             return Err(format!(
                 "step from t = {t} with h = {h}: need finite t and h > 0"
             ));
         }
+        let (dt, period) = (self.config.internal_step, self.config.sensor_period);
+        let work = h / dt + h / period;
+        if work > MAX_WORK_PER_STEP {
+            return Err(format!(
+                "a step of {h} s takes {:.3e} RK4 sub-steps and sensor samples (internal_step \
+                 {dt} s, sensor_period {period} s), more than the {MAX_WORK_PER_STEP:.0e} \
+                 allowed per step: use shorter communication steps",
+                work.ceil()
+            ));
+        }
         let end = t + h;
-        let eps = 1e-9 * end.abs().max(1.0);
-        let period = self.config.sensor_period;
+        // Elapsed times; with t0 = 0 they are the times themselves, bit for bit.
+        let (start, stop) = (t - self.t0, end - self.t0);
+        if ulp(stop) > 1e-6 * dt.min(period) {
+            return Err(format!(
+                "{stop} s after the start the time no longer resolves internal_step {dt} s \
+                 and sensor_period {period} s"
+            ));
+        }
+        let eps = sample_tolerance(period, stop);
         // A master that starts the step later than where the vehicle stopped skips the samples
         // in between.
-        let first = ((t - self.t0) / period - 1e-9).ceil().max(0.0) as u64;
+        let first = (start / period - 1e-9).ceil().max(0.0) as u64;
         self.next_sample = self.next_sample.max(first);
-        let mut cur = t;
+        let mut cur = start;
         loop {
-            let ts = self.t0 + self.next_sample as f64 * period;
-            if ts > end + eps {
+            let ts = self.next_sample as f64 * period;
+            if ts > stop + eps {
                 break;
             }
-            let to = ts.clamp(cur, end);
+            let to = ts.clamp(cur, stop);
             self.integrate(cur, to);
             cur = to;
             self.sample_sensors(cur);
             self.next_sample += 1;
         }
-        self.integrate(cur, end);
+        self.integrate(cur, stop);
         self.time = end;
         Ok(())
     }
 
+    /// RK4 sub-steps over the elapsed-time interval (a, b].
     fn integrate(&mut self, a: f64, b: f64) {
         let len = b - a;
         if len <= 1e-12 * b.abs().max(1.0) {
@@ -288,12 +392,12 @@ impl Vehicle {
             self.resolve_contacts();
             ta = tb;
         }
-        self.time = b;
     }
 
-    pub(crate) fn sample_sensors(&mut self, t: f64) {
+    /// Samples the sensors at `elapsed` seconds after the start.
+    pub(crate) fn sample_sensors(&mut self, elapsed: f64) {
         let pos = V3::new(self.state.x, self.state.y, self.state.z);
-        let target = self.scenario.target.position_at(t - self.t0);
+        let target = self.scenario.target.position_at(elapsed);
         self.sensors = sensors::sample(
             &self.config.params,
             &self.scenario,

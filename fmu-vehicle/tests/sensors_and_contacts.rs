@@ -485,6 +485,6 @@ fn a_snapshot_continues_bit_identically() {
         0.0,
     )
     .unwrap();
-    other.restore(&snap);
+    other.restore(&snap).unwrap();
     assert_eq!(first, run(&mut other));
 }

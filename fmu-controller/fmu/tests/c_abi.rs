@@ -205,7 +205,15 @@ fn corrupt_or_missing_table_file_is_an_error_not_a_crash() {
     let missing = scratch("does-not-exist.qtables");
     let wrong_dims = scratch("wrong-dims.qtables");
     std::fs::write(&wrong_dims, "URIS-QTABLES 1\ntable oa_h 100 25\n").unwrap();
-    for path in [&bad, &missing, &wrong_dims] {
+    // Not regular files or far too large: refused before reading (they used to be read to
+    // the end, which for /dev/zero is never).
+    let huge = scratch("huge.qtables");
+    std::fs::File::create(&huge)
+        .unwrap()
+        .set_len(fmu_controller::tables::MAX_TABLE_FILE_BYTES + 1)
+        .unwrap();
+    let dev_zero = std::path::PathBuf::from("/dev/zero");
+    for path in [&bad, &missing, &wrong_dims, &huge, &dev_zero, &dir.path().to_path_buf()] {
         let f = Fmu::new("corrupt");
         f.set_string(vr::Q_LOAD_FILE, path.to_str().unwrap());
         assert_eq!(f.init(), fmi2Status::fmi2Error, "{}", path.display());
@@ -305,4 +313,73 @@ fn fmu_state_serialize_deserialize_gives_identical_outputs() {
 fn version_strings() {
     let v = unsafe { CStr::from_ptr(uris_controller::fmi2GetVersion()) };
     assert_eq!(v.to_str().unwrap(), "2.0");
+}
+
+#[test]
+fn every_changed_byte_of_a_state_is_refused_or_harmless() {
+    let f = Fmu::new("source");
+    f.set_int(vr::SEED, 3);
+    assert_eq!(f.init(), OK);
+    for k in 0..300 {
+        f.step(k);
+    }
+    let mut state: fmi2FMUstate = null_mut();
+    let mut size = 0;
+    assert_eq!(unsafe { fmi2GetFMUstate(f.0, &mut state) }, OK);
+    assert_eq!(unsafe { fmi2SerializedFMUstateSize(f.0, state, &mut size) }, OK);
+    let mut good = vec![0 as fmi2Byte; size];
+    assert_eq!(
+        unsafe { fmi2SerializeFMUstate(f.0, state, good.as_mut_ptr(), size) },
+        OK
+    );
+    assert_eq!(unsafe { fmi2FreeFMUstate(f.0, &mut state) }, OK);
+    let good: Vec<u8> = good.into_iter().map(|b| b as u8).collect();
+    let g = Fmu::new("target");
+    assert_eq!(g.init(), OK);
+    let restore = |bytes: &[u8]| unsafe {
+        let mut s: fmi2FMUstate = null_mut();
+        let st = fmi2DeSerializeFMUstate(g.0, bytes.as_ptr().cast(), bytes.len(), &mut s);
+        if st != OK {
+            return st;
+        }
+        let st = fmi2SetFMUstate(g.0, s);
+        fmi2FreeFMUstate(g.0, &mut s);
+        st
+    };
+    // Every byte of the configuration and the head of the controller state, then a sample of
+    // the rest (110 kB, mostly the numbers of the Q tables).
+    let offsets = (0..1536.min(good.len())).chain((1536..good.len()).step_by(251));
+    let (mut tried, mut accepted) = (0, 0);
+    for i in offsets {
+        for bit in [0x01u8, 0x40, 0x80] {
+            let mut bad = good.clone();
+            bad[i] ^= bit;
+            fmi2::export::reseal_serialized_state(&mut bad);
+            tried += 1;
+            match restore(&bad) {
+                OK => {
+                    accepted += 1;
+                    // Whatever was accepted must work: a step and every output, no panic.
+                    let (reals, visible) = sensors_at(300);
+                    let st = unsafe {
+                        fmi2SetReal(g.0, SENSORS.as_ptr(), SENSORS.len(), reals.as_ptr())
+                    };
+                    assert!(st == OK || st == fmi2Status::fmi2Error, "byte {i}: {st:?}");
+                    let v = if visible { fmi2True } else { fmi2False };
+                    let _ = unsafe { fmi2SetBoolean(g.0, &vr::TARGET_VISIBLE, 1, &v) };
+                    let st = unsafe { fmi2DoStep(g.0, 300.0, 1.0, fmi2True) };
+                    assert!(st == OK || st == fmi2Status::fmi2Error, "byte {i}: step {st:?}");
+                    let vrs: Vec<_> = OUTPUTS.collect();
+                    let mut out = vec![0.0; vrs.len()];
+                    let st =
+                        unsafe { fmi2GetReal(g.0, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+                    assert!(st == OK || st == fmi2Status::fmi2Error, "byte {i}: get {st:?}");
+                }
+                fmi2Status::fmi2Error => {}
+                other => panic!("byte {i} ^ {bit:#x}: {other:?}"),
+            }
+            assert_eq!(restore(&good), OK, "back to the good state after byte {i}");
+        }
+    }
+    assert!(accepted < tried, "every change accepted");
 }
