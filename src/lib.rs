@@ -26,6 +26,7 @@ pub mod algorithm;
 pub mod bench;
 pub mod error;
 pub mod experiment;
+pub mod fuzz;
 pub mod import;
 pub mod info;
 pub mod input;

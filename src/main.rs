@@ -286,6 +286,23 @@ enum Cmd {
     },
     /// The paper's experiment: episodes of every coordinator in parallel, Table 3 and the figures
     Experiment(ExperimentArgs),
+    /// Drive an FMU with random FMI 2.0 call sequences and check every answer against the
+    /// standard's state machines; exits 1 when something is found
+    Fuzz {
+        fmu: PathBuf,
+        /// Number of FMI calls
+        #[arg(long, default_value_t = 20_000)]
+        calls: u64,
+        /// Seed of the call sequence
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// A call taking longer (s) is a finding; three times this ends the run as a hang
+        #[arg(long, default_value_t = 10.0)]
+        call_timeout: f64,
+        /// Never pass NULL, freed or stray pointers (for FMUs that would crash on them)
+        #[arg(long)]
+        no_hostile_pointers: bool,
+    },
     /// Time the URIS system through the .fmu archives and in-process against the Rust libraries
     Bench {
         /// Steps per episode
@@ -433,6 +450,37 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
             Ok(())
         }
         Cmd::Experiment(a) => experiment(a),
+        Cmd::Fuzz {
+            fmu,
+            calls,
+            seed,
+            call_timeout,
+            no_hostile_pointers,
+        } => {
+            if !(call_timeout > 0.0 && call_timeout.is_finite()) {
+                return Err(uris::Error::Config(format!(
+                    "--call-timeout must be positive, got {call_timeout}"
+                )));
+            }
+            let fmu = Fmu::open(&fmu)?;
+            let options = uris::fuzz::FuzzOptions {
+                calls,
+                seed,
+                call_timeout: std::time::Duration::from_secs_f64(call_timeout),
+                hostile_pointers: !no_hostile_pointers,
+            };
+            let report = uris::fuzz::fuzz(&fmu, &options).map_err(uris::Error::Other)?;
+            print!("{}", report.text());
+            if report.findings.is_empty() {
+                Ok(())
+            } else {
+                Err(uris::Error::Other(format!(
+                    "{} findings in {}",
+                    report.findings.len(),
+                    fmu.path().display()
+                )))
+            }
+        }
         Cmd::Bench {
             steps,
             episodes,

@@ -132,11 +132,8 @@ mod mask {
         m(InitializationMode) | m(EventMode) | m(ContinuousTimeMode) | m(Terminated) | m(Error);
     pub const GET_CONTINUOUS_STATES: u32 = GET_EVENT_INDICATORS;
     /// FMI 2.0.3 allows both in Initialization Mode as well.
-    pub const GET_DERIVATIVES: u32 = m(InitializationMode)
-        | m(EventMode)
-        | m(ContinuousTimeMode)
-        | m(Terminated)
-        | m(Error);
+    pub const GET_DERIVATIVES: u32 =
+        m(InitializationMode) | m(EventMode) | m(ContinuousTimeMode) | m(Terminated) | m(Error);
     pub const GET_NOMINALS: u32 = m(Instantiated)
         | m(InitializationMode)
         | m(EventMode)
@@ -468,6 +465,14 @@ unsafe fn c_str<'a>(p: fmi2String, what: &str) -> Result<&'a str, String> {
         .map_err(|_| format!("argument {what} is not valid UTF-8"))
 }
 
+/// How far two times near `t` may differ by rounding alone, for a step of `h`: a billionth of
+/// the step plus 64 units in the last place of `t`.
+fn time_tolerance(t: f64, h: f64) -> f64 {
+    let a = t.abs();
+    let ulp = f64::from_bits(a.to_bits() + 1) - a;
+    1e-9 * h.abs().min(1.0) + 64.0 * ulp
+}
+
 fn finite(name: &str, v: f64) -> Result<f64, String> {
     if v.is_finite() {
         Ok(v)
@@ -714,8 +719,7 @@ pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Statu
             &mut |inst| {
                 if !inst.glue.experiment_set_up {
                     return Err(
-                        "fmi2SetupExperiment must be called first (it gives the start time)"
-                            .into(),
+                        "fmi2SetupExperiment must be called first (it gives the start time)".into(),
                     );
                 }
                 inst.model
@@ -1359,13 +1363,16 @@ pub unsafe fn do_step<M: Model>(
                 ));
             }
             let now = inst.glue.time;
-            if !t.is_finite() || (t - now).abs() > 1e-9 * now.abs().max(1.0) {
+            // Masters compute t as t0 + n·h or as a sum of steps: they may differ from the
+            // FMU's time by rounding, never by more (the tolerance does not grow with |t|
+            // beyond its rounding).
+            if !t.is_finite() || (t - now).abs() > time_tolerance(now, h) {
                 return Err(format!(
                     "currentCommunicationPoint {t} is not the time of the FMU {now}"
                 ));
             }
             if let Some(stop) = inst.glue.stop_time {
-                if t + h > stop + 1e-9 * stop.abs().max(1.0) {
+                if t + h > stop + time_tolerance(stop, h) {
                     return Err(format!(
                         "the step from {t} by {h} ends after stopTime {stop} (fmi2SetupExperiment)"
                     ));

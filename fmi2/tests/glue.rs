@@ -809,12 +809,32 @@ fn corrupt_serialized_states_are_errors() {
         ("magic", flip(0), "wrong magic bytes"),
         ("version", version, "format version 1"),
         ("guid", flip(guid_at + 1), "checksum mismatch"),
-        ("guid, resealed", resealed(flip(guid_at + 1)), "serialized state is for GUID"),
-        ("truncated by one", good[..n - 1].to_vec(), "checksum mismatch"),
+        (
+            "guid, resealed",
+            resealed(flip(guid_at + 1)),
+            "serialized state is for GUID",
+        ),
+        (
+            "truncated by one",
+            good[..n - 1].to_vec(),
+            "checksum mismatch",
+        ),
         ("half", good[..n / 2].to_vec(), "checksum mismatch"),
-        ("overlong, resealed", resealed(long), "1 bytes after its end"),
-        ("length field, resealed", resealed(flip(n - 16)), "length field"),
-        ("phase, resealed", resealed(flip(guid_at + 38 + 1)), "corrupt: state"),
+        (
+            "overlong, resealed",
+            resealed(long),
+            "1 bytes after its end",
+        ),
+        (
+            "length field, resealed",
+            resealed(flip(n - 16)),
+            "length field",
+        ),
+        (
+            "phase, resealed",
+            resealed(flip(guid_at + 38 + 1)),
+            "corrupt: state",
+        ),
     ];
     for (what, bytes, message) in cases {
         let b = Fmu::ready();
@@ -836,9 +856,8 @@ fn corrupt_serialized_states_are_errors() {
             let mut bytes = good.clone();
             bytes[i] ^= bit;
             let mut t: fmi2FMUstate = null_mut();
-            let st = unsafe {
-                fmi2DeSerializeFMUstate(b.c, bytes.as_ptr().cast(), bytes.len(), &mut t)
-            };
+            let st =
+                unsafe { fmi2DeSerializeFMUstate(b.c, bytes.as_ptr().cast(), bytes.len(), &mut t) };
             assert_eq!(st, ERROR, "byte {i} ^ {bit:#x}");
             unsafe { assert_eq!(fmi2Reset(b.c), OK) };
         }
@@ -903,7 +922,13 @@ fn blank_instance_names_are_refused() {
             )
         };
         assert!(c.is_null(), "{name:?} accepted");
-        let msgs: Vec<String> = log.0.lock().unwrap().iter().map(|r| r.message.clone()).collect();
+        let msgs: Vec<String> = log
+            .0
+            .lock()
+            .unwrap()
+            .iter()
+            .map(|r| r.message.clone())
+            .collect();
         assert!(
             msgs.iter().any(|m| m.contains("is blank")),
             "{name:?}: {msgs:?}"
@@ -930,7 +955,10 @@ fn panic_is_fatal_and_contained() {
             .contains("fmi2DoStep: panic in the model: mode 2 makes the step panic (at "),
         "{fatal:?}"
     );
-    assert!(fatal.message.contains("common/mod.rs:"), "location: {fatal:?}");
+    assert!(
+        fatal.message.contains("common/mod.rs:"),
+        "location: {fatal:?}"
+    );
     // Every further call is refused, even those allowed after an error.
     let mut v = 0.0;
     unsafe {

@@ -51,5 +51,9 @@ fn a_panic_inside_an_fmi_call_does_not_reach_the_hosts_panic_hook() {
     }
     let outside = std::panic::catch_unwind(|| panic!("outside any FMI call"));
     assert!(outside.is_err());
-    assert_eq!(HOOK_CALLS.load(Ordering::SeqCst), 1, "the host's hook is still in place");
+    assert_eq!(
+        HOOK_CALLS.load(Ordering::SeqCst),
+        1,
+        "the host's hook is still in place"
+    );
 }

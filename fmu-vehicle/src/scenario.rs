@@ -235,8 +235,8 @@ impl Scenario {
                 "larger than {MAX_SCENARIO_BYTES} bytes"
             ))));
         }
-        let text = String::from_utf8(bytes)
-            .map_err(|_| io(std::io::Error::other("not UTF-8 text")))?;
+        let text =
+            String::from_utf8(bytes).map_err(|_| io(std::io::Error::other("not UTF-8 text")))?;
         Self::from_json(&text, &path.display().to_string())
     }
 

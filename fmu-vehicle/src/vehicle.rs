@@ -265,7 +265,12 @@ impl Vehicle {
             return bad(format!("noise stream position {}", s.rng_word_pos));
         }
         let max_range = self.config.params.sonar_max_range;
-        if let Some(r) = s.sensors.sonar.iter().find(|r| !(0.0..=max_range).contains(*r)) {
+        if let Some(r) = s
+            .sensors
+            .sonar
+            .iter()
+            .find(|r| !(0.0..=max_range).contains(*r))
+        {
             return bad(format!("sonar reading {r} outside 0..={max_range}"));
         }
         if s.sensors.target_body.iter().any(|v| !v.is_finite()) {

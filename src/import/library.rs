@@ -13,16 +13,17 @@ pub enum LoadError {
 }
 
 macro_rules! fmi2_functions {
-    ($( $field:ident : $sym:literal => fn($($arg:ty),*) $(-> $ret:ty)? ; )*) => {
-        /// Every function of the FMI 2.0 common and Co-Simulation sets. Statuses are returned as
-        /// `c_int` (converted with [`fmi2Status::from_raw`]) so that an out-of-range value from a
-        /// faulty FMU is not undefined behaviour.
+    ($(#[$doc:meta])* struct $table:ident;
+     $( $field:ident : $sym:literal => fn($($arg:ty),*) $(-> $ret:ty)? ; )*) => {
+        $(#[$doc])*
+        /// Statuses are returned as `c_int` (converted with [`fmi2Status::from_raw`]) so that an
+        /// out-of-range value from a faulty FMU is not undefined behaviour.
         #[allow(non_snake_case)]
-        pub struct Functions {
+        pub struct $table {
             $( pub $field: unsafe extern "C" fn($($arg),*) $(-> $ret)?, )*
         }
 
-        impl Functions {
+        impl $table {
             /// Resolves every symbol; the first missing one is named in the error.
             ///
             /// # Safety
@@ -44,6 +45,8 @@ macro_rules! fmi2_functions {
 }
 
 fmi2_functions! {
+    /// Every function of the FMI 2.0 common and Co-Simulation sets.
+    struct Functions;
     get_types_platform: "fmi2GetTypesPlatform" => fn() -> *const c_char;
     get_version: "fmi2GetVersion" => fn() -> *const c_char;
     set_debug_logging: "fmi2SetDebugLogging" => fn(fmi2Component, fmi2Boolean, usize, *const fmi2String) -> c_int;
@@ -80,10 +83,27 @@ fmi2_functions! {
     get_string_status: "fmi2GetStringStatus" => fn(fmi2Component, c_int, *mut fmi2String) -> c_int;
 }
 
+fmi2_functions! {
+    /// The functions of the FMI 2.0 Model Exchange set (resolved only if all are exported).
+    struct MeFunctions;
+    enter_event_mode: "fmi2EnterEventMode" => fn(fmi2Component) -> c_int;
+    new_discrete_states: "fmi2NewDiscreteStates" => fn(fmi2Component, *mut fmi2EventInfo) -> c_int;
+    enter_continuous_time_mode: "fmi2EnterContinuousTimeMode" => fn(fmi2Component) -> c_int;
+    completed_integrator_step: "fmi2CompletedIntegratorStep" => fn(fmi2Component, fmi2Boolean, *mut fmi2Boolean, *mut fmi2Boolean) -> c_int;
+    set_time: "fmi2SetTime" => fn(fmi2Component, fmi2Real) -> c_int;
+    set_continuous_states: "fmi2SetContinuousStates" => fn(fmi2Component, *const fmi2Real, usize) -> c_int;
+    get_derivatives: "fmi2GetDerivatives" => fn(fmi2Component, *mut fmi2Real, usize) -> c_int;
+    get_event_indicators: "fmi2GetEventIndicators" => fn(fmi2Component, *mut fmi2Real, usize) -> c_int;
+    get_continuous_states: "fmi2GetContinuousStates" => fn(fmi2Component, *mut fmi2Real, usize) -> c_int;
+    get_nominals_of_continuous_states: "fmi2GetNominalsOfContinuousStates" => fn(fmi2Component, *mut fmi2Real, usize) -> c_int;
+}
+
 /// A loaded FMU binary; `dlclose`d on drop (after every instance, which hold an `Arc` to it).
 pub struct Library {
     handle: *mut c_void,
     pub functions: Functions,
+    /// The Model Exchange functions, when the binary exports them all.
+    pub me_functions: Option<MeFunctions>,
 }
 
 // SAFETY: the handle is only used by `dlclose` on drop; the function pointers are plain code
@@ -110,7 +130,11 @@ impl Library {
                 return Err(LoadError::Open(msg));
             }
             match Functions::resolve(handle) {
-                Ok(functions) => Ok(Self { handle, functions }),
+                Ok(functions) => Ok(Self {
+                    handle,
+                    functions,
+                    me_functions: MeFunctions::resolve(handle).ok(),
+                }),
                 Err(e) => {
                     libc::dlclose(handle);
                     Err(e)

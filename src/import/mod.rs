@@ -18,8 +18,8 @@ use fmi2::types::*;
 use tempfile::TempDir;
 
 use crate::error::ImportError;
-pub use library::Functions;
-use library::{Library, LoadError};
+use library::LoadError;
+pub use library::{Functions, Library, MeFunctions};
 pub use logger::Verbosity;
 use logger::{uris_fmi2_logger, LogEnv};
 pub use model_description::{CoSimulation, ModelDescription, ScalarVariable};
@@ -169,6 +169,13 @@ impl Fmu {
     #[must_use]
     pub fn model_description(&self) -> &ModelDescription {
         &self.md
+    }
+
+    /// The loaded binary with its raw function tables, for tools that drive the C ABI
+    /// directly (the call-sequence fuzzer).
+    #[must_use]
+    pub fn library(&self) -> &Library {
+        &self.lib
     }
 
     /// The directory the archive was extracted to (lives as long as the `Fmu`).

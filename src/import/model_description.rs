@@ -81,6 +81,11 @@ pub struct ModelDescription {
     pub default_experiment: Option<DefaultExperiment>,
     pub variables: Vec<ScalarVariable>,
     pub outputs: Vec<OutputDependency>,
+    /// `numberOfEventIndicators` (Model Exchange).
+    pub number_of_event_indicators: usize,
+    /// The state derivatives of `<ModelStructure><Derivatives>`, as indices into
+    /// [`ModelDescription::variables`], in the order of the continuous state vector.
+    pub derivatives: Vec<usize>,
 }
 
 impl ModelDescription {
@@ -227,7 +232,10 @@ fn parse(xml: &str) -> Result<ModelDescription, String> {
         default_experiment: None,
         variables: Vec::new(),
         outputs: Vec::new(),
+        number_of_event_indicators: 0,
+        derivatives: Vec::new(),
     };
+    let mut raw_derivatives: Vec<String> = Vec::new();
     let mut pending: Option<PendingVar> = None;
     let mut raw_outputs: Vec<(String, Option<String>)> = Vec::new();
     let mut count = 0usize;
@@ -262,6 +270,12 @@ fn parse(xml: &str) -> Result<ModelDescription, String> {
                 md.guid = a.get("guid").cloned().unwrap_or_default();
                 md.description = a.get("description").cloned().unwrap_or_default();
                 md.generation_tool = a.get("generationTool").cloned().unwrap_or_default();
+                if let Some(n) = a.get("numberOfEventIndicators") {
+                    md.number_of_event_indicators = n
+                        .trim()
+                        .parse()
+                        .map_err(|_| format!("bad numberOfEventIndicators {n:?}"))?;
+                }
             }
             (None, other) => {
                 return Err(format!(
@@ -365,6 +379,13 @@ fn parse(xml: &str) -> Result<ModelDescription, String> {
                     .ok_or("Outputs/Unknown has no index")?;
                 raw_outputs.push((index, a.get("dependencies").cloned()));
             }
+            (Some("Derivatives"), "Unknown") if stack.iter().any(|s| s == "ModelStructure") => {
+                raw_derivatives.push(
+                    a.get("index")
+                        .cloned()
+                        .ok_or("Derivatives/Unknown has no index")?,
+                );
+            }
             _ => {}
         }
         if !empty {
@@ -407,6 +428,14 @@ fn parse(xml: &str) -> Result<ModelDescription, String> {
             variable,
             dependencies,
         });
+    }
+    for index in raw_derivatives {
+        let what = "ModelStructure/Derivatives";
+        let variable = parse_indices(&index, n, what)?
+            .first()
+            .copied()
+            .ok_or_else(|| format!("{what}: empty index"))?;
+        md.derivatives.push(variable);
     }
     Ok(md)
 }

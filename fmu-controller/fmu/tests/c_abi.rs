@@ -213,7 +213,14 @@ fn corrupt_or_missing_table_file_is_an_error_not_a_crash() {
         .set_len(fmu_controller::tables::MAX_TABLE_FILE_BYTES + 1)
         .unwrap();
     let dev_zero = std::path::PathBuf::from("/dev/zero");
-    for path in [&bad, &missing, &wrong_dims, &huge, &dev_zero, &dir.path().to_path_buf()] {
+    for path in [
+        &bad,
+        &missing,
+        &wrong_dims,
+        &huge,
+        &dev_zero,
+        &dir.path().to_path_buf(),
+    ] {
         let f = Fmu::new("corrupt");
         f.set_string(vr::Q_LOAD_FILE, path.to_str().unwrap());
         assert_eq!(f.init(), fmi2Status::fmi2Error, "{}", path.display());
@@ -326,7 +333,10 @@ fn every_changed_byte_of_a_state_is_refused_or_harmless() {
     let mut state: fmi2FMUstate = null_mut();
     let mut size = 0;
     assert_eq!(unsafe { fmi2GetFMUstate(f.0, &mut state) }, OK);
-    assert_eq!(unsafe { fmi2SerializedFMUstateSize(f.0, state, &mut size) }, OK);
+    assert_eq!(
+        unsafe { fmi2SerializedFMUstateSize(f.0, state, &mut size) },
+        OK
+    );
     let mut good = vec![0 as fmi2Byte; size];
     assert_eq!(
         unsafe { fmi2SerializeFMUstate(f.0, state, good.as_mut_ptr(), size) },
@@ -368,12 +378,17 @@ fn every_changed_byte_of_a_state_is_refused_or_harmless() {
                     let v = if visible { fmi2True } else { fmi2False };
                     let _ = unsafe { fmi2SetBoolean(g.0, &vr::TARGET_VISIBLE, 1, &v) };
                     let st = unsafe { fmi2DoStep(g.0, 300.0, 1.0, fmi2True) };
-                    assert!(st == OK || st == fmi2Status::fmi2Error, "byte {i}: step {st:?}");
+                    assert!(
+                        st == OK || st == fmi2Status::fmi2Error,
+                        "byte {i}: step {st:?}"
+                    );
                     let vrs: Vec<_> = OUTPUTS.collect();
                     let mut out = vec![0.0; vrs.len()];
-                    let st =
-                        unsafe { fmi2GetReal(g.0, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
-                    assert!(st == OK || st == fmi2Status::fmi2Error, "byte {i}: get {st:?}");
+                    let st = unsafe { fmi2GetReal(g.0, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+                    assert!(
+                        st == OK || st == fmi2Status::fmi2Error,
+                        "byte {i}: get {st:?}"
+                    );
                 }
                 fmi2Status::fmi2Error => {}
                 other => panic!("byte {i} ^ {bit:#x}: {other:?}"),

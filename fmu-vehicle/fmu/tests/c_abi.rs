@@ -152,13 +152,20 @@ fn within<T: Send + 'static>(secs: u64, what: &str, f: impl FnOnce() -> T + Send
 
 #[test]
 fn tiny_internal_step_or_sensor_period_is_an_error_not_a_hang() {
-    for (var, name) in [(vr::INTERNAL_STEP, "internal_step"), (vr::SENSOR_PERIOD, "sensor_period")] {
+    for (var, name) in [
+        (vr::INTERNAL_STEP, "internal_step"),
+        (vr::SENSOR_PERIOD, "sensor_period"),
+    ] {
         for bad in [1e-300, 5e-324, 1e-7, 0.0, -1.0] {
             let f = Fmu::new(false);
             assert_eq!(f.set_real(var, bad), ERROR, "{name} = {bad}");
         }
         let f = Fmu::new(false);
-        assert_eq!(f.set_real(var, 1e-6), OK, "{name} at the documented minimum");
+        assert_eq!(
+            f.set_real(var, 1e-6),
+            OK,
+            "{name} at the documented minimum"
+        );
     }
     // A step that would need more than 1e7 sub-steps is refused at once.
     let status = within(30, "huge step", || {
@@ -259,7 +266,11 @@ fn every_changed_byte_of_a_state_is_refused_or_harmless() {
                     ERROR => {}
                     other => panic!("byte {i} ^ {bit:#x}: {other:?}"),
                 }
-                assert_eq!(g.restore(&good), OK, "back to the good state after byte {i}");
+                assert_eq!(
+                    g.restore(&good),
+                    OK,
+                    "back to the good state after byte {i}"
+                );
             }
         }
         // Most changes are in numbers that may take any finite value; the rest are refused.
@@ -275,7 +286,10 @@ fn scenario_files_are_bounded() {
         .unwrap()
         .set_len(64 << 20)
         .unwrap();
-    for (path, why) in [("/dev/zero", "not a regular file"), (huge.to_str().unwrap(), "larger than")] {
+    for (path, why) in [
+        ("/dev/zero", "not a regular file"),
+        (huge.to_str().unwrap(), "larger than"),
+    ] {
         let message = within(30, path, {
             let path = path.to_string();
             move || {
@@ -293,7 +307,9 @@ fn scenario_files_are_bounded() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("not a regular file"), "{e}");
-    let e = fmu_vehicle::Scenario::from_file(&huge).unwrap_err().to_string();
+    let e = fmu_vehicle::Scenario::from_file(&huge)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("larger than"), "{e}");
 }
 
@@ -316,7 +332,11 @@ fn getters_before_initialization_build_the_vehicle_once_per_parameter_change() {
     assert_eq!(unsafe { fmi2SetString(f.0, &vr::SCENARIO, 1, &ptr) }, OK);
     f.setup(0.0);
     assert_eq!(unsafe { fmi2EnterInitializationMode(f.0) }, OK);
-    assert_eq!(f.position()[0], 6.0, "the provisional vehicle is in the file's pool");
+    assert_eq!(
+        f.position()[0],
+        6.0,
+        "the provisional vehicle is in the file's pool"
+    );
     // Reading again does not go back to the file: it is gone, and the values stay.
     std::fs::remove_file(&scenario).unwrap();
     let vrs = vec![vr::X; 100_000];

@@ -117,7 +117,10 @@ fn a_bad_scenario_is_an_error_naming_the_file_and_the_problem() {
 fn invalid_parameters_are_an_error_when_set_or_at_initialization() {
     let mut m = instance(None);
     let e = m.set_real(vr::INTERNAL_STEP, -0.01).unwrap_err();
-    assert!(e.contains("internal_step must be at least 0.000001 s"), "{e}");
+    assert!(
+        e.contains("internal_step must be at least 0.000001 s"),
+        "{e}"
+    );
     m.set_real(150, -1.0).unwrap(); // radius: checked with the others at initialization
     let e = init(&mut m).unwrap_err();
     assert!(e.contains("radius"), "{e}");
