@@ -46,6 +46,8 @@ class PlanView:
         self.obstacles = scenario.get("obstacles", [])
         self.waypoints = scenario.get("target", {}).get("waypoints", [])
         self._pool = (pool["min"], pool["max"])
+        (ax, ay, _), (bx, by, _) = self._pool
+        self.water = (self.px >= ax) & (self.px <= bx) & (self.py >= ay) & (self.py <= by)
         self._backgrounds: dict[bool, np.ndarray] = {}
 
     def _mask_obstacle(self, o: dict) -> np.ndarray:
@@ -72,9 +74,7 @@ class PlanView:
         if img is None:
             img = np.empty((self.height, self.width, 3), dtype=np.uint8)
             img[:] = WALL
-            (ax, ay, _), (bx, by, _) = self._pool
-            water = (self.px >= ax) & (self.px <= bx) & (self.py >= ay) & (self.py <= by)
-            img[water] = WATER
+            img[self.water] = WATER
             for o, deep in zip(self.obstacles, at_depth):
                 img[self._mask_obstacle(o)] = OBSTACLE_AT_DEPTH if deep else OBSTACLE
             for w in self.waypoints:
@@ -125,7 +125,7 @@ class PlanView:
         dx, dy = self.px - x, self.py - y
         bearing = np.arctan2(dy, dx) - psi
         bearing = (bearing + math.pi) % (2.0 * math.pi) - math.pi
-        cone = (dx * dx + dy * dy <= camera_range**2) & (np.abs(bearing) <= camera_fov_h)
+        cone = (dx * dx + dy * dy <= camera_range**2) & (np.abs(bearing) <= camera_fov_h) & self.water
         img[cone] = (img[cone].astype(np.uint16) + CONE) // 2
         for reading, deg in zip(sonars, (0.0, 40.0, -40.0, 90.0, -90.0, 180.0)):
             a = psi + math.radians(deg)
