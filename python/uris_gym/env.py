@@ -11,7 +11,7 @@ import numpy as np
 from gymnasium import spaces
 
 from . import paper
-from .fmu import CAMERA, SONARS, VehicleFMU
+from .fmu import CAMERA, GROUND_TRUTH, SONARS, VehicleFMU
 
 #: Names of the observation's entries, in order.
 OBSERVATION = SONARS + ("target_visible",) + CAMERA
@@ -181,24 +181,24 @@ class URISEnv(gym.Env):
         return obs, reward, terminated, False, info
 
     def _observe(self):
-        """The observation and the four critics of the FMU's current outputs."""
+        """The observation and the four critics (`uris_gym.paper`) of the FMU's current outputs;
+        the critics see the observation's (clipped) camera values."""
         fmu = self.fmu
         r = fmu.reals[0:10]  # 7 sonars, then the camera's X, Y, Z
         sonars = r[0:7]
         m = self.sonar_max_range
         horizontal = [s for s in sonars[0:6] if s < m]
-        d = min(horizontal) if horizontal else math.inf
-        oa_h = 0.0 if d > 4.0 else (-1.0 if d > 2.5 else -3.0)
-        z = sonars[6] if sonars[6] < m else math.inf
-        oa_v = 0.0 if z > 4.0 else (-1.0 if z > 2.5 else -3.0)
+        oa_h = paper.oa_reward(min(horizontal)) if horizontal else 0.0
+        oa_v = paper.oa_reward(sonars[6]) if sonars[6] < m else 0.0
         if fmu.target_visible:
             lo, hi = self._cam_low, self._cam_high
             x = min(max(r[7], lo[0]), hi[0])
             y = min(max(r[8], lo[1]), hi[1])
-            zt = min(max(r[9], lo[2]), hi[2])
-            obs = np.array(sonars + [1.0, x, y, zt])
-            tf_h = paper.tf_reward(math.hypot(x - 4.0, y))
-            tf_v = paper.tf_reward(abs(zt))
+            z = min(max(r[9], lo[2]), hi[2])
+            obs = np.array(sonars + [1.0, x, y, z])
+            dx, dy, dz = paper.TARGET_DESIRED
+            tf_h = paper.tf_reward(math.hypot(x - dx, y - dy))
+            tf_v = paper.tf_reward(abs(z - dz))
         else:
             obs = np.array(sonars + [0.0, 0.0, 0.0, 0.0])
             tf_h = tf_v = paper.TF_LOST
@@ -207,8 +207,6 @@ class URISEnv(gym.Env):
     def ground_truth(self) -> dict[str, float]:
         """The vehicle's pose and the target's world position at the current time (not part of
         the observation: the sensors are)."""
-        from .fmu import GROUND_TRUTH
-
         vals = self.fmu.reals[10:]
         return dict(zip(GROUND_TRUTH, vals))
 

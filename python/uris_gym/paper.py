@@ -22,7 +22,6 @@ default), exactly what the FMU returns then. Thresholds are strict (`>`), as in 
 
 from __future__ import annotations
 
-import math
 
 #: Names of the four critics, in the order of `info["critics"]` and of the reward weights.
 CRITICS = ("oa_h", "oa_v", "tf_h", "tf_v")
@@ -67,18 +66,3 @@ def tf_reward(q: float) -> float:
 
 #: Target following's reward when the target is not visible (the critic's worst).
 TF_LOST = -7.0
-
-
-def critics(sonars, visible: bool, target, max_range: float) -> tuple[float, float, float, float]:
-    """The four critics on seven sonar readings, the visible flag and the camera's (X, Y, Z)."""
-    horizontal = [s for s in sonars[:6] if s < max_range]
-    oa_h = oa_reward(min(horizontal)) if horizontal else 0.0
-    down = sonars[6]
-    oa_v = oa_reward(down) if down < max_range else 0.0
-    if visible:
-        x, y, z = target
-        tf_h = tf_reward(math.hypot(x - TARGET_DESIRED[0], y - TARGET_DESIRED[1]))
-        tf_v = tf_reward(abs(z - TARGET_DESIRED[2]))
-    else:
-        tf_h = tf_v = TF_LOST
-    return oa_h, oa_v, tf_h, tf_v
