@@ -244,14 +244,16 @@ def test_losing_the_target_terminates_only_when_asked(make):
         env = make(**kw)
         obs, _ = env.reset(seed=1)
         assert obs[7] == 1.0, "the vehicle starts facing the target"
+        lost = 0
         for k in range(60):  # spin away from it
             obs, reward, terminated, truncated, info = env.step(np.array([0.0, 0.0, 1.0]))
+            lost += obs[7] == 0.0
             if terminated:
                 return k, obs, info
-        return None, obs, info
+        return lost, obs, info
 
-    k, obs, info = run()
-    assert k is None and obs[7] in (0.0, 1.0)
+    lost, obs, info = run()
+    assert lost >= 30, "spinning for a minute loses the target most of the time, and goes on"
     k, obs, info = run(terminate_on_target_lost=True)
     assert k is not None and obs[7] == 0.0
     assert info["critics"]["tf_h"] == info["critics"]["tf_v"] == -7.0
@@ -385,7 +387,7 @@ def test_rgb_array_frame_shows_pool_vehicle_target_and_cone(make):
     assert at(g["x"] + 0.12 * math.cos(side), g["y"] + 0.12 * math.sin(side)) == r.VEHICLE
     assert at(g["target_world_x"], g["target_world_y"]) == r.TARGET_SEEN
     assert at(10.0, 6.0) in (r.OBSTACLE, r.OBSTACLE_AT_DEPTH), "the pillar at (10, 6)"
-    assert at(0.5, 19.5) == r.WATER or at(0.5, 19.5) != r.WALL
+    assert at(29.5, 19.5) == r.WATER, "the pool's north-east corner, out of the camera's range"
     assert at(-0.5, -0.5) == r.WALL
     # the camera cone: 2 m ahead of the vehicle (clear of beams) is blended, not plain water
     ahead = at(g["x"] + 2.0 * math.cos(g["psi"] + 0.3), g["y"] + 2.0 * math.sin(g["psi"] + 0.3))
