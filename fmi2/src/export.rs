@@ -465,12 +465,13 @@ unsafe fn c_str<'a>(p: fmi2String, what: &str) -> Result<&'a str, String> {
         .map_err(|_| format!("argument {what} is not valid UTF-8"))
 }
 
-/// How far two times near `t` may differ by rounding alone, for a step of `h`: a billionth of
-/// the step plus 64 units in the last place of `t`.
+/// How far two times near `t` may differ by rounding alone, for a step of `h`: 1e-12 of `t`,
+/// a billionth of the step and 64 units in the last place of `t`, but never more than 1 % of
+/// the step (it used to be 1e-9 of |t|: a whole second at t = 1e9).
 fn time_tolerance(t: f64, h: f64) -> f64 {
     let a = t.abs();
     let ulp = f64::from_bits(a.to_bits() + 1) - a;
-    1e-9 * h.abs().min(1.0) + 64.0 * ulp
+    (1e-12 * a + 1e-9 * h.abs() + 64.0 * ulp).min(0.01 * h.abs())
 }
 
 fn finite(name: &str, v: f64) -> Result<f64, String> {

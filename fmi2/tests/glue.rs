@@ -644,6 +644,16 @@ fn time_is_start_plus_n_h() {
     assert_eq!(term, fmi2False);
     // A tiny rounding difference in the communication point is accepted.
     assert_eq!(f.step(110.0 * (1.0 + 1e-12), h), OK);
+    // Far from 0 the tolerance stays a rounding allowance, not a fraction of the time.
+    let g = Fmu::new(CS);
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(g.c, fmi2False, 0.0, 1e9, fmi2False, 0.0), OK);
+        assert_eq!(fmi2EnterInitializationMode(g.c), OK);
+        assert_eq!(fmi2ExitInitializationMode(g.c), OK);
+    }
+    assert_eq!(g.step(1e9, 1.0), OK);
+    assert_eq!(g.step(1e9 + 1.5, 1.0), ERROR, "half a step off at t = 1e9");
+    assert!(g.logged("is not the time of the FMU"));
 }
 
 #[test]
