@@ -133,7 +133,8 @@ impl Config {
         e.bytes
     }
 
-    /// The configuration of bytes made by [`Config::to_bytes`] (not validated).
+    /// The configuration of bytes made by [`Config::to_bytes`], each value checked as a setter
+    /// checks it (the orderings are checked when a controller is made of it).
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, String> {
         let mut d = Dec::new(bytes);
         let c = Self::decode(&mut d)?;
@@ -155,7 +156,9 @@ impl Config {
         }
     }
 
-    /// The configuration written by [`Config::encode`], validated.
+    /// The configuration written by [`Config::encode`], each value checked as a setter checks
+    /// it (a configuration being edited before initialization may be out of order for a while;
+    /// [`Controller::new`] checks the orderings).
     fn decode(d: &mut Dec<'_>) -> Result<Self, String> {
         let mut c = Config {
             seed: d.u64()?,
@@ -170,7 +173,7 @@ impl Config {
         for p in &REAL_PARAMS {
             (p.set)(&mut c, d.f64()?);
         }
-        c.validate()
+        c.validate_values()
             .map_err(|e| format!("configuration state corrupt: {e}"))?;
         Ok(c)
     }
@@ -191,6 +194,13 @@ impl Config {
     /// Check every value against its domain, and the orderings: critic thresholds decrease,
     /// binned ranges are not empty.
     pub fn validate(&self) -> Result<(), ConfigError> {
+        self.validate_values()?;
+        self.validate_orderings()
+    }
+
+    /// Every value in its domain (what a setter checks; the orderings between values are
+    /// checked at initialization, since a user sets them one at a time).
+    pub fn validate_values(&self) -> Result<(), ConfigError> {
         if i32::try_from(self.epsilon_iterations).is_err() {
             return Err(ConfigError {
                 name: "epsilon_iterations".into(),
@@ -208,6 +218,11 @@ impl Config {
                 });
             }
         }
+        Ok(())
+    }
+
+    /// The orderings: critic thresholds decrease, binned ranges are not empty.
+    fn validate_orderings(&self) -> Result<(), ConfigError> {
         for def in &self.defs {
             let steps = def.critic.steps();
             if let Some(w) = steps.windows(2).find(|w| w[0].0 < w[1].0) {

@@ -398,3 +398,31 @@ fn every_changed_byte_of_a_state_is_refused_or_harmless() {
     }
     assert!(accepted < tried, "every change accepted");
 }
+
+#[test]
+fn a_state_taken_while_parameters_are_out_of_order_restores() {
+    // Before initialization a user sets one value at a time, so the orderings (a range's lower
+    // end below its upper end) may not hold for a while; a state taken then must restore (the
+    // fuzzer found the controller refusing its own state). Initialization still refuses it.
+    let f = Fmu::new("edit");
+    let lo = vr::real("oa_h_x_min").unwrap();
+    assert_eq!(unsafe { fmi2SetReal(f.0, &lo, 1, &100.0) }, OK);
+    let mut state: fmi2FMUstate = null_mut();
+    let mut size = 0;
+    assert_eq!(unsafe { fmi2GetFMUstate(f.0, &mut state) }, OK);
+    assert_eq!(unsafe { fmi2SerializedFMUstateSize(f.0, state, &mut size) }, OK);
+    let mut bytes = vec![0 as fmi2Byte; size];
+    assert_eq!(
+        unsafe { fmi2SerializeFMUstate(f.0, state, bytes.as_mut_ptr(), size) },
+        OK
+    );
+    let mut back: fmi2FMUstate = null_mut();
+    assert_eq!(
+        unsafe { fmi2DeSerializeFMUstate(f.0, bytes.as_ptr(), size, &mut back) },
+        OK
+    );
+    assert_eq!(unsafe { fmi2SetFMUstate(f.0, back) }, OK);
+    assert_eq!(unsafe { fmi2FreeFMUstate(f.0, &mut back) }, OK);
+    assert_eq!(unsafe { fmi2FreeFMUstate(f.0, &mut state) }, OK);
+    assert_eq!(f.init(), fmi2Status::fmi2Error, "the ordering is checked at initialization");
+}
