@@ -8,8 +8,13 @@
 //!   earlier ones computed for `t_n+1`, an earlier one sees the outputs at `t_n`.
 //! - **Jacobi**: every input is set from the outputs at `t_n`, then every component steps.
 //!
-//! Failures: the first `fmi2Discard`, `fmi2Error` or `fmi2Fatal` stops the episode with an error
-//! naming instance, call and time. The other instances are terminated and freed; the failing one
+//! An FMU that ends the simulation itself (`fmi2DoStep` returns `fmi2Discard` and
+//! `fmi2GetBooleanStatus(fmi2Terminated)` is true) ends its episode normally: the results up to
+//! the last complete communication point are kept and [`EpisodeResult::ended_by`] says who ended
+//! it and when (`fmi2LastSuccessfulTime`).
+//!
+//! Failures: the first `fmi2Discard` (without `fmi2Terminated`), `fmi2Error` or `fmi2Fatal` stops
+//! the episode with an error naming instance, call and time. The other instances are terminated and freed; the failing one
 //! is terminated and freed after Discard, only freed after Error (the standard allows nothing
 //! else), and not called at all after Fatal.
 
@@ -272,6 +277,17 @@ impl RunConfig {
     }
 }
 
+/// An FMU ended the simulation before the stop time.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EndedBy {
+    /// The component that asked to end.
+    pub component: String,
+    /// Its `fmi2LastSuccessfulTime`.
+    pub time: f64,
+    /// Communication steps completed by every component.
+    pub steps: u64,
+}
+
 /// What one episode produced.
 #[derive(Clone, Debug, Serialize)]
 pub struct EpisodeResult {
@@ -279,6 +295,8 @@ pub struct EpisodeResult {
     /// The `seed` set on the components (`None` when none has one, or it was left as is).
     pub seed: Option<i32>,
     pub wall_seconds: f64,
+    /// Set when an FMU ended the simulation itself (`fmi2Terminated`) before the stop time.
+    pub ended_by: Option<EndedBy>,
     pub summary: EpisodeSummary,
     /// Recorded times (only with `keep_series`).
     #[serde(skip)]
@@ -331,6 +349,14 @@ impl RunResult {
             },
             self.wall_seconds
         );
+        for e in &self.episodes {
+            if let Some(end) = &e.ended_by {
+                s.push_str(&format!(
+                    "episode {}: ended by {} at t = {} (fmi2Terminated) after {} of {} steps\n",
+                    e.episode, end.component, end.time, end.steps, self.steps
+                ));
+            }
+        }
         s.push_str(&format_summary(&eps));
         if let Some(m) = &self.mean {
             s.push_str(&format_mean(m));
@@ -647,8 +673,8 @@ impl Engine<'_> {
             },
         );
 
-        let summary_samples = match outcome {
-            Ok(samples) => samples,
+        let (summary_samples, ended_by) = match outcome {
+            Ok(done) => done,
             Err(e) => {
                 let failing = match &e {
                     Error::Fmi(f) => Some((f.instance.clone(), f.status)),
@@ -688,13 +714,15 @@ impl Engine<'_> {
             episode,
             seed,
             wall_seconds: started.elapsed().as_secs_f64(),
+            ended_by,
             summary,
             times,
             series,
         })
     }
 
-    /// Instantiated instances → initialized → stepped to the stop time. Returns the last samples.
+    /// Instantiated instances → initialized → stepped to the stop time, or until an FMU ends
+    /// the simulation. Returns the last samples and who ended it early, if anyone did.
     #[allow(clippy::too_many_arguments)]
     fn simulate(
         &self,
@@ -704,7 +732,7 @@ impl Engine<'_> {
         cancel: &AtomicBool,
         progress: Option<&indicatif::ProgressBar>,
         record: &mut RecordFn<'_>,
-    ) -> Result<Vec<Sample>> {
+    ) -> Result<(Vec<Sample>, Option<EndedBy>)> {
         let sch = self.schedule;
         let plan = self.plan;
         for (ci, inst) in insts.iter_mut().enumerate() {
@@ -738,13 +766,20 @@ impl Engine<'_> {
         let n = sch.len();
         for k in 0..n {
             let (t, h) = sch.step(k);
+            let ended = |ci: usize, time: f64| EndedBy {
+                component: plan.components[ci].name.clone(),
+                time,
+                steps: k,
+            };
             match self.algorithm {
                 Algorithm::GaussSeidel => {
                     for &ci in &plan.order {
                         inputs[ci].gather(&samples);
                         inputs[ci].apply(&mut insts[ci])?;
                         self.apply_file_inputs(ci, t, &mut insts[ci])?;
-                        step(&mut insts[ci], t, h)?;
+                        if let Some(at) = step(&mut insts[ci], t, h)? {
+                            return Ok((samples, Some(ended(ci, at))));
+                        }
                         samples[ci].read(&mut insts[ci])?;
                     }
                 }
@@ -755,7 +790,9 @@ impl Engine<'_> {
                     for &ci in &plan.order {
                         inputs[ci].apply(&mut insts[ci])?;
                         self.apply_file_inputs(ci, t, &mut insts[ci])?;
-                        step(&mut insts[ci], t, h)?;
+                        if let Some(at) = step(&mut insts[ci], t, h)? {
+                            return Ok((samples, Some(ended(ci, at))));
+                        }
                     }
                     for (s, inst) in samples.iter_mut().zip(insts.iter_mut()) {
                         s.read(inst)?;
@@ -777,7 +814,7 @@ impl Engine<'_> {
         if let Some(p) = progress {
             p.inc(n % 256);
         }
-        Ok(samples)
+        Ok((samples, None))
     }
 }
 
@@ -787,9 +824,28 @@ impl Engine<'_> {
     }
 }
 
-fn step(inst: &mut Instance, t: f64, h: f64) -> Result<(), FmiError> {
-    match inst.do_step(t, h, true)? {
-        Status::Ok | Status::Warning => Ok(()),
+/// One `fmi2DoStep`; `Some(last successful time)` when the FMU ended the simulation.
+fn step(inst: &mut Instance, t: f64, h: f64) -> Result<Option<f64>, FmiError> {
+    let status =
+        match inst.do_step(t, h, true) {
+            Ok(status) => status,
+            Err(e) if e.status == ErrorStatus::Discard => {
+                return match inst.terminated_by_fmu() {
+                    Some(at) => Ok(Some(at)),
+                    None => Err(FmiError {
+                        message: Some(format!(
+                        "{}fmi2Terminated is false: the FMU rejected the step without ending the \
+                         simulation, and a fixed-step master cannot retry it with a shorter step",
+                        e.message.as_ref().map_or(String::new(), |m| format!("{m}; "))
+                    )),
+                        ..e
+                    }),
+                };
+            }
+            Err(e) => return Err(e),
+        };
+    match status {
+        Status::Ok | Status::Warning => Ok(None),
         Status::Pending => Err(FmiError {
             status: ErrorStatus::Error,
             call: "fmi2DoStep",

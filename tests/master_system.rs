@@ -239,7 +239,7 @@ fn cli_info_lists_capabilities_and_variables() {
         "model name      demo",
         "GUID            {d3m0-0000-0001}",
         "canGetAndSetFMUstate = true",
-        "10 variables",
+        "11 variables",
         "fail_time",
         "logAll, logError",
     ] {

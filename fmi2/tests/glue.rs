@@ -647,7 +647,10 @@ fn time_is_start_plus_n_h() {
     // Far from 0 the tolerance stays a rounding allowance, not a fraction of the time.
     let g = Fmu::new(CS);
     unsafe {
-        assert_eq!(fmi2SetupExperiment(g.c, fmi2False, 0.0, 1e9, fmi2False, 0.0), OK);
+        assert_eq!(
+            fmi2SetupExperiment(g.c, fmi2False, 0.0, 1e9, fmi2False, 0.0),
+            OK
+        );
         assert_eq!(fmi2EnterInitializationMode(g.c), OK);
         assert_eq!(fmi2ExitInitializationMode(g.c), OK);
     }

@@ -466,6 +466,48 @@ impl Instance {
         fmi_call!(self, "fmi2Terminate", terminate(), "")
     }
 
+    /// `fmi2GetBooleanStatus(fmi2Terminated)`.
+    pub fn terminate_requested(&mut self) -> FmiResult<bool> {
+        let mut v = fmi2False;
+        let kind = fmi2StatusKind::fmi2Terminated as c_int;
+        fmi_call!(
+            self,
+            "fmi2GetBooleanStatus",
+            get_boolean_status(kind, &mut v),
+            "fmi2Terminated"
+        )?;
+        Ok(v != fmi2False)
+    }
+
+    /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)`.
+    pub fn last_successful_time(&mut self) -> FmiResult<f64> {
+        let mut v = f64::NAN;
+        let kind = fmi2StatusKind::fmi2LastSuccessfulTime as c_int;
+        fmi_call!(
+            self,
+            "fmi2GetRealStatus",
+            get_real_status(kind, &mut v),
+            "fmi2LastSuccessfulTime"
+        )?;
+        Ok(v)
+    }
+
+    /// After a step returned `fmi2Discard`: `Some(last successful time)` when the FMU asks to
+    /// end the simulation (`fmi2Terminated` is true; the time is `fmi2LastSuccessfulTime`, or
+    /// the step's start when the FMU gives none), `None` when it does not.
+    pub fn terminated_by_fmu(&mut self) -> Option<f64> {
+        if !self.terminate_requested().unwrap_or(false) {
+            return None;
+        }
+        let start = self.time;
+        Some(
+            self.last_successful_time()
+                .ok()
+                .filter(|t| t.is_finite())
+                .unwrap_or(start),
+        )
+    }
+
     pub fn reset(&mut self) -> FmiResult {
         fmi_call!(self, "fmi2Reset", reset(), "")
     }

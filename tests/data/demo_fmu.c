@@ -5,6 +5,8 @@
  *           3 offset (parameter)  4 fail_time (parameter: doStep fails once t + h > fail_time)
  *   Integer 0 count (output, steps done)  1 seed (parameter)  2 seed_out (output, = seed)
  *           3 fail_status (parameter: status returned by the failing doStep, default fmi2Error)
+ *           4 terminate_after (parameter: after this many steps (0 = never) doStep returns
+ *             fmi2Discard and fmi2GetBooleanStatus(fmi2Terminated) is true: the FMU ends the run)
  *   Boolean 0 odd (output, count is odd)
  * With seed = 4242, exitInitializationMode logs a warning longer than 3000 characters.
  * Build with -DOMIT_DO_STEP to leave fmi2DoStep out (the "missing symbol" test).
@@ -41,7 +43,8 @@ typedef struct {
     char name[64];
     fmi2CallbackFunctions cb;
     double r[5];
-    int i[4];
+    int i[5];
+    int terminated;
     int odd;
     double time;
 } Demo;
@@ -55,6 +58,7 @@ typedef struct {
 #define SEED i[1]
 #define SEED_OUT i[2]
 #define FAIL_STATUS i[3]
+#define TERMINATE_AFTER i[4]
 
 EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
 EXPORT const char *fmi2GetVersion(void) { return "2.0"; }
@@ -118,7 +122,7 @@ EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], si
 EXPORT fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]) {
     size_t k;
     for (k = 0; k < n; k++) {
-        if (vr[k] > 3) return fmi2Error;
+        if (vr[k] > 4) return fmi2Error;
         v[k] = ((Demo *)c)->i[vr[k]];
     }
     return fmi2OK;
@@ -146,7 +150,7 @@ EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], si
 EXPORT fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]) {
     size_t k;
     for (k = 0; k < n; k++) {
-        if (vr[k] != 1 && vr[k] != 3) return fmi2Error;
+        if (vr[k] != 1 && vr[k] != 3 && vr[k] != 4) return fmi2Error;
         ((Demo *)c)->i[vr[k]] = v[k];
     }
     return fmi2OK;
@@ -218,6 +222,12 @@ EXPORT fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueR
 EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_prior) {
     Demo *d = (Demo *)c;
     (void)no_prior;
+    if (d->TERMINATE_AFTER > 0 && d->COUNT >= d->TERMINATE_AFTER) {
+        d->terminated = 1;
+        d->cb.logger(d->cb.componentEnvironment, d->name, fmi2Discard, "logAll",
+                     "done after %d steps: the simulation ends here", d->COUNT);
+        return fmi2Discard;
+    }
     if (t + h > d->FAIL_TIME) {
         d->cb.logger(d->cb.componentEnvironment, d->name, (fmi2Status)d->FAIL_STATUS, "logError",
                      "deliberate failure in the step from t = %g (step %d)", t, d->COUNT + 1);
@@ -247,8 +257,9 @@ EXPORT fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, 
     return fmi2Discard;
 }
 EXPORT fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *v) {
-    (void)c; (void)s; (void)v;
-    return fmi2Discard;
+    if (s != fmi2Terminated) return fmi2Discard;
+    *v = ((Demo *)c)->terminated;
+    return fmi2OK;
 }
 EXPORT fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *v) {
     (void)c; (void)s; (void)v;

@@ -31,6 +31,7 @@ pub fn model_description(z_dependencies: Option<&str>) -> String {
     <ScalarVariable name="seed_out" valueReference="2" causality="output" variability="discrete"><Integer/></ScalarVariable>
     <ScalarVariable name="fail_status" valueReference="3" causality="parameter" variability="fixed"><Integer start="3"/></ScalarVariable>
     <ScalarVariable name="odd" valueReference="0" causality="output" variability="discrete"><Boolean/></ScalarVariable>
+    <ScalarVariable name="terminate_after" valueReference="4" causality="parameter" variability="fixed"><Integer start="0"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs><Unknown index="2"/><Unknown index="3"{deps}/><Unknown index="6"/><Unknown index="8"/><Unknown index="10"/></Outputs>

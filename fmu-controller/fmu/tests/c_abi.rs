@@ -410,7 +410,10 @@ fn a_state_taken_while_parameters_are_out_of_order_restores() {
     let mut state: fmi2FMUstate = null_mut();
     let mut size = 0;
     assert_eq!(unsafe { fmi2GetFMUstate(f.0, &mut state) }, OK);
-    assert_eq!(unsafe { fmi2SerializedFMUstateSize(f.0, state, &mut size) }, OK);
+    assert_eq!(
+        unsafe { fmi2SerializedFMUstateSize(f.0, state, &mut size) },
+        OK
+    );
     let mut bytes = vec![0 as fmi2Byte; size];
     assert_eq!(
         unsafe { fmi2SerializeFMUstate(f.0, state, bytes.as_mut_ptr(), size) },
@@ -424,5 +427,9 @@ fn a_state_taken_while_parameters_are_out_of_order_restores() {
     assert_eq!(unsafe { fmi2SetFMUstate(f.0, back) }, OK);
     assert_eq!(unsafe { fmi2FreeFMUstate(f.0, &mut back) }, OK);
     assert_eq!(unsafe { fmi2FreeFMUstate(f.0, &mut state) }, OK);
-    assert_eq!(f.init(), fmi2Status::fmi2Error, "the ordering is checked at initialization");
+    assert_eq!(
+        f.init(),
+        fmi2Status::fmi2Error,
+        "the ordering is checked at initialization"
+    );
 }

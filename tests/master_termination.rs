@@ -1,0 +1,87 @@
+//! An FMU that ends the simulation itself (`fmi2DoStep` → `fmi2Discard` with
+//! `fmi2GetBooleanStatus(fmi2Terminated)` true) ends the run normally; `fmi2Discard` without it is
+//! still an error that says so.
+
+mod master_support;
+
+use master_support::{check_fails, demo_fmu, scratch, ssd, uris};
+
+fn system(dir: &std::path::Path, params: &[(&str, &str, &str)]) -> std::path::PathBuf {
+    demo_fmu(dir, "demo");
+    let path = dir.join("sys.ssd");
+    let text = ssd(
+        &[("src", "demo.fmu", &[]), ("ender", "demo.fmu", params)],
+        &[("src", "y", "ender", "u")],
+    );
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn an_fmu_that_terminates_ends_the_run_with_its_results() {
+    let d = scratch("term");
+    let sys = system(d.path(), &[("terminate_after", "Integer", "3")]);
+    let out = d.path().join("out");
+    let r = uris(&[
+        "run",
+        sys.to_str().unwrap(),
+        "--step",
+        "0.5",
+        "--stop-time",
+        "5",
+        "--verbosity",
+        "quiet",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&r.stdout);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{stdout}\n{stderr}");
+    assert!(
+        stdout
+            .contains("episode 0: ended by ender at t = 1.5 (fmi2Terminated) after 3 of 10 steps"),
+        "{stdout}"
+    );
+    // The rows up to the last complete communication point: t = 0, 0.5, 1, 1.5.
+    let csv = std::fs::read_to_string(out.join("episode_0.csv")).unwrap();
+    let times: Vec<&str> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    assert_eq!(times, ["0", "0.5", "1", "1.5"], "{csv}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let ended = &summary["episodes"][0]["ended_by"];
+    assert_eq!(ended["component"], "ender", "{summary}");
+    assert_eq!(ended["time"], 1.5);
+    assert_eq!(ended["steps"], 3);
+}
+
+#[test]
+fn discard_without_terminated_is_an_error_that_says_so() {
+    let d = scratch("discard");
+    let sys = system(
+        d.path(),
+        &[
+            ("fail_time", "Real", "1.2"),
+            ("fail_status", "Integer", "2"),
+        ],
+    );
+    check_fails(
+        &[
+            "run",
+            sys.to_str().unwrap(),
+            "--step",
+            "0.5",
+            "--stop-time",
+            "3",
+            "--verbosity",
+            "quiet",
+        ],
+        &[
+            "ender: fmi2DoStep returned fmi2Discard at t = 1",
+            "fmi2Terminated is false",
+        ],
+    );
+}
