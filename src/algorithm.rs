@@ -885,6 +885,28 @@ fn open_fmus(loaded: &LoadedSystem, fmu_dirs: &[PathBuf]) -> Result<Vec<Arc<Fmu>
     Ok(out)
 }
 
+/// fmpy's default output interval (`fmpy.util.auto_interval`): a power of ten near t/1000,
+/// scaled by 1/5 … 5 so that t is divided into 500 to 1000 steps. `None` stays out: t > 0.
+#[must_use]
+pub fn auto_interval(t: f64) -> f64 {
+    let mut h = 10f64.powf(t.log10().round_ties_even() - 3.0);
+    let n = t / h;
+    if n >= 2500.0 {
+        h *= 5.0;
+    } else if n >= 2000.0 {
+        h *= 4.0;
+    } else if n >= 1000.0 {
+        h *= 2.0;
+    } else if n <= 200.0 {
+        h /= 5.0;
+    } else if n <= 250.0 {
+        h /= 4.0;
+    } else if n <= 500.0 {
+        h /= 2.0;
+    }
+    h
+}
+
 /// Default FMU directories: `target/fmu` under the current directory and under the workspace.
 #[must_use]
 pub fn default_fmu_dirs() -> Vec<PathBuf> {
@@ -975,25 +997,44 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
         .or(de.start_time)
         .or(fmu_de.and_then(|d| d.start_time))
         .unwrap_or(0.0);
-    let stop = cfg
+    // Where neither says, fmpy's defaults: stop = start + 1 s, and a round step giving 500 to
+    // 1000 steps (`fmpy.util.auto_interval`); each choice is said in one line.
+    let mut notes = Vec::new();
+    let stop = match cfg
         .stop_time
         .or(de.stop_time)
         .or(fmu_de.and_then(|d| d.stop_time))
-        .ok_or_else(|| {
-            Error::Config(
-                "no stop time: give --stop-time (neither the system nor the FMUs define one)"
-                    .into(),
-            )
-        })?;
-    let h = cfg
+    {
+        Some(stop) => stop,
+        None => {
+            notes.push(format!(
+                "no stop time (--stop-time, or a DefaultExperiment of the system or an FMU): \
+                 running to {} s, fmpy's default of start + 1 s",
+                t0 + 1.0
+            ));
+            t0 + 1.0
+        }
+    };
+    let h = match cfg
         .step
         .or(de.step_size)
         .or(fmu_de.and_then(|d| d.step_size))
-        .ok_or_else(|| {
-            Error::Config(
-                "no step size: give --step (neither the system nor the FMUs define one)".into(),
-            )
-        })?;
+    {
+        Some(h) => h,
+        None => {
+            let h = auto_interval(stop - t0);
+            notes.push(format!(
+                "no step size (--step, or a DefaultExperiment of the system or an FMU): \
+                 {h} s, fmpy's rule (a round step giving 500 to 1000 steps)"
+            ));
+            h
+        }
+    };
+    if cfg.verbosity >= Verbosity::Warning {
+        for n in &notes {
+            eprintln!("note: {n}");
+        }
+    }
     let schedule = Schedule::new(t0, h, stop).map_err(Error::Config)?;
 
     for c in &plan.components {
@@ -1301,7 +1342,7 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
                 )
             })
             .collect(),
-        warnings: plan.warnings.clone(),
+        warnings: plan.warnings.iter().cloned().chain(notes).collect(),
         columns: column_names,
         wall_seconds: started.elapsed().as_secs_f64(),
         mean: mean_summary(&episodes.iter().map(|e| &e.summary).collect::<Vec<_>>()),
@@ -1322,7 +1363,34 @@ fn slot_of_get(layout: &[(usize, u32, VarType)], vi: usize) -> Option<usize> {
 
 #[cfg(test)]
 mod tests {
-    use super::Schedule;
+    use super::{auto_interval, Schedule};
+
+    #[test]
+    fn auto_interval_is_fmpys() {
+        // fmpy.util.auto_interval(t) for these t (fmpy 0.3.32).
+        let fmpy = [
+            (1.0, 0.002),
+            (2.0, 0.004),
+            (3.0, 0.005),
+            (7.0, 0.01),
+            (10.0, 0.02),
+            (30.0, 0.05),
+            (100.0, 0.2),
+            (250.0, 0.5),
+            (1000.0, 2.0),
+            (3162.2776601683795, 5.0),
+            (5e4, 50.0),
+            (0.01, 1e-05),
+            (0.37, 0.0005),
+        ];
+        for (t, h) in fmpy {
+            let ours = auto_interval(t);
+            assert!(
+                (ours - h).abs() <= 1e-12 * h,
+                "t = {t}: {ours} vs fmpy's {h}"
+            );
+        }
+    }
 
     fn check(t0: f64, h: f64, stop: f64, steps: u64, last: f64) {
         let s = Schedule::new(t0, h, stop).unwrap();

@@ -1,0 +1,49 @@
+//! Where neither the command line, the system nor the FMU give a step size or a stop time, the
+//! master chooses as fmpy does and says so in one line, instead of refusing to run.
+
+mod master_support;
+
+use master_support::{demo_fmu_with, model_description, scratch, uris};
+
+#[test]
+fn without_a_step_size_the_master_uses_fmpys_rule_and_says_so() {
+    let d = scratch("defaults");
+    let md = model_description(None).replace(
+        r#"  <DefaultExperiment startTime="0" stopTime="2" stepSize="0.5"/>
+"#,
+        "",
+    );
+    assert!(!md.contains("DefaultExperiment"));
+    let fmu = demo_fmu_with(d.path(), "bare", &md);
+    let out = d.path().join("out");
+    let r = uris(&[
+        "run",
+        fmu.to_str().unwrap(),
+        "--stop-time",
+        "2",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{stderr}");
+    let notes: Vec<&str> = stderr.lines().filter(|l| l.starts_with("note: ")).collect();
+    assert_eq!(notes.len(), 1, "{stderr}");
+    assert!(
+        notes[0].contains("no step size") && notes[0].contains("0.004 s, fmpy's rule"),
+        "{stderr}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["steps"], 500);
+    assert_eq!(summary["step"], 0.004);
+
+    // No stop time either: start + 1 s, said as well.
+    let r = uris(&["run", fmu.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("note: no stop time") && stderr.contains("running to 1 s"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("0.002 s, fmpy's rule"), "{stderr}");
+}
