@@ -291,6 +291,7 @@ pub struct EndedBy {
 /// What one episode produced.
 #[derive(Clone, Debug, Serialize)]
 pub struct EpisodeResult {
+    /// Number of the episode, from 1 (`episode_<n>.csv`).
     pub episode: usize,
     /// The `seed` set on the components (`None` when none has one, or it was left as is).
     pub seed: Option<i32>,
@@ -315,7 +316,7 @@ pub struct RunResult {
     pub stop_time: f64,
     pub step: f64,
     pub steps: u64,
-    /// Gauss-Seidel order (component names).
+    /// Gauss-Seidel order (component names); empty under Jacobi.
     pub order: Vec<String>,
     /// Connections whose destination steps first, as `from -> to`.
     pub delayed_connections: Vec<String>,
@@ -580,10 +581,12 @@ impl Engine<'_> {
         progress: Option<&indicatif::ProgressBar>,
     ) -> Result<EpisodeResult> {
         let started = Instant::now();
+        // Episodes are numbered from 1, as in `uris experiment`; seeds are base + index.
+        let number = episode + 1;
         let call_log = if self.log_fmi_calls {
             let w: Box<dyn Write + Send> = match &self.output {
                 Some(dir) => {
-                    let path = dir.join(format!("fmi_calls_{episode}.log"));
+                    let path = dir.join(format!("fmi_calls_{number}.log"));
                     Box::new(BufWriter::new(
                         fs::File::create(&path).map_err(|e| Error::io(&path, e))?,
                     ))
@@ -596,7 +599,7 @@ impl Engine<'_> {
         };
         let mut csv = match &self.output {
             Some(dir) => {
-                let path = dir.join(format!("episode_{episode}.csv"));
+                let path = dir.join(format!("episode_{number}.csv"));
                 let f = fs::File::create(&path).map_err(|e| Error::io(&path, e))?;
                 Some((
                     path,
@@ -711,7 +714,7 @@ impl Engine<'_> {
             w.finish().map_err(|e| Error::io(path, e))?;
         }
         Ok(EpisodeResult {
-            episode,
+            episode: number,
             seed,
             wall_seconds: started.elapsed().as_secs_f64(),
             ended_by,
@@ -883,6 +886,28 @@ fn open_fmus(loaded: &LoadedSystem, fmu_dirs: &[PathBuf]) -> Result<Vec<Arc<Fmu>
         out.push(fmu);
     }
     Ok(out)
+}
+
+/// Removes what an earlier run wrote into `dir` (`episode_<k>.csv`, `fmi_calls_<k>.log`,
+/// `summary.json`), so that a run with fewer episodes leaves no stale files beside its own.
+/// Nothing else in the directory is touched.
+fn remove_earlier_results(dir: &Path) -> Result<()> {
+    let ours = |name: &str| {
+        let numbered = |prefix: &str, suffix: &str| {
+            name.strip_prefix(prefix)
+                .and_then(|r| r.strip_suffix(suffix))
+                .is_some_and(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()))
+        };
+        name == "summary.json" || numbered("episode_", ".csv") || numbered("fmi_calls_", ".log")
+    };
+    for entry in fs::read_dir(dir).map_err(|e| Error::io(dir, e))? {
+        let entry = entry.map_err(|e| Error::io(dir, e))?;
+        let name = entry.file_name();
+        if name.to_str().is_some_and(ours) && entry.path().is_file() {
+            fs::remove_file(entry.path()).map_err(|e| Error::io(entry.path(), e))?;
+        }
+    }
+    Ok(())
 }
 
 /// fmpy's default output interval (`fmpy.util.auto_interval`): a power of ten near t/1000,
@@ -1229,6 +1254,7 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
 
     if let Some(dir) = &cfg.output {
         fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        remove_earlier_results(dir)?;
     }
 
     let engine = Engine {
@@ -1325,23 +1351,30 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
         stop_time: stop,
         step: h,
         steps: schedule.len(),
-        order: plan
-            .order
-            .iter()
-            .map(|&i| plan.components[i].name.clone())
-            .collect(),
-        delayed_connections: plan
-            .delayed
-            .iter()
-            .map(|&i| {
-                let c = plan.connections[i];
-                format!(
-                    "{} -> {}",
-                    plan.endpoint_name(c.from),
-                    plan.endpoint_name(c.to)
-                )
-            })
-            .collect(),
+        // Jacobi has no order: every component steps on the outputs at t_n, so every
+        // connection is delayed by a step.
+        order: match cfg.algorithm {
+            Algorithm::GaussSeidel => plan
+                .order
+                .iter()
+                .map(|&i| plan.components[i].name.clone())
+                .collect(),
+            Algorithm::Jacobi => Vec::new(),
+        },
+        delayed_connections: match cfg.algorithm {
+            Algorithm::GaussSeidel => plan.delayed.clone(),
+            Algorithm::Jacobi => (0..plan.connections.len()).collect(),
+        }
+        .into_iter()
+        .map(|i| {
+            let c = plan.connections[i];
+            format!(
+                "{} -> {}",
+                plan.endpoint_name(c.from),
+                plan.endpoint_name(c.to)
+            )
+        })
+        .collect(),
         warnings: plan.warnings.iter().cloned().chain(notes).collect(),
         columns: column_names,
         wall_seconds: started.elapsed().as_secs_f64(),

@@ -9,6 +9,32 @@ use uris::algorithm::{Algorithm, RunConfig, SystemSource};
 use uris::import::{Fmu, Verbosity};
 use uris::system::ParamOverride;
 
+/// Writes to stdout; a closed pipe (`uris … | head`) is an error `main` turns into a quiet,
+/// successful exit (after the destructors ran, so temporary directories are removed).
+fn say_text(text: &str) -> uris::Result<()> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes())
+        .and_then(|()| out.flush())
+        .map_err(|e| uris::Error::io(std::path::Path::new("standard output"), e))
+}
+
+macro_rules! say {
+    ($($t:tt)*) => {
+        say_text(&format!($($t)*))?
+    };
+}
+
+macro_rules! sayln {
+    ($($t:tt)*) => {
+        say_text(&format!("{}\n", format!($($t)*)))?
+    };
+}
+
+fn is_broken_pipe(e: &uris::Error) -> bool {
+    matches!(e, uris::Error::Io { source, .. } if source.kind() == std::io::ErrorKind::BrokenPipe)
+}
+
 #[derive(Parser)]
 #[command(
     name = "uris",
@@ -195,7 +221,7 @@ fn experiment(a: ExperimentArgs) -> uris::Result<()> {
             let out = uris::pack::default_out_dir();
             if !a.no_pack {
                 for p in uris::pack::pack(&out)? {
-                    println!("wrote {}", p.display());
+                    sayln!("wrote {}", p.display());
                 }
             }
             out
@@ -203,7 +229,7 @@ fn experiment(a: ExperimentArgs) -> uris::Result<()> {
     };
     let started = std::time::Instant::now();
     let summary = experiment::run(&cfg).map_err(|e| uris::Error::Other(e.to_string()))?;
-    print!(
+    say!(
         "{}",
         experiment::summary_text(&summary, started.elapsed().as_secs_f64())
     );
@@ -227,11 +253,11 @@ fn experiment(a: ExperimentArgs) -> uris::Result<()> {
         for p in ablation::write(&cfg.output, &ab, &results)
             .map_err(|e| uris::Error::Other(e.to_string()))?
         {
-            println!("wrote {}", p.display());
+            sayln!("wrote {}", p.display());
         }
-        println!("ablation: {:.1} s wall", t.elapsed().as_secs_f64());
+        sayln!("ablation: {:.1} s wall", t.elapsed().as_secs_f64());
         for r in &results {
-            println!(
+            sayln!(
                 "  {:<40} target in view {:>5.1} % (min {:>5.1} %), late collisions in {} of {} episodes",
                 r.variant.label,
                 r.visible_pct.map_or(f64::NAN, |m| m.mean),
@@ -241,7 +267,7 @@ fn experiment(a: ExperimentArgs) -> uris::Result<()> {
             );
         }
     }
-    println!("results in {}", cfg.output.display());
+    sayln!("results in {}", cfg.output.display());
     Ok(())
 }
 
@@ -250,7 +276,12 @@ enum Cmd {
     /// Run a system of FMUs
     Run(RunArgs),
     /// Show what an FMU declares: identity, capabilities, variables
-    Info { fmu: PathBuf },
+    Info {
+        fmu: PathBuf,
+        /// Also load the binary and ask it for its FMI version and platform
+        #[arg(long)]
+        check_binary: bool,
+    },
     /// Build uris_vehicle and uris_controller in release mode and write their .fmu archives
     Pack {
         /// Output directory (default: target/fmu)
@@ -368,16 +399,22 @@ fn run_config(a: RunArgs) -> uris::Result<RunConfig> {
 
 fn run(cfg: &RunConfig) -> uris::Result<()> {
     let result = uris::run_system(cfg)?;
-    print!("{}", result.summary_text());
+    say!("{}", result.summary_text());
     if let Some(dir) = &cfg.output {
-        println!("results in {}", dir.display());
+        sayln!("results in {}", dir.display());
     }
     Ok(())
 }
 
-fn info(path: &std::path::Path) -> uris::Result<()> {
-    let fmu = Fmu::open(path)?;
-    print!("{}", uris::info::describe(&fmu));
+fn info(path: &std::path::Path, check_binary: bool) -> uris::Result<()> {
+    let text = if check_binary {
+        let fmu = Fmu::open(path)?;
+        uris::info::describe(fmu.model_description(), Some(&fmu))
+    } else {
+        let (_dir, md) = Fmu::read_description(path)?;
+        uris::info::describe(&md, None)
+    };
+    say!("{text}");
     Ok(())
 }
 
@@ -388,11 +425,11 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
             cfg.validate()?;
             run(&cfg)
         }
-        Cmd::Info { fmu } => info(&fmu),
+        Cmd::Info { fmu, check_binary } => info(&fmu, check_binary),
         Cmd::Pack { out } => {
             let out = out.unwrap_or_else(uris::pack::default_out_dir);
             for p in uris::pack::pack(&out)? {
-                println!("wrote {}", p.display());
+                sayln!("wrote {}", p.display());
             }
             Ok(())
         }
@@ -411,7 +448,7 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
             let out = uris::pack::default_out_dir();
             if !no_pack {
                 for p in uris::pack::pack(&out)? {
-                    println!("wrote {}", p.display());
+                    sayln!("wrote {}", p.display());
                 }
             }
             let q_tables = output.join("q_tables.qtab");
@@ -446,7 +483,7 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
             };
             cfg.validate()?;
             run(&cfg)?;
-            println!("Q tables saved to {}", q_tables.display());
+            sayln!("Q tables saved to {}", q_tables.display());
             Ok(())
         }
         Cmd::Experiment(a) => experiment(a),
@@ -470,7 +507,7 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
                 hostile_pointers: !no_hostile_pointers,
             };
             let report = uris::fuzz::fuzz(&fmu, &options).map_err(uris::Error::Other)?;
-            print!("{}", report.text());
+            say!("{}", report.text());
             if report.findings.is_empty() {
                 Ok(())
             } else {
@@ -488,7 +525,7 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
             repeat,
         } => {
             let dir = fmu_dir.unwrap_or_else(uris::pack::default_out_dir);
-            print!("{}", uris::bench::run(&dir, steps, episodes, repeat)?);
+            say!("{}", uris::bench::run(&dir, steps, episodes, repeat)?);
             Ok(())
         }
     }
@@ -498,6 +535,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match main_inner(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             let line = e.to_string().replace('\n', " ");
             eprintln!("uris: error: {line}");

@@ -277,7 +277,7 @@ fn the_command_line_writes_the_golden_result() {
         .status()
         .unwrap();
     assert!(status.success());
-    let run = Table::read(&out.path().join("episode_0.csv"));
+    let run = Table::read(&out.path().join("episode_1.csv"));
     let golden = Table::read(&repo().join("tests/golden/dive_out.csv"));
     let times = run.column("time").unwrap();
     first_deviation(&golden, &times, |n| {

@@ -61,8 +61,16 @@ fn missing_binary() {
         )],
     );
     check_fails(
-        &["info", p(&f)],
+        &["info", "--check-binary", p(&f)],
         &["nobin.fmu", "missing binary binaries/linux64/demo.so"],
+    );
+    // Without --check-binary, `uris info` reads the description only.
+    let r = uris(&["info", p(&f)]);
+    let out = String::from_utf8_lossy(&r.stdout);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(
+        out.contains("binary not loaded; --check-binary loads it"),
+        "{out}"
     );
 }
 
@@ -74,7 +82,7 @@ fn model_identifier_must_be_a_file_name() {
         .replace("modelIdentifier=\"demo\"", "modelIdentifier=\"../../demo\"");
     write_zip(&f, &[Entry::File("modelDescription.xml", md.into_bytes())]);
     check_fails(
-        &["info", p(&f)],
+        &["info", "--check-binary", p(&f)],
         &[
             "escape.fmu",
             "modelIdentifier \"../../demo\" is not a plain file name",
@@ -94,7 +102,7 @@ fn binary_that_is_not_a_library() {
         ],
     );
     check_fails(
-        &["info", p(&f)],
+        &["info", "--check-binary", p(&f)],
         &["junk.fmu", "cannot load binaries/linux64/demo.so"],
     );
 }
@@ -114,7 +122,7 @@ fn missing_symbol() {
         ],
     );
     check_fails(
-        &["info", p(&f)],
+        &["info", "--check-binary", p(&f)],
         &[
             "nostep.fmu",
             "does not export the required function fmi2DoStep",
@@ -249,7 +257,7 @@ fn failing_calls(status: i32, needle: &str) -> String {
         ],
         &[needle],
     );
-    std::fs::read_to_string(out.join("fmi_calls_0.log")).unwrap()
+    std::fs::read_to_string(out.join("fmi_calls_1.log")).unwrap()
 }
 
 #[test]

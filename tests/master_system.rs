@@ -72,6 +72,14 @@ fn gauss_seidel_feeds_the_new_outputs_and_jacobi_the_old_ones() {
     assert!((z[3] - 101.2).abs() < 1e-12);
 
     let jac = uris::run_system(&config(&sys, Algorithm::Jacobi)).unwrap();
+    // Jacobi has no order, and every connection carries the outputs of the step before
+    assert!(jac.order.is_empty());
+    assert_eq!(jac.delayed_connections, ["a.y -> b.u"]);
+    assert!(
+        jac.summary_text().contains("(Jacobi)"),
+        "{}",
+        jac.summary_text()
+    );
     // Jacobi: u = a.y at the start of the step
     assert_eq!(column(&jac, 0, "b.z"), [100.0, 100.0, 100.5, 101.0]);
     assert_eq!(column(&jac, 0, "a.count"), [0.0, 1.0, 2.0, 3.0]);
@@ -118,6 +126,12 @@ fn episodes_run_in_parallel_with_distinct_seeds_and_write_results() {
     cfg.jobs = Some(3);
     cfg.seed = Some(41);
     cfg.output = Some(out.clone());
+    // What an earlier run with more episodes left is removed; other files stay.
+    std::fs::create_dir_all(&out).unwrap();
+    for stale in ["episode_9.csv", "fmi_calls_9.log", "summary.json"] {
+        std::fs::write(out.join(stale), "stale").unwrap();
+    }
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
     cfg.stop_time = Some(10.0);
     cfg.decimate = 4;
     cfg.variables = Some(vec!["a.seed_out".into(), "b.seed_out".into(), "b.z".into()]);
@@ -129,7 +143,7 @@ fn episodes_run_in_parallel_with_distinct_seeds_and_write_results() {
     let r = uris::run_system(&cfg).unwrap();
     assert_eq!(r.episodes.len(), 3);
     for (k, e) in r.episodes.iter().enumerate() {
-        assert_eq!(e.episode, k);
+        assert_eq!(e.episode, k + 1, "episodes are numbered from 1");
         assert_eq!(e.seed, Some(41 + k as i32));
         // every component with an Integer parameter `seed` gets base + episode
         assert!(
@@ -148,12 +162,17 @@ fn episodes_run_in_parallel_with_distinct_seeds_and_write_results() {
         assert_eq!(e.times, [0.0, 2.0, 4.0, 6.0, 8.0, 10.0]);
         // the command-line --param wins over the ssd's offset 100
         assert_eq!(e.series[2][5], 10.0 + 7.0);
-        let csv = std::fs::read_to_string(out.join(format!("episode_{k}.csv"))).unwrap();
+        let csv = std::fs::read_to_string(out.join(format!("episode_{}.csv", k + 1))).unwrap();
         let lines: Vec<&str> = csv.lines().collect();
         assert_eq!(lines[0], "time,a.seed_out,b.seed_out,b.z");
         assert_eq!(lines.len(), 1 + 6);
         assert_eq!(lines[6], format!("10,{s},{s},17", s = 41 + k));
     }
+    assert!(!out.join("episode_9.csv").exists() && !out.join("fmi_calls_9.log").exists());
+    assert_eq!(
+        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
+        "mine"
+    );
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["steps"], 20);
@@ -207,7 +226,7 @@ fn cli_run_prints_a_summary_and_logs_fmi_calls() {
         stderr.contains("warning: input a.u is not connected"),
         "{stderr}"
     );
-    let calls = std::fs::read_to_string(out.join("fmi_calls_0.log")).unwrap();
+    let calls = std::fs::read_to_string(out.join("fmi_calls_1.log")).unwrap();
     assert!(
         calls.contains(
             "[a] fmi2DoStep(currentCommunicationPoint=1.5, communicationStepSize=0.5) -> OK"
@@ -220,7 +239,7 @@ fn cli_run_prints_a_summary_and_logs_fmi_calls() {
     );
     assert!(calls.contains("[b] fmi2FreeInstance()"));
     assert!(calls.starts_with("[b] fmi2Instantiate(instanceName=\"b\", fmuType=fmi2CoSimulation, guid=\"{d3m0-0000-0001}\""), "{calls}");
-    let csv = std::fs::read_to_string(out.join("episode_0.csv")).unwrap();
+    let csv = std::fs::read_to_string(out.join("episode_1.csv")).unwrap();
     assert_eq!(
         csv.lines().next().unwrap(),
         "time,b.y,b.z,b.count,b.seed_out,b.odd,a.y,a.z,a.count,a.seed_out,a.odd"

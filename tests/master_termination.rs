@@ -39,11 +39,11 @@ fn an_fmu_that_terminates_ends_the_run_with_its_results() {
     assert!(r.status.success(), "{stdout}\n{stderr}");
     assert!(
         stdout
-            .contains("episode 0: ended by ender at t = 1.5 (fmi2Terminated) after 3 of 10 steps"),
+            .contains("episode 1: ended by ender at t = 1.5 (fmi2Terminated) after 3 of 10 steps"),
         "{stdout}"
     );
     // The rows up to the last complete communication point: t = 0, 0.5, 1, 1.5.
-    let csv = std::fs::read_to_string(out.join("episode_0.csv")).unwrap();
+    let csv = std::fs::read_to_string(out.join("episode_1.csv")).unwrap();
     let times: Vec<&str> = csv
         .lines()
         .skip(1)

@@ -46,8 +46,24 @@ pub fn checked_entry_path(name: &str) -> Result<PathBuf, String> {
     Ok(out)
 }
 
-/// Extracts `archive` into a new temporary directory (removed when the returned value drops).
+/// Most entries an archive may have.
+pub const MAX_ENTRIES: usize = 10_000;
+/// Most bytes an archive may unpack to, all entries together (a zip bomb of 1.4 MB unpacked to
+/// 1 GiB before this limit). The bytes actually written are counted, not the sizes the archive
+/// declares.
+pub const MAX_UNPACKED_BYTES: u64 = 512 << 20;
+
+/// Extracts `archive` into a new temporary directory (removed when the returned value drops),
+/// at most [`MAX_ENTRIES`] entries and [`MAX_UNPACKED_BYTES`] bytes.
 pub fn extract(archive: &Path) -> Result<TempDir, ImportError> {
+    extract_within(archive, MAX_ENTRIES, MAX_UNPACKED_BYTES)
+}
+
+fn extract_within(
+    archive: &Path,
+    max_entries: usize,
+    max_bytes: u64,
+) -> Result<TempDir, ImportError> {
     let file = fs::File::open(archive).map_err(|e| ImportError::Io {
         path: archive.to_owned(),
         source: e,
@@ -68,6 +84,13 @@ pub fn extract(archive: &Path) -> Result<TempDir, ImportError> {
         path: archive.to_owned(),
         reason,
     };
+    if zip.len() > max_entries {
+        return Err(bad(format!(
+            "{} entries, more than the {max_entries} an FMU may have",
+            zip.len()
+        )));
+    }
+    let mut budget = max_bytes;
     for i in 0..zip.len() {
         let mut entry = zip.by_index(i).map_err(|e| bad(e.to_string()))?;
         let name = entry.name().to_owned();
@@ -93,14 +116,55 @@ pub fn extract(archive: &Path) -> Result<TempDir, ImportError> {
             path: target.clone(),
             source: e,
         })?;
-        io::copy(&mut entry, &mut out).map_err(|e| bad(format!("entry {name:?}: {e}")))?;
+        let mut limited = io::Read::take(&mut entry, budget + 1);
+        let written =
+            io::copy(&mut limited, &mut out).map_err(|e| bad(format!("entry {name:?}: {e}")))?;
+        if written > budget {
+            return Err(bad(format!(
+                "unpacks to more than {max_bytes} bytes (at entry {name:?}): not an FMU this \
+                 master opens"
+            )));
+        }
+        budget -= written;
     }
     Ok(dir)
 }
 
 #[cfg(test)]
 mod tests {
-    use super::checked_entry_path;
+    use super::{checked_entry_path, extract_within};
+
+    /// A zip of `entries` files, each `size` zero bytes (they compress to almost nothing).
+    fn zip_of(dir: &std::path::Path, entries: usize, size: usize) -> std::path::PathBuf {
+        use std::io::Write;
+        let path = dir.join("x.zip");
+        let mut z = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
+        let opts = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Deflated);
+        let zeros = vec![0u8; size];
+        for i in 0..entries {
+            z.start_file(format!("resources/f{i}"), opts).unwrap();
+            z.write_all(&zeros).unwrap();
+        }
+        z.finish().unwrap();
+        path
+    }
+
+    #[test]
+    fn extraction_is_bounded_in_entries_and_in_bytes_written() {
+        let d = tempfile::tempdir().unwrap();
+        let small = zip_of(d.path(), 3, 1000);
+        assert!(extract_within(&small, 3, 3000).is_ok());
+        let e = extract_within(&small, 2, u64::MAX).unwrap_err().to_string();
+        assert!(e.contains("3 entries, more than the 2"), "{e}");
+        let e = extract_within(&small, 10, 2999).unwrap_err().to_string();
+        assert!(e.contains("unpacks to more than 2999 bytes"), "{e}");
+        // A bomb: 4 MiB of zeros compress to a few kB.
+        let bomb = zip_of(d.path(), 1, 4 << 20);
+        assert!(std::fs::metadata(&bomb).unwrap().len() < 64 << 10);
+        let e = extract_within(&bomb, 10, 1 << 20).unwrap_err().to_string();
+        assert!(e.contains("unpacks to more than"), "{e}");
+    }
 
     fn check(name: &str, ok: Option<&str>) {
         let got = checked_entry_path(name);

@@ -94,27 +94,43 @@ pub struct InstanceOptions {
 }
 
 impl Fmu {
-    /// Extracts the archive, parses `modelDescription.xml` and loads the Co-Simulation binary.
-    pub fn open(path: impl AsRef<Path>) -> Result<Self, ImportError> {
-        let path = path.as_ref().to_owned();
-        let dir = archive::extract(&path)?;
+    /// Extracts the archive and parses `modelDescription.xml`, without loading the binary (the
+    /// files are removed when the returned directory drops).
+    pub fn read_description(
+        path: impl AsRef<Path>,
+    ) -> Result<(TempDir, ModelDescription), ImportError> {
+        let path = path.as_ref();
+        let dir = archive::extract(path)?;
+        let md = Self::parse_description(path, &dir)?;
+        Ok((dir, md))
+    }
+
+    fn parse_description(path: &Path, dir: &TempDir) -> Result<ModelDescription, ImportError> {
         let md_path = dir.path().join("modelDescription.xml");
         if !md_path.is_file() {
-            return Err(ImportError::NoModelDescription { path });
+            return Err(ImportError::NoModelDescription {
+                path: path.to_owned(),
+            });
         }
         let text = std::fs::read(&md_path).map_err(|e| ImportError::Io {
             path: md_path.clone(),
             source: e,
         })?;
         let text = String::from_utf8(text).map_err(|_| ImportError::BadModelDescription {
-            path: path.clone(),
+            path: path.to_owned(),
             reason: "not UTF-8".into(),
         })?;
-        let md =
-            ModelDescription::parse(&text).map_err(|reason| ImportError::BadModelDescription {
-                path: path.clone(),
-                reason,
-            })?;
+        ModelDescription::parse(&text).map_err(|reason| ImportError::BadModelDescription {
+            path: path.to_owned(),
+            reason,
+        })
+    }
+
+    /// Extracts the archive, parses `modelDescription.xml` and loads the Co-Simulation binary.
+    pub fn open(path: impl AsRef<Path>) -> Result<Self, ImportError> {
+        let path = path.as_ref().to_owned();
+        let dir = archive::extract(&path)?;
+        let md = Self::parse_description(&path, &dir)?;
         let Some(cs) = md.co_simulation.as_ref() else {
             return Err(ImportError::NoCoSimulation { path });
         };

@@ -1,5 +1,5 @@
-//! Where neither the command line, the system nor the FMU give a step size or a stop time, the
-//! master chooses as fmpy does and says so in one line, instead of refusing to run.
+//! Small truths of the master: where nothing gives a step size or a stop time it chooses as
+//! fmpy does and says so; a closed stdout pipe is a quiet exit.
 
 mod master_support;
 
@@ -46,4 +46,22 @@ fn without_a_step_size_the_master_uses_fmpys_rule_and_says_so() {
         "{stderr}"
     );
     assert!(stderr.contains("0.002 s, fmpy's rule"), "{stderr}");
+}
+
+#[test]
+fn a_closed_stdout_pipe_is_a_quiet_exit() {
+    // `uris info … | head -0`: the reader is gone before anything is written.
+    let d = scratch("pipe");
+    let fmu = master_support::demo_fmu(d.path(), "demo");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_uris"))
+        .args(["info", fmu.to_str().unwrap()])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{:?}: {stderr}", out.status);
+    assert!(stderr.is_empty(), "{stderr}");
 }
