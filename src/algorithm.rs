@@ -187,7 +187,17 @@ pub struct RunConfig {
     pub order: Option<Vec<String>>,
     /// CSV of input signals, zero-order hold (see [`crate::input`]).
     pub input: Option<PathBuf>,
+    /// Run even when the run would write more than [`MAX_OUTPUT_BYTES`] or make more than
+    /// [`MAX_FMU_STEPS`] FMU steps (without it such a run is refused with the figures).
+    pub force: bool,
 }
+
+/// Above this estimate of the CSV bytes a run writes, it needs [`RunConfig::force`] (a step of
+/// 1e-6 s over 100,000 s once wrote 40 GB unasked).
+pub const MAX_OUTPUT_BYTES: f64 = 4e9;
+/// Above this many FMU steps (steps × components × episodes: days at a few µs each), a run needs
+/// [`RunConfig::force`].
+pub const MAX_FMU_STEPS: f64 = 1e11;
 
 impl Default for RunConfig {
     fn default() -> Self {
@@ -214,6 +224,7 @@ impl Default for RunConfig {
             progress_bar: None,
             order: None,
             input: None,
+            force: false,
         }
     }
 }
@@ -888,6 +899,44 @@ fn open_fmus(loaded: &LoadedSystem, fmu_dirs: &[PathBuf]) -> Result<Vec<Arc<Fmu>
     Ok(out)
 }
 
+/// Refuses (unless `cfg.force`) a run that would write more than [`MAX_OUTPUT_BYTES`] of CSV
+/// (about 16 bytes per value) or make more than [`MAX_FMU_STEPS`] FMU steps, naming the figures
+/// and what to change.
+fn check_size(
+    cfg: &RunConfig,
+    schedule: &Schedule,
+    components: usize,
+    columns: usize,
+) -> Result<()> {
+    if cfg.force {
+        return Ok(());
+    }
+    let episodes = cfg.episodes.max(1) as f64;
+    let steps = schedule.len() as f64;
+    let fmu_steps = steps * components as f64 * episodes;
+    if fmu_steps > MAX_FMU_STEPS {
+        return Err(Error::Config(format!(
+            "this run makes {fmu_steps:.2e} FMU steps ({steps:.0} steps x {components} components x \
+             {episodes} episodes), which takes days: use a longer --step or a shorter --stop-time, \
+             or --force"
+        )));
+    }
+    if cfg.output.is_some() {
+        let rows = (steps / cfg.decimate.max(1) as f64).ceil() + 1.0;
+        let bytes = rows * (columns as f64 + 1.0) * 16.0 * episodes;
+        if bytes > MAX_OUTPUT_BYTES {
+            return Err(Error::Config(format!(
+                "this run would write about {:.0} GB of CSV ({rows:.0} rows x {} columns x \
+                 {episodes} episodes): record fewer points (--decimate), fewer variables \
+                 (--variables), or give --force",
+                bytes / 1e9,
+                columns + 1
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Removes what an earlier run wrote into `dir` (`episode_<k>.csv`, `fmi_calls_<k>.log`,
 /// `summary.json`), so that a run with fewer episodes leaves no stale files beside its own.
 /// Nothing else in the directory is touched.
@@ -1252,6 +1301,7 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
         }
     }
 
+    check_size(cfg, &schedule, plan.components.len(), column_names.len())?;
     if let Some(dir) = &cfg.output {
         fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
         remove_earlier_results(dir)?;

@@ -117,6 +117,9 @@ struct RunArgs {
     /// Record every N-th communication point
     #[arg(long, default_value_t = 1)]
     decimate: u64,
+    /// Run even if the run would write more than 4 GB of CSV or make more than 1e11 FMU steps
+    #[arg(long)]
+    force: bool,
     /// Log every FMI call to <output>/fmi_calls_<episode>.log
     #[arg(long)]
     log_fmi_calls: bool,
@@ -380,6 +383,7 @@ fn run_config(a: RunArgs) -> uris::Result<RunConfig> {
         params,
         variables: a.variables,
         decimate: a.decimate,
+        force: a.force,
         output: Some(a.output),
         keep_series: false,
         log_fmi_calls: a.log_fmi_calls,

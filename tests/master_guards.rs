@@ -65,3 +65,45 @@ fn a_closed_stdout_pipe_is_a_quiet_exit() {
     assert!(out.status.success(), "{:?}: {stderr}", out.status);
     assert!(stderr.is_empty(), "{stderr}");
 }
+
+#[test]
+fn a_run_that_would_write_gigabytes_or_take_days_needs_force() {
+    let d = scratch("huge");
+    let fmu = master_support::demo_fmu(d.path(), "demo");
+    let out = d.path().join("out");
+    let f = fmu.to_str().unwrap();
+    let o = out.to_str().unwrap();
+    master_support::check_fails(
+        &[
+            "run",
+            f,
+            "--step",
+            "1e-6",
+            "--stop-time",
+            "100000",
+            "--verbosity",
+            "error",
+            "-o",
+            o,
+        ],
+        &["would write about", "GB of CSV", "--decimate", "--force"],
+    );
+    master_support::check_fails(
+        &[
+            "run",
+            f,
+            "--step",
+            "1e-9",
+            "--stop-time",
+            "1000",
+            "--decimate",
+            "1000000000",
+            "--verbosity",
+            "error",
+            "-o",
+            o,
+        ],
+        &["FMU steps", "takes days", "--force"],
+    );
+    assert!(!out.join("episode_1.csv").exists(), "nothing was started");
+}
