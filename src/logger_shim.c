@@ -1,21 +1,16 @@
 /*
  * The FMI 2.0 logger callback is variadic (printf-style), which stable Rust cannot define.
- * This shim formats the message with vsnprintf and hands the finished string to the Rust sink
- * stored at the start of the component environment.
- *
- * Contract with src/import/logger.rs: `componentEnvironment` points to a struct whose first
- * member is `uris_log_sink`; the sink is called with the environment pointer itself.
+ * This shim formats the message with vsnprintf and hands the finished string and the
+ * component environment, untouched, to `uris_log_sink` (src/import/logger.rs), which looks the
+ * environment up among the live ones before using it: an FMU that passes a bad pointer as its
+ * environment gets its message dropped, and the master does not crash.
  */
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 
-typedef void (*uris_log_sink)(void *env, const char *instance, int status, const char *category,
-                              const char *message);
-
-typedef struct {
-    uris_log_sink sink;
-} uris_log_env;
+void uris_log_sink(void *env, const char *instance, int status, const char *category,
+                   const char *message);
 
 void uris_fmi2_logger(void *env, const char *instance, int status, const char *category,
                       const char *format, ...) {
@@ -25,11 +20,8 @@ void uris_fmi2_logger(void *env, const char *instance, int status, const char *c
     va_list args;
     int needed;
 
-    if (env == NULL || ((uris_log_env *)env)->sink == NULL) {
-        return;
-    }
     if (format == NULL) {
-        ((uris_log_env *)env)->sink(env, instance, status, category, "(null message)");
+        uris_log_sink(env, instance, status, category, "(null message)");
         return;
     }
 
@@ -50,6 +42,6 @@ void uris_fmi2_logger(void *env, const char *instance, int status, const char *c
         /* else: keep the truncated message in `small` */
     }
 
-    ((uris_log_env *)env)->sink(env, instance, status, category, text);
+    uris_log_sink(env, instance, status, category, text);
     free(heap);
 }

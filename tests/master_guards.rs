@@ -107,3 +107,23 @@ fn a_run_that_would_write_gigabytes_or_take_days_needs_force() {
     );
     assert!(!out.join("episode_1.csv").exists(), "nothing was started");
 }
+
+#[test]
+fn a_bad_logger_environment_from_an_fmu_is_not_used() {
+    let d = scratch("env");
+    let fmu = master_support::demo_fmu(d.path(), "demo");
+    let r = uris(&[
+        "run",
+        fmu.to_str().unwrap(),
+        "--stop-time",
+        "1",
+        "--param",
+        "demo.seed=666",
+        "-o",
+        d.path().join("out").to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{:?}: {stderr}", r.status);
+    assert!(stderr.contains("with the right environment"), "{stderr}");
+    assert!(!stderr.contains("with a bad environment"), "{stderr}");
+}

@@ -34,30 +34,41 @@ extern "C" {
     );
 }
 
-type Sink = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
-
-/// The component environment handed to the FMU. `#[repr(C)]` with the sink first: the C shim
-/// reads it as `struct { sink; }`.
-#[repr(C)]
+/// The component environment handed to the FMU; its address is registered in [`LIVE`] while
+/// it lives, and the sink uses an environment only if it is registered.
 pub(crate) struct LogEnv {
-    sink: Sink,
     pub(crate) instance: String,
     pub(crate) verbosity: Verbosity,
     pub(crate) last_error: Mutex<Option<String>>,
 }
 
+/// Addresses of the live [`LogEnv`]s.
+static LIVE: Mutex<Vec<usize>> = Mutex::new(Vec::new());
+
 impl LogEnv {
     pub(crate) fn new(instance: &str, verbosity: Verbosity) -> Box<Self> {
-        Box::new(Self {
-            sink,
+        let env = Box::new(Self {
             instance: instance.to_owned(),
             verbosity,
             last_error: Mutex::new(None),
-        })
+        });
+        if let Ok(mut live) = LIVE.lock() {
+            live.push(std::ptr::from_ref::<Self>(&env) as usize);
+        }
+        env
     }
 
     pub(crate) fn take_last_error(&self) -> Option<String> {
         self.last_error.lock().ok().and_then(|mut g| g.take())
+    }
+}
+
+impl Drop for LogEnv {
+    fn drop(&mut self) {
+        let me = std::ptr::from_ref::<Self>(self) as usize;
+        if let Ok(mut live) = LIVE.lock() {
+            live.retain(|&p| p != me);
+        }
     }
 }
 
@@ -71,7 +82,9 @@ unsafe fn cstr<'a>(p: *const c_char) -> std::borrow::Cow<'a, str> {
     }
 }
 
-unsafe extern "C" fn sink(
+/// Called by the C shim with the finished message and the environment the FMU passed.
+#[no_mangle]
+pub(crate) unsafe extern "C" fn uris_log_sink(
     env: *mut c_void,
     instance: *const c_char,
     status: c_int,
@@ -81,6 +94,13 @@ unsafe extern "C" fn sink(
     // Never unwind into the FMU's C code.
     let _ = std::panic::catch_unwind(|| {
         if env.is_null() {
+            return;
+        }
+        // An environment this master did not hand out (or has freed) is never dereferenced.
+        // The lock is held while the message is handled, so the environment cannot be freed
+        // meanwhile.
+        let Ok(live) = LIVE.lock() else { return };
+        if !live.contains(&(env as usize)) {
             return;
         }
         let env = &*(env as *const LogEnv);

@@ -8,7 +8,9 @@
  *           4 terminate_after (parameter: after this many steps (0 = never) doStep returns
  *             fmi2Discard and fmi2GetBooleanStatus(fmi2Terminated) is true: the FMU ends the run)
  *   Boolean 0 odd (output, count is odd)
- * With seed = 4242, exitInitializationMode logs a warning longer than 3000 characters.
+ * With seed = 4242, exitInitializationMode logs a warning longer than 3000 characters; with
+ * seed = 666 it logs a message with a bad component environment pointer (the master must not
+ * use it) and then one with the right one.
  * Build with -DOMIT_DO_STEP to leave fmi2DoStep out (the "missing symbol" test).
  */
 #include <stdio.h>
@@ -103,6 +105,10 @@ EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
         memset(long_text, 'x', 3000);
         long_text[3000] = '\0';
         d->cb.logger(d->cb.componentEnvironment, d->name, fmi2Warning, "logAll", "long <%s> end %d", long_text, 42);
+    }
+    if (d->SEED == 666) {
+        d->cb.logger((fmi2ComponentEnvironment)16, d->name, fmi2Warning, "logAll", "with a bad environment");
+        d->cb.logger(d->cb.componentEnvironment, d->name, fmi2Warning, "logAll", "with the right environment");
     }
     d->SEED_OUT = d->SEED;
     d->Z = d->U + d->OFFSET;
