@@ -389,6 +389,12 @@ struct Sample {
     slots: Vec<(VarType, usize)>,
     /// Variable index -> slot.
     slot_of: HashMap<usize, usize>,
+    /// `component.variable` of each Real, for the non-finite warning.
+    real_names: Vec<String>,
+    /// Whether a non-finite value of each Real was reported (once per variable and episode).
+    reported: Vec<bool>,
+    /// Report non-finite Reals on stderr.
+    warn: bool,
 }
 
 impl Sample {
@@ -402,6 +408,9 @@ impl Sample {
             bools: Vec::new(),
             slots: Vec::new(),
             slot_of: HashMap::new(),
+            real_names: Vec::new(),
+            reported: Vec::new(),
+            warn: false,
         }
     }
 
@@ -447,7 +456,23 @@ impl Sample {
         inst.get_real(&self.real_vrs, &mut self.real)?;
         inst.get_integer(&self.int_vrs, &mut self.int)?;
         inst.get_boolean(&self.bool_vrs, &mut self.bools)?;
+        if self.warn && self.real.iter().any(|v| !v.is_finite()) {
+            self.report_non_finite(inst.time());
+        }
         Ok(())
+    }
+
+    #[cold]
+    fn report_non_finite(&mut self, t: f64) {
+        for (i, v) in self.real.iter().enumerate() {
+            if !v.is_finite() && !self.reported[i] {
+                self.reported[i] = true;
+                eprintln!(
+                    "warning: {} is {v} after the step from t = {t} (reported once per variable)",
+                    self.real_names[i]
+                );
+            }
+        }
     }
 }
 
@@ -533,11 +558,20 @@ impl Engine<'_> {
     fn samples(&self) -> Vec<Sample> {
         self.layout
             .iter()
-            .map(|vars| {
+            .enumerate()
+            .map(|(c, vars)| {
                 let mut s = Sample::new();
+                let comp = &self.plan.components[c];
                 for &(vi, vr, ty) in vars {
+                    let before = s.real.len();
                     s.watch(vi, vr, ty);
+                    if s.real.len() > before {
+                        let var = &comp.fmu.model_description().variables[vi].name;
+                        s.real_names.push(format!("{}.{var}", comp.name));
+                    }
                 }
+                s.reported = vec![false; s.real.len()];
+                s.warn = self.verbosity >= Verbosity::Warning;
                 s
             })
             .collect()

@@ -127,3 +127,37 @@ fn a_bad_logger_environment_from_an_fmu_is_not_used() {
     assert!(stderr.contains("with the right environment"), "{stderr}");
     assert!(!stderr.contains("with a bad environment"), "{stderr}");
 }
+
+#[test]
+fn non_finite_outputs_are_reported_once_per_variable() {
+    let d = scratch("nan");
+    let fmu = master_support::demo_fmu(d.path(), "demo");
+    // z = u + offset overflows to +inf from the first step on.
+    let input = d.path().join("in.csv");
+    std::fs::write(&input, "time,u\n0,1.7e308\n").unwrap();
+    let r = uris(&[
+        "run",
+        fmu.to_str().unwrap(),
+        "--stop-time",
+        "2",
+        "--step",
+        "0.5",
+        "--param",
+        "demo.offset=1.7e308",
+        "--input",
+        input.to_str().unwrap(),
+        "-o",
+        d.path().join("out").to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{stderr}");
+    let warnings: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.contains("demo.z is inf"))
+        .collect();
+    assert_eq!(warnings.len(), 1, "{stderr}");
+    assert!(
+        warnings[0].contains("reported once per variable"),
+        "{stderr}"
+    );
+}
