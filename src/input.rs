@@ -49,18 +49,24 @@ impl InputTable {
 
     /// Parses CSV text; `origin` names it in error messages.
     pub fn parse(text: &str, origin: &str) -> Result<Self, String> {
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .map(|(i, l)| (i + 1, l.trim_start_matches('\u{feff}').trim()))
-            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-        let (_, header) = lines
+        let text = text.trim_start_matches('\u{feff}');
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .trim(csv::Trim::All)
+            .comment(Some(b'#'))
+            .flexible(true)
+            .from_reader(text.as_bytes());
+        let mut records = reader.records().filter(|r| {
+            r.as_ref().map_or(true, |r| {
+                !(r.len() == 1 && r.get(0).is_some_and(str::is_empty))
+            })
+        });
+        let bad = |e: csv::Error| format!("{origin}: {e}");
+        let header = records
             .next()
-            .ok_or_else(|| format!("{origin}: empty input file (expected a header time,...)"))?;
-        let names: Vec<String> = header
-            .split(',')
-            .map(|c| c.trim().trim_matches('"').to_owned())
-            .collect();
+            .ok_or_else(|| format!("{origin}: empty input file (expected a header time,...)"))?
+            .map_err(bad)?;
+        let names: Vec<String> = header.iter().map(str::to_owned).collect();
         if names.first().map(String::as_str) != Some("time") {
             return Err(format!(
                 "{origin}: the first column must be `time`, found {:?}",
@@ -81,8 +87,10 @@ impl InputTable {
         }
         let mut times = Vec::new();
         let mut rows = Vec::new();
-        for (line_no, line) in lines {
-            let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        for record in records {
+            let record = record.map_err(bad)?;
+            let line_no = record.position().map_or(0, csv::Position::line);
+            let cells: Vec<&str> = record.iter().collect();
             if cells.len() != names.len() {
                 return Err(format!(
                     "{origin}:{line_no}: {} cells, the header has {}",
@@ -350,6 +358,19 @@ fn read_model_description(path: &Path) -> Result<ModelDescription> {
 #[cfg(test)]
 mod tests {
     use super::InputTable;
+
+    #[test]
+    fn structured_names_with_commas_round_trip_through_the_csv_writer() {
+        let names = vec!["a[1,2]".to_string(), "plain".to_string()];
+        let mut w = crate::record::CsvWriter::new(Vec::new(), &names).unwrap();
+        w.row(0.0, &[1.5, -2.0]).unwrap();
+        w.row(1.0, &[0.1, 3.0]).unwrap();
+        let text = String::from_utf8(w.finish().unwrap()).unwrap();
+        assert_eq!(text, "time,\"a[1,2]\",plain\n0,1.5,-2\n1,0.1,3\n");
+        let t = InputTable::parse(&text, "w.csv").unwrap();
+        assert_eq!(t.columns, names);
+        assert_eq!(t.rows, [vec![1.5, -2.0], vec![0.1, 3.0]]);
+    }
 
     fn table(text: &str) -> InputTable {
         InputTable::parse(text, "t.csv").unwrap()

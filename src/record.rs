@@ -26,44 +26,41 @@ pub fn push_f64(line: &mut String, v: f64) {
 
 /// Streaming CSV writer: a `time` column then one column per recorded variable.
 pub struct CsvWriter<W: Write> {
-    out: W,
-    line: String,
+    out: csv::Writer<W>,
     cell: String,
 }
 
 impl<W: Write> CsvWriter<W> {
-    pub fn new(mut out: W, columns: &[String]) -> std::io::Result<Self> {
-        let mut header = String::from("time");
-        for c in columns {
-            header.push(',');
-            header.push_str(c);
-        }
-        header.push('\n');
-        out.write_all(header.as_bytes())?;
+    /// Writes the header `time,<columns…>`; a name that needs it (FMI structured names such as
+    /// `a[1,2]` contain commas) is quoted.
+    pub fn new(out: W, columns: &[String]) -> std::io::Result<Self> {
+        let mut out = csv::WriterBuilder::new()
+            .buffer_capacity(1 << 16)
+            .from_writer(out);
+        out.write_record(std::iter::once("time").chain(columns.iter().map(String::as_str)))
+            .map_err(std::io::Error::other)?;
         Ok(Self {
             out,
-            line: String::with_capacity(64 * (columns.len() + 1)),
             cell: String::new(),
         })
     }
 
+    /// One row: the time and the values, each written so that it parses back bit-exactly.
     pub fn row(&mut self, time: f64, values: &[f64]) -> std::io::Result<()> {
-        self.line.clear();
-        for (i, &v) in std::iter::once(&time).chain(values).enumerate() {
-            if i > 0 {
-                self.line.push(',');
-            }
+        for &v in std::iter::once(&time).chain(values) {
             self.cell.clear();
             push_f64(&mut self.cell, v);
-            self.line.push_str(&self.cell);
+            self.out
+                .write_field(&self.cell)
+                .map_err(std::io::Error::other)?;
         }
-        self.line.push('\n');
-        self.out.write_all(self.line.as_bytes())
+        self.out
+            .write_record(None::<&[u8]>)
+            .map_err(std::io::Error::other)
     }
 
-    pub fn finish(mut self) -> std::io::Result<W> {
-        self.out.flush()?;
-        Ok(self.out)
+    pub fn finish(self) -> std::io::Result<W> {
+        self.out.into_inner().map_err(|e| e.into_error())
     }
 }
 
