@@ -1,8 +1,10 @@
-//! `dlopen` of an FMU binary and the table of its `fmi2*` functions.
+//! Loading an FMU binary (`libloading`, `RTLD_NOW | RTLD_LOCAL`) and the table of its `fmi2*`
+//! functions.
 
-use std::ffi::{CStr, CString};
-use std::os::raw::{c_char, c_int, c_void};
+use std::os::raw::{c_char, c_int};
 use std::path::Path;
+
+use libloading::os::unix::{Library as Dl, RTLD_LOCAL, RTLD_NOW};
 
 use fmi2::types::*;
 
@@ -27,16 +29,17 @@ macro_rules! fmi2_functions {
             /// Resolves every symbol; the first missing one is named in the error.
             ///
             /// # Safety
-            /// `handle` must be a live handle returned by `dlopen`.
-            unsafe fn resolve(handle: *mut c_void) -> Result<Self, LoadError> {
+            /// The symbols must have the FMI 2.0 signatures (the FMU's obligation); the
+            /// pointers are valid while `lib` is loaded.
+            unsafe fn resolve(lib: &Dl) -> Result<Self, LoadError> {
                 Ok(Self {
                     $( $field: {
                         let name = concat!($sym, "\0");
-                        let p = libc::dlsym(handle, name.as_ptr().cast::<c_char>());
-                        if p.is_null() {
-                            return Err(LoadError::MissingSymbol($sym));
+                        // SAFETY: as above.
+                        match unsafe { lib.get::<unsafe extern "C" fn($($arg),*) $(-> $ret)?>(name.as_bytes()) } {
+                            Ok(f) => *f,
+                            Err(_) => return Err(LoadError::MissingSymbol($sym)),
                         }
-                        std::mem::transmute::<*mut c_void, unsafe extern "C" fn($($arg),*) $(-> $ret)?>(p)
                     }, )*
                 })
             }
@@ -98,57 +101,31 @@ fmi2_functions! {
     get_nominals_of_continuous_states: "fmi2GetNominalsOfContinuousStates" => fn(fmi2Component, *mut fmi2Real, usize) -> c_int;
 }
 
-/// A loaded FMU binary; `dlclose`d on drop (after every instance, which hold an `Arc` to it).
+/// A loaded FMU binary; unloaded on drop (after every instance, which hold an `Arc` to it).
 pub struct Library {
-    handle: *mut c_void,
+    /// Declared first of nothing that needs it: the function tables are plain addresses into
+    /// it and are only used while `self` lives.
+    _lib: Dl,
     pub functions: Functions,
     /// The Model Exchange functions, when the binary exports them all.
     pub me_functions: Option<MeFunctions>,
 }
 
-// SAFETY: the handle is only used by `dlclose` on drop; the function pointers are plain code
-// addresses. Whether the FMU itself may be called from several threads is the FMU's contract
-// (FMI 2.0 requires independent instances to be usable concurrently unless
-// canBeInstantiatedOnlyOncePerProcess); each `Instance` is used by one thread at a time.
-unsafe impl Send for Library {}
-unsafe impl Sync for Library {}
-
 impl Library {
     pub fn open(path: &Path) -> Result<Self, LoadError> {
-        let c_path = CString::new(path.as_os_str().as_encoded_bytes())
-            .map_err(|_| LoadError::Open("path contains a NUL byte".into()))?;
-        // SAFETY: a valid NUL-terminated path; dlerror is read immediately after.
-        unsafe {
-            let handle = libc::dlopen(c_path.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL);
-            if handle.is_null() {
-                let err = libc::dlerror();
-                let msg = if err.is_null() {
-                    "dlopen failed".to_owned()
-                } else {
-                    CStr::from_ptr(err).to_string_lossy().into_owned()
-                };
-                return Err(LoadError::Open(msg));
-            }
-            match Functions::resolve(handle) {
-                Ok(functions) => Ok(Self {
-                    handle,
-                    functions,
-                    me_functions: MeFunctions::resolve(handle).ok(),
-                }),
-                Err(e) => {
-                    libc::dlclose(handle);
-                    Err(e)
-                }
-            }
-        }
+        // SAFETY: loading runs the library's initializers, which is what importing an FMU
+        // means; the path names the FMU's own binary.
+        let lib = unsafe { Dl::open(Some(path), RTLD_NOW | RTLD_LOCAL) }
+            .map_err(|e| LoadError::Open(e.to_string()))?;
+        // SAFETY: the symbols are the FMU's `fmi2*` functions; `lib` outlives the tables.
+        let functions = unsafe { Functions::resolve(&lib) }?;
+        // SAFETY: as above.
+        let me_functions = unsafe { MeFunctions::resolve(&lib) }.ok();
+        Ok(Self {
+            _lib: lib,
+            functions,
+            me_functions,
+        })
     }
 }
 
-impl Drop for Library {
-    fn drop(&mut self) {
-        // SAFETY: the handle came from dlopen and no instance is alive (they own an Arc).
-        unsafe {
-            libc::dlclose(self.handle);
-        }
-    }
-}
