@@ -120,6 +120,9 @@ struct RunArgs {
     /// Run even if the run would write more than 4 GB of CSV or make more than 1e11 FMU steps
     #[arg(long)]
     force: bool,
+    /// Python interpreter whose runtime hosts pythonfmu FMUs (default: python3 on PATH)
+    #[arg(long, value_name = "PYTHON")]
+    python: Option<PathBuf>,
     /// Log every FMI call to <output>/fmi_calls_<episode>.log
     #[arg(long)]
     log_fmi_calls: bool,
@@ -362,6 +365,9 @@ fn coordination(c: CoordinationArg) -> i32 {
 }
 
 fn run_config(a: RunArgs) -> uris::Result<RunConfig> {
+    if let Some(python) = &a.python {
+        uris::import::python::set_interpreter(python);
+    }
     let params = uris::experiment::preset::with_preset(a.preset.as_deref(), &a.params)
         .map_err(uris::Error::Config)?;
     Ok(RunConfig {

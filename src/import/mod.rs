@@ -5,6 +5,7 @@ pub mod archive;
 mod library;
 pub mod logger;
 pub mod model_description;
+pub mod python;
 pub mod uri;
 
 use std::ffi::{CStr, CString};
@@ -147,15 +148,29 @@ impl Fmu {
         if !so.is_file() {
             return Err(ImportError::MissingBinary { path, binary });
         }
-        let lib = Library::open(&so).map_err(|e| match e {
+        // pythonfmu binaries need the Python runtime in the process: load it first when the
+        // FMU says who made it, or when the loader says so.
+        let mut python_error = None;
+        if python::made_by_pythonfmu(&md.generation_tool) {
+            python_error = python::ensure_loaded().err();
+        }
+        let mut loaded = Library::open(&so);
+        if let Err(LoadError::Open(reason)) = &loaded {
+            if python::wants_python(reason) && python_error.is_none() {
+                match python::ensure_loaded() {
+                    Ok(_) => loaded = Library::open(&so),
+                    Err(e) => python_error = Some(e),
+                }
+            }
+        }
+        let lib = loaded.map_err(|e| match e {
             LoadError::Open(mut reason) => {
-                if reason.contains("undefined symbol: Py")
-                    || reason.contains("undefined symbol: _Py")
-                {
-                    reason.push_str(
-                        " (the binary expects the Python runtime in the host process, \
-                         as pythonfmu's do: set LD_PRELOAD to the path of libpython3.x.so)",
-                    );
+                if python::wants_python(&reason) {
+                    reason.push_str(&format!(
+                        " (the binary needs the Python runtime, as pythonfmu's do; loading it \
+                         failed: {})",
+                        python_error.as_deref().unwrap_or("no interpreter found")
+                    ));
                 }
                 ImportError::Load {
                     path: path.clone(),

@@ -16,6 +16,10 @@ any error that a wrong data flow causes (those are of order 1e-2 here).
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 from fmpy import simulate_fmu
@@ -136,3 +140,31 @@ def test_read_ssd_round_trips_the_system(pythonfmu_pair, tmp_path):
     assert {k: c.fmu.resolve() for k, c in back.components.items()} == {
         k: c.fmu.resolve() for k, c in s.components.items()
     }
+
+
+def _uris_env(**extra: str) -> dict[str, str]:
+    """The environment of a user who runs `uris` from this venv: its python3 first on PATH,
+    no LD_PRELOAD, no PYTHONPATH."""
+    env = {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", "PYTHONPATH")}
+    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
+    env.update(extra)
+    return env
+
+
+def test_uris_runs_pythonfmu_fmus_without_ld_preload(pythonfmu_pair, uris_bin, tmp_path):
+    h, n = 0.5, 20
+    ssd = systems.write_ssd(system(pythonfmu_pair), tmp_path / "ssp")
+    out = tmp_path / "out"
+    args = [str(uris_bin), "run", str(ssd), "--algorithm", "jacobi", "--step", str(h),
+            "--stop-time", str(h * n), "--variables", "source.y,lag.y", "-o", str(out)]
+    r = subprocess.run(args, capture_output=True, text=True, env=_uris_env())
+    assert r.returncode == 0, r.stderr
+    rows = np.loadtxt(out / "episode_1.csv", delimiter=",", skiprows=1)
+    np.testing.assert_array_equal(rows, closed_form(h, n, gauss_seidel=False))
+    # With --python naming an interpreter that does not exist, the error says what failed.
+    r = subprocess.run(args + ["--python", str(tmp_path / "no-python")], capture_output=True,
+                       text=True, env=_uris_env())
+    assert r.returncode == 1
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("uris: error: "), r.stderr
+    assert "no-python" in lines[0] and "Python runtime" in lines[0], r.stderr

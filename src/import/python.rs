@@ -1,0 +1,115 @@
+//! The Python runtime for FMUs built with `pythonfmu`.
+//!
+//! Their binaries embed CPython but do not link `libpython`: they expect the host process to
+//! provide its symbols (fmpy runs inside Python; a C++ or Rust master does not). Before loading
+//! such a binary the master loads the `libpython` of an interpreter — `python3` on `PATH`, or
+//! the one [`set_interpreter`] names (`uris run --python`) — with global symbols, and puts that
+//! interpreter's `sys.path` on `PYTHONPATH`, so that the embedded interpreter finds the same
+//! packages (`pythonfmu` itself among them) as the interpreter does, a virtual environment's
+//! included. It is done once per process; the library stays loaded (CPython cannot be unloaded).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::{Mutex, OnceLock};
+
+use libloading::os::unix::{Library as Dl, RTLD_GLOBAL, RTLD_NOW};
+
+static INTERPRETER: Mutex<Option<PathBuf>> = Mutex::new(None);
+static LOADED: OnceLock<Result<String, String>> = OnceLock::new();
+
+/// Use `python` instead of `python3` on `PATH` (before the first Python FMU is loaded).
+pub fn set_interpreter(python: &Path) {
+    if let Ok(mut g) = INTERPRETER.lock() {
+        *g = Some(python.to_owned());
+    }
+}
+
+/// Whether a modelDescription's `generationTool` says pythonfmu made the FMU.
+#[must_use]
+pub fn made_by_pythonfmu(generation_tool: &str) -> bool {
+    generation_tool.to_ascii_lowercase().contains("pythonfmu")
+}
+
+/// Whether a loader message says the binary wants the Python runtime.
+#[must_use]
+pub fn wants_python(load_error: &str) -> bool {
+    load_error.contains("undefined symbol: Py") || load_error.contains("undefined symbol: _Py")
+}
+
+const QUERY: &str = "import json, sys, sysconfig; print(json.dumps({\
+    'libdir': sysconfig.get_config_var('LIBDIR'), \
+    'names': [sysconfig.get_config_var(k) for k in ('INSTSONAME', 'LDLIBRARY')], \
+    'path': [p for p in sys.path if p], \
+    'version': sys.version.split()[0]}))";
+
+/// Loads the Python runtime once; `Ok(description)` or why it could not be loaded.
+pub fn ensure_loaded() -> Result<String, String> {
+    LOADED.get_or_init(load).clone()
+}
+
+fn load() -> Result<String, String> {
+    let python = INTERPRETER
+        .lock()
+        .ok()
+        .and_then(|g| g.clone())
+        .unwrap_or_else(|| PathBuf::from("python3"));
+    let out = Command::new(&python)
+        .args(["-c", QUERY])
+        .output()
+        .map_err(|e| format!("cannot run {}: {e} (give --python)", python.display()))?;
+    if !out.status.success() {
+        return Err(format!(
+            "{} failed: {}",
+            python.display(),
+            String::from_utf8_lossy(&out.stderr).trim()
+        ));
+    }
+    let info: serde_json::Value = serde_json::from_slice(&out.stdout)
+        .map_err(|e| format!("{} printed no runtime description: {e}", python.display()))?;
+    let libdir = PathBuf::from(info["libdir"].as_str().unwrap_or_default());
+    let names: Vec<&str> = info["names"]
+        .as_array()
+        .map(|a| a.iter().filter_map(serde_json::Value::as_str).collect())
+        .unwrap_or_default();
+    let lib = names
+        .iter()
+        .map(|n| libdir.join(n))
+        .find(|p| p.is_file() && p.extension().is_some_and(|e| e != "a"))
+        .ok_or_else(|| {
+            format!(
+                "{} has no shared libpython in {} (a Python built without --enable-shared cannot \
+                 host a pythonfmu FMU)",
+                python.display(),
+                libdir.display()
+            )
+        })?;
+    let paths: Vec<String> = info["path"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(serde_json::Value::as_str)
+                .filter(|p| Path::new(p).exists())
+                .map(str::to_owned)
+                .collect()
+        })
+        .unwrap_or_default();
+    // SAFETY: loading the interpreter's own shared library runs its initializers only.
+    let dl = unsafe { Dl::open(Some(&lib), RTLD_NOW | RTLD_GLOBAL) }
+        .map_err(|e| format!("cannot load {}: {e}", lib.display()))?;
+    // CPython cannot be unloaded: keep it for the life of the process.
+    std::mem::forget(dl);
+    let mut joined: Vec<String> = std::env::var("PYTHONPATH")
+        .ok()
+        .filter(|s| !s.is_empty())
+        .into_iter()
+        .collect();
+    joined.extend(paths);
+    // Read by the embedded interpreter when the FMU initializes it. Set before any FMU of the
+    // run is loaded or stepped (FMUs are opened before the episode threads start).
+    std::env::set_var("PYTHONPATH", joined.join(":"));
+    Ok(format!(
+        "Python {} ({})",
+        info["version"].as_str().unwrap_or("?"),
+        lib.display()
+    ))
+}
