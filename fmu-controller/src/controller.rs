@@ -83,6 +83,10 @@ pub struct Config {
     /// Target recovery's normalized surge set-point after a whole turn without a sighting, in
     /// [0, 1] (see [`crate::recovery`]).
     pub recovery_u: f64,
+    /// Target recovery's search: false (the default) counts iterations for a whole turn and
+    /// then advances on alternating circles; true measures the sweep by the applied yaw-rate
+    /// set-points and then heads for the last sighting ([`crate::recovery::Directed`]).
+    pub recovery_directed: bool,
     /// The safety reflex above obstacle avoidance ([`crate::guard`]); off by default.
     pub guard: Guard,
 }
@@ -110,6 +114,7 @@ impl Default for Config {
             recovery_w_distance: 0.4,
             recovery_r_angle: 0.5,
             recovery_u: 0.5,
+            recovery_directed: false,
             guard: Guard::default(),
         }
     }
@@ -377,16 +382,20 @@ impl Controller {
                 pending: None,
             }
         });
+        let mut recovery = Recovery::new(
+            config.recovery_r,
+            config.recovery_w,
+            config.recovery_w_distance,
+            Recovery::turn_iterations(config.recovery_r, config.recovery_r_angle),
+            config.recovery_u,
+        );
+        if config.recovery_directed {
+            recovery = recovery.with_directed_search(config.recovery_r_angle);
+        }
         let mut c = Self {
             config,
             learners,
-            recovery: Recovery::new(
-                config.recovery_r,
-                config.recovery_w,
-                config.recovery_w_distance,
-                Recovery::turn_iterations(config.recovery_r, config.recovery_r_angle),
-                config.recovery_u,
-            ),
+            recovery,
             rng: rng::seeded(config.seed),
             outputs: Outputs::default(),
             iteration: 0,
@@ -481,7 +490,9 @@ impl Controller {
             next[i] = (obs.state, a);
         }
 
-        self.recovery.observe(s);
+        // The yaw-rate set-point of the iteration that just ended (the directed search
+        // integrates it).
+        self.recovery.observe_applied(s, self.outputs.r);
         let tf = activation[TF_H];
         let recovery_activation = 1.0 - tf;
         let rec_h = self.recovery.horizontal();

@@ -416,7 +416,7 @@ pub static REAL_PARAMS: [RealParam; 55] = flatten(&[
 ]);
 
 /// Every Integer parameter of the controller but `seed` (the face keeps the FMI value).
-pub static INT_PARAMS: [IntParam; 3] = [
+pub static INT_PARAMS: [IntParam; 4] = [
     IntParam {
         name: "coordination",
         min: 0,
@@ -451,6 +451,21 @@ pub static INT_PARAMS: [IntParam; 3] = [
         set: |c, v| {
             c.epsilon_iterations =
                 u64::try_from(v).map_err(|_| format!("epsilon_iterations must be ≥ 0, not {v}"))?;
+            Ok(())
+        },
+    },
+    IntParam {
+        name: "recovery_search",
+        min: 0,
+        max: 1,
+        description: "Target recovery's search: 0 a whole turn counted in iterations, then advance on circles of alternating direction; 1 spin until the applied yaw-rate set-points have covered a whole turn (changing direction when obstacle avoidance turns the other way), then head for the bearing of the last sighting for a whole turn's iterations, and sweep again",
+        get: |c| i32::from(c.recovery_directed),
+        set: |c, v| {
+            c.recovery_directed = match v {
+                0 => false,
+                1 => true,
+                _ => return Err(format!("recovery_search must be 0 or 1, not {v}")),
+            };
             Ok(())
         },
     },

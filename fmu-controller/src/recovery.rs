@@ -30,6 +30,46 @@
 use crate::codec::{Dec, Enc};
 use crate::sensors::Sensors;
 
+/// The directed search (`recovery_search` = 1): the sweep is measured by the yaw-rate set-point
+/// the vehicle was actually given, and the search heads for where the target was last seen.
+///
+/// The controller has no compass, but it knows the yaw-rate set-point it output in every
+/// iteration, and the vehicle turns `r · r_angle` rad in an iteration at set-point r. Summed
+/// since the loss this is the heading change `turned`, and the bearing of the last sighting
+/// from the current heading is `bearing − turned`.
+///
+/// 1. **Sweep.** Spin towards the side where the target was last seen until the heading has
+///    covered a whole turn (the span of `turned` over the sweep reaches 2π plus one iteration
+///    of spin, for the lag of the yaw rate), however many iterations that takes. When the yaw
+///    set-point the vehicle was given turned the other way (obstacle avoidance, above recovery in
+///    the hierarchy, turned it away from an obstacle), the spin changes direction, so that the two
+///    no longer cancel each other out. After `2 · turn` iterations the sweep ends anyway.
+/// 2. **Go.** Turn towards the bearing of the last sighting and advance towards it while facing
+///    it within ±45°, for `turn` iterations; then sweep again from there.
+///
+/// With the count-based search (`recovery_search` = 0) a spin cancelled by obstacle avoidance
+/// counted as a turn, the search phase reversed its spin before the heading had covered a whole
+/// turn, and its circles drifted in no particular direction, into the walls and corners, while the
+/// target was further away than the camera's 20 m range.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Directed {
+    /// Yaw angle (rad) the vehicle turns in one iteration at yaw-rate set-point 1.
+    pub r_angle: f64,
+    /// Body bearing (rad) of the target at its last sighting.
+    pub bearing: f64,
+    /// Heading change (rad) since the last sighting, from the applied yaw-rate set-points.
+    pub turned: f64,
+    /// The span of `turned` over the current sweep.
+    pub sweep_lo: f64,
+    pub sweep_hi: f64,
+    /// Direction of the spin (±1).
+    pub spin: f64,
+    /// Whether the search is going towards the last sighting (else sweeping).
+    pub going: bool,
+    /// Iterations in the current phase.
+    pub phase_for: u64,
+}
+
 /// The recovery behavior and its memory of where the target was last seen.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Recovery {
@@ -54,6 +94,8 @@ pub struct Recovery {
     pub heaving: bool,
     /// Iterations since the target was last seen (0 while it is visible).
     pub lost_for: u64,
+    /// The directed search, when on.
+    pub directed: Option<Directed>,
 }
 
 impl Recovery {
@@ -70,7 +112,20 @@ impl Recovery {
             heave_left: 0,
             heaving: false,
             lost_for: 0,
+            directed: None,
         }
+    }
+
+    /// The same behavior with the directed search ([`Directed`]); `r_angle` is the yaw angle
+    /// (rad) of one iteration at yaw-rate set-point 1.
+    #[must_use]
+    pub fn with_directed_search(mut self, r_angle: f64) -> Self {
+        self.directed = Some(Directed {
+            r_angle,
+            spin: self.last_side,
+            ..Directed::default()
+        });
+        self
     }
 
     /// Iterations of one whole turn at the normalized yaw rate `yaw_rate` when the vehicle turns
@@ -100,6 +155,48 @@ impl Recovery {
     /// Once per iteration, before the responses are read: remember where the target is while
     /// it is visible; while it is not, count down the heave.
     pub fn observe(&mut self, s: &Sensors) {
+        self.observe_applied(s, 0.0);
+    }
+
+    /// [`Recovery::observe`], told the yaw-rate set-point `applied_r` the vehicle was given over
+    /// the iteration that just ended (the directed search integrates it; the count-based one
+    /// does not use it).
+    pub fn observe_applied(&mut self, s: &Sensors, applied_r: f64) {
+        if let Some(d) = &mut self.directed {
+            if s.target_visible {
+                let [x, y, _] = s.target;
+                *d = Directed {
+                    r_angle: d.r_angle,
+                    bearing: y.atan2(x),
+                    spin: if y != 0.0 { y.signum() } else { d.spin },
+                    ..Directed::default()
+                };
+            } else {
+                // The set-point of the iteration that just ended turned the vehicle after the
+                // last sample, also when that was the last sighting.
+                let was_lost = self.lost_for > 0;
+                d.turned += applied_r * d.r_angle;
+                d.sweep_lo = d.sweep_lo.min(d.turned);
+                d.sweep_hi = d.sweep_hi.max(d.turned);
+                d.phase_for += 1;
+                if d.going {
+                    if d.phase_for >= self.turn {
+                        d.going = false;
+                        d.phase_for = 0;
+                        (d.sweep_lo, d.sweep_hi) = (d.turned, d.turned);
+                    }
+                } else {
+                    if was_lost && applied_r * d.spin < 0.0 {
+                        d.spin = -d.spin;
+                    }
+                    let whole = std::f64::consts::TAU + self.yaw_rate * d.r_angle;
+                    if d.sweep_hi - d.sweep_lo >= whole || d.phase_for >= 2 * self.turn {
+                        d.going = true;
+                        d.phase_for = 0;
+                    }
+                }
+            }
+        }
         if s.target_visible {
             let [_, y, z] = s.target;
             if y != 0.0 {
@@ -127,6 +224,25 @@ impl Recovery {
     /// Horizontal response `(u, r)`.
     #[must_use]
     pub fn horizontal(&self) -> [f64; 2] {
+        if let Some(d) = &self.directed {
+            if !d.going {
+                return [0.0, self.yaw_rate * d.spin];
+            }
+            // The bearing of the last sighting from the current heading, in (−π, π].
+            let b = (d.bearing - d.turned + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                - std::f64::consts::PI;
+            let r = if d.r_angle > 0.0 {
+                (b / d.r_angle).clamp(-self.yaw_rate, self.yaw_rate)
+            } else {
+                0.0
+            };
+            let u = if b.abs() < std::f64::consts::FRAC_PI_4 {
+                self.advance
+            } else {
+                0.0
+            };
+            return [u, r];
+        }
         if !self.searching() {
             return [0.0, self.yaw_rate * self.last_side];
         }
@@ -157,6 +273,13 @@ impl Recovery {
         e.u64(self.heave_left);
         e.bool(self.heaving);
         e.u64(self.lost_for);
+        if let Some(d) = &self.directed {
+            for v in [d.bearing, d.turned, d.sweep_lo, d.sweep_hi, d.spin] {
+                e.f64(v);
+            }
+            e.bool(d.going);
+            e.u64(d.phase_for);
+        }
     }
 
     /// Restore the memory written by [`Recovery::encode`].
@@ -166,6 +289,15 @@ impl Recovery {
         self.heave_left = d.u64()?;
         self.heaving = d.bool()?;
         self.lost_for = d.u64()?;
+        if let Some(g) = &mut self.directed {
+            g.bearing = d.f64()?;
+            g.turned = d.f64()?;
+            g.sweep_lo = d.f64()?;
+            g.sweep_hi = d.f64()?;
+            g.spin = d.f64()?;
+            g.going = d.bool()?;
+            g.phase_for = d.u64()?;
+        }
         Ok(())
     }
 }
@@ -272,6 +404,56 @@ mod tests {
         let mut e = Enc::default();
         rec.encode(&mut e);
         let mut back = Recovery::new(1.0, 0.5, 0.4, 0, 0.5);
+        back.decode_into(&mut Dec::new(&e.bytes)).unwrap();
+        assert_eq!(back, rec);
+    }
+
+    #[test]
+    fn directed_search_sweeps_a_whole_turn_then_heads_for_the_last_sighting() {
+        let turn = Recovery::turn_iterations(1.0, 0.5);
+        let mut rec = Recovery::new(1.0, 0.5, 0.4, turn, 0.5).with_directed_search(0.5);
+        // Last seen 45° to starboard.
+        rec.observe_applied(&seen(5.0, 0.0), 0.0);
+        let lost = Sensors::default();
+        // The spin goes on, to starboard, until the applied set-points have covered 2π plus one
+        // iteration (0.5 rad): 14 iterations at set-point 1 after the one that ended the
+        // sighting (its set-point, 0 here, counts too).
+        let mut applied = 0.0;
+        let mut spins = 0;
+        loop {
+            rec.observe_applied(&lost, applied);
+            let [u, r] = rec.horizontal();
+            if u != 0.0 || r != 1.0 {
+                break;
+            }
+            spins += 1;
+            applied = r;
+            assert!(spins < 100);
+        }
+        assert_eq!(spins, 14);
+        // Then it turns towards the bearing of the last sighting, 45° − 14 · 0.5 rad from the
+        // current heading (wrapped), and advances while facing it within ±45°.
+        let d = rec.directed.unwrap();
+        assert!(d.going);
+        let b = 45f64.to_radians() - 7.0 + std::f64::consts::TAU;
+        let [u, r] = rec.horizontal();
+        assert!((r - b / 0.5).abs() < 1e-12, "{r} {b}");
+        assert_eq!(u, 0.5);
+        // After `turn` iterations of going it sweeps again.
+        for _ in 0..turn {
+            rec.observe_applied(&lost, 0.0);
+        }
+        assert!(!rec.directed.unwrap().going);
+        // A spin that the applied yaw rate opposes changes direction.
+        assert_eq!(rec.horizontal(), [0.0, 1.0]);
+        rec.observe_applied(&lost, -1.0);
+        assert_eq!(rec.horizontal(), [0.0, -1.0]);
+        // A sighting resets the search; the memory round-trips through the state bytes.
+        rec.observe_applied(&seen(-2.0, 0.0), 0.0);
+        assert_eq!(rec.horizontal(), [0.0, -1.0]);
+        let mut e = Enc::default();
+        rec.encode(&mut e);
+        let mut back = Recovery::new(1.0, 0.5, 0.4, turn, 0.5).with_directed_search(0.5);
         back.decode_into(&mut Dec::new(&e.bytes)).unwrap();
         assert_eq!(back, rec);
     }
