@@ -78,6 +78,9 @@ const GUARD: &[Change] = &[
     ch("guard_down_range", 3.0),
 ];
 
+/// Target recovery's directed search ([`crate::recovery::Directed`]).
+const RECOVERY_SEARCH: &[Change] = &[ch("recovery_search", 1.0)];
+
 pub const MISSION: Preset = Preset {
     name: "mission",
     description: "the configuration that carries out the mission, found by measurement",
@@ -96,6 +99,11 @@ pub const MISSION: Preset = Preset {
             label: "safety reflex",
             reason: "the learned OA, greedy on Q tables that start at 0, still tries untried actions next to obstacles late in an episode (full ahead with an obstacle 0.7 m dead ahead, a turn towards a wall 0.2 m abeam), and target following backs and dives into what the sonars do not see (the top edge of the block lies between the horizontal beams and the down beam); the reflex overrides them only where a collision is imminent, and keeps the vehicle 3 m above what the down sonar sees",
             changes: GUARD,
+        },
+        Step {
+            label: "directed recovery search",
+            reason: "most of the time out of view in the episodes below 90 % was spent in recoveries of more than 10 iterations with the target outside the field of view: the count-based search took a spin cancelled by obstacle avoidance for a whole turn and then advanced on circles that drifted into walls and corners while the target was beyond the camera's 20 m range or behind a pillar; the directed search measures the turn by the applied yaw-rate set-points, changes the spin's direction when obstacle avoidance turns the other way, and then heads for the bearing of the last sighting",
+            changes: RECOVERY_SEARCH,
         },
     ],
 };
@@ -151,14 +159,13 @@ mod tests {
         names.dedup();
         assert_eq!(names.len(), n, "a parameter changed twice");
         for ch in MISSION.changes() {
-            let p = params::real(ch.name).expect("a Real parameter");
-            assert_eq!((p.get)(&c), ch.value, "{}", ch.name);
-            assert_ne!(
-                (p.get)(&Config::default()),
-                ch.value,
-                "{} is no change",
-                ch.name
-            );
+            let get = |c: &Config| match (params::real(ch.name), params::int(ch.name)) {
+                (Some(p), _) => (p.get)(c),
+                (None, Some(p)) => f64::from((p.get)(c)),
+                (None, None) => panic!("{} is no parameter", ch.name),
+            };
+            assert_eq!(get(&c), ch.value, "{}", ch.name);
+            assert_ne!(get(&Config::default()), ch.value, "{} is no change", ch.name);
         }
         // The values the closing note and the ablation describe.
         assert_eq!(c.defs[0].critic.steps(), &[(2.0, 0.0), (1.25, -1.0)]);
@@ -167,6 +174,7 @@ mod tests {
             (c.guard.range, c.guard.side_range, c.guard.down_range),
             (1.2, 0.6, 3.0)
         );
+        assert!(c.recovery_directed);
         assert_eq!(c.epsilon, 0.0);
     }
 
