@@ -143,7 +143,7 @@ fn episode(a: &Args, seed: i32) -> Result<Figures, String> {
         if k >= start {
             if sensors.target_visible {
                 if a.gap_trace.is_some_and(|n| gap > n) && f.log.len() < 2000 {
-                    f.log.extend(gap_log.drain(..));
+                    f.log.append(&mut gap_log);
                     f.log.push(format!("  -- gap of {gap}"));
                 }
                 gap_log.clear();
