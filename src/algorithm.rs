@@ -187,6 +187,12 @@ pub struct RunConfig {
     pub order: Option<Vec<String>>,
     /// CSV of input signals, zero-order hold (see [`crate::input`]).
     pub input: Option<PathBuf>,
+    /// Run every FMU instance in a worker process of its own (see [`crate::import::remote`]):
+    /// a crash, `exit()` or hang of an FMU fails that episode only.
+    pub isolate: bool,
+    /// With `isolate`: a call not answered within this many seconds is a hang (the worker is
+    /// killed); `None` waits forever.
+    pub fmu_timeout: Option<f64>,
     /// Run even when the run would write more than [`MAX_OUTPUT_BYTES`] or make more than
     /// [`MAX_FMU_STEPS`] FMU steps (without it such a run is refused with the figures).
     pub force: bool,
@@ -224,6 +230,8 @@ impl Default for RunConfig {
             progress_bar: None,
             order: None,
             input: None,
+            isolate: false,
+            fmu_timeout: None,
             force: false,
         }
     }
@@ -245,6 +253,7 @@ impl RunConfig {
         for (name, v) in [
             ("--start-time", self.start_time),
             ("--stop-time", self.stop_time),
+            ("--fmu-timeout", self.fmu_timeout),
             ("--step", self.step),
         ] {
             if let Some(v) = v {
@@ -256,6 +265,11 @@ impl RunConfig {
         if let Some(h) = self.step {
             if h <= 0.0 {
                 return bad(format!("--step {h} must be positive"));
+            }
+        }
+        if let Some(t) = self.fmu_timeout {
+            if t <= 0.0 {
+                return bad(format!("--fmu-timeout {t} must be positive"));
             }
         }
         if let Some(c) = self.coordination {
@@ -338,6 +352,15 @@ pub struct RunResult {
     pub episodes: Vec<EpisodeResult>,
     /// Means over the episodes (when there are at least two).
     pub mean: Option<MeanSummary>,
+    /// Episodes that failed (the others' results are kept).
+    pub failed: Vec<FailedEpisode>,
+}
+
+/// An episode that ended with an error.
+#[derive(Clone, Debug, Serialize)]
+pub struct FailedEpisode {
+    pub episode: usize,
+    pub error: String,
 }
 
 impl RunResult {
@@ -914,7 +937,11 @@ fn set_value(inst: &mut Instance, vr: u32, value: &Value) -> Result<Status, FmiE
 }
 
 /// Opens each distinct FMU of the system once (components naming the same file share it).
-fn open_fmus(loaded: &LoadedSystem, fmu_dirs: &[PathBuf]) -> Result<Vec<Arc<Fmu>>> {
+fn open_fmus(
+    loaded: &LoadedSystem,
+    fmu_dirs: &[PathBuf],
+    cfg: &RunConfig,
+) -> Result<Vec<Arc<Fmu>>> {
     let mut by_path: HashMap<PathBuf, Arc<Fmu>> = HashMap::new();
     let mut out = Vec::new();
     for comp in &loaded.description.components {
@@ -923,7 +950,12 @@ fn open_fmus(loaded: &LoadedSystem, fmu_dirs: &[PathBuf]) -> Result<Vec<Arc<Fmu>
         let fmu = match by_path.get(&key) {
             Some(f) => Arc::clone(f),
             None => {
-                let f = Arc::new(Fmu::open(&path)?);
+                let f = Arc::new(if cfg.isolate {
+                    let timeout = cfg.fmu_timeout.map(std::time::Duration::from_secs_f64);
+                    Fmu::open_isolated(&path, timeout)?
+                } else {
+                    Fmu::open(&path)?
+                });
                 by_path.insert(key, Arc::clone(&f));
                 f
             }
@@ -1039,7 +1071,7 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
     } else {
         cfg.fmu_dirs.clone()
     };
-    let fmus = open_fmus(&loaded, &fmu_dirs)?;
+    let fmus = open_fmus(&loaded, &fmu_dirs, cfg)?;
 
     let mut overrides = cfg.params.clone();
     if let Some(c) = cfg.coordination {
@@ -1391,7 +1423,7 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
 
     let next = std::sync::atomic::AtomicUsize::new(0);
     let cancel = AtomicBool::new(false);
-    let results: Mutex<Vec<Result<EpisodeResult>>> = Mutex::new(Vec::new());
+    let results: Mutex<Vec<(usize, Result<EpisodeResult>)>> = Mutex::new(Vec::new());
     std::thread::scope(|s| {
         for _ in 0..jobs {
             s.spawn(|| loop {
@@ -1400,11 +1432,12 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
                     break;
                 }
                 let r = engine.run_episode(e, &cancel, progress.as_ref());
-                if r.is_err() {
+                // Isolated FMUs cannot take the master down: the other episodes go on.
+                if r.is_err() && !cfg.isolate {
                     cancel.store(true, Ordering::Relaxed);
                 }
                 if let Ok(mut g) = results.lock() {
-                    g.push(r);
+                    g.push((e, r));
                 }
             });
         }
@@ -1413,20 +1446,16 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
         p.finish_and_clear();
     }
     let mut episodes = Vec::new();
-    let mut first_err: Option<Error> = None;
-    for r in results.into_inner().unwrap_or_default() {
+    let mut failures: Vec<(usize, Error)> = Vec::new();
+    for (e, r) in results.into_inner().unwrap_or_default() {
         match r {
             Ok(ep) => episodes.push(ep),
             Err(Error::Other(m)) if m.starts_with("cancelled") => {}
-            Err(e) => {
-                first_err.get_or_insert(e);
-            }
+            Err(err) => failures.push((e + 1, err)),
         }
     }
-    if let Some(e) = first_err {
-        return Err(e);
-    }
     episodes.sort_by_key(|e| e.episode);
+    failures.sort_by_key(|f| f.0);
 
     let result = RunResult {
         system: loaded.description.name.clone(),
@@ -1463,6 +1492,13 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
         columns: column_names,
         wall_seconds: started.elapsed().as_secs_f64(),
         mean: mean_summary(&episodes.iter().map(|e| &e.summary).collect::<Vec<_>>()),
+        failed: failures
+            .iter()
+            .map(|(episode, e)| FailedEpisode {
+                episode: *episode,
+                error: e.to_string(),
+            })
+            .collect(),
         episodes,
     };
     if let Some(dir) = &cfg.output {
@@ -1470,6 +1506,20 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
         let text = serde_json::to_string_pretty(&result)
             .map_err(|e| Error::Other(format!("summary.json: {e}")))?;
         fs::write(&path, text + "\n").map_err(|e| Error::io(&path, e))?;
+    }
+    // The first failure is the run's error; what the others computed is written above.
+    if let Some((episode, err)) = failures.into_iter().next() {
+        if cfg.episodes > 1 {
+            return Err(Error::Other(format!(
+                "episode {episode}: {err} ({} of {} episodes completed{})",
+                result.episodes.len(),
+                cfg.episodes,
+                cfg.output
+                    .as_ref()
+                    .map_or(String::new(), |d| format!("; results in {}", d.display()))
+            )));
+        }
+        return Err(err);
     }
     Ok(result)
 }

@@ -31,6 +31,32 @@ macro_rules! sayln {
     };
 }
 
+/// Set in the `--isolate` worker, whose master reports an FMU's `exit()` itself.
+static IN_WORKER: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Set when `uris` itself ends the process; an `exit()` called by an FMU finds it unset.
+static FINISHING: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Runs at `exit()`: if it was not `uris` that exited, an FMU called `exit()` (which would
+/// otherwise end the master silently with the FMU's status): say so and fail.
+extern "C" fn exit_guard() {
+    if !FINISHING.load(std::sync::atomic::Ordering::SeqCst)
+        && !IN_WORKER.load(std::sync::atomic::Ordering::SeqCst)
+    {
+        eprintln!(
+            "uris: error: an FMU ended the process by calling exit() (run with --isolate to keep \
+             the master and the other episodes running)"
+        );
+        // SAFETY: ends the process at once, as the FMU asked, but with a failing status.
+        unsafe { libc::_exit(1) };
+    }
+}
+
+fn finish(code: ExitCode) -> ExitCode {
+    FINISHING.store(true, std::sync::atomic::Ordering::SeqCst);
+    code
+}
+
 fn is_broken_pipe(e: &uris::Error) -> bool {
     matches!(e, uris::Error::Io { source, .. } if source.kind() == std::io::ErrorKind::BrokenPipe)
 }
@@ -123,6 +149,13 @@ struct RunArgs {
     /// Python interpreter whose runtime hosts pythonfmu FMUs (default: python3 on PATH)
     #[arg(long, value_name = "PYTHON")]
     python: Option<PathBuf>,
+    /// Run each FMU instance in a worker process of its own: a crash, exit() or hang of an FMU
+    /// fails that episode only, the other episodes and the results so far are kept
+    #[arg(long)]
+    isolate: bool,
+    /// With --isolate: an FMU call not answered within SECONDS is a hang (the worker is killed)
+    #[arg(long, value_name = "SECONDS", requires = "isolate")]
+    fmu_timeout: Option<f64>,
     /// Log every FMI call to <output>/fmi_calls_<episode>.log
     #[arg(long)]
     log_fmi_calls: bool,
@@ -323,6 +356,9 @@ enum Cmd {
     },
     /// The paper's experiment: episodes of every coordinator in parallel, Table 3 and the figures
     Experiment(ExperimentArgs),
+    /// (internal) the worker process of `run --isolate`: serves one FMU instance over stdin/stdout
+    #[command(name = "__worker", hide = true)]
+    Worker { binary: PathBuf },
     /// Drive an FMU with random FMI 2.0 call sequences and check every answer against the
     /// standard's state machines; exits 1 when something is found
     Fuzz {
@@ -390,6 +426,8 @@ fn run_config(a: RunArgs) -> uris::Result<RunConfig> {
         variables: a.variables,
         decimate: a.decimate,
         force: a.force,
+        isolate: a.isolate,
+        fmu_timeout: a.fmu_timeout,
         output: Some(a.output),
         keep_series: false,
         log_fmi_calls: a.log_fmi_calls,
@@ -497,6 +535,13 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
             Ok(())
         }
         Cmd::Experiment(a) => experiment(a),
+        Cmd::Worker { binary } => {
+            // In the worker an FMU's exit() is reported by the master, which sees the process end.
+            IN_WORKER.store(true, std::sync::atomic::Ordering::SeqCst);
+            let code = uris::import::remote::serve(&binary);
+            FINISHING.store(true, std::sync::atomic::Ordering::SeqCst);
+            std::process::exit(code)
+        }
         Cmd::Fuzz {
             fmu,
             calls,
@@ -542,8 +587,10 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
 }
 
 fn main() -> ExitCode {
+    // SAFETY: registers a plain function without arguments.
+    unsafe { libc::atexit(exit_guard) };
     let cli = Cli::parse();
-    match main_inner(cli) {
+    finish(match main_inner(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
@@ -551,5 +598,5 @@ fn main() -> ExitCode {
             eprintln!("uris: error: {line}");
             ExitCode::FAILURE
         }
-    }
+    })
 }

@@ -165,7 +165,12 @@ mod tests {
                 (None, None) => panic!("{} is no parameter", ch.name),
             };
             assert_eq!(get(&c), ch.value, "{}", ch.name);
-            assert_ne!(get(&Config::default()), ch.value, "{} is no change", ch.name);
+            assert_ne!(
+                get(&Config::default()),
+                ch.value,
+                "{} is no change",
+                ch.name
+            );
         }
         // The values the closing note and the ablation describe.
         assert_eq!(c.defs[0].critic.steps(), &[(2.0, 0.0), (1.25, -1.0)]);

@@ -103,9 +103,9 @@ fmi2_functions! {
 
 /// A loaded FMU binary; unloaded on drop (after every instance, which hold an `Arc` to it).
 pub struct Library {
-    /// Declared first of nothing that needs it: the function tables are plain addresses into
-    /// it and are only used while `self` lives.
-    _lib: Dl,
+    /// The loaded binary (none for the isolation stand-in); the function tables are plain
+    /// addresses into it and are only used while `self` lives.
+    _lib: Option<Dl>,
     pub functions: Functions,
     /// The Model Exchange functions, when the binary exports them all.
     pub me_functions: Option<MeFunctions>,
@@ -122,9 +122,18 @@ impl Library {
         // SAFETY: as above.
         let me_functions = unsafe { MeFunctions::resolve(&lib) }.ok();
         Ok(Self {
-            _lib: lib,
+            _lib: Some(lib),
             functions,
             me_functions,
         })
+    }
+
+    /// A table of functions that are not a loaded binary's (the isolation trampolines).
+    pub(crate) fn from_functions(functions: Functions) -> Self {
+        Self {
+            _lib: None,
+            functions,
+            me_functions: None,
+        }
     }
 }

@@ -40,6 +40,9 @@ pub(crate) struct LogEnv {
     pub(crate) instance: String,
     pub(crate) verbosity: Verbosity,
     pub(crate) last_error: Mutex<Option<String>>,
+    /// When set, messages are kept here instead of shown (the isolation worker sends them to
+    /// the master): `(status, category, message)`.
+    pub(crate) collected: Option<Mutex<Vec<(i32, String, String)>>>,
 }
 
 /// Addresses of the live [`LogEnv`]s.
@@ -47,11 +50,25 @@ static LIVE: Mutex<Vec<usize>> = Mutex::new(Vec::new());
 
 impl LogEnv {
     pub(crate) fn new(instance: &str, verbosity: Verbosity) -> Box<Self> {
-        let env = Box::new(Self {
+        Self::register(Box::new(Self {
             instance: instance.to_owned(),
             verbosity,
             last_error: Mutex::new(None),
-        });
+            collected: None,
+        }))
+    }
+
+    /// An environment that keeps every message (see [`LogEnv::collected`]).
+    pub(crate) fn collecting(instance: &str) -> Box<Self> {
+        Self::register(Box::new(Self {
+            instance: instance.to_owned(),
+            verbosity: Verbosity::Info,
+            last_error: Mutex::new(None),
+            collected: Some(Mutex::new(Vec::new())),
+        }))
+    }
+
+    fn register(env: Box<Self>) -> Box<Self> {
         if let Ok(mut live) = LIVE.lock() {
             live.push(std::ptr::from_ref::<Self>(&env) as usize);
         }
@@ -113,6 +130,12 @@ pub(crate) unsafe extern "C" fn uris_log_sink(
         };
         let category = cstr(category);
         let message = cstr(message);
+        if let Some(c) = &env.collected {
+            if let Ok(mut g) = c.lock() {
+                g.push((status as i32, category.into_owned(), message.into_owned()));
+            }
+            return;
+        }
         let level = match status {
             fmi2Status::fmi2OK | fmi2Status::fmi2Pending => Verbosity::Info,
             fmi2Status::fmi2Warning | fmi2Status::fmi2Discard => Verbosity::Warning,

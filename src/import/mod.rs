@@ -6,6 +6,7 @@ mod library;
 pub mod logger;
 pub mod model_description;
 pub mod python;
+pub mod remote;
 pub mod uri;
 
 use std::ffi::{CStr, CString};
@@ -75,6 +76,8 @@ pub struct Fmu {
     dir: TempDir,
     md: ModelDescription,
     lib: Arc<Library>,
+    /// `--isolate`: the binary each instance's worker process loads, and the answer timeout.
+    worker: Option<(PathBuf, Option<std::time::Duration>)>,
 }
 
 impl fmt::Debug for Fmu {
@@ -189,7 +192,29 @@ impl Fmu {
             dir,
             md,
             lib: Arc::new(lib),
+            worker: None,
         })
+    }
+
+    /// As [`Fmu::open`], but every instance runs in a worker process of its own
+    /// ([`remote`]): a crash, an `exit()` or a hang (no answer within `timeout`) of the FMU
+    /// is an `fmi2Fatal` of that instance, not the end of the master. The binary is loaded
+    /// here once as well, so that a broken one is refused with the usual error.
+    pub fn open_isolated(
+        path: impl AsRef<Path>,
+        timeout: Option<std::time::Duration>,
+    ) -> Result<Self, ImportError> {
+        let mut fmu = Self::open(path)?;
+        let id = fmu
+            .md
+            .co_simulation
+            .as_ref()
+            .map(|cs| cs.model_identifier.clone())
+            .unwrap_or_default();
+        let binary = fmu.dir.path().join(format!("binaries/linux64/{id}.so"));
+        fmu.lib = Arc::new(remote::library());
+        fmu.worker = Some((binary, timeout));
+        Ok(fmu)
     }
 
     #[must_use]
@@ -261,7 +286,7 @@ impl Fmu {
         let mut call_log = options.call_log;
         // SAFETY: all strings are NUL-terminated and live across the call; `callbacks` and `log`
         // are boxed and owned by the returned Instance, so they outlive the component.
-        let component = unsafe {
+        let call = || unsafe {
             (self.lib.functions.instantiate)(
                 c_name.as_ptr(),
                 fmi2Type::fmi2CoSimulation as c_int,
@@ -271,6 +296,10 @@ impl Fmu {
                 fmi2False,
                 if logging_on { fmi2True } else { fmi2False },
             )
+        };
+        let component = match &self.worker {
+            Some((binary, timeout)) => remote::with_binary(binary, *timeout, call),
+            None => call(),
         };
         if let Some(w) = call_log.as_mut() {
             let _ = writeln!(w, "[{name}] fmi2Instantiate(instanceName={name:?}, fmuType=fmi2CoSimulation, guid={:?}, loggingOn={logging_on}) -> {component:p}", self.md.guid);

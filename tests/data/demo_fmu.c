@@ -11,11 +11,15 @@
  * With seed = 4242, exitInitializationMode logs a warning longer than 3000 characters; with
  * seed = 666 it logs a message with a bad component environment pointer (the master must not
  * use it) and then one with the right one.
+ * fail_status 100..103 misbehave instead of returning, in episodes whose seed is a multiple of
+ * 3 only: 100 writes through a NULL pointer (SIGSEGV), 101 calls abort(), 102 calls exit(0),
+ * 103 never returns. An instance named "exit_now" calls exit(0) in fmi2Instantiate.
  * Build with -DOMIT_DO_STEP to leave fmi2DoStep out (the "missing symbol" test).
  */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 typedef void *fmi2Component;
 typedef void *fmi2ComponentEnvironment;
@@ -74,6 +78,7 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String 
     Demo *d;
     (void)visible; (void)logging;
     if (cb == NULL || name == NULL || guid == NULL || type != fmi2CoSimulation) return NULL;
+    if (strcmp(name, "exit_now") == 0) exit(0);
     if (strcmp(guid, "{d3m0-0000-0001}") != 0) {
         cb->logger(cb->componentEnvironment, name, fmi2Error, "logError", "wrong GUID %s", guid);
         return NULL;
@@ -234,7 +239,15 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
                      "done after %d steps: the simulation ends here", d->COUNT);
         return fmi2Discard;
     }
-    if (t + h > d->FAIL_TIME) {
+    if (t + h > d->FAIL_TIME && d->FAIL_STATUS >= 100 && d->SEED % 3 == 0) {
+        switch (d->FAIL_STATUS) {
+        case 100: *(volatile int *)0 = 1; break;
+        case 101: abort();
+        case 102: exit(0);
+        default: for (;;) sleep(1);
+        }
+    }
+    if (t + h > d->FAIL_TIME && d->FAIL_STATUS < 100) {
         d->cb.logger(d->cb.componentEnvironment, d->name, (fmi2Status)d->FAIL_STATUS, "logError",
                      "deliberate failure in the step from t = %g (step %d)", t, d->COUNT + 1);
         return (fmi2Status)d->FAIL_STATUS;
