@@ -30,7 +30,11 @@ use fmi2::{Causality, VarType};
 use serde::Serialize;
 
 use crate::error::{Error, Result, SystemError};
-use crate::import::{ErrorStatus, FmiError, Fmu, Instance, InstanceOptions, Status, Verbosity};
+use crate::import::me::MeStats;
+use crate::import::{
+    ErrorStatus, FmiError, Fmu, Instance, InstanceOptions, Interface, Status, Verbosity,
+};
+use crate::integrator::{Method, SolverConfig};
 use crate::input::{BoundInputs, InputTable};
 use crate::record::{
     format_mean, format_summary, mean_summary, CsvWriter, EpisodeSummary, LearnerProbe,
@@ -187,6 +191,62 @@ pub struct RunConfig {
     pub order: Option<Vec<String>>,
     /// CSV of input signals, zero-order hold (see [`crate::input`]).
     pub input: Option<PathBuf>,
+    /// Which FMI interface each component uses (default: Co-Simulation when the FMU has it).
+    pub interface: InterfaceChoice,
+    /// The integrator of Model Exchange components; `None`: dopri5. Giving any of `solver`,
+    /// `solver_step`, `rtol`, `atol` for a run without an ME component is an error.
+    pub solver: Option<Method>,
+    /// Step of the fixed-step methods; `None`: min(communication step, (stop − start)/1000).
+    pub solver_step: Option<f64>,
+    /// Relative tolerance of dopri5; `None`: 1e-6.
+    pub rtol: Option<f64>,
+    /// Absolute tolerance of dopri5; `None`: rtol × each state's nominal value.
+    pub atol: Option<f64>,
+}
+
+/// `--interface`: a choice for every component (`cs`, `me`) and per-component choices
+/// (`name=cs`, `name=me`), which win.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct InterfaceChoice {
+    /// `me`: every component whose FMU has Model Exchange uses it (at least one must);
+    /// `cs`: every component uses Co-Simulation; `None`: CS when the FMU has it, else ME.
+    pub all: Option<Interface>,
+    pub components: Vec<(String, Interface)>,
+}
+
+impl InterfaceChoice {
+    /// Parses one `--interface` value: `cs`, `me`, `component=cs` or `component=me`.
+    pub fn add(&mut self, arg: &str) -> Result<(), String> {
+        let parse = |v: &str| match v {
+            "cs" => Ok(Interface::CoSimulation),
+            "me" => Ok(Interface::ModelExchange),
+            _ => Err(format!(
+                "--interface {arg:?}: expected cs, me, COMPONENT=cs or COMPONENT=me"
+            )),
+        };
+        match arg.split_once('=') {
+            Some((c, v)) if !c.is_empty() => self.components.push((c.to_owned(), parse(v)?)),
+            Some(_) => return Err(format!("--interface {arg:?}: no component name before =")),
+            None => self.all = Some(parse(arg)?),
+        }
+        Ok(())
+    }
+}
+
+/// The interface a component runs with (in [`RunResult::model_exchange`] for ME ones).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ComponentInterface {
+    pub component: String,
+    pub interface: Interface,
+    pub solver: SolverConfig,
+}
+
+/// Counters of one ME component in one episode.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MeEpisodeStats {
+    pub component: String,
+    #[serde(flatten)]
+    pub stats: MeStats,
 }
 
 impl Default for RunConfig {
@@ -214,6 +274,11 @@ impl Default for RunConfig {
             progress_bar: None,
             order: None,
             input: None,
+            interface: InterfaceChoice::default(),
+            solver: None,
+            solver_step: None,
+            rtol: None,
+            atol: None,
         }
     }
 }
@@ -261,6 +326,14 @@ impl RunConfig {
                 }
             }
         }
+        SolverConfig {
+            method: self.solver.unwrap_or_default(),
+            rtol: self.rtol.unwrap_or(1e-6),
+            atol: self.atol,
+            step: self.solver_step.unwrap_or(1.0),
+        }
+        .validate()
+        .map_err(Error::Config)?;
         if let Some(seed) = self.seed {
             if i32::try_from(self.episodes - 1)
                 .ok()
@@ -297,6 +370,9 @@ pub struct EpisodeResult {
     pub wall_seconds: f64,
     /// Set when an FMU ended the simulation itself (`fmi2Terminated`) before the stop time.
     pub ended_by: Option<EndedBy>,
+    /// Steps and events of each Model Exchange component (absent in a Co-Simulation run).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub model_exchange: Vec<MeEpisodeStats>,
     pub summary: EpisodeSummary,
     /// Recorded times (only with `keep_series`).
     #[serde(skip)]
@@ -319,6 +395,9 @@ pub struct RunResult {
     pub order: Vec<String>,
     /// Connections whose destination steps first, as `from -> to`.
     pub delayed_connections: Vec<String>,
+    /// The components run as Model Exchange and their solver (absent when there are none).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub model_exchange: Vec<ComponentInterface>,
     pub warnings: Vec<String>,
     /// Recorded columns, `component.variable`.
     pub columns: Vec<String>,
@@ -349,7 +428,29 @@ impl RunResult {
             },
             self.wall_seconds
         );
+        for c in &self.model_exchange {
+            s.push_str(&format!(
+                "component {}: Model Exchange, {}\n",
+                c.component,
+                c.solver.describe()
+            ));
+        }
         for e in &self.episodes {
+            for m in &e.model_exchange {
+                let st = &m.stats;
+                s.push_str(&format!(
+                    "episode {}: {}: {} steps ({} rejected), {} evaluations, events: {} state, {} time, {} step, {} input\n",
+                    e.episode,
+                    m.component,
+                    st.solver.accepted,
+                    st.solver.rejected,
+                    st.solver.evaluations,
+                    st.state_events,
+                    st.time_events,
+                    st.step_events,
+                    st.input_events
+                ));
+            }
             if let Some(end) = &e.ended_by {
                 s.push_str(&format!(
                     "episode {}: ended by {} at t = {} (fmi2Terminated) after {} of {} steps\n",
@@ -480,6 +581,8 @@ type RecordFn<'a> = dyn FnMut(f64, &[Sample], bool, u64) -> Result<()> + 'a;
 /// Everything shared (read-only) by the episode threads.
 struct Engine<'a> {
     plan: &'a Plan,
+    /// Per component: `Some(solver)` when it runs as Model Exchange.
+    solvers: Vec<Option<SolverConfig>>,
     schedule: Schedule,
     algorithm: Algorithm,
     /// Sample layout per component (cloned per episode).
@@ -609,12 +712,13 @@ impl Engine<'_> {
 
         let plan = self.plan;
         let mut insts: Vec<Instance> = Vec::with_capacity(plan.components.len());
-        for c in &plan.components {
+        for (ci, c) in plan.components.iter().enumerate() {
             let options = InstanceOptions {
                 verbosity: self.verbosity,
                 call_log: call_log
                     .clone()
                     .map(|w| Box::new(w) as Box<dyn Write + Send>),
+                model_exchange: self.solvers[ci],
             };
             match c.fmu.instantiate(&c.name, options) {
                 Ok(i) => insts.push(i),
@@ -697,6 +801,15 @@ impl Engine<'_> {
             }
         };
         let summary = acc.finish(|p| summary_samples[p.component].value(p.slot));
+        let model_exchange = insts
+            .iter()
+            .filter_map(|i| {
+                i.model_exchange_stats().map(|(_, stats)| MeEpisodeStats {
+                    component: i.name().to_owned(),
+                    stats,
+                })
+            })
+            .collect();
         let mut first_err = None;
         for inst in &mut insts {
             if let Err(e) = inst.terminate() {
@@ -715,6 +828,7 @@ impl Engine<'_> {
             seed,
             wall_seconds: started.elapsed().as_secs_f64(),
             ended_by,
+            model_exchange,
             summary,
             times,
             series,
@@ -995,6 +1109,45 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
             )
         })?;
     let schedule = Schedule::new(t0, h, stop).map_err(Error::Config)?;
+    let interfaces = choose_interfaces(&plan, &cfg.interface)?;
+    let solver = SolverConfig {
+        method: cfg.solver.unwrap_or_default(),
+        rtol: cfg.rtol.unwrap_or(1e-6),
+        atol: cfg.atol,
+        step: cfg.solver_step.unwrap_or(h.min((stop - t0) / 1000.0)),
+    };
+    solver.validate().map_err(Error::Config)?;
+    let any_me = interfaces.contains(&Interface::ModelExchange);
+    if !any_me {
+        for (flag, given) in [
+            ("--solver", cfg.solver.is_some()),
+            ("--solver-step", cfg.solver_step.is_some()),
+            ("--rtol", cfg.rtol.is_some()),
+            ("--atol", cfg.atol.is_some()),
+        ] {
+            if given {
+                return Err(Error::Config(format!(
+                    "{flag} applies to Model Exchange components, and every component of this run \
+                     is Co-Simulation (choose Model Exchange with --interface me)"
+                )));
+            }
+        }
+    }
+    if !solver.method.is_adaptive() && (cfg.rtol.is_some() || cfg.atol.is_some()) {
+        return Err(Error::Config(format!(
+            "--rtol and --atol apply to the adaptive solver dopri5, not to {}",
+            solver.method
+        )));
+    }
+    if solver.method.is_adaptive() && cfg.solver_step.is_some() {
+        return Err(Error::Config(
+            "--solver-step applies to the fixed-step solvers euler and rk4, not to dopri5".into(),
+        ));
+    }
+    let solvers: Vec<Option<SolverConfig>> = interfaces
+        .iter()
+        .map(|i| (*i == Interface::ModelExchange).then_some(solver))
+        .collect();
 
     for c in &plan.components {
         let cs = c.fmu.model_description().co_simulation.as_ref();
@@ -1192,6 +1345,7 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
 
     let engine = Engine {
         plan: &plan,
+        solvers: solvers.clone(),
         schedule,
         algorithm: cfg.algorithm,
         layout,
@@ -1301,6 +1455,18 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
                 )
             })
             .collect(),
+        model_exchange: plan
+            .components
+            .iter()
+            .zip(&solvers)
+            .filter_map(|(c, s)| {
+                s.map(|solver| ComponentInterface {
+                    component: c.name.clone(),
+                    interface: Interface::ModelExchange,
+                    solver,
+                })
+            })
+            .collect(),
         warnings: plan.warnings.clone(),
         columns: column_names,
         wall_seconds: started.elapsed().as_secs_f64(),
@@ -1314,6 +1480,47 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
         fs::write(&path, text + "\n").map_err(|e| Error::io(&path, e))?;
     }
     Ok(result)
+}
+
+/// The interface of each component under `choice` (see [`InterfaceChoice`]).
+fn choose_interfaces(plan: &Plan, choice: &InterfaceChoice) -> Result<Vec<Interface>> {
+    for (name, _) in &choice.components {
+        if plan.component_index(name).is_none() {
+            return Err(Error::Config(format!("--interface: unknown component {name:?}")));
+        }
+    }
+    let mut out = Vec::with_capacity(plan.components.len());
+    let mut first_refusal = None;
+    for c in &plan.components {
+        let own = choice
+            .components
+            .iter()
+            .rev()
+            .find(|(n, _)| *n == c.name)
+            .map(|(_, i)| *i);
+        let i = match (own, choice.all) {
+            (Some(i), _) => c.fmu.choose_interface(Some(i)).map_err(Error::Config)?,
+            // `me` for all: the components that have it
+            (None, Some(Interface::ModelExchange)) => {
+                match c.fmu.choose_interface(Some(Interface::ModelExchange)) {
+                    Ok(i) => i,
+                    Err(why) => {
+                        first_refusal.get_or_insert(why);
+                        c.fmu.choose_interface(None).map_err(Error::Config)?
+                    }
+                }
+            }
+            (None, all) => c.fmu.choose_interface(all).map_err(Error::Config)?,
+        };
+        out.push(i);
+    }
+    if choice.all == Some(Interface::ModelExchange) && !out.contains(&Interface::ModelExchange) {
+        return Err(Error::Config(format!(
+            "--interface me: no component can run as Model Exchange ({})",
+            first_refusal.unwrap_or_default()
+        )));
+    }
+    Ok(out)
 }
 
 fn slot_of_get(layout: &[(usize, u32, VarType)], vi: usize) -> Option<usize> {

@@ -21,8 +21,8 @@ pub enum ImportError {
     NoModelDescription { path: PathBuf },
     #[error("{}: modelDescription.xml: {reason}", path.display())]
     BadModelDescription { path: PathBuf, reason: String },
-    #[error("{}: the FMU does not support Co-Simulation (no <CoSimulation> element)", path.display())]
-    NoCoSimulation { path: PathBuf },
+    #[error("{}: the FMU declares neither <CoSimulation> nor <ModelExchange>", path.display())]
+    NoInterface { path: PathBuf },
     #[error("{}: missing binary {binary} (no Linux x86_64 build in the FMU)", path.display())]
     MissingBinary { path: PathBuf, binary: String },
     #[error("{}: cannot load {binary}: {reason}", path.display())]

@@ -34,7 +34,7 @@ use fmi2::types::*;
 use fmi2::{Causality, VarType, Variability};
 
 use crate::import::logger::{uris_fmi2_logger, LogEnv};
-use crate::import::{uri, Fmu, Functions, MeFunctions, Verbosity};
+use crate::import::{uri, CsFunctions, Fmu, Functions, MeFunctions, Verbosity};
 use crate::value::Value;
 
 /// What to run.
@@ -599,6 +599,7 @@ struct Held {
 
 struct Subject<'a> {
     f: &'a Functions,
+    cs_f: &'a CsFunctions,
     me_f: Option<&'a MeFunctions>,
     c: fmi2Component,
     oracle: Oracle,
@@ -678,6 +679,7 @@ impl<'a> Fuzzer<'a> {
         self.report.instances += 1;
         Some(Subject {
             f: &lib.functions,
+            cs_f: lib.cs_functions.as_ref()?,
             me_f: lib.me_functions.as_ref(),
             c,
             oracle: Oracle::new(me),
@@ -854,6 +856,7 @@ impl<'a> Fuzzer<'a> {
         };
         let before = s.oracle.st;
         let fns = s.f;
+        let cfns = s.cs_f;
         let c = s.c;
         match f {
             F::SetDebugLogging => {
@@ -991,7 +994,7 @@ impl<'a> Fuzzer<'a> {
                 let (vr, order, v) = (0u32, 1, 1.0);
                 // SAFETY: one element each.
                 let r = self.timed(f.name(), || unsafe {
-                    (fns.set_real_input_derivatives)(c, &vr, 1, &order, &v)
+                    (cfns.set_real_input_derivatives)(c, &vr, 1, &order, &v)
                 });
                 self.judge(s, Call::new(f, before, args, false), r, "");
             }
@@ -1006,7 +1009,7 @@ impl<'a> Fuzzer<'a> {
                 out[1..].fill(CANARY_F64);
                 // SAFETY: one element in and out, with room for the canary.
                 let r = self.timed(f.name(), || unsafe {
-                    (fns.get_real_output_derivatives)(c, &vr, 1, &order, out.as_mut_ptr())
+                    (cfns.get_real_output_derivatives)(c, &vr, 1, &order, out.as_mut_ptr())
                 });
                 self.check_canary(s, f, before, canary_ok(&out, 1, CANARY_F64));
                 self.judge(s, Call::new(f, before, args, false), r, "");
@@ -1030,7 +1033,7 @@ impl<'a> Fuzzer<'a> {
                     _ => args,
                 };
                 // SAFETY: plain values.
-                let r = self.timed(f.name(), || unsafe { (fns.do_step)(c, t, h, fmi2True) });
+                let r = self.timed(f.name(), || unsafe { (cfns.do_step)(c, t, h, fmi2True) });
                 if self.judge(
                     s,
                     Call::new(f, before, args, false),
@@ -1042,7 +1045,7 @@ impl<'a> Fuzzer<'a> {
             }
             F::CancelStep => {
                 // SAFETY: `c` is a live instance.
-                let r = self.timed(f.name(), || unsafe { (fns.cancel_step)(c) });
+                let r = self.timed(f.name(), || unsafe { (cfns.cancel_step)(c) });
                 self.judge(s, Call::new(f, before, Args::Sane, false), r, "");
             }
             F::GetStatus
@@ -1061,11 +1064,11 @@ impl<'a> Fuzzer<'a> {
                 // SAFETY: room for one value of any of the status types (8 bytes) and the canary.
                 let r = self.timed(f.name(), || unsafe {
                     match f {
-                        F::GetStatus => (fns.get_status)(c, kind, p.cast()),
-                        F::GetRealStatus => (fns.get_real_status)(c, kind, p.cast()),
-                        F::GetIntegerStatus => (fns.get_integer_status)(c, kind, p.cast()),
-                        F::GetBooleanStatus => (fns.get_boolean_status)(c, kind, p.cast()),
-                        _ => (fns.get_string_status)(c, kind, p.cast()),
+                        F::GetStatus => (cfns.get_status)(c, kind, p.cast()),
+                        F::GetRealStatus => (cfns.get_real_status)(c, kind, p.cast()),
+                        F::GetIntegerStatus => (cfns.get_integer_status)(c, kind, p.cast()),
+                        F::GetBooleanStatus => (cfns.get_boolean_status)(c, kind, p.cast()),
+                        _ => (cfns.get_string_status)(c, kind, p.cast()),
                     }
                 });
                 self.check_canary(s, f, before, canary_ok(&buf, 1, 0xdead_beef_dead_beef));
@@ -1665,6 +1668,12 @@ impl<'a> Fuzzer<'a> {
 
 /// Runs the fuzzer on `fmu` (Co-Simulation, and Model Exchange when the FMU has it).
 pub fn fuzz(fmu: &Fmu, options: &FuzzOptions) -> Result<FuzzReport, String> {
+    if fmu.model_description().co_simulation.is_none() || fmu.library().cs_functions.is_none() {
+        return Err(format!(
+            "{}: the fuzzer drives the Co-Simulation interface, which this FMU does not have",
+            fmu.path().display()
+        ));
+    }
     let facts = Facts::of(fmu)?;
     let me_ok =
         fmu.model_description().model_exchange.is_some() && fmu.library().me_functions.is_some();

@@ -296,20 +296,23 @@ impl BoundInputs {
 }
 
 /// The one-component system of a bare `.fmu`: the component is named by the FMU's
-/// Co-Simulation `modelIdentifier` and its source is the archive's absolute path.
+/// Co-Simulation `modelIdentifier` (the Model Exchange one for an FMU without Co-Simulation)
+/// and its source is the archive's absolute path.
 pub fn single_fmu_system(path: &Path) -> Result<SystemDescription> {
     let md = read_model_description(path)?;
-    let cs = md
+    let id = md
         .co_simulation
         .as_ref()
-        .ok_or_else(|| ImportError::NoCoSimulation {
+        .map(|cs| cs.model_identifier.clone())
+        .or_else(|| md.model_exchange.clone())
+        .ok_or_else(|| ImportError::NoInterface {
             path: path.to_owned(),
         })?;
     let source: PathBuf = std::path::absolute(path).map_err(|e| Error::io(path, e))?;
     Ok(SystemDescription {
-        name: cs.model_identifier.clone(),
+        name: id.clone(),
         components: vec![ComponentDecl {
-            name: cs.model_identifier.clone(),
+            name: id,
             source: source.to_string_lossy().into_owned(),
             connectors: Vec::new(),
             parameters: Vec::new(),

@@ -28,6 +28,7 @@ pub mod error;
 pub mod experiment;
 pub mod fuzz;
 pub mod import;
+pub mod integrator;
 pub mod info;
 pub mod input;
 pub mod pack;

@@ -5,7 +5,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use uris::algorithm::{Algorithm, RunConfig, SystemSource};
+use uris::algorithm::{Algorithm, InterfaceChoice, RunConfig, SystemSource};
+use uris::integrator::Method;
 use uris::import::{Fmu, Verbosity};
 use uris::system::ParamOverride;
 
@@ -108,6 +109,24 @@ struct RunArgs {
     /// Which FMU log messages are shown (info also switches FMU debug logging on)
     #[arg(long, value_enum, default_value = "warning")]
     verbosity: VerbosityArg,
+    /// FMI interface: `cs` or `me` for every component (`me`: each one whose FMU has Model
+    /// Exchange), or `COMPONENT=cs|me` for one (repeatable, wins). Default: Co-Simulation
+    /// when the FMU has it, else Model Exchange
+    #[arg(long, value_name = "cs|me|COMP=cs|me")]
+    interface: Vec<String>,
+    /// Integrator of Model Exchange components: euler, rk4 (fixed step) or dopri5 (adaptive
+    /// Dormand-Prince 5(4) with error control) [default: dopri5]
+    #[arg(long)]
+    solver: Option<String>,
+    /// Step of euler and rk4 in s (default: min(communication step, (stop - start)/1000))
+    #[arg(long)]
+    solver_step: Option<f64>,
+    /// Relative tolerance of dopri5 [default: 1e-6]
+    #[arg(long)]
+    rtol: Option<f64>,
+    /// Absolute tolerance of dopri5 (default: rtol x each state's nominal value)
+    #[arg(long)]
+    atol: Option<f64>,
 }
 
 #[derive(clap::Args)]
@@ -330,7 +349,27 @@ fn coordination(c: CoordinationArg) -> i32 {
 fn run_config(a: RunArgs) -> uris::Result<RunConfig> {
     let params = uris::experiment::preset::with_preset(a.preset.as_deref(), &a.params)
         .map_err(uris::Error::Config)?;
+    let mut interface = InterfaceChoice::default();
+    for i in &a.interface {
+        interface.add(i).map_err(uris::Error::Config)?;
+    }
+    let solver = match a.solver.as_deref() {
+        None => None,
+        Some("euler") => Some(Method::Euler),
+        Some("rk4") => Some(Method::Rk4),
+        Some("dopri5") => Some(Method::Dopri5),
+        Some(other) => {
+            return Err(uris::Error::Config(format!(
+                "--solver {other:?}: expected euler, rk4 or dopri5"
+            )))
+        }
+    };
     Ok(RunConfig {
+        interface,
+        solver,
+        solver_step: a.solver_step,
+        rtol: a.rtol,
+        atol: a.atol,
         system: a
             .system
             .map_or(SystemSource::DefaultUris, SystemSource::Path),

@@ -45,7 +45,7 @@ macro_rules! fmi2_functions {
 }
 
 fmi2_functions! {
-    /// Every function of the FMI 2.0 common and Co-Simulation sets.
+    /// Every function of the FMI 2.0 common set (both interfaces need these).
     struct Functions;
     get_types_platform: "fmi2GetTypesPlatform" => fn() -> *const c_char;
     get_version: "fmi2GetVersion" => fn() -> *const c_char;
@@ -72,6 +72,11 @@ fmi2_functions! {
     serialize_fmu_state: "fmi2SerializeFMUstate" => fn(fmi2Component, fmi2FMUstate, *mut fmi2Byte, usize) -> c_int;
     deserialize_fmu_state: "fmi2DeSerializeFMUstate" => fn(fmi2Component, *const fmi2Byte, usize, *mut fmi2FMUstate) -> c_int;
     get_directional_derivative: "fmi2GetDirectionalDerivative" => fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2ValueReference, usize, *const fmi2Real, *mut fmi2Real) -> c_int;
+}
+
+fmi2_functions! {
+    /// The functions of the FMI 2.0 Co-Simulation set (resolved only if all are exported).
+    struct CsFunctions;
     set_real_input_derivatives: "fmi2SetRealInputDerivatives" => fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Integer, *const fmi2Real) -> c_int;
     get_real_output_derivatives: "fmi2GetRealOutputDerivatives" => fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Integer, *mut fmi2Real) -> c_int;
     do_step: "fmi2DoStep" => fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> c_int;
@@ -102,8 +107,22 @@ fmi2_functions! {
 pub struct Library {
     handle: *mut c_void,
     pub functions: Functions,
+    /// The Co-Simulation functions, when the binary exports them all.
+    pub cs_functions: Option<CsFunctions>,
+    /// The first Co-Simulation function the binary does not export, if any.
+    pub cs_missing: Option<&'static str>,
     /// The Model Exchange functions, when the binary exports them all.
     pub me_functions: Option<MeFunctions>,
+    /// The first Model Exchange function the binary does not export, if any.
+    pub me_missing: Option<&'static str>,
+}
+
+fn split<T>(r: Result<T, LoadError>) -> (Option<T>, Option<&'static str>) {
+    match r {
+        Ok(t) => (Some(t), None),
+        Err(LoadError::MissingSymbol(s)) => (None, Some(s)),
+        Err(LoadError::Open(_)) => (None, None),
+    }
 }
 
 // SAFETY: the handle is only used by `dlclose` on drop; the function pointers are plain code
@@ -130,11 +149,18 @@ impl Library {
                 return Err(LoadError::Open(msg));
             }
             match Functions::resolve(handle) {
-                Ok(functions) => Ok(Self {
-                    handle,
-                    functions,
-                    me_functions: MeFunctions::resolve(handle).ok(),
-                }),
+                Ok(functions) => {
+                    let (cs_functions, cs_missing) = split(CsFunctions::resolve(handle));
+                    let (me_functions, me_missing) = split(MeFunctions::resolve(handle));
+                    Ok(Self {
+                        handle,
+                        functions,
+                        cs_functions,
+                        cs_missing,
+                        me_functions,
+                        me_missing,
+                    })
+                }
                 Err(e) => {
                     libc::dlclose(handle);
                     Err(e)

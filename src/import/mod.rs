@@ -1,9 +1,11 @@
-//! Importing FMI 2.0 Co-Simulation FMUs: [`Fmu`] (archive + model description + loaded binary,
-//! shared by its instances) and [`Instance`] (one component, freed on drop).
+//! Importing FMI 2.0 FMUs: [`Fmu`] (archive + model description + loaded binary, shared by its
+//! instances) and [`Instance`] (one component, freed on drop). A Model Exchange instance is
+//! wrapped as Co-Simulation: its `do_step` integrates with the master's solver ([`me`]).
 
 pub mod archive;
 mod library;
 pub mod logger;
+pub mod me;
 pub mod model_description;
 pub mod uri;
 
@@ -18,8 +20,9 @@ use fmi2::types::*;
 use tempfile::TempDir;
 
 use crate::error::ImportError;
+use crate::integrator::SolverConfig;
 use library::LoadError;
-pub use library::{Functions, Library, MeFunctions};
+pub use library::{CsFunctions, Functions, Library, MeFunctions};
 pub use logger::Verbosity;
 use logger::{uris_fmi2_logger, LogEnv};
 pub use model_description::{CoSimulation, ModelDescription, ScalarVariable};
@@ -73,7 +76,29 @@ pub struct Fmu {
     path: PathBuf,
     dir: TempDir,
     md: ModelDescription,
+    /// The Co-Simulation binary, or the Model Exchange one for an FMU without Co-Simulation.
     lib: Arc<Library>,
+    /// The Model Exchange binary (often `lib` itself), when it can be used.
+    me_lib: Option<Arc<Library>>,
+    /// Why Model Exchange cannot be used, when it cannot.
+    me_unavailable: Option<String>,
+}
+
+/// The FMI 2.0 interface an instance is made with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Interface {
+    CoSimulation,
+    ModelExchange,
+}
+
+impl fmt::Display for Interface {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::CoSimulation => "Co-Simulation",
+            Self::ModelExchange => "Model Exchange",
+        })
+    }
 }
 
 impl fmt::Debug for Fmu {
@@ -91,10 +116,15 @@ pub struct InstanceOptions {
     pub verbosity: Verbosity,
     /// When set, every FMI call and its status is written here (one line per call).
     pub call_log: Option<Box<dyn Write + Send>>,
+    /// `Some`: instantiate as Model Exchange, integrated by the master with this solver
+    /// behind the same `do_step` (see [`me`]); `None`: Co-Simulation.
+    pub model_exchange: Option<SolverConfig>,
 }
 
 impl Fmu {
-    /// Extracts the archive, parses `modelDescription.xml` and loads the Co-Simulation binary.
+    /// Extracts the archive, parses `modelDescription.xml` and loads the binary: Co-Simulation
+    /// when the FMU has it (every CS function must be exported), and Model Exchange (every ME
+    /// function exported) for an FMU with only that interface.
     pub fn open(path: impl AsRef<Path>) -> Result<Self, ImportError> {
         let path = path.as_ref().to_owned();
         let dir = archive::extract(&path)?;
@@ -115,50 +145,88 @@ impl Fmu {
                 path: path.clone(),
                 reason,
             })?;
-        let Some(cs) = md.co_simulation.as_ref() else {
-            return Err(ImportError::NoCoSimulation { path });
+        let cs_id = md.co_simulation.as_ref().map(|cs| cs.model_identifier.clone());
+        let me_id = md.model_exchange.clone();
+        let Some(primary) = cs_id.clone().or_else(|| me_id.clone()) else {
+            return Err(ImportError::NoInterface { path });
         };
-        let id = cs.model_identifier.as_str();
-        let plain = !id.is_empty() && id != "." && id != ".." && !id.contains(['/', '\\', '\0']);
-        if !plain {
-            return Err(ImportError::BadModelDescription {
-                path,
-                reason: format!("modelIdentifier {id:?} is not a plain file name"),
-            });
-        }
-        let binary = format!("binaries/linux64/{id}.so");
-        let so = dir.path().join(&binary);
-        if !so.is_file() {
-            return Err(ImportError::MissingBinary { path, binary });
-        }
-        let lib = Library::open(&so).map_err(|e| match e {
-            LoadError::Open(mut reason) => {
-                if reason.contains("undefined symbol: Py")
-                    || reason.contains("undefined symbol: _Py")
-                {
-                    reason.push_str(
-                        " (the binary expects the Python runtime in the host process, \
-                         as pythonfmu's do: set LD_PRELOAD to the path of libpython3.x.so)",
-                    );
-                }
-                ImportError::Load {
-                    path: path.clone(),
-                    binary: binary.clone(),
-                    reason,
-                }
+        let lib = Arc::new(load(&path, dir.path(), &primary)?);
+        if cs_id.is_some() {
+            if let Some(symbol) = lib.cs_missing {
+                return Err(ImportError::MissingSymbol {
+                    path,
+                    binary: binary_name(&primary),
+                    symbol,
+                });
             }
-            LoadError::MissingSymbol(symbol) => ImportError::MissingSymbol {
-                path: path.clone(),
-                binary: binary.clone(),
-                symbol,
+        }
+        // The Model Exchange binary: the same library when the identifiers agree. With its own
+        // identifier next to Co-Simulation, a binary that cannot be used only disables ME.
+        let (me_lib, me_unavailable) = match &me_id {
+            None => (None, Some("the FMU has no <ModelExchange> interface".to_owned())),
+            Some(id) if *id == primary => match lib.me_missing {
+                None if lib.me_functions.is_some() => (Some(Arc::clone(&lib)), None),
+                missing => {
+                    let symbol = missing.unwrap_or("fmi2EnterEventMode");
+                    if cs_id.is_none() {
+                        return Err(ImportError::MissingSymbol {
+                            path,
+                            binary: binary_name(id),
+                            symbol,
+                        });
+                    }
+                    let why = format!("{} does not export {symbol}", binary_name(id));
+                    (None, Some(why))
+                }
             },
-        })?;
+            Some(id) => match load(&path, dir.path(), id) {
+                Ok(l) if l.me_functions.is_some() => (Some(Arc::new(l)), None),
+                Ok(l) => (
+                    None,
+                    Some(format!(
+                        "{} does not export {}",
+                        binary_name(id),
+                        l.me_missing.unwrap_or("fmi2EnterEventMode")
+                    )),
+                ),
+                Err(e) => (None, Some(e.to_string())),
+            },
+        };
         Ok(Self {
             path,
             dir,
             md,
-            lib: Arc::new(lib),
+            lib,
+            me_lib,
+            me_unavailable,
         })
+    }
+
+    /// Whether the FMU can be instantiated as Co-Simulation and as Model Exchange.
+    #[must_use]
+    pub fn has_interface(&self, interface: Interface) -> bool {
+        match interface {
+            Interface::CoSimulation => self.md.co_simulation.is_some(),
+            Interface::ModelExchange => self.me_lib.is_some(),
+        }
+    }
+
+    /// The interface a component uses: `wanted`, or Co-Simulation when the FMU has it, else
+    /// Model Exchange. An error says why the wanted one cannot be used.
+    pub fn choose_interface(&self, wanted: Option<Interface>) -> Result<Interface, String> {
+        let name = self.path.display();
+        match wanted {
+            Some(Interface::ModelExchange) => match &self.me_unavailable {
+                None => Ok(Interface::ModelExchange),
+                Some(why) => Err(format!("{name}: cannot use Model Exchange: {why}")),
+            },
+            Some(Interface::CoSimulation) if !self.has_interface(Interface::CoSimulation) => Err(
+                format!("{name}: the FMU has no <CoSimulation> interface (it has Model Exchange)"),
+            ),
+            Some(i) => Ok(i),
+            None if self.has_interface(Interface::CoSimulation) => Ok(Interface::CoSimulation),
+            None => Ok(Interface::ModelExchange),
+        }
     }
 
     #[must_use]
@@ -201,7 +269,8 @@ impl Fmu {
         }
     }
 
-    /// `fmi2Instantiate` as Co-Simulation, with our logger and the resource URI.
+    /// `fmi2Instantiate` with our logger and the resource URI: as Co-Simulation, or as Model
+    /// Exchange when `options.model_exchange` is set.
     pub fn instantiate(&self, name: &str, options: InstanceOptions) -> FmiResult<Instance> {
         let fail = |message: String| FmiError {
             status: ErrorStatus::Error,
@@ -228,12 +297,34 @@ impl Fmu {
         });
         let logging_on = options.verbosity == Verbosity::Info;
         let mut call_log = options.call_log;
+        let (lib, kind) = match options.model_exchange {
+            None => {
+                if self.md.co_simulation.is_none() {
+                    return Err(fail("the FMU has no Co-Simulation interface".into()));
+                }
+                (Arc::clone(&self.lib), fmi2Type::fmi2CoSimulation)
+            }
+            Some(_) => match &self.me_lib {
+                Some(l) => (Arc::clone(l), fmi2Type::fmi2ModelExchange),
+                None => {
+                    return Err(fail(
+                        self.me_unavailable
+                            .clone()
+                            .unwrap_or_else(|| "no Model Exchange interface".into()),
+                    ))
+                }
+            },
+        };
+        let kind_name = match kind {
+            fmi2Type::fmi2ModelExchange => "fmi2ModelExchange",
+            fmi2Type::fmi2CoSimulation => "fmi2CoSimulation",
+        };
         // SAFETY: all strings are NUL-terminated and live across the call; `callbacks` and `log`
         // are boxed and owned by the returned Instance, so they outlive the component.
         let component = unsafe {
-            (self.lib.functions.instantiate)(
+            (lib.functions.instantiate)(
                 c_name.as_ptr(),
-                fmi2Type::fmi2CoSimulation as c_int,
+                kind as c_int,
                 c_guid.as_ptr(),
                 c_uri.as_ptr(),
                 &*callbacks,
@@ -242,7 +333,7 @@ impl Fmu {
             )
         };
         if let Some(w) = call_log.as_mut() {
-            let _ = writeln!(w, "[{name}] fmi2Instantiate(instanceName={name:?}, fmuType=fmi2CoSimulation, guid={:?}, loggingOn={logging_on}) -> {component:p}", self.md.guid);
+            let _ = writeln!(w, "[{name}] fmi2Instantiate(instanceName={name:?}, fmuType={kind_name}, guid={:?}, loggingOn={logging_on}) -> {component:p}", self.md.guid);
         }
         if component.is_null() {
             let msg = log
@@ -250,8 +341,11 @@ impl Fmu {
                 .unwrap_or_else(|| "the FMU returned a null component".into());
             return Err(fail(msg));
         }
+        let me = options
+            .model_exchange
+            .map(|config| Box::new(me::MeState::new(&self.md, config)));
         Ok(Instance {
-            lib: Arc::clone(&self.lib),
+            lib,
             component,
             name: name.to_owned(),
             _callbacks: callbacks,
@@ -261,8 +355,52 @@ impl Fmu {
             call_log,
             scratch_int: Vec::new(),
             scratch_ptr: Vec::new(),
+            me,
         })
     }
+}
+
+fn binary_name(id: &str) -> String {
+    format!("binaries/linux64/{id}.so")
+}
+
+/// Checks a model identifier and loads `binaries/linux64/<id>.so` of the extracted archive.
+fn load(path: &Path, dir: &Path, id: &str) -> Result<Library, ImportError> {
+    let plain = !id.is_empty() && id != "." && id != ".." && !id.contains(['/', '\\', '\0']);
+    if !plain {
+        return Err(ImportError::BadModelDescription {
+            path: path.to_owned(),
+            reason: format!("modelIdentifier {id:?} is not a plain file name"),
+        });
+    }
+    let binary = binary_name(id);
+    let so = dir.join(&binary);
+    if !so.is_file() {
+        return Err(ImportError::MissingBinary {
+            path: path.to_owned(),
+            binary,
+        });
+    }
+    Library::open(&so).map_err(|e| match e {
+        LoadError::Open(mut reason) => {
+            if reason.contains("undefined symbol: Py") || reason.contains("undefined symbol: _Py") {
+                reason.push_str(
+                    " (the binary expects the Python runtime in the host process, \
+                     as pythonfmu's do: set LD_PRELOAD to the path of libpython3.x.so)",
+                );
+            }
+            ImportError::Load {
+                path: path.to_owned(),
+                binary: binary.clone(),
+                reason,
+            }
+        }
+        LoadError::MissingSymbol(symbol) => ImportError::MissingSymbol {
+            path: path.to_owned(),
+            binary: binary.clone(),
+            symbol,
+        },
+    })
 }
 
 unsafe extern "C" fn alloc_memory(nobj: usize, size: usize) -> *mut std::os::raw::c_void {
@@ -294,6 +432,8 @@ pub struct Instance {
     call_log: Option<Box<dyn Write + Send>>,
     scratch_int: Vec<fmi2Integer>,
     scratch_ptr: Vec<fmi2String>,
+    /// Model Exchange: the integrator and event state behind `do_step`.
+    me: Option<Box<me::MeState>>,
 }
 
 // SAFETY: the component is used by one thread at a time (`&mut self` for every call); FMI 2.0
@@ -310,19 +450,32 @@ impl fmt::Debug for Instance {
 }
 
 macro_rules! fmi_call {
-    ($self:ident, $name:literal, $f:ident ( $($arg:expr),* ), $fmt:literal $(, $farg:expr)*) => {{
+    ($self:ident, $name:literal, $f:ident ( $($arg:expr),* ), $fmt:literal $(, $farg:expr)*) => {
+        fmi_call!(@in $self, Some(&$self.lib.functions), $name, $f($($arg),*), $fmt $(, $farg)*)
+    };
+    (@cs $self:ident, $name:literal, $f:ident ( $($arg:expr),* ), $fmt:literal $(, $farg:expr)*) => {
+        fmi_call!(@in $self, $self.lib.cs_functions.as_ref(), $name, $f($($arg),*), $fmt $(, $farg)*)
+    };
+    (@me $self:ident, $name:literal, $f:ident ( $($arg:expr),* ), $fmt:literal $(, $farg:expr)*) => {
+        fmi_call!(@in $self, $self.lib.me_functions.as_ref(), $name, $f($($arg),*), $fmt $(, $farg)*)
+    };
+    (@in $self:ident, $table:expr, $name:literal, $f:ident ( $($arg:expr),* ), $fmt:literal $(, $farg:expr)*) => {{
         if $self.fatal {
             return Err($self.refuse($name));
         }
+        let Some(table) = $table else {
+            return Err($self.unsupported($name));
+        };
         // SAFETY: the component is live (not freed, not fatal); pointer arguments are checked
         // by each wrapper.
-        let raw = unsafe { ($self.lib.functions.$f)($self.component $(, $arg)*) };
+        let raw = unsafe { (table.$f)($self.component $(, $arg)*) };
         if let Some(w) = $self.call_log.as_mut() {
             let _ = writeln!(w, concat!("[{}] ", $name, "(", $fmt, ") -> {}"), $self.name $(, $farg)*, fmi2Status::from_raw(raw).as_str());
         }
         $self.check($name, raw)
     }};
 }
+pub(crate) use fmi_call;
 
 impl Instance {
     #[must_use]
@@ -334,6 +487,16 @@ impl Instance {
     #[must_use]
     pub fn time(&self) -> f64 {
         self.time
+    }
+
+    fn unsupported(&self, call: &'static str) -> FmiError {
+        FmiError {
+            status: ErrorStatus::Error,
+            call,
+            instance: self.name.clone(),
+            time: self.time,
+            message: Some("not called: the binary does not export it for this interface".into()),
+        }
     }
 
     fn refuse(&self, call: &'static str) -> FmiError {
@@ -433,27 +596,39 @@ impl Instance {
     }
 
     pub fn enter_initialization_mode(&mut self) -> FmiResult {
-        fmi_call!(
+        let r = fmi_call!(
             self,
             "fmi2EnterInitializationMode",
             enter_initialization_mode(),
             ""
-        )
+        )?;
+        self.me_entered_initialization();
+        Ok(r)
     }
 
+    /// `fmi2ExitInitializationMode`; for Model Exchange also the initial event iteration and
+    /// Continuous-Time Mode.
     pub fn exit_initialization_mode(&mut self) -> FmiResult {
-        fmi_call!(
+        let r = fmi_call!(
             self,
             "fmi2ExitInitializationMode",
             exit_initialization_mode(),
             ""
-        )
+        )?;
+        if self.me.is_some() {
+            self.me_initialize()?;
+        }
+        Ok(r)
     }
 
+    /// `fmi2DoStep`; for Model Exchange the master's integration from `t` to `t + h`.
     pub fn do_step(&mut self, t: f64, h: f64, no_set_state_prior: bool) -> FmiResult {
+        if self.me.is_some() {
+            return self.me_do_step(t, h);
+        }
         self.time = t;
         fmi_call!(
-            self,
+            @cs self,
             "fmi2DoStep",
             do_step(t, h, fmi2Boolean::from(no_set_state_prior)),
             "currentCommunicationPoint={}, communicationStepSize={}",
@@ -468,10 +643,13 @@ impl Instance {
 
     /// `fmi2GetBooleanStatus(fmi2Terminated)`.
     pub fn terminate_requested(&mut self) -> FmiResult<bool> {
+        if let Some(t) = self.me_terminate_requested() {
+            return Ok(t);
+        }
         let mut v = fmi2False;
         let kind = fmi2StatusKind::fmi2Terminated as c_int;
         fmi_call!(
-            self,
+            @cs self,
             "fmi2GetBooleanStatus",
             get_boolean_status(kind, &mut v),
             "fmi2Terminated"
@@ -481,10 +659,13 @@ impl Instance {
 
     /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)`.
     pub fn last_successful_time(&mut self) -> FmiResult<f64> {
+        if let Some(t) = self.me_last_successful_time() {
+            return Ok(t);
+        }
         let mut v = f64::NAN;
         let kind = fmi2StatusKind::fmi2LastSuccessfulTime as c_int;
         fmi_call!(
-            self,
+            @cs self,
             "fmi2GetRealStatus",
             get_real_status(kind, &mut v),
             "fmi2LastSuccessfulTime"
@@ -509,7 +690,9 @@ impl Instance {
     }
 
     pub fn reset(&mut self) -> FmiResult {
-        fmi_call!(self, "fmi2Reset", reset(), "")
+        let r = fmi_call!(self, "fmi2Reset", reset(), "")?;
+        self.me_reset();
+        Ok(r)
     }
 
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> FmiResult {
@@ -535,6 +718,12 @@ impl Instance {
         }
         if vrs.is_empty() {
             return Ok(Status::Ok);
+        }
+        if self.me.is_some() {
+            let bits: Vec<u64> = values.iter().map(|v| v.to_bits()).collect();
+            if self.me_before_set(me::REAL, vrs, &bits)? {
+                return Ok(Status::Ok);
+            }
         }
         fmi_call!(
             self,
@@ -569,6 +758,12 @@ impl Instance {
         }
         if vrs.is_empty() {
             return Ok(Status::Ok);
+        }
+        if self.me.is_some() {
+            let bits: Vec<u64> = values.iter().map(|&v| u64::from(v as u32)).collect();
+            if self.me_before_set(me::INTEGER, vrs, &bits)? {
+                return Ok(Status::Ok);
+            }
         }
         fmi_call!(
             self,
@@ -613,6 +808,12 @@ impl Instance {
         }
         if vrs.is_empty() {
             return Ok(Status::Ok);
+        }
+        if self.me.is_some() {
+            let bits: Vec<u64> = values.iter().map(|&v| u64::from(v)).collect();
+            if self.me_before_set(me::BOOLEAN, vrs, &bits)? {
+                return Ok(Status::Ok);
+            }
         }
         let mut buf = std::mem::take(&mut self.scratch_int);
         buf.clear();
@@ -686,6 +887,12 @@ impl Instance {
                 }
             }
         }
+        if self.me.is_some() {
+            let bits: Vec<u64> = values.iter().map(me::bits_of).collect();
+            if self.me_before_set(me::STRING, vrs, &bits)? {
+                return Ok(Status::Ok);
+            }
+        }
         let ptrs: Vec<fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
         fmi_call!(
             self,
@@ -705,13 +912,15 @@ impl Instance {
     }
 
     pub fn set_state(&mut self, state: &FmuState) -> FmiResult {
-        fmi_call!(
+        let r = fmi_call!(
             self,
             "fmi2SetFMUstate",
             set_fmu_state(state.0),
             "{:p}",
             state.0
-        )
+        )?;
+        self.me_state_restored()?;
+        Ok(r)
     }
 
     pub fn free_state(&mut self, state: FmuState) -> FmiResult {
