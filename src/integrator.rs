@@ -19,9 +19,9 @@ use std::fmt;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Method {
-    /// Explicit Euler at a fixed step (order 1; linear interpolant).
+    /// Explicit Euler at a fixed step (order 1; cubic Hermite interpolant).
     Euler,
-    /// Classical Runge–Kutta at a fixed step (order 4; linear interpolant).
+    /// Classical Runge–Kutta at a fixed step (order 4; cubic Hermite interpolant).
     Rk4,
     /// Dormand–Prince 5(4), adaptive (order 5, error control by rtol/atol; dense output of
     /// order 4).
@@ -269,7 +269,9 @@ impl Solver {
     }
 
     /// The interpolant of the last accepted step at `t` (within it): the dense output of
-    /// dopri5, linear between the step's ends for the fixed-step methods.
+    /// dopri5; for the fixed-step methods the cubic Hermite interpolant of the states and
+    /// derivatives at the step's ends (the derivative at the end is the next step's first
+    /// stage, so it costs nothing).
     pub fn interpolate(&self, t: f64, out: &mut [f64]) {
         let theta = if self.h == 0.0 {
             1.0
@@ -287,8 +289,14 @@ impl Solver {
                 out[i] = r[0][i] + theta * (r[1][i] + th1 * (r[2][i] + theta * (r[3][i] + th1 * r[4][i])));
             }
         } else {
+            // Hermite basis on [0, 1]
+            let h00 = (1.0 + 2.0 * theta) * th1 * th1;
+            let h10 = theta * th1 * th1;
+            let h01 = theta * theta * (3.0 - 2.0 * theta);
+            let h11 = -theta * theta * th1;
+            let h = self.h;
             for i in 0..self.n {
-                out[i] = th1 * r[0][i] + theta * self.x1[i];
+                out[i] = h00 * r[0][i] + h10 * h * r[1][i] + h01 * self.x1[i] + h11 * h * self.k[6][i];
             }
         }
     }
@@ -346,6 +354,7 @@ impl Solver {
     ) -> Result<(), StepError<R::Error>> {
         let n = self.n;
         self.rcont[0].copy_from_slice(x);
+        self.rcont[1].copy_from_slice(f0);
         if self.config.method == Method::Euler {
             for i in 0..n {
                 self.x1[i] = x[i] + h * f0[i];
@@ -371,6 +380,9 @@ impl Solver {
         if self.x1.iter().any(|v| !v.is_finite()) {
             return Err(StepError::NotFinite { t: t + h });
         }
+        // the derivative at the end: the Hermite interpolant's, and the next step's first stage
+        self.tmp.copy_from_slice(&self.x1);
+        self.eval(rhs, t + h, 6)?;
         Ok(())
     }
 
@@ -540,11 +552,12 @@ impl Solver {
         }
     }
 
-    /// The derivative at the end of the last dopri5 step (first same as last), when the
-    /// method has it: saves one evaluation per step when nothing happened at the step's end.
+    /// The derivative at the end of the last step (dopri5's first same as last; evaluated
+    /// for the Hermite interpolant of the fixed-step methods): the next step's first stage
+    /// when nothing happened at the step's end.
     #[must_use]
-    pub fn f_end(&self) -> Option<&[f64]> {
-        self.config.method.is_adaptive().then_some(&self.k[6][..])
+    pub fn f_end(&self) -> &[f64] {
+        &self.k[6]
     }
 }
 
@@ -796,7 +809,7 @@ mod tests {
             while t < end {
                 t = s.step(&mut rhs, t, &x, &f, end).unwrap();
                 x.copy_from_slice(s.x_end());
-                f.copy_from_slice(s.f_end().unwrap());
+                f.copy_from_slice(s.f_end());
             }
         }
         assert!((x[0] - (-10.0f64).exp()).abs() < 1e-7);

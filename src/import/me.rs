@@ -488,13 +488,8 @@ impl Instance {
                         *s = side(*z);
                     }
                 }
-                match me.solver.f_end() {
-                    Some(f) => {
-                        me.f.copy_from_slice(f);
-                        me.f_valid = true;
-                    }
-                    None => me.f_valid = false,
-                }
+                me.f.copy_from_slice(me.solver.f_end());
+                me.f_valid = true;
             }
             steps += 1;
             if steps > MAX_STEPS {

@@ -52,7 +52,11 @@ pub fn scratch(tag: &str) -> tempfile::TempDir {
 }
 
 fn compile(out: &Path, extra: &[&str]) {
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/demo_fmu.c");
+    compile_source("demo_fmu.c", out, extra);
+}
+
+fn compile_source(file: &str, out: &Path, extra: &[&str]) {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(file);
     let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
     let tmp = out.with_extension("so.partial");
     let status = Command::new(&cc)
@@ -132,6 +136,91 @@ pub fn demo_fmu_with(dir: &Path, name: &str, md: &str) -> PathBuf {
         ],
     );
     path
+}
+
+/// The bouncing ball's modelDescription.xml (Model Exchange only); `extra_interface` is put
+/// after `<ModelExchange>` (e.g. a `<CoSimulation>` element naming a missing binary).
+pub fn ball_model_description(stop_time: f64) -> String {
+    format!(
+        r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="ball" guid="{{ba11-0000-0001}}" generationTool="hand" numberOfEventIndicators="1">
+  <ModelExchange modelIdentifier="ball"/>
+  <LogCategories><Category name="logError"/></LogCategories>
+  <DefaultExperiment startTime="0" stopTime="{stop_time}" stepSize="0.1"/>
+  <ModelVariables>
+    <ScalarVariable name="h" valueReference="0" causality="output" variability="continuous" initial="calculated"><Real/></ScalarVariable>
+    <ScalarVariable name="v" valueReference="1" causality="output" variability="continuous" initial="calculated"><Real/></ScalarVariable>
+    <ScalarVariable name="der(h)" valueReference="2" causality="local" variability="continuous" initial="calculated"><Real derivative="1"/></ScalarVariable>
+    <ScalarVariable name="der(v)" valueReference="3" causality="local" variability="continuous" initial="calculated"><Real derivative="2"/></ScalarVariable>
+    <ScalarVariable name="g" valueReference="4" causality="parameter" variability="fixed"><Real start="9.81"/></ScalarVariable>
+    <ScalarVariable name="e" valueReference="5" causality="parameter" variability="fixed"><Real start="0.8"/></ScalarVariable>
+    <ScalarVariable name="h0" valueReference="6" causality="parameter" variability="fixed"><Real start="1"/></ScalarVariable>
+    <ScalarVariable name="last_bounce_time" valueReference="7" causality="output" variability="discrete" initial="calculated"><Real/></ScalarVariable>
+    <ScalarVariable name="tick_period" valueReference="8" causality="parameter" variability="fixed"><Real start="0"/></ScalarVariable>
+    <ScalarVariable name="last_tick_time" valueReference="9" causality="output" variability="discrete" initial="calculated"><Real/></ScalarVariable>
+    <ScalarVariable name="bounces" valueReference="0" causality="output" variability="discrete" initial="calculated"><Integer/></ScalarVariable>
+    <ScalarVariable name="max_bounces" valueReference="1" causality="parameter" variability="fixed"><Integer start="0"/></ScalarVariable>
+    <ScalarVariable name="ticks" valueReference="2" causality="output" variability="discrete" initial="calculated"><Integer/></ScalarVariable>
+    <ScalarVariable name="step_event_every" valueReference="3" causality="parameter" variability="fixed"><Integer start="0"/></ScalarVariable>
+    <ScalarVariable name="step_events" valueReference="4" causality="output" variability="discrete" initial="calculated"><Integer/></ScalarVariable>
+    <ScalarVariable name="completed_steps" valueReference="5" causality="output" variability="discrete" initial="calculated"><Integer/></ScalarVariable>
+    <ScalarVariable name="level" valueReference="6" causality="input" variability="discrete"><Integer start="0"/></ScalarVariable>
+    <ScalarVariable name="level_out" valueReference="7" causality="output" variability="discrete" initial="calculated"><Integer/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs><Unknown index="1"/><Unknown index="2"/><Unknown index="8"/><Unknown index="10"/><Unknown index="11"/><Unknown index="13"/><Unknown index="15"/><Unknown index="16"/><Unknown index="18"/></Outputs>
+    <Derivatives><Unknown index="3"/><Unknown index="4"/></Derivatives>
+    <InitialUnknowns><Unknown index="1"/><Unknown index="2"/><Unknown index="3"/><Unknown index="4"/></InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
+"#
+    )
+}
+
+/// The bouncing ball binary (`tests/data/ball_fmu.c`), compiled once per test process.
+pub fn ball_binary() -> &'static Path {
+    static B: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
+    &B.get_or_init(|| {
+        let dir = scratch("ball-so");
+        let so = dir.path().join("ball.so");
+        compile_source("ball_fmu.c", &so, &["-lm"]);
+        (dir, so)
+    })
+    .1
+}
+
+/// The bouncing ball FMU at `dir/<name>.fmu` with the given modelDescription text.
+pub fn ball_fmu_with(dir: &Path, name: &str, md: &str) -> PathBuf {
+    let path = dir.join(format!("{name}.fmu"));
+    write_zip(
+        &path,
+        &[
+            Entry::File("modelDescription.xml", md.as_bytes().to_vec()),
+            Entry::File(
+                "binaries/linux64/ball.so",
+                std::fs::read(ball_binary()).unwrap(),
+            ),
+        ],
+    );
+    path
+}
+
+/// The bouncing ball FMU (Model Exchange only, stop time 3 s).
+pub fn ball_fmu(dir: &Path) -> PathBuf {
+    ball_fmu_with(dir, "ball", &ball_model_description(3.0))
+}
+
+/// Bounce times of the ball dropped from rest at `h0`: t_1 = sqrt(2 h0 / g),
+/// t_(k+1) = t_k + 2 e^k v_1 / g with v_1 = g t_1; the first `n`.
+pub fn bounce_times(h0: f64, g: f64, e: f64, n: usize) -> Vec<f64> {
+    let t1 = (2.0 * h0 / g).sqrt();
+    let v1 = g * t1;
+    let mut out = vec![t1];
+    for k in 1..n {
+        let last = out[k - 1];
+        out.push(last + 2.0 * e.powi(k as i32) * v1 / g);
+    }
+    out
 }
 
 pub fn demo_fmu(dir: &Path, name: &str) -> PathBuf {
