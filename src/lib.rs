@@ -37,6 +37,7 @@ pub mod system;
 pub mod value;
 
 pub use algorithm::{
-    run_system, Algorithm, EpisodeResult, RunConfig, RunResult, Schedule, SystemSource,
+    run_system, Algorithm, EpisodeResult, InterfaceChoice, RunConfig, RunResult, Schedule,
+    SystemSource,
 };
 pub use error::{Error, ImportError, Result, SystemError};
