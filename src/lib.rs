@@ -1,12 +1,15 @@
-//! The `uris` co-simulation master: import FMI 2.0 Co-Simulation FMUs ([`import`]), read SSP 1.0
+//! The `uris` co-simulation master: import FMI 2.0 FMUs ([`import`]; Model Exchange ones are
+//! integrated by [`integrator`] behind the same `do_step`), read SSP 1.0
 //! system descriptions ([`system`]), run them with a fixed-step master algorithm ([`algorithm`])
 //! and record the results ([`record`]).
 //!
 //! Code map:
 //! - [`import`]: [`import::Fmu`] (safe unzip into a private temporary directory, the parsed
-//!   [`import::ModelDescription`], one `dlopen` shared by all instances, every `fmi2*` symbol of
-//!   the common and Co-Simulation sets resolved up front) and [`import::Instance`] (one component,
-//!   typed `Result<Status, FmiError>` calls, freed on drop). The printf-style FMI logger is
+//!   [`import::ModelDescription`], one `dlopen` shared by all instances, the `fmi2*` symbols of
+//!   the common, Co-Simulation and Model Exchange sets resolved up front) and
+//!   [`import::Instance`] (one component, typed `Result<Status, FmiError>` calls, freed on drop;
+//!   a Model Exchange instance integrates in `do_step`, [`import::me`]).
+//! - [`integrator`]: Euler, RK4, Dormand–Prince 5(4) and the state-event root finder. The printf-style FMI logger is
 //!   `src/logger_shim.c` (built by `build.rs`), which formats and hands the text to Rust.
 //! - [`system`]: the `.ssd` / `.ssp` reader ([`system::ssd`]), the compiled-in URIS system
 //!   (`systems/uris.ssd`), binding a description to FMUs into a checked [`system::Plan`], and
