@@ -34,8 +34,8 @@ use crate::import::me::MeStats;
 use crate::import::{
     ErrorStatus, FmiError, Fmu, Instance, InstanceOptions, Interface, Status, Verbosity,
 };
-use crate::integrator::{Method, SolverConfig};
 use crate::input::{BoundInputs, InputTable};
+use crate::integrator::{Method, SolverConfig};
 use crate::record::{
     format_mean, format_summary, mean_summary, CsvWriter, EpisodeSummary, LearnerProbe,
     MeanSummary, Probe, SummaryAccumulator,
@@ -1486,7 +1486,9 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
 fn choose_interfaces(plan: &Plan, choice: &InterfaceChoice) -> Result<Vec<Interface>> {
     for (name, _) in &choice.components {
         if plan.component_index(name).is_none() {
-            return Err(Error::Config(format!("--interface: unknown component {name:?}")));
+            return Err(Error::Config(format!(
+                "--interface: unknown component {name:?}"
+            )));
         }
     }
     let mut out = Vec::with_capacity(plan.components.len());

@@ -13,6 +13,9 @@
 //! growth at most 10×, shrink at most 5× per step), the initial-step heuristic of §II.4 and
 //! the dense output of `CONTD5`.
 
+// The kernels index several arrays (stages, states, tolerances) with one state index.
+#![allow(clippy::needless_range_loop)]
+
 use std::fmt;
 
 /// The integration method.
@@ -286,7 +289,8 @@ impl Solver {
         let r = &self.rcont;
         if self.config.method.is_adaptive() {
             for i in 0..self.n {
-                out[i] = r[0][i] + theta * (r[1][i] + th1 * (r[2][i] + theta * (r[3][i] + th1 * r[4][i])));
+                out[i] = r[0][i]
+                    + theta * (r[1][i] + th1 * (r[2][i] + theta * (r[3][i] + th1 * r[4][i])));
             }
         } else {
             // Hermite basis on [0, 1]
@@ -296,7 +300,8 @@ impl Solver {
             let h11 = -theta * theta * th1;
             let h = self.h;
             for i in 0..self.n {
-                out[i] = h00 * r[0][i] + h10 * h * r[1][i] + h01 * self.x1[i] + h11 * h * self.k[6][i];
+                out[i] =
+                    h00 * r[0][i] + h10 * h * r[1][i] + h01 * self.x1[i] + h11 * h * self.k[6][i];
             }
         }
     }
@@ -456,7 +461,7 @@ impl Solver {
         let expo1 = 0.2 - BETA * 0.75;
         loop {
             let h_min = 16.0 * f64::EPSILON * t.abs().max(remaining).max(1e-300);
-            if !(h >= h_min) {
+            if h.is_nan() || h < h_min {
                 return Err(StepError::StepTooSmall { t, h });
             }
             // land exactly on t_end when the step reaches it or stops just short of it
@@ -509,8 +514,7 @@ impl Solver {
             }
             let err = (err / n as f64).sqrt();
             if !err.is_finite() {
-                if self.x1.iter().chain(&self.k[6]).any(|v| !v.is_finite()) && h <= h_min * 2.0
-                {
+                if self.x1.iter().chain(&self.k[6]).any(|v| !v.is_finite()) && h <= h_min * 2.0 {
                     return Err(StepError::NotFinite { t: t1 });
                 }
                 h /= SHRINK;
@@ -755,7 +759,10 @@ mod tests {
             let err = ((y - exact) / exact).abs();
             assert!(err < 20.0 * rtol, "rtol {rtol}: relative error {err:e}");
             assert!(err < last_err, "tighter tolerance, smaller error");
-            assert!(s.stats.accepted > last_steps, "tighter tolerance, more steps");
+            assert!(
+                s.stats.accepted > last_steps,
+                "tighter tolerance, more steps"
+            );
             last_err = err;
             last_steps = s.stats.accepted;
         }
@@ -822,7 +829,12 @@ mod tests {
         struct Blowup;
         impl Rhs for Blowup {
             type Error = std::convert::Infallible;
-            fn derivatives(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), Self::Error> {
+            fn derivatives(
+                &mut self,
+                t: f64,
+                x: &[f64],
+                dx: &mut [f64],
+            ) -> Result<(), Self::Error> {
                 // ẋ = 1/(1 − t)² ... singular at t = 1
                 dx[0] = x[0] * x[0] + 1.0 / (1.0 - t).powi(2);
                 Ok(())
@@ -841,7 +853,10 @@ mod tests {
             }
         };
         assert!(
-            matches!(r, StepError::StepTooSmall { .. } | StepError::NotFinite { .. }),
+            matches!(
+                r,
+                StepError::StepTooSmall { .. } | StepError::NotFinite { .. }
+            ),
             "{}",
             r
         );

@@ -6,8 +6,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use uris::algorithm::{Algorithm, InterfaceChoice, RunConfig, SystemSource};
-use uris::integrator::Method;
 use uris::import::{Fmu, Verbosity};
+use uris::integrator::Method;
 use uris::system::ParamOverride;
 
 #[derive(Parser)]

@@ -151,7 +151,9 @@ fn check_smooth(name: &str) {
         .map(String::as_str)
         .collect();
     let sonar = max_dev(&me, &g, &sonars, |_| true);
-    eprintln!("{name}: max |ME - CS| position {pos:.2e} m, heading {psi:.2e} rad, sonars {sonar:.2e} m");
+    eprintln!(
+        "{name}: max |ME - CS| position {pos:.2e} m, heading {psi:.2e} rad, sonars {sonar:.2e} m"
+    );
     assert!(pos <= 1e-5, "{name}: position {pos:e} m");
     assert!(psi <= 1e-5, "{name}: heading {psi:e} rad");
     assert!(sonar <= 1e-3, "{name}: sonars {sonar:e} m");
@@ -196,14 +198,22 @@ fn wall_contacts_under_me_happen_when_cs_sees_them() {
     assert_eq!(t_me.len(), 2, "{t_me:?}");
     for (a, b) in t_cs.iter().zip(&t_me) {
         eprintln!("wall: contact at {a} s (CS at 0.01 s), {b} s (ME recorded at 0.01 s)");
-        assert!((a - b).abs() <= 0.01 + 1e-9, "contact at {a} s (CS) vs {b} s (ME)");
-        assert!(*a >= b - 1e-9, "CS sees a contact at the end of its sub-step");
+        assert!(
+            (a - b).abs() <= 0.01 + 1e-9,
+            "contact at {a} s (CS) vs {b} s (ME)"
+        );
+        assert!(
+            *a >= b - 1e-9,
+            "CS sees a contact at the end of its sub-step"
+        );
     }
     let me = run("wall", Interface::ModelExchange, 1.0);
     let first = t_me[0];
     let before = max_dev(&me, &g, &POSITION, |t| t < first);
     let all = max_dev(&me, &g, &POSITION, |_| true);
-    eprintln!("wall: max |ME - CS| position {before:.2e} m before the first contact, {all:.2e} m overall");
+    eprintln!(
+        "wall: max |ME - CS| position {before:.2e} m before the first contact, {all:.2e} m overall"
+    );
     assert!(before <= 1e-5, "before the first contact: {before:e} m");
     assert!(all <= 0.05, "overall: {all:e} m");
     // stopped at the wall y = 0 by the sphere's radius 0.25 m

@@ -8,8 +8,8 @@ mod master_support;
 use std::path::Path;
 
 use master_support::{
-    ball_fmu, ball_fmu_with, ball_model_description, bounce_times, check_fails, demo_fmu,
-    scratch, ssd, uris,
+    ball_fmu, ball_fmu_with, ball_model_description, bounce_times, check_fails, demo_fmu, scratch,
+    ssd, uris,
 };
 
 const G: f64 = 9.81;
@@ -118,7 +118,10 @@ fn dopri5_bounce_times_match_the_closed_form_to_1e_6_s() {
     );
     let worst = check_bounces(&csv, 1e-6);
     eprintln!("dopri5: largest bounce time error {worst:.3e} s");
-    assert!(worst < 1e-9, "dopri5 integrates the parabola exactly: {worst:e}");
+    assert!(
+        worst < 1e-9,
+        "dopri5 integrates the parabola exactly: {worst:e}"
+    );
     assert!(
         stdout.contains("component ball: Model Exchange, dopri5 rtol 1e-6 atol rtol·nominal"),
         "{stdout}"
@@ -128,7 +131,10 @@ fn dopri5_bounce_times_match_the_closed_form_to_1e_6_s() {
     assert_eq!(me["solver"]["method"], "dopri5");
     assert_eq!(me["solver"]["rtol"], 1e-6);
     let st = &summary["episodes"][0]["model_exchange"][0];
-    assert_eq!(st["state_events"], csv.changes("ball.bounces").len() as u64 - 1);
+    assert_eq!(
+        st["state_events"],
+        csv.changes("ball.bounces").len() as u64 - 1
+    );
     assert_eq!(st["time_events"], 0);
 }
 
@@ -169,7 +175,9 @@ fn fixed_step_solvers_locate_bounces_on_their_hermite_interpolant() {
             assert!(worst > 1e-4, "Euler is first order: error {worst:e}");
         }
         assert!(
-            stdout.contains(&format!("component ball: Model Exchange, {solver} step 0.001 s")),
+            stdout.contains(&format!(
+                "component ball: Model Exchange, {solver} step 0.001 s"
+            )),
             "{stdout}"
         );
         assert_eq!(summary["model_exchange"][0]["solver"]["step"], 1e-3);
@@ -192,9 +200,15 @@ fn time_events_land_exactly_and_interleave_with_state_events() {
         .filter(|t| *t >= 0.0)
         .collect();
     let want: Vec<f64> = (1..=12).map(|k| f64::from(k) * 0.25).collect();
-    assert_eq!(ticks, want, "each tick at k·0.25 s exactly, the last one at the stop time");
+    assert_eq!(
+        ticks, want,
+        "each tick at k·0.25 s exactly, the last one at the stop time"
+    );
     assert_eq!(*csv.col("ball.ticks").last().unwrap(), 12.0);
-    assert_eq!(summary["episodes"][0]["model_exchange"][0]["time_events"], 12);
+    assert_eq!(
+        summary["episodes"][0]["model_exchange"][0]["time_events"],
+        12
+    );
 }
 
 #[test]
@@ -211,7 +225,10 @@ fn step_events_start_an_event_iteration() {
     let events = *csv.col("ball.step_events").last().unwrap() as u64;
     assert!(events > 5, "{events} step events");
     assert_eq!(events, completed / 3, "one event iteration per request");
-    assert_eq!(summary["episodes"][0]["model_exchange"][0]["step_events"], events);
+    assert_eq!(
+        summary["episodes"][0]["model_exchange"][0]["step_events"],
+        events
+    );
 }
 
 #[test]
@@ -241,7 +258,10 @@ fn a_changed_discrete_input_is_set_in_event_mode() {
         };
         assert_eq!(*l, want, "level_out at t = {t}");
     }
-    assert_eq!(summary["episodes"][0]["model_exchange"][0]["input_events"], 2);
+    assert_eq!(
+        summary["episodes"][0]["model_exchange"][0]["input_events"],
+        2
+    );
 }
 
 #[test]
@@ -257,8 +277,14 @@ fn terminate_simulation_ends_the_run_normally_at_the_bounce() {
     let ended = &summary["episodes"][0]["ended_by"];
     assert_eq!(ended["component"], "ball");
     let at = ended["time"].as_f64().unwrap();
-    assert!((at - t5).abs() <= 1e-6, "ended at {at}, fifth bounce at {t5}");
-    assert!(stdout.contains("episode 0: ended by ball at t = "), "{stdout}");
+    assert!(
+        (at - t5).abs() <= 1e-6,
+        "ended at {at}, fifth bounce at {t5}"
+    );
+    assert!(
+        stdout.contains("episode 0: ended by ball at t = "),
+        "{stdout}"
+    );
     // rows up to the last complete communication point before the bounce
     let last = *csv.col("time").last().unwrap();
     assert!(last <= t5 && t5 - last < 0.1 + 1e-9, "last row {last}");
@@ -279,15 +305,26 @@ fn an_me_component_in_an_ssd_is_wrapped_as_co_simulation() {
         ),
     )
     .unwrap();
-    for extra in [&[][..], &["--interface", "me"][..], &["--interface", "ball=me"][..]] {
+    for extra in [
+        &[][..],
+        &["--interface", "me"][..],
+        &["--interface", "ball=me"][..],
+    ] {
         let mut args = vec!["--step", "0.1", "--stop-time", "3"];
         args.extend_from_slice(extra);
         let (csv, summary, stdout) = run(d.path(), &sys, &args);
         check_bounces(&csv, 1e-6);
         // Gauss-Seidel, ball first: the CS follower sees the ball's height at the step's end
         // (at t0 its input still has its start value)
-        assert_eq!(csv.col("follower.z")[1..], csv.col("ball.h")[1..], "{extra:?}");
-        assert!(stdout.contains("component ball: Model Exchange, dopri5"), "{stdout}");
+        assert_eq!(
+            csv.col("follower.z")[1..],
+            csv.col("ball.h")[1..],
+            "{extra:?}"
+        );
+        assert!(
+            stdout.contains("component ball: Model Exchange, dopri5"),
+            "{stdout}"
+        );
         assert_eq!(summary["model_exchange"].as_array().unwrap().len(), 1);
     }
     check_fails(
@@ -345,8 +382,14 @@ fn bad_interface_solver_and_tolerances_are_one_line_errors() {
         &["run", me, "--interface", "cs", "-o", o],
         &["no <CoSimulation> interface"],
     );
-    check_fails(&["run", me, "--interface", "xx", "-o", o], &["--interface \"xx\""]);
-    check_fails(&["run", me, "--solver", "cvode", "-o", o], &["--solver \"cvode\""]);
+    check_fails(
+        &["run", me, "--interface", "xx", "-o", o],
+        &["--interface \"xx\""],
+    );
+    check_fails(
+        &["run", me, "--solver", "cvode", "-o", o],
+        &["--solver \"cvode\""],
+    );
     check_fails(&["run", me, "--rtol", "0", "-o", o], &["--rtol 0"]);
     check_fails(&["run", me, "--rtol", "2", "-o", o], &["--rtol 2"]);
     check_fails(&["run", me, "--rtol=-1e-6", "-o", o], &["--rtol -0.000001"]);

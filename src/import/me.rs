@@ -30,7 +30,9 @@ use fmi2::types::*;
 use fmi2::{Causality, VarType, Variability};
 
 use super::{fmi_call, ErrorStatus, FmiError, FmiResult, Instance, ModelDescription, Status};
-use crate::integrator::{crossed, locate_crossing, side, Rhs, Solver, SolverConfig, StepError, Stats};
+use crate::integrator::{
+    crossed, locate_crossing, side, Rhs, Solver, SolverConfig, Stats, StepError,
+};
 
 /// At most this many integrator steps in one communication step.
 const MAX_STEPS: u64 = 10_000_000;
@@ -258,7 +260,10 @@ impl Instance {
     /// `fmi2CompletedIntegratorStep`: (enterEventMode, terminateSimulation).
     pub fn completed_integrator_step(&mut self, no_set_prior: bool) -> FmiResult<(bool, bool)> {
         let (mut enter, mut terminate) = (fmi2False, fmi2False);
-        let (pe, pt) = (&mut enter as *mut fmi2Boolean, &mut terminate as *mut fmi2Boolean);
+        let (pe, pt) = (
+            &mut enter as *mut fmi2Boolean,
+            &mut terminate as *mut fmi2Boolean,
+        );
         fmi_call!(
             @me self,
             "fmi2CompletedIntegratorStep",
@@ -270,7 +275,10 @@ impl Instance {
     }
 
     /// Runs `f` with the ME state taken out of `self` (so both can be borrowed).
-    fn with_me<T>(&mut self, f: impl FnOnce(&mut Self, &mut MeState) -> FmiResult<T>) -> FmiResult<T> {
+    fn with_me<T>(
+        &mut self,
+        f: impl FnOnce(&mut Self, &mut MeState) -> FmiResult<T>,
+    ) -> FmiResult<T> {
         let Some(mut me) = self.me.take() else {
             return Err(self.unsupported("Model Exchange"));
         };
@@ -361,7 +369,9 @@ impl Instance {
             call,
             instance: self.name.clone(),
             time: at,
-            message: Some(format!("the FMU asked to terminate the simulation at t = {at}")),
+            message: Some(format!(
+                "the FMU asked to terminate the simulation at t = {at}"
+            )),
         }
     }
 
@@ -388,7 +398,7 @@ impl Instance {
             return Err(self.me_terminated("fmi2NewDiscreteStates", at));
         }
         let slack = 1e-9 * t.abs().max(h).max(1e-300);
-        if !(h > 0.0) || (me.t - t).abs() > slack || me.phase == Phase::Instantiated {
+        if h.is_nan() || h <= 0.0 || (me.t - t).abs() > slack || me.phase == Phase::Instantiated {
             return Err(FmiError {
                 status: ErrorStatus::Error,
                 call: "fmi2DoStep",
@@ -443,11 +453,7 @@ impl Instance {
             if !me.z.is_empty() {
                 self.get_event_indicators(&mut me.z_new)?;
             }
-            let state_event = me
-                .sides
-                .iter()
-                .zip(&me.z_new)
-                .any(|(s, z)| crossed(*s, *z));
+            let state_event = me.sides.iter().zip(&me.z_new).any(|(s, z)| crossed(*s, *z));
             let t_now = if state_event {
                 let tol = 100.0 * f64::EPSILON * (t1.abs() + (t1 - t0));
                 let (solver, xs) = (&me.solver, &mut me.xs);
@@ -550,7 +556,11 @@ impl Instance {
     /// After `fmi2SetFMUstate`: the states and indicators are read again (the step-size
     /// estimate is kept). The restored mode is assumed to be the one the state was taken in.
     pub(crate) fn me_state_restored(&mut self) -> FmiResult {
-        if self.me.as_ref().is_none_or(|m| m.phase != Phase::Continuous) {
+        if self
+            .me
+            .as_ref()
+            .is_none_or(|m| m.phase != Phase::Continuous)
+        {
             return Ok(Status::Ok);
         }
         self.with_me(|inst, me| {

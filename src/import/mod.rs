@@ -145,7 +145,10 @@ impl Fmu {
                 path: path.clone(),
                 reason,
             })?;
-        let cs_id = md.co_simulation.as_ref().map(|cs| cs.model_identifier.clone());
+        let cs_id = md
+            .co_simulation
+            .as_ref()
+            .map(|cs| cs.model_identifier.clone());
         let me_id = md.model_exchange.clone();
         let Some(primary) = cs_id.clone().or_else(|| me_id.clone()) else {
             return Err(ImportError::NoInterface { path });
@@ -163,7 +166,10 @@ impl Fmu {
         // The Model Exchange binary: the same library when the identifiers agree. With its own
         // identifier next to Co-Simulation, a binary that cannot be used only disables ME.
         let (me_lib, me_unavailable) = match &me_id {
-            None => (None, Some("the FMU has no <ModelExchange> interface".to_owned())),
+            None => (
+                None,
+                Some("the FMU has no <ModelExchange> interface".to_owned()),
+            ),
             Some(id) if *id == primary => match lib.me_missing {
                 None if lib.me_functions.is_some() => (Some(Arc::clone(&lib)), None),
                 missing => {

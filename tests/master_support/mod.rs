@@ -56,7 +56,9 @@ fn compile(out: &Path, extra: &[&str]) {
 }
 
 fn compile_source(file: &str, out: &Path, extra: &[&str]) {
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(file);
+    let src = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(file);
     let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
     let tmp = out.with_extension("so.partial");
     let status = Command::new(&cc)

@@ -4,6 +4,7 @@ with the tolerances test_golden.py holds CVode to against Co-Simulation:
 
 - smooth profiles (straight, turn, dive): position 1e-5 m and heading 1e-5 rad at every second,
   sonars 1e-3 m, the same target visibility and collision count;
+- wall: positions 1e-5 m before the first contact, 0.05 m after, the same contacts;
 - loop: position 5e-4 m.
 
 Two adaptive integrators of the same hybrid model: both resolve the same time events (sensor
@@ -33,9 +34,11 @@ def master_me(uris_bin: Path, fmu: Path, name: str, out: Path) -> np.ndarray:
     r = subprocess.run(cmd, capture_output=True, text=True, check=False)
     assert r.returncode == 0, r.stderr
     assert "component uris_vehicle: Model Exchange, dopri5 rtol 1e-8" in r.stdout, r.stdout
-    res = np.genfromtxt(out / "episode_0.csv", delimiter=",", names=True)
-    res.dtype.names = [n[len(PREFIX) :] if n.startswith(PREFIX) else n for n in res.dtype.names]
-    return res
+    path = out / "episode_0.csv"
+    header = path.read_text().splitlines()[0].split(",")
+    names = [n[len(PREFIX) :] if n.startswith(PREFIX) else n for n in header]
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    return np.rec.fromarrays(data.T, names=names)
 
 
 @pytest.mark.parametrize("name", ["straight", "turn", "dive"])
@@ -61,3 +64,14 @@ def test_master_dopri5_and_fmpy_cvode_agree_on_the_loop(uris_bin, vehicle_fmu, t
     pos = max_dev(ours, cvode, ("x", "y", "z"))
     assert pos <= 5e-4, f"loop: max |dopri5 - CVode| position {pos:.3g} m"
     assert ours["collisions"][-1] == 0 and cvode["collisions"][-1] == 0
+
+
+def test_master_dopri5_and_fmpy_cvode_agree_on_the_wall_run(uris_bin, vehicle_fmu, tmp_path):
+    g = golden("wall")
+    ours = master_me(uris_bin, vehicle_fmu, "wall", tmp_path / "wall")
+    cvode = on_grid(model_exchange(vehicle_fmu, "wall"), g["time"])
+    assert np.array_equal(ours["collisions"], cvode["collisions"])
+    assert ours["collisions"][-1] == 2
+    before = ours["time"] < ours["time"][int(np.argmax(ours["collisions"] >= 1))] - 1.0
+    assert max_dev(ours[before], cvode[before], ("x", "y", "z")) <= 1e-5
+    assert max_dev(ours, cvode, ("x", "y", "z")) <= 0.05
