@@ -412,3 +412,21 @@ fn bad_interface_solver_and_tolerances_are_one_line_errors() {
         &["--interface: unknown component \"nobody\""],
     );
 }
+
+#[test]
+fn info_and_fuzz_on_an_me_only_fmu() {
+    let d = scratch("ball-info");
+    let fmu = ball_fmu(d.path());
+    let r = uris(&["info", fmu.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&r.stdout);
+    assert!(r.status.success(), "{stdout}");
+    assert!(stdout.contains("Model Exchange"), "{stdout}");
+    assert!(
+        !stdout.contains("Co-Simulation   modelIdentifier"),
+        "{stdout}"
+    );
+    check_fails(
+        &["fuzz", fmu.to_str().unwrap(), "--calls", "10"],
+        &["the fuzzer drives the Co-Simulation interface"],
+    );
+}

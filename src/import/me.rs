@@ -423,8 +423,23 @@ impl Instance {
         }
         let method = me.config.method.name();
         let mut steps = 0u64;
+        // time events due at the current time, handled one after another without a step
+        let mut due_now = 0u32;
         while me.t < t_end {
             if me.next_event.is_some_and(|te| te <= me.t) {
+                due_now += 1;
+                if due_now > MAX_EVENT_ITERATIONS {
+                    return Err(FmiError {
+                        status: ErrorStatus::Error,
+                        call: "fmi2NewDiscreteStates",
+                        instance: self.name.clone(),
+                        time: me.t,
+                        message: Some(format!(
+                            "nextEventTime stays at or before the current time {} after {MAX_EVENT_ITERATIONS} time events",
+                            me.t
+                        )),
+                    });
+                }
                 me.stats.time_events += 1;
                 self.me_event_iteration(me, false)?;
                 if let Some(at) = me.terminated {
@@ -432,6 +447,7 @@ impl Instance {
                 }
                 continue;
             }
+            due_now = 0;
             let target = match me.next_event {
                 Some(te) if te < t_end => te,
                 _ => t_end,
