@@ -26,7 +26,7 @@ use std::time::Duration;
 use fmi2::state::{Reader, Writer};
 use fmi2::types::*;
 
-use super::library::{Functions, Library};
+use super::library::{CsFunctions, Functions, Library};
 use super::logger::{uris_fmi2_logger, LogEnv};
 
 /// The binary and timeout the next `fmi2Instantiate` trampoline on this thread uses (the C
@@ -896,42 +896,46 @@ unsafe extern "C" fn t_cancel(_: fmi2Component) -> c_int {
 /// The isolated stand-in for the FMU binary at `binary` (Co-Simulation functions only;
 /// directional and input/output derivatives are not forwarded).
 pub(crate) fn library() -> Library {
-    Library::from_functions(Functions {
-        get_types_platform: t_types_platform,
-        get_version: t_version,
-        set_debug_logging: t_debug_logging,
-        instantiate: t_instantiate,
-        free_instance: t_free,
-        setup_experiment: t_setup,
-        enter_initialization_mode: t_enter_init,
-        exit_initialization_mode: t_exit_init,
-        terminate: t_terminate,
-        reset: t_reset,
-        get_real: t_get_real,
-        get_integer: t_get_integer,
-        get_boolean: t_get_boolean,
-        get_string: t_get_string,
-        set_real: t_set_real,
-        set_integer: t_set_integer,
-        set_boolean: t_set_boolean,
-        set_string: t_set_string,
-        get_fmu_state: t_get_state,
-        set_fmu_state: t_set_state,
-        free_fmu_state: t_free_state,
-        serialized_fmu_state_size: t_state_size,
-        serialize_fmu_state: t_serialize,
-        deserialize_fmu_state: t_deserialize,
-        get_directional_derivative: t_unsupported7,
-        set_real_input_derivatives: t_unsupported5,
-        get_real_output_derivatives: t_unsupported5m,
-        do_step: t_do_step,
-        cancel_step: t_cancel,
-        get_status: t_status,
-        get_real_status: t_real_status,
-        get_integer_status: t_integer_status,
-        get_boolean_status: t_boolean_status,
-        get_string_status: t_string_status,
-    })
+    Library::from_functions(
+        Functions {
+            get_types_platform: t_types_platform,
+            get_version: t_version,
+            set_debug_logging: t_debug_logging,
+            instantiate: t_instantiate,
+            free_instance: t_free,
+            setup_experiment: t_setup,
+            enter_initialization_mode: t_enter_init,
+            exit_initialization_mode: t_exit_init,
+            terminate: t_terminate,
+            reset: t_reset,
+            get_real: t_get_real,
+            get_integer: t_get_integer,
+            get_boolean: t_get_boolean,
+            get_string: t_get_string,
+            set_real: t_set_real,
+            set_integer: t_set_integer,
+            set_boolean: t_set_boolean,
+            set_string: t_set_string,
+            get_fmu_state: t_get_state,
+            set_fmu_state: t_set_state,
+            free_fmu_state: t_free_state,
+            serialized_fmu_state_size: t_state_size,
+            serialize_fmu_state: t_serialize,
+            deserialize_fmu_state: t_deserialize,
+            get_directional_derivative: t_unsupported7,
+        },
+        CsFunctions {
+            set_real_input_derivatives: t_unsupported5,
+            get_real_output_derivatives: t_unsupported5m,
+            do_step: t_do_step,
+            cancel_step: t_cancel,
+            get_status: t_status,
+            get_real_status: t_real_status,
+            get_integer_status: t_integer_status,
+            get_boolean_status: t_boolean_status,
+            get_string_status: t_string_status,
+        },
+    )
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -974,6 +978,7 @@ pub fn serve(binary: &Path) -> i32 {
     let log = LogEnv::collecting("worker");
     let mut w = Worker {
         f: &lib.functions,
+        cs: lib.cs_functions.as_ref(),
         c: std::ptr::null_mut(),
         callbacks: fmi2CallbackFunctions {
             logger: Some(uris_fmi2_logger),
@@ -1017,6 +1022,7 @@ pub fn serve(binary: &Path) -> i32 {
 /// The worker's FMU instance and its saved states.
 struct Worker<'a> {
     f: &'a Functions,
+    cs: Option<&'a CsFunctions>,
     c: fmi2Component,
     callbacks: fmi2CallbackFunctions,
     states: HashMap<u64, fmi2FMUstate>,
@@ -1047,6 +1053,8 @@ impl Worker<'_> {
         out: &mut Writer,
     ) -> Result<c_int, String> {
         let (f, c) = (self.f, self.c);
+        let cs_table = self.cs;
+        let cs = || cs_table.ok_or_else(|| "the binary has no Co-Simulation functions".to_string());
         // SAFETY (whole body): see the function's contract.
         Ok(unsafe {
             match code {
@@ -1154,20 +1162,20 @@ impl Worker<'_> {
                 }
                 op::DO_STEP => {
                     let (t, h, nsp) = (r.f64()?, r.f64()?, r.bool()?);
-                    (f.do_step)(c, t, h, c_int::from(nsp))
+                    (cs()?.do_step)(c, t, h, c_int::from(nsp))
                 }
                 op::STATUS => {
                     let (which, kind) = (r.u32()?, r.i32()?);
                     match which {
                         1 => {
                             let mut v = f64::NAN;
-                            let st = (f.get_real_status)(c, kind, &mut v);
+                            let st = (cs()?.get_real_status)(c, kind, &mut v);
                             out.f64(v);
                             st
                         }
                         4 => {
                             let mut v: fmi2String = std::ptr::null();
-                            let st = (f.get_string_status)(c, kind, &mut v);
+                            let st = (cs()?.get_string_status)(c, kind, &mut v);
                             out.str(&if v.is_null() {
                                 String::new()
                             } else {
@@ -1178,9 +1186,9 @@ impl Worker<'_> {
                         _ => {
                             let mut v: c_int = 0;
                             let st = match which {
-                                0 => (f.get_status)(c, kind, &mut v),
-                                2 => (f.get_integer_status)(c, kind, &mut v),
-                                _ => (f.get_boolean_status)(c, kind, &mut v),
+                                0 => (cs()?.get_status)(c, kind, &mut v),
+                                2 => (cs()?.get_integer_status)(c, kind, &mut v),
+                                _ => (cs()?.get_boolean_status)(c, kind, &mut v),
                             };
                             out.i32(v);
                             st
