@@ -332,7 +332,7 @@ fn experiment(a: ExperimentArgs) -> uris::Result<()> {
 #[derive(Subcommand)]
 enum Cmd {
     /// Run a system of FMUs
-    Run(RunArgs),
+    Run(Box<RunArgs>),
     /// Show what an FMU declares: identity, capabilities, variables
     Info {
         fmu: PathBuf,
@@ -508,7 +508,7 @@ fn info(path: &std::path::Path, check_binary: bool) -> uris::Result<()> {
 fn main_inner(cli: Cli) -> uris::Result<()> {
     match cli.command {
         Cmd::Run(a) => {
-            let cfg = run_config(a)?;
+            let cfg = run_config(*a)?;
             cfg.validate()?;
             run(&cfg)
         }
