@@ -829,6 +829,25 @@ fn open_fmus(loaded: &LoadedSystem, fmu_dirs: &[PathBuf]) -> Result<Vec<Arc<Fmu>
     Ok(out)
 }
 
+/// Binds the system to its FMUs once per set of start values, without instantiating anything:
+/// the checks `run_system` makes before its first episode (every variable exists, can be set,
+/// and its value has the variable's type), for many configurations at the cost of one unpacking.
+pub fn check_params(
+    source: &SystemSource,
+    fmu_dirs: &[PathBuf],
+    param_sets: &[Vec<ParamOverride>],
+) -> Result<()> {
+    let loaded = match source {
+        SystemSource::DefaultUris => LoadedSystem::default_uris()?,
+        SystemSource::Path(p) => LoadedSystem::load(p)?,
+    };
+    let fmus = open_fmus(&loaded, fmu_dirs)?;
+    for params in param_sets {
+        system::bind(&loaded.description, &loaded.origin, fmus.clone(), params)?;
+    }
+    Ok(())
+}
+
 /// Default FMU directories: `target/fmu` under the current directory and under the workspace.
 #[must_use]
 pub fn default_fmu_dirs() -> Vec<PathBuf> {

@@ -15,6 +15,7 @@
 //!   Gauss-Seidel and Jacobi, parallel episodes, [`run_system`] (the library entry point).
 //! - [`record`]: CSV writer and the per-episode summary found by variable names.
 //! - [`input`]: `--input` CSV files (zero-order hold) and bare `.fmu` one-component systems.
+//! - [`sweep`]: `uris sweep`, a study of many episodes on local threads or on Ray.
 //! - [`pack`], [`info`], [`mod@bench`]: the `uris pack`, `uris info` and `uris bench` commands.
 //!
 //! Invariants: nothing here panics on bad input (archives, XML, binaries, systems, command-line
@@ -32,6 +33,7 @@ pub mod info;
 pub mod input;
 pub mod pack;
 pub mod record;
+pub mod sweep;
 pub mod system;
 pub mod value;
 

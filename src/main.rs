@@ -165,6 +165,113 @@ struct ExperimentArgs {
     ablation_iterations: Option<usize>,
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum BackendArg {
+    Local,
+    Ray,
+}
+
+#[derive(clap::Args)]
+struct SweepArgs {
+    /// The sweep file: TOML (JSON when it ends in .json); see systems/sweep_example.toml
+    file: PathBuf,
+    /// Output directory: episodes/<id>.json, results.csv, summary.csv, summary.md, the figures,
+    /// sweep.json. Episodes whose rows are already there are not run again
+    #[arg(long, short, default_value = "results/sweep")]
+    output: PathBuf,
+    /// Where the episodes run: threads of this process, or one Ray task per episode
+    #[arg(long, value_enum, default_value = "local")]
+    backend: BackendArg,
+    /// Address of a running Ray cluster (default: the driver starts a local Ray instance)
+    #[arg(long)]
+    address: Option<String>,
+    /// Worker threads (local) or CPUs of the local Ray instance (default: every core)
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Times a failed episode is run again before its row records the failure
+    #[arg(long, default_value_t = 2)]
+    retries: usize,
+    /// Python with ray for the Ray driver (default: $URIS_PYTHON, the workspace's .venv, python3)
+    #[arg(long)]
+    python: Option<PathBuf>,
+    /// Directory holding uris_vehicle.fmu and uris_controller.fmu (then nothing is packed)
+    #[arg(long)]
+    fmu_dir: Option<PathBuf>,
+    /// Skip building and packing (use the FMUs already in target/fmu)
+    #[arg(long)]
+    no_pack: bool,
+    /// Print the episodes of the sweep as JSON and run nothing
+    #[arg(long)]
+    list_episodes: bool,
+}
+
+fn sweep(a: SweepArgs) -> uris::Result<()> {
+    use uris::sweep::{self, Backend, SweepConfig};
+    let config = |m: String| uris::Error::Config(m);
+    if a.list_episodes {
+        let s = sweep::Sweep::from_file(&a.file).map_err(|e| config(format!("sweep {e}")))?;
+        let text =
+            serde_json::to_string_pretty(&s.episodes()).map_err(|e| config(e.to_string()))?;
+        println!("{text}");
+        return Ok(());
+    }
+    let backend = match a.backend {
+        BackendArg::Local => Backend::Local,
+        BackendArg::Ray => Backend::Ray,
+    };
+    if a.address.is_some() && backend == Backend::Local {
+        return Err(config("--address needs --backend ray".into()));
+    }
+    if a.jobs == Some(0) {
+        return Err(config("--jobs must be at least 1".into()));
+    }
+    if a.retries > 100 {
+        return Err(config(format!("--retries {} is more than 100", a.retries)));
+    }
+    // the file first: a bad one is reported before anything is built
+    sweep::Sweep::from_file(&a.file).map_err(|e| config(format!("sweep {e}")))?;
+    let fmu_dir = match a.fmu_dir {
+        Some(d) => d,
+        None => {
+            let out = uris::pack::default_out_dir();
+            if !a.no_pack {
+                for p in uris::pack::pack(&out)? {
+                    println!("wrote {}", p.display());
+                }
+            }
+            out
+        }
+    };
+    let cfg = SweepConfig {
+        file: a.file,
+        output: a.output,
+        backend,
+        jobs: a.jobs,
+        retries: a.retries,
+        fmu_dir,
+        ray: sweep::ray::RayOptions {
+            address: a.address,
+            python: a.python,
+        },
+        verbose: true,
+    };
+    let o = sweep::run(&cfg).map_err(|e| uris::Error::Other(e.to_string()))?;
+    println!(
+        "sweep: {} episodes ({} already done, {} run in {:.1} s wall): {} ok, {} failed, {} not run",
+        o.episodes, o.resumed, o.run, o.wall_time_s, o.ok, o.failed, o.missing
+    );
+    println!("results in {}", cfg.output.display());
+    if o.failed + o.missing > 0 {
+        return Err(uris::Error::Other(format!(
+            "{} of {} episodes have no result; their rows in {} say why (run the sweep again to retry them)",
+            o.failed + o.missing,
+            o.episodes,
+            cfg.output.join("results.csv").display()
+        )));
+    }
+    Ok(())
+}
+
 fn experiment(a: ExperimentArgs) -> uris::Result<()> {
     use uris::experiment::{self, Coordinator, ExperimentConfig};
     let mut cfg = ExperimentConfig::new(a.output);
@@ -286,6 +393,17 @@ enum Cmd {
     },
     /// The paper's experiment: episodes of every coordinator in parallel, Table 3 and the figures
     Experiment(ExperimentArgs),
+    /// A study: the episodes of a sweep file (presets, coordinators, seeds, parameter grids) on
+    /// local threads or on a Ray cluster, one results table, a summary per parameter point
+    Sweep(SweepArgs),
+    /// One episode of a sweep (its JSON on stdin, as `sweep --list-episodes` prints them): prints
+    /// its row as one line of JSON. What the Ray backend runs on the workers
+    #[command(hide = true)]
+    SweepEpisode {
+        /// Directory holding uris_vehicle.fmu and uris_controller.fmu
+        #[arg(long)]
+        fmu_dir: PathBuf,
+    },
     /// Drive an FMU with random FMI 2.0 call sequences and check every answer against the
     /// standard's state machines; exits 1 when something is found
     Fuzz {
@@ -450,6 +568,15 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
             Ok(())
         }
         Cmd::Experiment(a) => experiment(a),
+        Cmd::Sweep(a) => sweep(a),
+        Cmd::SweepEpisode { fmu_dir } => {
+            let mut text = String::new();
+            std::io::Read::read_to_string(&mut std::io::stdin(), &mut text)
+                .map_err(|e| uris::Error::Other(format!("reading the episode from stdin: {e}")))?;
+            let row = uris::sweep::episode_row(&text, &fmu_dir).map_err(uris::Error::Other)?;
+            println!("{row}");
+            Ok(())
+        }
         Cmd::Fuzz {
             fmu,
             calls,

@@ -9,7 +9,9 @@ use serde::Serialize;
 use super::stats::{self, MissionBlock};
 
 /// The coordinators the experiment compares (the controller's `coordination` parameter).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Coordinator {
     Hybrid,

@@ -210,7 +210,7 @@ pub fn table3(metrics: &[EpisodeMetrics], window: usize, step_s: f64) -> Table3 
     }
 }
 
-pub(super) fn fmt_ms(v: &Option<MeanSd>, decimals: usize, unit: &str) -> String {
+pub(crate) fn fmt_ms(v: &Option<MeanSd>, decimals: usize, unit: &str) -> String {
     match v {
         // One value has no spread: the value alone.
         Some(s) if s.n <= 1 => format!("{:.d$}{unit}", s.mean, d = decimals),
@@ -220,7 +220,7 @@ pub(super) fn fmt_ms(v: &Option<MeanSd>, decimals: usize, unit: &str) -> String 
 }
 
 /// [`fmt_ms`], naming the number of episodes when fewer than `episodes` contributed.
-fn fmt_ms_of(v: &Option<MeanSd>, episodes: usize, decimals: usize, unit: &str) -> String {
+pub(crate) fn fmt_ms_of(v: &Option<MeanSd>, episodes: usize, decimals: usize, unit: &str) -> String {
     match v {
         Some(s) if s.n < episodes => format!("{} (n = {})", fmt_ms(v, decimals, unit), s.n),
         _ => fmt_ms(v, decimals, unit),
