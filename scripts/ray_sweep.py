@@ -63,7 +63,8 @@ def run_episode(digest, refs, episode_json):
     )
     if p.returncode != 0:
         lines = [l for l in p.stderr.strip().splitlines() if l.strip()]
-        raise RuntimeError(lines[-1] if lines else f"uris sweep-episode exited with {p.returncode}")
+        last = lines[-1] if lines else f"uris sweep-episode exited with {p.returncode}"
+        raise RuntimeError(last.removeprefix("uris: error: "))
     return p.stdout
 
 

@@ -139,6 +139,9 @@ pub fn run(cfg: &SweepConfig) -> Result<Outcome, SweepError> {
         .filter(|e| row::read(dir, e).map_or(true, |r| r.status != Status::Ok))
         .collect();
     let resumed = episodes.len() - pending.len();
+    if cfg.backend == Backend::Ray && !pending.is_empty() {
+        ray::check_python(&cfg.ray)?;
+    }
     if cfg.verbose {
         eprintln!(
             "sweep: {} episodes, {resumed} already in {}, {} to run ({})",

@@ -41,6 +41,30 @@ pub fn python(opts: &RayOptions) -> PathBuf {
     PathBuf::from("python3")
 }
 
+/// Checks before anything runs that the interpreter exists and has `ray`.
+pub fn check_python(opts: &RayOptions) -> Result<(), SweepError> {
+    let python = python(opts);
+    let out = Command::new(&python)
+        .args(["-c", "import ray"])
+        .output()
+        .map_err(|e| {
+            SweepError::Backend(format!(
+                "cannot run {} for the Ray backend: {e} (--python names an interpreter with ray: pip install -r requirements.txt)",
+                python.display()
+            ))
+        })?;
+    if out.status.success() {
+        return Ok(());
+    }
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let last = stderr.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("");
+    Err(SweepError::Backend(format!(
+        "{} cannot import ray ({}): pip install -r requirements.txt, or --python",
+        python.display(),
+        last.trim()
+    )))
+}
+
 fn driver_command(
     python: &Path,
     driver: &Path,
