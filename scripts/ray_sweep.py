@@ -167,11 +167,13 @@ def main(argv=None):
             "run_s": t_end - t_ship,
             "cluster_cpus": ray.cluster_resources().get("CPU"),
         }
-        with open(os.path.join(a.output, "ray_timing.json"), "w") as f:
-            json.dump(timing, f, indent=2)
-            f.write("\n")
     finally:
+        t_shut = time.perf_counter()
         ray.shutdown()
+    timing["shutdown_s"] = time.perf_counter() - t_shut
+    with open(os.path.join(a.output, "ray_timing.json"), "w") as f:
+        json.dump(timing, f, indent=2)
+        f.write("\n")
 
 
 if __name__ == "__main__":
