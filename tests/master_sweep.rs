@@ -48,7 +48,10 @@ fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
 }
 
 fn field<'a>(head: &[String], row: &'a [String], name: &str) -> &'a str {
-    let i = head.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"));
+    let i = head
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name}"));
     &row[i]
 }
 
@@ -86,28 +89,60 @@ fn bad_sweeps_are_one_line_and_exit_1() {
     }
     let good = dir.path().join("good.toml");
     std::fs::write(&good, "iterations = 10\nseeds = [1]\n").unwrap();
-    check_fails(&["sweep", "no/such/sweep.toml", "--no-pack"], &["no/such/sweep.toml"]);
     check_fails(
-        &["sweep", s(&good), "--no-pack", "--address", "127.0.0.1:6379"],
-        &["--address needs --backend ray"],
+        &["sweep", "no/such/sweep.toml", "--no-pack"],
+        &["no/such/sweep.toml"],
     );
-    check_fails(&["sweep", s(&good), "--no-pack", "--jobs", "0"], &["--jobs must be at least 1"]);
     check_fails(
         &[
-            "sweep", s(&good), "--fmu-dir", s(&fmus), "--output", s(&out), "--backend", "ray",
-            "--python", "no/such/python",
+            "sweep",
+            s(&good),
+            "--no-pack",
+            "--address",
+            "127.0.0.1:6379",
+        ],
+        &["--address needs --backend ray"],
+    );
+    check_fails(
+        &["sweep", s(&good), "--no-pack", "--jobs", "0"],
+        &["--jobs must be at least 1"],
+    );
+    check_fails(
+        &[
+            "sweep",
+            s(&good),
+            "--fmu-dir",
+            s(&fmus),
+            "--output",
+            s(&out),
+            "--backend",
+            "ray",
+            "--python",
+            "no/such/python",
         ],
         &["cannot run no/such/python for the Ray backend"],
     );
     let not_python = dir.path().join("python");
-    std::fs::write(&not_python, "#!/bin/sh\necho 'ModuleNotFoundError: No module named ray' >&2\nexit 1\n").unwrap();
+    std::fs::write(
+        &not_python,
+        "#!/bin/sh\necho 'ModuleNotFoundError: No module named ray' >&2\nexit 1\n",
+    )
+    .unwrap();
     let mut perm = std::fs::metadata(&not_python).unwrap().permissions();
     std::os::unix::fs::PermissionsExt::set_mode(&mut perm, 0o755);
     std::fs::set_permissions(&not_python, perm).unwrap();
     check_fails(
         &[
-            "sweep", s(&good), "--fmu-dir", s(&fmus), "--output", s(&out), "--backend", "ray",
-            "--python", s(&not_python),
+            "sweep",
+            s(&good),
+            "--fmu-dir",
+            s(&fmus),
+            "--output",
+            s(&out),
+            "--backend",
+            "ray",
+            "--python",
+            s(&not_python),
         ],
         &["cannot import ray (ModuleNotFoundError: No module named ray)"],
     );
@@ -136,17 +171,31 @@ seeds = [3, 4]
     )
     .unwrap();
     let args = [
-        "sweep", s(&file), "--output", s(&out), "--fmu-dir", s(&fmus), "--jobs", "2",
-        "--retries", "1",
+        "sweep",
+        s(&file),
+        "--output",
+        s(&out),
+        "--fmu-dir",
+        s(&fmus),
+        "--jobs",
+        "2",
+        "--retries",
+        "1",
     ];
     let o = uris(&args);
     let stderr = String::from_utf8_lossy(&o.stderr);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(1), "{stdout}{stderr}");
-    assert!(stdout.contains("sweep: 8 episodes (0 already done, 8 run"), "{stdout}");
+    assert!(
+        stdout.contains("sweep: 8 episodes (0 already done, 8 run"),
+        "{stdout}"
+    );
     assert!(stdout.contains(": 4 ok, 4 failed, 0 not run"), "{stdout}");
     let last = stderr.lines().last().unwrap();
-    assert!(last.starts_with("uris: error: 4 of 8 episodes have no result"), "{stderr}");
+    assert!(
+        last.starts_with("uris: error: 4 of 8 episodes have no result"),
+        "{stderr}"
+    );
 
     let (head, rows) = csv(&out.join("results.csv"));
     assert_eq!(rows.len(), 8);
@@ -161,13 +210,19 @@ seeds = [3, 4]
         if failing {
             assert_eq!(field(&head, r, "status"), "failed");
             let e = field(&head, r, "error");
-            assert!(e.contains("failed after 2 attempts") && e.contains("pool.json"), "{e}");
+            assert!(
+                e.contains("failed after 2 attempts") && e.contains("pool.json"),
+                "{e}"
+            );
         } else {
             assert_eq!(field(&head, r, "status"), "ok");
             let view: f64 = field(&head, r, "target_in_view_pct").parse().unwrap();
             assert!((0.0..=100.0).contains(&view));
             let null_q: f64 = field(&head, r, "tf_h_null_q_pct").parse().unwrap();
-            assert!(null_q > 50.0 && null_q < 100.0, "400 iterations leave most entries: {null_q}");
+            assert!(
+                null_q > 50.0 && null_q < 100.0,
+                "400 iterations leave most entries: {null_q}"
+            );
             let wall: f64 = field(&head, r, "wall_time_s").parse().unwrap();
             assert!(wall > 0.0);
         }
@@ -180,19 +235,31 @@ seeds = [3, 4]
     assert_eq!(field(&shead, &srows[1], "failed"), "2");
     let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
     assert!(md.contains("8 episodes: 4 parameter points × 2 seeds (seeds 3–4), 400 iterations"));
-    for f in ["fig_controller_tf_h_gamma.png", "fig_vehicle_scenario.png", "sweep.toml"] {
+    for f in [
+        "fig_controller_tf_h_gamma.png",
+        "fig_vehicle_scenario.png",
+        "sweep.toml",
+    ] {
         assert!(out.join(f).is_file(), "{f}");
     }
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("sweep.json")).unwrap()).unwrap();
-    assert_eq!((summary["ok"].as_u64(), summary["failed"].as_u64()), (Some(4), Some(4)));
+    assert_eq!(
+        (summary["ok"].as_u64(), summary["failed"].as_u64()),
+        (Some(4), Some(4))
+    );
 
     // Again: the 4 done episodes are not run (their files are untouched), the failed ones are.
-    let ok_file = out.join("episodes").join(format!("{}.json", field(&head, &rows[0], "id")));
+    let ok_file = out
+        .join("episodes")
+        .join(format!("{}.json", field(&head, &rows[0], "id")));
     let before = std::fs::read(&ok_file).unwrap();
     let o = uris(&args);
     let stderr = String::from_utf8_lossy(&o.stderr);
-    assert!(stderr.contains("sweep: 8 episodes, 4 already in"), "{stderr}");
+    assert!(
+        stderr.contains("sweep: 8 episodes, 4 already in"),
+        "{stderr}"
+    );
     assert!(String::from_utf8_lossy(&o.stdout).contains("(4 already done, 4 run in"));
     assert_eq!(std::fs::read(&ok_file).unwrap(), before);
 
@@ -218,10 +285,10 @@ seeds = [3, 4]
     assert!(o.status.success());
     let mut a: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let mut b: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(out.join("episodes").join(format!(
-            "{}.json",
-            episodes[5]["id"].as_str().unwrap()
-        )))
+        &std::fs::read_to_string(
+            out.join("episodes")
+                .join(format!("{}.json", episodes[5]["id"].as_str().unwrap())),
+        )
         .unwrap(),
     )
     .unwrap();
@@ -242,11 +309,31 @@ fn a_sweep_episode_is_the_experiments_episode() {
         "preset = \"paper\"\ncoordinator = \"competitive\"\niterations = 300\nwindow = 100\nseeds = [7]\n",
     )
     .unwrap();
-    let o = uris(&["sweep", s(&file), "--output", s(&dir.path().join("sweep")), "--fmu-dir", s(&fmus)]);
+    let o = uris(&[
+        "sweep",
+        s(&file),
+        "--output",
+        s(&dir.path().join("sweep")),
+        "--fmu-dir",
+        s(&fmus),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let o = uris(&[
-        "experiment", "--output", s(&dir.path().join("exp")), "--fmu-dir", s(&fmus), "--episodes", "1",
-        "--iterations", "300", "--window", "100", "--seed", "7", "--coordinators", "competitive",
+        "experiment",
+        "--output",
+        s(&dir.path().join("exp")),
+        "--fmu-dir",
+        s(&fmus),
+        "--episodes",
+        "1",
+        "--iterations",
+        "300",
+        "--window",
+        "100",
+        "--seed",
+        "7",
+        "--coordinators",
+        "competitive",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let exp: serde_json::Value = serde_json::from_str(
@@ -260,13 +347,24 @@ fn a_sweep_episode_is_the_experiments_episode() {
     // summary.json is read back through serde_json, whose default float parsing may be off by
     // an ulp: equal to 1e-14 relative
     let same = |a: f64, b: f64, what: &str| {
-        assert!((a - b).abs() <= 1e-14 * a.abs().max(1.0), "{what}: {a} vs {b}");
+        assert!(
+            (a - b).abs() <= 1e-14 * a.abs().max(1.0),
+            "{what}: {a} vs {b}"
+        );
     };
     for (j, l) in ["oa_h", "oa_v", "tf_h", "tf_v"].iter().enumerate() {
         let li = &m["learners"][j];
         assert_eq!(li["learner"], *l);
-        same(num(&format!("{l}_null_q_pct")), li["null_q_pct"].as_f64().unwrap(), l);
-        same(num(&format!("{l}_iterations_pct")), li["iterations_pct"].as_f64().unwrap(), l);
+        same(
+            num(&format!("{l}_null_q_pct")),
+            li["null_q_pct"].as_f64().unwrap(),
+            l,
+        );
+        same(
+            num(&format!("{l}_iterations_pct")),
+            li["iterations_pct"].as_f64().unwrap(),
+            l,
+        );
         match li["avg_reward"].as_f64() {
             Some(v) => same(num(&format!("{l}_avg_reward")), v, l),
             None => assert_eq!(field(&head, r, &format!("{l}_avg_reward")), ""),

@@ -220,7 +220,12 @@ pub(crate) fn fmt_ms(v: &Option<MeanSd>, decimals: usize, unit: &str) -> String 
 }
 
 /// [`fmt_ms`], naming the number of episodes when fewer than `episodes` contributed.
-pub(crate) fn fmt_ms_of(v: &Option<MeanSd>, episodes: usize, decimals: usize, unit: &str) -> String {
+pub(crate) fn fmt_ms_of(
+    v: &Option<MeanSd>,
+    episodes: usize,
+    decimals: usize,
+    unit: &str,
+) -> String {
     match v {
         Some(s) if s.n < episodes => format!("{} (n = {})", fmt_ms(v, decimals, unit), s.n),
         _ => fmt_ms(v, decimals, unit),

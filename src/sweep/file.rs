@@ -553,7 +553,10 @@ mod tests {
 
     #[test]
     fn the_id_depends_on_what_determines_the_result_only() {
-        let a = parse("iterations = 100\nseeds = [1, 2]\n[grid]\n\"controller.epsilon\" = [0.1, 0.2]\n").unwrap();
+        let a = parse(
+            "iterations = 100\nseeds = [1, 2]\n[grid]\n\"controller.epsilon\" = [0.1, 0.2]\n",
+        )
+        .unwrap();
         let b = parse(
             "iterations = 100\nseeds = [2]\n[grid]\n\"controller.epsilon\" = [0.2, 0.1, 0.3]\n",
         )

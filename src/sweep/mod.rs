@@ -110,15 +110,11 @@ pub fn check(sweep_file: &Path, episodes: &[Episode], fmu_dir: &Path) -> Result<
             })?);
         }
     }
-    crate::algorithm::check_params(
-        &SystemSource::DefaultUris,
-        &[fmu_dir.to_path_buf()],
-        &sets,
-    )
-    .map_err(|e| SweepError::Check {
-        file: sweep_file.display().to_string(),
-        message: e.to_string(),
-    })
+    crate::algorithm::check_params(&SystemSource::DefaultUris, &[fmu_dir.to_path_buf()], &sets)
+        .map_err(|e| SweepError::Check {
+            file: sweep_file.display().to_string(),
+            message: e.to_string(),
+        })
 }
 
 /// Runs the sweep of `cfg.file` into `cfg.output` and writes its report.
@@ -130,13 +126,13 @@ pub fn run(cfg: &SweepConfig) -> Result<Outcome, SweepError> {
     let rows_dir = dir.join("episodes");
     std::fs::create_dir_all(&rows_dir).map_err(io(&rows_dir))?;
     let copy = dir.join(match cfg.file.extension().and_then(|e| e.to_str()) {
-        Some("json") => "sweep.json.in",
+        Some("json") => "sweep-file.json",
         _ => "sweep.toml",
     });
     std::fs::copy(&cfg.file, &copy).map_err(io(&copy))?;
     let pending: Vec<&Episode> = episodes
         .iter()
-        .filter(|e| row::read(dir, e).map_or(true, |r| r.status != Status::Ok))
+        .filter(|e| row::read(dir, e).is_none_or(|r| r.status != Status::Ok))
         .collect();
     let resumed = episodes.len() - pending.len();
     if cfg.backend == Backend::Ray && !pending.is_empty() {
@@ -222,20 +218,20 @@ pub fn write_report(
     })
 }
 
+/// Runs one episode, advancing the progress bar by its iterations.
+pub type RunOne<'a> =
+    dyn Fn(&Episode, Option<indicatif::ProgressBar>) -> Result<RowFile, String> + Sync + 'a;
+
 /// Runs `pending` on worker threads with `run_one`, each episode up to `retries + 1` times, and
 /// writes every row as soon as it is known. A panic in an episode is a failed attempt.
-pub fn run_local(
-    pending: &[&Episode],
-    cfg: &SweepConfig,
-    run_one: &(dyn Fn(&Episode, Option<indicatif::ProgressBar>) -> Result<RowFile, String> + Sync),
-) {
+pub fn run_local(pending: &[&Episode], cfg: &SweepConfig, run_one: &RunOne<'_>) {
     let total = pending.len();
     let bar = std::io::stderr().is_terminal().then(|| {
         let iterations: usize = pending.iter().map(|e| e.iterations).sum();
         let bar = indicatif::ProgressBar::new(iterations as u64);
-        if let Ok(style) = indicatif::ProgressStyle::with_template(
-            "sweep {bar:40} {percent:>3}% {msg}, eta {eta}",
-        ) {
+        if let Ok(style) =
+            indicatif::ProgressStyle::with_template("sweep {bar:40} {percent:>3}% {msg}, eta {eta}")
+        {
             bar.set_style(style);
         }
         bar.set_message(format!("0/{total} episodes"));
@@ -249,45 +245,47 @@ pub fn run_local(
         .clamp(1, total.max(1));
     std::thread::scope(|scope| {
         for _ in 0..workers {
-            scope.spawn(|| loop {
-                let Some(ep) = queue.lock().map_or(None, |mut q| q.pop_front()) else {
-                    break;
-                };
-                let t0 = Instant::now();
-                let mut last = String::new();
-                let mut result = None;
-                for _ in 0..=cfg.retries {
-                    let attempt = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        run_one(ep, bar.clone())
-                    }))
-                    .unwrap_or_else(|_| Err("the episode panicked".into()));
-                    match attempt {
-                        Ok(r) => {
-                            result = Some(r);
-                            break;
+            scope.spawn(|| {
+                while let Some(ep) = queue.lock().map_or(None, |mut q| q.pop_front()) {
+                    let t0 = Instant::now();
+                    let mut last = String::new();
+                    let mut result = None;
+                    for _ in 0..=cfg.retries {
+                        let attempt =
+                            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                                run_one(ep, bar.clone())
+                            }))
+                            .unwrap_or_else(|_| Err("the episode panicked".into()));
+                        match attempt {
+                            Ok(r) => {
+                                result = Some(r);
+                                break;
+                            }
+                            Err(e) => last = e,
                         }
-                        Err(e) => last = e,
                     }
-                }
-                let ok = result.is_some();
-                let r = result.unwrap_or_else(|| row::failed(ep, cfg.retries + 1, &last));
-                let written = row::write(&cfg.output, &r);
-                if let Ok(mut d) = done.lock() {
-                    d.0 += 1;
-                    d.1 += usize::from(!ok || written.is_err());
-                    let (n, failed) = *d;
-                    if let Some(b) = &bar {
-                        b.set_message(format!("{n}/{total} episodes, {failed} failed"));
-                    } else if cfg.verbose {
-                        let what = match (&written, ok) {
-                            (Err(e), _) => format!("not written: {e}"),
-                            (Ok(()), true) => format!("done in {:.1} s", t0.elapsed().as_secs_f64()),
-                            (Ok(()), false) => r.error.clone(),
-                        };
-                        eprintln!(
-                            "  sweep {n}/{total}: episode {} (seed {}) {what}",
-                            ep.index, ep.seed
-                        );
+                    let ok = result.is_some();
+                    let r = result.unwrap_or_else(|| row::failed(ep, cfg.retries + 1, &last));
+                    let written = row::write(&cfg.output, &r);
+                    if let Ok(mut d) = done.lock() {
+                        d.0 += 1;
+                        d.1 += usize::from(!ok || written.is_err());
+                        let (n, failed) = *d;
+                        if let Some(b) = &bar {
+                            b.set_message(format!("{n}/{total} episodes, {failed} failed"));
+                        } else if cfg.verbose {
+                            let what = match (&written, ok) {
+                                (Err(e), _) => format!("not written: {e}"),
+                                (Ok(()), true) => {
+                                    format!("done in {:.1} s", t0.elapsed().as_secs_f64())
+                                }
+                                (Ok(()), false) => r.error.clone(),
+                            };
+                            eprintln!(
+                                "  sweep {n}/{total}: episode {} (seed {}) {what}",
+                                ep.index, ep.seed
+                            );
+                        }
                     }
                 }
             });
@@ -368,12 +366,18 @@ mod tests {
         run_local(&pending, &cfg, &fake);
         // seed 2: 3 attempts; seed 3: 2; seed 4: 3 panics; seeds 1, 5: 1 each
         assert_eq!(calls.load(Ordering::SeqCst), 3 + 2 + 3 + 2);
-        let rows: Vec<RowFile> = eps.iter().map(|e| row::read(&cfg.output, e).unwrap()).collect();
+        let rows: Vec<RowFile> = eps
+            .iter()
+            .map(|e| row::read(&cfg.output, e).unwrap())
+            .collect();
         let st: Vec<Status> = rows.iter().map(|r| r.status).collect();
         let (ok, failed) = (Status::Ok, Status::Failed);
         assert_eq!(st, [ok, failed, ok, failed, ok]);
         assert_eq!(rows[1].error, "failed after 3 attempts: always fails");
-        assert_eq!(rows[3].error, "failed after 3 attempts: the episode panicked");
+        assert_eq!(
+            rows[3].error,
+            "failed after 3 attempts: the episode panicked"
+        );
         assert_eq!(rows[2].values["collisions"], "1.5");
     }
 
@@ -394,7 +398,7 @@ mod tests {
         row::write(&cfg.output, &row::failed(&eps[1], 1, "x")).unwrap();
         let pending: Vec<&Episode> = eps
             .iter()
-            .filter(|e| row::read(&cfg.output, e).map_or(true, |r| r.status != Status::Ok))
+            .filter(|e| row::read(&cfg.output, e).is_none_or(|r| r.status != Status::Ok))
             .collect();
         let ran = Mutex::new(Vec::new());
         let fake = |ep: &Episode, _: Option<indicatif::ProgressBar>| -> Result<RowFile, String> {

@@ -57,7 +57,11 @@ pub fn check_python(opts: &RayOptions) -> Result<(), SweepError> {
         return Ok(());
     }
     let stderr = String::from_utf8_lossy(&out.stderr);
-    let last = stderr.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("");
+    let last = stderr
+        .lines()
+        .rev()
+        .find(|l| !l.trim().is_empty())
+        .unwrap_or("");
     Err(SweepError::Backend(format!(
         "{} cannot import ray ({}): pip install -r requirements.txt, or --python",
         python.display(),

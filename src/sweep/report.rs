@@ -31,9 +31,16 @@ fn csv_line(fields: &[String]) -> String {
 #[must_use]
 pub fn results_csv(sweep: &Sweep, episodes: &[Episode], rows: &[Option<RowFile>]) -> String {
     let metrics = metric_columns();
-    let mut head: Vec<String> = ["episode", "id", "preset", "coordinator", "seed", "iterations"]
-        .map(String::from)
-        .to_vec();
+    let mut head: Vec<String> = [
+        "episode",
+        "id",
+        "preset",
+        "coordinator",
+        "seed",
+        "iterations",
+    ]
+    .map(String::from)
+    .to_vec();
     head.extend(sweep.swept_names());
     head.push("status".into());
     head.extend(metrics.iter().cloned());
@@ -314,7 +321,11 @@ pub fn figures(
         let xs: Vec<f64> =
             numeric.unwrap_or_else(|| (0..axis.values.len()).map(|i| i as f64).collect());
         let mut x_label = axis.name.clone();
-        if xs.iter().zip(&axis.values).any(|(x, v)| v.parse() != Ok(*x)) {
+        if xs
+            .iter()
+            .zip(&axis.values)
+            .any(|(x, v)| v.parse() != Ok(*x))
+        {
             let m: Vec<String> = axis
                 .values
                 .iter()
@@ -417,7 +428,11 @@ mod tests {
         let rows = vec![
             Some(ok(&eps[0], 50.0, 2)),
             Some(ok(&eps[1], 70.0, 4)),
-            Some(row::failed(&eps[2], 3, "vehicle: fmi2Instantiate failed, \"x\"")),
+            Some(row::failed(
+                &eps[2],
+                3,
+                "vehicle: fmi2Instantiate failed, \"x\"",
+            )),
             None,
         ];
         let csv = results_csv(&sweep, &eps, &rows);
@@ -429,18 +444,25 @@ mod tests {
         assert!(lines[0].ends_with(",wall_time_s,error"));
         assert!(lines[1].starts_with(&format!("0,{},paper,hybrid,1,10,0.3,ok,1.5,", eps[0].id)));
         assert!(lines[3].contains(",0.7,failed,"));
-        assert!(lines[3].ends_with(",\"failed after 3 attempts: vehicle: fmi2Instantiate failed, \"\"x\"\"\""));
+        assert!(lines[3]
+            .ends_with(",\"failed after 3 attempts: vehicle: fmi2Instantiate failed, \"\"x\"\"\""));
         assert!(lines[4].contains(",missing,"));
         assert_eq!(lines[1].split(',').count(), 8 + 17 + 2);
 
         let p = points(&eps, &rows);
         assert_eq!(p.len(), 2);
         assert_eq!((p[0].ok, p[0].failed, p[1].ok, p[1].failed), (2, 0, 0, 2));
-        let vis = metric_columns().iter().position(|m| m == "target_in_view_pct").unwrap();
+        let vis = metric_columns()
+            .iter()
+            .position(|m| m == "target_in_view_pct")
+            .unwrap();
         let s = p[0].stats[vis].unwrap();
         assert_eq!((s.mean, s.n), (60.0, 2));
         assert!((s.sd - 200f64.sqrt()).abs() < 1e-12);
-        let tf = metric_columns().iter().position(|m| m == "tf_h_avg_reward").unwrap();
+        let tf = metric_columns()
+            .iter()
+            .position(|m| m == "tf_h_avg_reward")
+            .unwrap();
         assert_eq!(p[0].stats[tf], None, "undefined everywhere");
         assert_eq!(p[1].stats[vis], None);
 
@@ -452,9 +474,18 @@ mod tests {
         assert!(l[2].starts_with("paper,hybrid,0.7,0,2,,,"));
 
         let md = summary_md(&sweep, &p);
-        assert!(md.contains("4 episodes: 2 parameter points × 2 seeds (seeds 1–2)"), "{md}");
-        assert!(md.contains("| paper | hybrid | 0.3 | 2 | 60.0 ± 14.1 % |"), "{md}");
-        assert!(md.contains("| paper | hybrid | 0.7 | 0 (2 failed) | n/a |"), "{md}");
+        assert!(
+            md.contains("4 episodes: 2 parameter points × 2 seeds (seeds 1–2)"),
+            "{md}"
+        );
+        assert!(
+            md.contains("| paper | hybrid | 0.3 | 2 | 60.0 ± 14.1 % |"),
+            "{md}"
+        );
+        assert!(
+            md.contains("| paper | hybrid | 0.7 | 0 (2 failed) | n/a |"),
+            "{md}"
+        );
         assert!(md.contains("`controller.epsilon=0.05`"));
 
         let dir = tempfile::tempdir().unwrap();

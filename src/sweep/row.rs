@@ -198,8 +198,8 @@ mod tests {
     fn rows_round_trip_and_a_row_of_another_episode_is_not_taken() {
         let dir = tempfile::tempdir().unwrap();
         std::fs::create_dir_all(dir.path().join("episodes")).unwrap();
-        let s = super::super::file::Sweep::parse("iterations = 5\nseeds = [1, 2]\n", false)
-            .unwrap();
+        let s =
+            super::super::file::Sweep::parse("iterations = 5\nseeds = [1, 2]\n", false).unwrap();
         let e = s.episodes();
         let mut row = failed(&e[0], 3, "boom\nbang");
         assert_eq!(row.error, "failed after 3 attempts: boom bang");
@@ -210,6 +210,10 @@ mod tests {
         row.key.push('x');
         write(dir.path(), &row).unwrap();
         assert_eq!(read(dir.path(), &e[0]), None);
-        assert!(!dir.path().join("episodes").join(format!("{}.json.part", row.id)).exists());
+        assert!(!dir
+            .path()
+            .join("episodes")
+            .join(format!("{}.json.part", row.id))
+            .exists());
     }
 }
