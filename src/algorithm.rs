@@ -8,8 +8,13 @@
 //!   earlier ones computed for `t_n+1`, an earlier one sees the outputs at `t_n`.
 //! - **Jacobi**: every input is set from the outputs at `t_n`, then every component steps.
 //!
-//! Failures: the first `fmi2Discard`, `fmi2Error` or `fmi2Fatal` stops the episode with an error
-//! naming instance, call and time. The other instances are terminated and freed; the failing one
+//! An FMU that ends the simulation itself (`fmi2DoStep` returns `fmi2Discard` and
+//! `fmi2GetBooleanStatus(fmi2Terminated)` is true) ends its episode normally: the results up to
+//! the last complete communication point are kept and [`EpisodeResult::ended_by`] says who ended
+//! it and when (`fmi2LastSuccessfulTime`).
+//!
+//! Failures: the first `fmi2Discard` (without `fmi2Terminated`), `fmi2Error` or `fmi2Fatal` stops
+//! the episode with an error naming instance, call and time. The other instances are terminated and freed; the failing one
 //! is terminated and freed after Discard, only freed after Error (the standard allows nothing
 //! else), and not called at all after Fatal.
 
@@ -182,7 +187,17 @@ pub struct RunConfig {
     pub order: Option<Vec<String>>,
     /// CSV of input signals, zero-order hold (see [`crate::input`]).
     pub input: Option<PathBuf>,
+    /// Run even when the run would write more than [`MAX_OUTPUT_BYTES`] or make more than
+    /// [`MAX_FMU_STEPS`] FMU steps (without it such a run is refused with the figures).
+    pub force: bool,
 }
+
+/// Above this estimate of the CSV bytes a run writes, it needs [`RunConfig::force`] (a step of
+/// 1e-6 s over 100,000 s once wrote 40 GB unasked).
+pub const MAX_OUTPUT_BYTES: f64 = 4e9;
+/// Above this many FMU steps (steps × components × episodes: days at a few µs each), a run needs
+/// [`RunConfig::force`].
+pub const MAX_FMU_STEPS: f64 = 1e11;
 
 impl Default for RunConfig {
     fn default() -> Self {
@@ -209,6 +224,7 @@ impl Default for RunConfig {
             progress_bar: None,
             order: None,
             input: None,
+            force: false,
         }
     }
 }
@@ -272,13 +288,27 @@ impl RunConfig {
     }
 }
 
+/// An FMU ended the simulation before the stop time.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EndedBy {
+    /// The component that asked to end.
+    pub component: String,
+    /// Its `fmi2LastSuccessfulTime`.
+    pub time: f64,
+    /// Communication steps completed by every component.
+    pub steps: u64,
+}
+
 /// What one episode produced.
 #[derive(Clone, Debug, Serialize)]
 pub struct EpisodeResult {
+    /// Number of the episode, from 1 (`episode_<n>.csv`).
     pub episode: usize,
     /// The `seed` set on the components (`None` when none has one, or it was left as is).
     pub seed: Option<i32>,
     pub wall_seconds: f64,
+    /// Set when an FMU ended the simulation itself (`fmi2Terminated`) before the stop time.
+    pub ended_by: Option<EndedBy>,
     pub summary: EpisodeSummary,
     /// Recorded times (only with `keep_series`).
     #[serde(skip)]
@@ -297,7 +327,7 @@ pub struct RunResult {
     pub stop_time: f64,
     pub step: f64,
     pub steps: u64,
-    /// Gauss-Seidel order (component names).
+    /// Gauss-Seidel order (component names); empty under Jacobi.
     pub order: Vec<String>,
     /// Connections whose destination steps first, as `from -> to`.
     pub delayed_connections: Vec<String>,
@@ -331,6 +361,14 @@ impl RunResult {
             },
             self.wall_seconds
         );
+        for e in &self.episodes {
+            if let Some(end) = &e.ended_by {
+                s.push_str(&format!(
+                    "episode {}: ended by {} at t = {} (fmi2Terminated) after {} of {} steps\n",
+                    e.episode, end.component, end.time, end.steps, self.steps
+                ));
+            }
+        }
         s.push_str(&format_summary(&eps));
         if let Some(m) = &self.mean {
             s.push_str(&format_mean(m));
@@ -351,6 +389,12 @@ struct Sample {
     slots: Vec<(VarType, usize)>,
     /// Variable index -> slot.
     slot_of: HashMap<usize, usize>,
+    /// `component.variable` of each Real, for the non-finite warning.
+    real_names: Vec<String>,
+    /// Whether a non-finite value of each Real was reported (once per variable and episode).
+    reported: Vec<bool>,
+    /// Report non-finite Reals on stderr.
+    warn: bool,
 }
 
 impl Sample {
@@ -364,6 +408,9 @@ impl Sample {
             bools: Vec::new(),
             slots: Vec::new(),
             slot_of: HashMap::new(),
+            real_names: Vec::new(),
+            reported: Vec::new(),
+            warn: false,
         }
     }
 
@@ -409,7 +456,23 @@ impl Sample {
         inst.get_real(&self.real_vrs, &mut self.real)?;
         inst.get_integer(&self.int_vrs, &mut self.int)?;
         inst.get_boolean(&self.bool_vrs, &mut self.bools)?;
+        if self.warn && self.real.iter().any(|v| !v.is_finite()) {
+            self.report_non_finite(inst.time());
+        }
         Ok(())
+    }
+
+    #[cold]
+    fn report_non_finite(&mut self, t: f64) {
+        for (i, v) in self.real.iter().enumerate() {
+            if !v.is_finite() && !self.reported[i] {
+                self.reported[i] = true;
+                eprintln!(
+                    "warning: {} is {v} after the step from t = {t} (reported once per variable)",
+                    self.real_names[i]
+                );
+            }
+        }
     }
 }
 
@@ -495,11 +558,20 @@ impl Engine<'_> {
     fn samples(&self) -> Vec<Sample> {
         self.layout
             .iter()
-            .map(|vars| {
+            .enumerate()
+            .map(|(c, vars)| {
                 let mut s = Sample::new();
+                let comp = &self.plan.components[c];
                 for &(vi, vr, ty) in vars {
+                    let before = s.real.len();
                     s.watch(vi, vr, ty);
+                    if s.real.len() > before {
+                        let var = &comp.fmu.model_description().variables[vi].name;
+                        s.real_names.push(format!("{}.{var}", comp.name));
+                    }
                 }
+                s.reported = vec![false; s.real.len()];
+                s.warn = self.verbosity >= Verbosity::Warning;
                 s
             })
             .collect()
@@ -554,10 +626,12 @@ impl Engine<'_> {
         progress: Option<&indicatif::ProgressBar>,
     ) -> Result<EpisodeResult> {
         let started = Instant::now();
+        // Episodes are numbered from 1, as in `uris experiment`; seeds are base + index.
+        let number = episode + 1;
         let call_log = if self.log_fmi_calls {
             let w: Box<dyn Write + Send> = match &self.output {
                 Some(dir) => {
-                    let path = dir.join(format!("fmi_calls_{episode}.log"));
+                    let path = dir.join(format!("fmi_calls_{number}.log"));
                     Box::new(BufWriter::new(
                         fs::File::create(&path).map_err(|e| Error::io(&path, e))?,
                     ))
@@ -570,7 +644,7 @@ impl Engine<'_> {
         };
         let mut csv = match &self.output {
             Some(dir) => {
-                let path = dir.join(format!("episode_{episode}.csv"));
+                let path = dir.join(format!("episode_{number}.csv"));
                 let f = fs::File::create(&path).map_err(|e| Error::io(&path, e))?;
                 Some((
                     path,
@@ -647,8 +721,8 @@ impl Engine<'_> {
             },
         );
 
-        let summary_samples = match outcome {
-            Ok(samples) => samples,
+        let (summary_samples, ended_by) = match outcome {
+            Ok(done) => done,
             Err(e) => {
                 let failing = match &e {
                     Error::Fmi(f) => Some((f.instance.clone(), f.status)),
@@ -685,16 +759,18 @@ impl Engine<'_> {
             w.finish().map_err(|e| Error::io(path, e))?;
         }
         Ok(EpisodeResult {
-            episode,
+            episode: number,
             seed,
             wall_seconds: started.elapsed().as_secs_f64(),
+            ended_by,
             summary,
             times,
             series,
         })
     }
 
-    /// Instantiated instances → initialized → stepped to the stop time. Returns the last samples.
+    /// Instantiated instances → initialized → stepped to the stop time, or until an FMU ends
+    /// the simulation. Returns the last samples and who ended it early, if anyone did.
     #[allow(clippy::too_many_arguments)]
     fn simulate(
         &self,
@@ -704,7 +780,7 @@ impl Engine<'_> {
         cancel: &AtomicBool,
         progress: Option<&indicatif::ProgressBar>,
         record: &mut RecordFn<'_>,
-    ) -> Result<Vec<Sample>> {
+    ) -> Result<(Vec<Sample>, Option<EndedBy>)> {
         let sch = self.schedule;
         let plan = self.plan;
         for (ci, inst) in insts.iter_mut().enumerate() {
@@ -738,13 +814,20 @@ impl Engine<'_> {
         let n = sch.len();
         for k in 0..n {
             let (t, h) = sch.step(k);
+            let ended = |ci: usize, time: f64| EndedBy {
+                component: plan.components[ci].name.clone(),
+                time,
+                steps: k,
+            };
             match self.algorithm {
                 Algorithm::GaussSeidel => {
                     for &ci in &plan.order {
                         inputs[ci].gather(&samples);
                         inputs[ci].apply(&mut insts[ci])?;
                         self.apply_file_inputs(ci, t, &mut insts[ci])?;
-                        step(&mut insts[ci], t, h)?;
+                        if let Some(at) = step(&mut insts[ci], t, h)? {
+                            return Ok((samples, Some(ended(ci, at))));
+                        }
                         samples[ci].read(&mut insts[ci])?;
                     }
                 }
@@ -755,7 +838,9 @@ impl Engine<'_> {
                     for &ci in &plan.order {
                         inputs[ci].apply(&mut insts[ci])?;
                         self.apply_file_inputs(ci, t, &mut insts[ci])?;
-                        step(&mut insts[ci], t, h)?;
+                        if let Some(at) = step(&mut insts[ci], t, h)? {
+                            return Ok((samples, Some(ended(ci, at))));
+                        }
                     }
                     for (s, inst) in samples.iter_mut().zip(insts.iter_mut()) {
                         s.read(inst)?;
@@ -777,7 +862,7 @@ impl Engine<'_> {
         if let Some(p) = progress {
             p.inc(n % 256);
         }
-        Ok(samples)
+        Ok((samples, None))
     }
 }
 
@@ -787,9 +872,28 @@ impl Engine<'_> {
     }
 }
 
-fn step(inst: &mut Instance, t: f64, h: f64) -> Result<(), FmiError> {
-    match inst.do_step(t, h, true)? {
-        Status::Ok | Status::Warning => Ok(()),
+/// One `fmi2DoStep`; `Some(last successful time)` when the FMU ended the simulation.
+fn step(inst: &mut Instance, t: f64, h: f64) -> Result<Option<f64>, FmiError> {
+    let status =
+        match inst.do_step(t, h, true) {
+            Ok(status) => status,
+            Err(e) if e.status == ErrorStatus::Discard => {
+                return match inst.terminated_by_fmu() {
+                    Some(at) => Ok(Some(at)),
+                    None => Err(FmiError {
+                        message: Some(format!(
+                        "{}fmi2Terminated is false: the FMU rejected the step without ending the \
+                         simulation, and a fixed-step master cannot retry it with a shorter step",
+                        e.message.as_ref().map_or(String::new(), |m| format!("{m}; "))
+                    )),
+                        ..e
+                    }),
+                };
+            }
+            Err(e) => return Err(e),
+        };
+    match status {
+        Status::Ok | Status::Warning => Ok(None),
         Status::Pending => Err(FmiError {
             status: ErrorStatus::Error,
             call: "fmi2DoStep",
@@ -846,6 +950,88 @@ pub fn check_params(
         system::bind(&loaded.description, &loaded.origin, fmus.clone(), params)?;
     }
     Ok(())
+}
+
+/// Refuses (unless `cfg.force`) a run that would write more than [`MAX_OUTPUT_BYTES`] of CSV
+/// (about 16 bytes per value) or make more than [`MAX_FMU_STEPS`] FMU steps, naming the figures
+/// and what to change.
+fn check_size(
+    cfg: &RunConfig,
+    schedule: &Schedule,
+    components: usize,
+    columns: usize,
+) -> Result<()> {
+    if cfg.force {
+        return Ok(());
+    }
+    let episodes = cfg.episodes.max(1) as f64;
+    let steps = schedule.len() as f64;
+    let fmu_steps = steps * components as f64 * episodes;
+    if fmu_steps > MAX_FMU_STEPS {
+        return Err(Error::Config(format!(
+            "this run makes {fmu_steps:.2e} FMU steps ({steps:.0} steps x {components} components x \
+             {episodes} episodes), which takes days: use a longer --step or a shorter --stop-time, \
+             or --force"
+        )));
+    }
+    if cfg.output.is_some() {
+        let rows = (steps / cfg.decimate.max(1) as f64).ceil() + 1.0;
+        let bytes = rows * (columns as f64 + 1.0) * 16.0 * episodes;
+        if bytes > MAX_OUTPUT_BYTES {
+            return Err(Error::Config(format!(
+                "this run would write about {:.0} GB of CSV ({rows:.0} rows x {} columns x \
+                 {episodes} episodes): record fewer points (--decimate), fewer variables \
+                 (--variables), or give --force",
+                bytes / 1e9,
+                columns + 1
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Removes what an earlier run wrote into `dir` (`episode_<k>.csv`, `fmi_calls_<k>.log`,
+/// `summary.json`), so that a run with fewer episodes leaves no stale files beside its own.
+/// Nothing else in the directory is touched.
+fn remove_earlier_results(dir: &Path) -> Result<()> {
+    let ours = |name: &str| {
+        let numbered = |prefix: &str, suffix: &str| {
+            name.strip_prefix(prefix)
+                .and_then(|r| r.strip_suffix(suffix))
+                .is_some_and(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()))
+        };
+        name == "summary.json" || numbered("episode_", ".csv") || numbered("fmi_calls_", ".log")
+    };
+    for entry in fs::read_dir(dir).map_err(|e| Error::io(dir, e))? {
+        let entry = entry.map_err(|e| Error::io(dir, e))?;
+        let name = entry.file_name();
+        if name.to_str().is_some_and(ours) && entry.path().is_file() {
+            fs::remove_file(entry.path()).map_err(|e| Error::io(entry.path(), e))?;
+        }
+    }
+    Ok(())
+}
+
+/// fmpy's default output interval (`fmpy.util.auto_interval`): a power of ten near t/1000,
+/// scaled by 1/5 … 5 so that t is divided into 500 to 1000 steps. `None` stays out: t > 0.
+#[must_use]
+pub fn auto_interval(t: f64) -> f64 {
+    let mut h = 10f64.powf(t.log10().round_ties_even() - 3.0);
+    let n = t / h;
+    if n >= 2500.0 {
+        h *= 5.0;
+    } else if n >= 2000.0 {
+        h *= 4.0;
+    } else if n >= 1000.0 {
+        h *= 2.0;
+    } else if n <= 200.0 {
+        h /= 5.0;
+    } else if n <= 250.0 {
+        h /= 4.0;
+    } else if n <= 500.0 {
+        h /= 2.0;
+    }
+    h
 }
 
 /// Default FMU directories: `target/fmu` under the current directory and under the workspace.
@@ -938,25 +1124,44 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
         .or(de.start_time)
         .or(fmu_de.and_then(|d| d.start_time))
         .unwrap_or(0.0);
-    let stop = cfg
+    // Where neither says, fmpy's defaults: stop = start + 1 s, and a round step giving 500 to
+    // 1000 steps (`fmpy.util.auto_interval`); each choice is said in one line.
+    let mut notes = Vec::new();
+    let stop = match cfg
         .stop_time
         .or(de.stop_time)
         .or(fmu_de.and_then(|d| d.stop_time))
-        .ok_or_else(|| {
-            Error::Config(
-                "no stop time: give --stop-time (neither the system nor the FMUs define one)"
-                    .into(),
-            )
-        })?;
-    let h = cfg
+    {
+        Some(stop) => stop,
+        None => {
+            notes.push(format!(
+                "no stop time (--stop-time, or a DefaultExperiment of the system or an FMU): \
+                 running to {} s, fmpy's default of start + 1 s",
+                t0 + 1.0
+            ));
+            t0 + 1.0
+        }
+    };
+    let h = match cfg
         .step
         .or(de.step_size)
         .or(fmu_de.and_then(|d| d.step_size))
-        .ok_or_else(|| {
-            Error::Config(
-                "no step size: give --step (neither the system nor the FMUs define one)".into(),
-            )
-        })?;
+    {
+        Some(h) => h,
+        None => {
+            let h = auto_interval(stop - t0);
+            notes.push(format!(
+                "no step size (--step, or a DefaultExperiment of the system or an FMU): \
+                 {h} s, fmpy's rule (a round step giving 500 to 1000 steps)"
+            ));
+            h
+        }
+    };
+    if cfg.verbosity >= Verbosity::Warning {
+        for n in &notes {
+            eprintln!("note: {n}");
+        }
+    }
     let schedule = Schedule::new(t0, h, stop).map_err(Error::Config)?;
 
     for c in &plan.components {
@@ -1149,8 +1354,10 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
         }
     }
 
+    check_size(cfg, &schedule, plan.components.len(), column_names.len())?;
     if let Some(dir) = &cfg.output {
         fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        remove_earlier_results(dir)?;
     }
 
     let engine = Engine {
@@ -1247,24 +1454,31 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
         stop_time: stop,
         step: h,
         steps: schedule.len(),
-        order: plan
-            .order
-            .iter()
-            .map(|&i| plan.components[i].name.clone())
-            .collect(),
-        delayed_connections: plan
-            .delayed
-            .iter()
-            .map(|&i| {
-                let c = plan.connections[i];
-                format!(
-                    "{} -> {}",
-                    plan.endpoint_name(c.from),
-                    plan.endpoint_name(c.to)
-                )
-            })
-            .collect(),
-        warnings: plan.warnings.clone(),
+        // Jacobi has no order: every component steps on the outputs at t_n, so every
+        // connection is delayed by a step.
+        order: match cfg.algorithm {
+            Algorithm::GaussSeidel => plan
+                .order
+                .iter()
+                .map(|&i| plan.components[i].name.clone())
+                .collect(),
+            Algorithm::Jacobi => Vec::new(),
+        },
+        delayed_connections: match cfg.algorithm {
+            Algorithm::GaussSeidel => plan.delayed.clone(),
+            Algorithm::Jacobi => (0..plan.connections.len()).collect(),
+        }
+        .into_iter()
+        .map(|i| {
+            let c = plan.connections[i];
+            format!(
+                "{} -> {}",
+                plan.endpoint_name(c.from),
+                plan.endpoint_name(c.to)
+            )
+        })
+        .collect(),
+        warnings: plan.warnings.iter().cloned().chain(notes).collect(),
         columns: column_names,
         wall_seconds: started.elapsed().as_secs_f64(),
         mean: mean_summary(&episodes.iter().map(|e| &e.summary).collect::<Vec<_>>()),
@@ -1285,7 +1499,34 @@ fn slot_of_get(layout: &[(usize, u32, VarType)], vi: usize) -> Option<usize> {
 
 #[cfg(test)]
 mod tests {
-    use super::Schedule;
+    use super::{auto_interval, Schedule};
+
+    #[test]
+    fn auto_interval_is_fmpys() {
+        // fmpy.util.auto_interval(t) for these t (fmpy 0.3.32).
+        let fmpy = [
+            (1.0, 0.002),
+            (2.0, 0.004),
+            (3.0, 0.005),
+            (7.0, 0.01),
+            (10.0, 0.02),
+            (30.0, 0.05),
+            (100.0, 0.2),
+            (250.0, 0.5),
+            (1000.0, 2.0),
+            (3162.2776601683795, 5.0),
+            (5e4, 50.0),
+            (0.01, 1e-05),
+            (0.37, 0.0005),
+        ];
+        for (t, h) in fmpy {
+            let ours = auto_interval(t);
+            assert!(
+                (ours - h).abs() <= 1e-12 * h,
+                "t = {t}: {ours} vs fmpy's {h}"
+            );
+        }
+    }
 
     fn check(t0: f64, h: f64, stop: f64, steps: u64, last: f64) {
         let s = Schedule::new(t0, h, stop).unwrap();

@@ -94,27 +94,43 @@ pub struct InstanceOptions {
 }
 
 impl Fmu {
-    /// Extracts the archive, parses `modelDescription.xml` and loads the Co-Simulation binary.
-    pub fn open(path: impl AsRef<Path>) -> Result<Self, ImportError> {
-        let path = path.as_ref().to_owned();
-        let dir = archive::extract(&path)?;
+    /// Extracts the archive and parses `modelDescription.xml`, without loading the binary (the
+    /// files are removed when the returned directory drops).
+    pub fn read_description(
+        path: impl AsRef<Path>,
+    ) -> Result<(TempDir, ModelDescription), ImportError> {
+        let path = path.as_ref();
+        let dir = archive::extract(path)?;
+        let md = Self::parse_description(path, &dir)?;
+        Ok((dir, md))
+    }
+
+    fn parse_description(path: &Path, dir: &TempDir) -> Result<ModelDescription, ImportError> {
         let md_path = dir.path().join("modelDescription.xml");
         if !md_path.is_file() {
-            return Err(ImportError::NoModelDescription { path });
+            return Err(ImportError::NoModelDescription {
+                path: path.to_owned(),
+            });
         }
         let text = std::fs::read(&md_path).map_err(|e| ImportError::Io {
             path: md_path.clone(),
             source: e,
         })?;
         let text = String::from_utf8(text).map_err(|_| ImportError::BadModelDescription {
-            path: path.clone(),
+            path: path.to_owned(),
             reason: "not UTF-8".into(),
         })?;
-        let md =
-            ModelDescription::parse(&text).map_err(|reason| ImportError::BadModelDescription {
-                path: path.clone(),
-                reason,
-            })?;
+        ModelDescription::parse(&text).map_err(|reason| ImportError::BadModelDescription {
+            path: path.to_owned(),
+            reason,
+        })
+    }
+
+    /// Extracts the archive, parses `modelDescription.xml` and loads the Co-Simulation binary.
+    pub fn open(path: impl AsRef<Path>) -> Result<Self, ImportError> {
+        let path = path.as_ref().to_owned();
+        let dir = archive::extract(&path)?;
+        let md = Self::parse_description(&path, &dir)?;
         let Some(cs) = md.co_simulation.as_ref() else {
             return Err(ImportError::NoCoSimulation { path });
         };
@@ -464,6 +480,48 @@ impl Instance {
 
     pub fn terminate(&mut self) -> FmiResult {
         fmi_call!(self, "fmi2Terminate", terminate(), "")
+    }
+
+    /// `fmi2GetBooleanStatus(fmi2Terminated)`.
+    pub fn terminate_requested(&mut self) -> FmiResult<bool> {
+        let mut v = fmi2False;
+        let kind = fmi2StatusKind::fmi2Terminated as c_int;
+        fmi_call!(
+            self,
+            "fmi2GetBooleanStatus",
+            get_boolean_status(kind, &mut v),
+            "fmi2Terminated"
+        )?;
+        Ok(v != fmi2False)
+    }
+
+    /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)`.
+    pub fn last_successful_time(&mut self) -> FmiResult<f64> {
+        let mut v = f64::NAN;
+        let kind = fmi2StatusKind::fmi2LastSuccessfulTime as c_int;
+        fmi_call!(
+            self,
+            "fmi2GetRealStatus",
+            get_real_status(kind, &mut v),
+            "fmi2LastSuccessfulTime"
+        )?;
+        Ok(v)
+    }
+
+    /// After a step returned `fmi2Discard`: `Some(last successful time)` when the FMU asks to
+    /// end the simulation (`fmi2Terminated` is true; the time is `fmi2LastSuccessfulTime`, or
+    /// the step's start when the FMU gives none), `None` when it does not.
+    pub fn terminated_by_fmu(&mut self) -> Option<f64> {
+        if !self.terminate_requested().unwrap_or(false) {
+            return None;
+        }
+        let start = self.time;
+        Some(
+            self.last_successful_time()
+                .ok()
+                .filter(|t| t.is_finite())
+                .unwrap_or(start),
+        )
     }
 
     pub fn reset(&mut self) -> FmiResult {
