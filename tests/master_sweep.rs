@@ -72,7 +72,7 @@ fn bad_sweeps_are_one_line_and_exit_1() {
             &["no variable named \"tf_h_gama\""],
         ),
         (
-            "iterations = 10\nseeds = [1]\nparams = [\"controller.coordination=fast\"]\n",
+            "iterations = 10\nseeds = [1]\nparams = [\"controller.epsilon_iterations=fast\"]\n",
             &["\"fast\" is not an Integer"],
         ),
         ("iterations = 10\nseeds = [1]\n[grid]\n\"sonar.range\" = [1]\n", &["unknown component \"sonar\""]),

@@ -300,6 +300,16 @@ impl Sweep {
             if p.variable.contains('=') {
                 return Err(format!("{by}: {name:?} is not component.variable"));
             }
+            if p.variable == "seed" || p.variable == "coordination" {
+                return Err(format!(
+                    "{by}: {name} is set by the `{}` key, not as a parameter",
+                    if p.variable == "seed" {
+                        "seeds"
+                    } else {
+                        "coordinator"
+                    }
+                ));
+            }
             if let Some(other) = names.insert(name.to_string(), by) {
                 return Err(format!("{name} is set twice (in {other} and in {by})"));
             }
@@ -611,6 +621,14 @@ mod tests {
             ),
             ("iterations = 10\nseeds = [1]\n[grid]\n\"controller.epsilon\" = []\n", "has no values"),
             ("iterations = 10\nseeds = [1]\n[grid]\nepsilon = [1]\n", "not component.variable"),
+            (
+                "iterations = 10\nseeds = [1]\n[grid]\n\"vehicle.seed\" = [1, 2]\n",
+                "[grid]: vehicle.seed is set by the `seeds` key",
+            ),
+            (
+                "iterations = 10\nseeds = [1]\nparams = [\"controller.coordination=1\"]\n",
+                "`params`: controller.coordination is set by the `coordinator` key",
+            ),
             ("iterations = 10\nseeds = [1]\n[grid]\n\"controller.epsilon\" = [0.1, 0.1]\n", "lists 0.1 twice"),
             (
                 "iterations = 10\nseeds = [1]\n[[zip]]\n\"controller.a\" = [1, 2]\n\"controller.b\" = [1]\n",
