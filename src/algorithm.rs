@@ -1079,6 +1079,25 @@ fn open_fmus(
     Ok(out)
 }
 
+/// Binds the system to its FMUs once per set of start values, without instantiating anything:
+/// the checks `run_system` makes before its first episode (every variable exists, can be set,
+/// and its value has the variable's type), for many configurations at the cost of one unpacking.
+pub fn check_params(
+    source: &SystemSource,
+    fmu_dirs: &[PathBuf],
+    param_sets: &[Vec<ParamOverride>],
+) -> Result<()> {
+    let loaded = match source {
+        SystemSource::DefaultUris => LoadedSystem::default_uris()?,
+        SystemSource::Path(p) => LoadedSystem::load(p)?,
+    };
+    let fmus = open_fmus(&loaded, fmu_dirs, &RunConfig::default())?;
+    for params in param_sets {
+        system::bind(&loaded.description, &loaded.origin, fmus.clone(), params)?;
+    }
+    Ok(())
+}
+
 /// Refuses (unless `cfg.force`) a run that would write more than [`MAX_OUTPUT_BYTES`] of CSV
 /// (about 16 bytes per value) or make more than [`MAX_FMU_STEPS`] FMU steps, naming the figures
 /// and what to change.
