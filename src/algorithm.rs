@@ -1348,6 +1348,17 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
         .iter()
         .map(|i| (*i == Interface::ModelExchange).then_some(solver))
         .collect();
+    if cfg.isolate && cfg.verbosity >= Verbosity::Warning {
+        for (c, i) in plan.components.iter().zip(&interfaces) {
+            if *i == Interface::ModelExchange {
+                eprintln!(
+                    "warning: {} runs as Model Exchange, which --isolate does not isolate (its \
+                     instances run in the master's process)",
+                    c.name
+                );
+            }
+        }
+    }
 
     for c in &plan.components {
         let cs = c.fmu.model_description().co_simulation.as_ref();
