@@ -531,57 +531,44 @@ unsafe fn get(
     })
 }
 
-unsafe extern "C" fn t_get_real(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    out: *mut f64,
-) -> c_int {
-    // SAFETY: the master passes room for `n` values.
-    unsafe {
-        get(c, "fmi2GetReal", op::GET_REAL, vr, n, |_, rd| {
-            let v = rd.f64s()?;
-            if v.len() == n && n > 0 {
-                std::slice::from_raw_parts_mut(out, n).copy_from_slice(&v);
+/// A getter of numbers: the values come back in the payload, read by `$read`.
+macro_rules! numeric_get {
+    ($name:ident, $ty:ty, $what:literal, $code:expr, $read:expr) => {
+        unsafe extern "C" fn $name(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            n: usize,
+            out: *mut $ty,
+        ) -> c_int {
+            // SAFETY: the master passes room for `n` values.
+            unsafe {
+                get(c, $what, $code, vr, n, |_, rd| {
+                    let v: Vec<$ty> = $read(rd)?;
+                    if v.len() == n && n > 0 {
+                        std::slice::from_raw_parts_mut(out, n).copy_from_slice(&v);
+                    }
+                    Ok(())
+                })
             }
-            Ok(())
-        })
-    }
+        }
+    };
 }
-unsafe extern "C" fn t_get_integer(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    out: *mut fmi2Integer,
-) -> c_int {
-    // SAFETY: the master passes room for `n` values.
-    unsafe {
-        get(c, "fmi2GetInteger", op::GET_INTEGER, vr, n, |_, rd| {
-            let v = get_i32s(rd)?;
-            if v.len() == n && n > 0 {
-                std::slice::from_raw_parts_mut(out, n).copy_from_slice(&v);
-            }
-            Ok(())
-        })
-    }
-}
-unsafe extern "C" fn t_get_boolean(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    out: *mut fmi2Boolean,
-) -> c_int {
-    // SAFETY: the master passes room for `n` values.
-    unsafe {
-        get(c, "fmi2GetBoolean", op::GET_BOOLEAN, vr, n, |_, rd| {
-            let v = get_i32s(rd)?;
-            if v.len() == n && n > 0 {
-                std::slice::from_raw_parts_mut(out, n).copy_from_slice(&v);
-            }
-            Ok(())
-        })
-    }
-}
+numeric_get!(t_get_real, f64, "fmi2GetReal", op::GET_REAL, Reader::f64s);
+numeric_get!(
+    t_get_integer,
+    fmi2Integer,
+    "fmi2GetInteger",
+    op::GET_INTEGER,
+    get_i32s
+);
+numeric_get!(
+    t_get_boolean,
+    fmi2Boolean,
+    "fmi2GetBoolean",
+    op::GET_BOOLEAN,
+    get_i32s
+);
+
 unsafe extern "C" fn t_get_string(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -606,72 +593,55 @@ unsafe extern "C" fn t_get_string(
     }
 }
 
-unsafe extern "C" fn t_set_real(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    v: *const f64,
-) -> c_int {
-    // SAFETY: the master passes `n` references and values.
-    unsafe {
-        let (refs, vals) = (
-            refs(vr, n),
-            if n == 0 {
-                Vec::new()
-            } else {
-                std::slice::from_raw_parts(v, n).to_vec()
-            },
-        );
-        simple(c, "fmi2SetReal", op::SET_REAL, |w| {
-            put_u32s(w, &refs);
-            w.f64s(&vals);
-        })
+/// `n` values at `v` (none when `n` is 0).
+///
+/// # Safety
+/// `v` points to `n` values when `n > 0`.
+unsafe fn values<T: Copy>(v: *const T, n: usize) -> Vec<T> {
+    if n == 0 || v.is_null() {
+        Vec::new()
+    } else {
+        // SAFETY: as above.
+        unsafe { std::slice::from_raw_parts(v, n) }.to_vec()
     }
 }
-unsafe extern "C" fn t_set_integer(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    v: *const fmi2Integer,
-) -> c_int {
-    // SAFETY: the master passes `n` references and values.
-    unsafe {
-        let (refs, vals) = (
-            refs(vr, n),
-            if n == 0 {
-                Vec::new()
-            } else {
-                std::slice::from_raw_parts(v, n).to_vec()
-            },
-        );
-        simple(c, "fmi2SetInteger", op::SET_INTEGER, |w| {
-            put_u32s(w, &refs);
-            put_i32s(w, &vals);
-        })
-    }
+
+/// A setter of numbers: references and values go in the request, written by `$put`.
+macro_rules! numeric_set {
+    ($name:ident, $ty:ty, $what:literal, $code:expr, $put:expr) => {
+        unsafe extern "C" fn $name(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            n: usize,
+            v: *const $ty,
+        ) -> c_int {
+            // SAFETY: the master passes `n` references and values.
+            unsafe {
+                let (refs, vals) = (refs(vr, n), values(v, n));
+                simple(c, $what, $code, |w| {
+                    put_u32s(w, &refs);
+                    $put(w, &vals);
+                })
+            }
+        }
+    };
 }
-unsafe extern "C" fn t_set_boolean(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    v: *const fmi2Boolean,
-) -> c_int {
-    // SAFETY: the master passes `n` references and values.
-    unsafe {
-        let (refs, vals) = (
-            refs(vr, n),
-            if n == 0 {
-                Vec::new()
-            } else {
-                std::slice::from_raw_parts(v, n).to_vec()
-            },
-        );
-        simple(c, "fmi2SetBoolean", op::SET_BOOLEAN, |w| {
-            put_u32s(w, &refs);
-            put_i32s(w, &vals);
-        })
-    }
-}
+numeric_set!(t_set_real, f64, "fmi2SetReal", op::SET_REAL, Writer::f64s);
+numeric_set!(
+    t_set_integer,
+    fmi2Integer,
+    "fmi2SetInteger",
+    op::SET_INTEGER,
+    put_i32s
+);
+numeric_set!(
+    t_set_boolean,
+    fmi2Boolean,
+    "fmi2SetBoolean",
+    op::SET_BOOLEAN,
+    put_i32s
+);
+
 unsafe extern "C" fn t_set_string(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
