@@ -753,9 +753,10 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
 }
 
 fn main() -> ExitCode {
+    // clap exits by itself for --help, --version and usage errors: the guard comes after.
+    let cli = Cli::parse();
     // SAFETY: registers a plain function without arguments.
     unsafe { libc::atexit(exit_guard) };
-    let cli = Cli::parse();
     finish(match main_inner(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,

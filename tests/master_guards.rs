@@ -161,3 +161,16 @@ fn non_finite_outputs_are_reported_once_per_variable() {
         "{stderr}"
     );
 }
+
+#[test]
+fn help_and_usage_errors_are_clap_s_own() {
+    let r = uris(&["help", "run"]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{stderr}");
+    assert!(stderr.is_empty(), "{stderr}");
+    assert!(String::from_utf8_lossy(&r.stdout).contains("--isolate"));
+    let r = uris(&["run", "--no-such-option"]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "{stderr}");
+    assert!(!stderr.contains("exit()"), "{stderr}");
+}

@@ -194,7 +194,9 @@ pub fn fuzz(fmu: &Fmu, options: &FuzzOptions) -> Result<FuzzReport, String> {
                 if deadline != 0 && started.elapsed().as_millis() as u64 > deadline {
                     let call = watch.call.lock().map(|g| g.clone()).unwrap_or_default();
                     eprintln!("uris fuzz: {call} has not returned; the FMU hangs (finding: Hang)");
-                    std::process::exit(3);
+                    // The hung call cannot be unwound: end the process at once, status 3.
+                    // SAFETY: `_exit` ends the process without running anything else.
+                    unsafe { libc::_exit(3) };
                 }
             }
         })
