@@ -757,6 +757,12 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     // SAFETY: registers a plain function without arguments.
     unsafe { libc::atexit(exit_guard) };
+    // A panic of the master itself ends the process through exit() as well: not an FMU's.
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        FINISHING.store(true, std::sync::atomic::Ordering::SeqCst);
+        default_hook(info);
+    }));
     finish(match main_inner(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
