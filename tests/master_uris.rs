@@ -80,13 +80,40 @@ fn the_default_system_runs_and_summarises_by_variable_names() {
     assert!(e.summary.integers_final.contains_key("vehicle.collisions"));
     let seen = e.summary.booleans_true_share["vehicle.target_visible"];
     assert!((0.0..=1.0).contains(&seen));
-    // the set-points the vehicle received are the ones the controller computed in the same step
+    // sensors and set-points stay in their ranges (what the vehicle receives: the next test)
     assert!(column(&r, "vehicle.sonar_0")
         .iter()
         .all(|s| (0.0..=6.0 + 1.0).contains(s)));
     assert!(column(&r, "controller.u_setpoint")
         .iter()
         .all(|u| (-1.0..=1.0).contains(u)));
+}
+
+#[test]
+fn the_vehicle_receives_the_set_points_the_controller_computed_in_the_same_step() {
+    // Gauss-Seidel, controller first: before the vehicle steps from t_n, its inputs are the
+    // controller's outputs after the controller's step from t_n (recorded at t_n+1).
+    let mut cfg = config(300, 3);
+    let pairs = [
+        ("u", "u_setpoint"),
+        ("w", "w_setpoint"),
+        ("r", "r_setpoint"),
+    ];
+    cfg.variables = Some(
+        pairs
+            .iter()
+            .flat_map(|(_, v)| [format!("controller.{v}"), format!("vehicle.{v}")])
+            .collect(),
+    );
+    let r = uris::run_system(&cfg).unwrap();
+    assert_eq!(r.order, ["controller", "vehicle"]);
+    for (_, v) in pairs {
+        let sent = column(&r, &format!("controller.{v}"));
+        let received = column(&r, &format!("vehicle.{v}"));
+        assert_eq!(sent.len(), 301);
+        assert_eq!(sent[1..], received[1..], "{v}");
+        assert!(sent[1..].iter().any(|&x| x != 0.0), "{v} never moved");
+    }
 }
 
 #[test]
@@ -166,8 +193,33 @@ fn jacobi_and_the_other_coordinators_run() {
         act.iter().all(|c| *c == 0.0 || *c == 1.0),
         "competitive coordination gives full control or none"
     );
+    // Jacobi: the vehicle steps from t_n on the controller's outputs at t_n (a step behind)
+    cfg.variables = Some(vec![
+        "controller.u_setpoint".into(),
+        "vehicle.u_setpoint".into(),
+        "controller.cl_oa_h".into(),
+    ]);
+    let r = uris::run_system(&cfg).unwrap();
+    let (sent, received) = (
+        column(&r, "controller.u_setpoint"),
+        column(&r, "vehicle.u_setpoint"),
+    );
+    assert_eq!(received[1..], sent[..sent.len() - 1]);
+    assert!(
+        r.delayed_connections.len() > 3,
+        "{:?}",
+        r.delayed_connections
+    );
+    // cooperative coordination blends the behaviors: OA's share is strictly between 0 and 1
+    // at some steps, which the competitive coordinator above never gives
     cfg.coordination = Some(2);
+    cfg.stop_time = Some(2000.0);
     cfg.episodes = 2;
     let r = uris::run_system(&cfg).unwrap();
     assert_eq!(r.episodes.len(), 2);
+    let share = column(&r, "controller.cl_oa_h");
+    assert!(
+        share.iter().any(|c| *c > 0.0 && *c < 1.0),
+        "cooperative coordination never blended"
+    );
 }
