@@ -223,3 +223,47 @@ fn jacobi_and_the_other_coordinators_run() {
         "cooperative coordination never blended"
     );
 }
+
+#[test]
+fn the_mission_and_bench_commands_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("mission");
+    let r = std::process::Command::new(env!("CARGO_BIN_EXE_uris"))
+        .args([
+            "mission",
+            "--no-pack",
+            "--stop-time",
+            "600",
+            "--window",
+            "100",
+            "-o",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&r.stdout);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(stdout.contains("last 100 steps:"), "{stdout}");
+    assert!(out.join("episode_1.csv").is_file() && out.join("q_tables.qtab").is_file());
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["steps"], 600);
+    let r = std::process::Command::new(env!("CARGO_BIN_EXE_uris"))
+        .args([
+            "bench",
+            "--steps",
+            "500",
+            "--episodes",
+            "2",
+            "--repeat",
+            "1",
+        ])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&r.stdout);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(
+        stdout.contains("1 episode of 500 steps") && stdout.contains("(bit-identical)"),
+        "{stdout}"
+    );
+}

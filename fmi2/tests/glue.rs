@@ -1007,13 +1007,20 @@ fn two_instances_are_independent() {
 
 #[test]
 fn threads_run_instances_in_parallel() {
-    let outs: Vec<Vec<u64>> = std::thread::scope(|sc| {
+    // Four instances in four threads, each with its own input, against the same runs made one
+    // after the other in this thread.
+    let input = |k: usize| 0.3 + 0.2 * k as f64;
+    let serial: Vec<Vec<u64>> = (0..4)
+        .map(|k| run(&Fmu::ready(), 0.0, 200, input(k)))
+        .collect();
+    let parallel: Vec<Vec<u64>> = std::thread::scope(|sc| {
         let hs: Vec<_> = (0..4)
-            .map(|_| sc.spawn(|| run(&Fmu::ready(), 0.0, 200, 0.3)))
+            .map(|k| sc.spawn(move || run(&Fmu::ready(), 0.0, 200, input(k))))
             .collect();
         hs.into_iter().map(|h| h.join().unwrap()).collect()
     });
-    assert!(outs.windows(2).all(|w| w[0] == w[1]));
+    assert_eq!(parallel, serial);
+    assert_ne!(serial[0], serial[1], "the inputs make the runs differ");
 }
 
 #[test]
