@@ -7,7 +7,11 @@
 //!
 //! Needs `target/fmu/uris_vehicle.fmu`: `cargo run --release -- pack` (scripts/test does it).
 
-use std::path::{Path, PathBuf};
+mod csv_support;
+
+use csv_support::{repo, vehicle_fmu, Table};
+
+use std::path::PathBuf;
 
 use uris::import::Verbosity;
 use uris::system::ParamOverride;
@@ -15,57 +19,6 @@ use uris::{RunConfig, SystemSource};
 
 /// |actual − golden| ≤ REL_TOL · max(|golden|, 1), for every column and time.
 const REL_TOL: f64 = 1e-9;
-
-fn repo() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn vehicle_fmu() -> PathBuf {
-    let f = repo().join("target/fmu/uris_vehicle.fmu");
-    assert!(
-        f.is_file(),
-        "{} is missing: run `cargo run --release -- pack` first",
-        f.display()
-    );
-    f
-}
-
-/// A CSV table: header names and rows.
-struct Table {
-    columns: Vec<String>,
-    rows: Vec<Vec<f64>>,
-}
-
-impl Table {
-    fn read(path: &Path) -> Self {
-        let text = std::fs::read_to_string(path)
-            .unwrap_or_else(|e| panic!("{}: {e} (run scripts/regen-golden)", path.display()));
-        let mut lines = text.lines();
-        let columns = lines
-            .next()
-            .expect("header")
-            .split(',')
-            .map(str::to_owned)
-            .collect();
-        let rows = lines
-            .filter(|l| !l.is_empty())
-            .map(|l| {
-                l.split(',')
-                    .map(|c| {
-                        c.parse()
-                            .unwrap_or_else(|_| panic!("{}: bad cell {c:?}", path.display()))
-                    })
-                    .collect()
-            })
-            .collect();
-        Self { columns, rows }
-    }
-
-    fn column(&self, name: &str) -> Option<Vec<f64>> {
-        let i = self.columns.iter().position(|c| c == name)?;
-        Some(self.rows.iter().map(|r| r[i]).collect())
-    }
-}
 
 /// The first deviation beyond the tolerance: (column, time, actual, golden).
 fn first_deviation(

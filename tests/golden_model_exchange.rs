@@ -11,55 +11,14 @@
 //!
 //! Needs `target/fmu/uris_vehicle.fmu`: `cargo run --release -- pack` (scripts/test does it).
 
-use std::path::{Path, PathBuf};
+mod csv_support;
+
+use csv_support::{repo, vehicle_fmu, Table};
 
 use uris::import::{Interface, Verbosity};
 use uris::integrator::Method;
 use uris::system::ParamOverride;
 use uris::{InterfaceChoice, RunConfig, SystemSource};
-
-fn repo() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn vehicle_fmu() -> PathBuf {
-    let f = repo().join("target/fmu/uris_vehicle.fmu");
-    assert!(
-        f.is_file(),
-        "{} is missing: run `cargo run --release -- pack` first",
-        f.display()
-    );
-    f
-}
-
-/// A CSV table by column name.
-struct Table {
-    columns: Vec<String>,
-    rows: Vec<Vec<f64>>,
-}
-
-impl Table {
-    fn read(path: &Path) -> Self {
-        let text = std::fs::read_to_string(path).unwrap();
-        let mut lines = text.lines();
-        let columns = lines
-            .next()
-            .unwrap()
-            .split(',')
-            .map(str::to_owned)
-            .collect();
-        let rows = lines
-            .filter(|l| !l.is_empty())
-            .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
-            .collect();
-        Self { columns, rows }
-    }
-
-    fn col(&self, name: &str) -> Vec<f64> {
-        let i = self.columns.iter().position(|c| c == name).unwrap();
-        self.rows.iter().map(|r| r[i]).collect()
-    }
-}
 
 /// One run's recorded series by variable name (without the `uris_vehicle.` prefix).
 struct Run {

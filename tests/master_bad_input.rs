@@ -170,25 +170,16 @@ fn unsafe_archive_entries() {
 }
 
 fn failing_system(dir: &std::path::Path, status: i32) -> std::path::PathBuf {
-    demo_fmu(dir, "demo");
-    let ssd_path = dir.join("fail.ssd");
     let status = status.to_string();
-    let text = ssd(
+    demo_pair(
+        dir,
+        "fail.ssd",
+        "failing",
         &[
-            ("src", "demo.fmu", &[]),
-            (
-                "failing",
-                "demo.fmu",
-                &[
-                    ("fail_time", "Real", "1.2"),
-                    ("fail_status", "Integer", status.as_str()),
-                ],
-            ),
+            ("fail_time", "Real", "1.2"),
+            ("fail_status", "Integer", &status),
         ],
-        &[("src", "y", "failing", "u")],
-    );
-    std::fs::write(&ssd_path, text).unwrap();
-    ssd_path
+    )
 }
 
 #[test]

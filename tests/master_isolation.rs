@@ -4,30 +4,21 @@
 
 mod master_support;
 
-use master_support::{demo_fmu, scratch, ssd, uris};
+use master_support::{demo_fmu, demo_pair, scratch, ssd, uris};
 
 /// Two components; `bad` misbehaves as `fail_status` says after t = 1.2 in episodes whose seed is
 /// a multiple of 3 (seeds 5, 6, 7: the second episode).
 fn system(dir: &std::path::Path, fail_status: i32) -> std::path::PathBuf {
-    demo_fmu(dir, "demo");
-    let path = dir.join("sys.ssd");
     let status = fail_status.to_string();
-    let text = ssd(
+    demo_pair(
+        dir,
+        "sys.ssd",
+        "bad",
         &[
-            ("src", "demo.fmu", &[]),
-            (
-                "bad",
-                "demo.fmu",
-                &[
-                    ("fail_time", "Real", "1.2"),
-                    ("fail_status", "Integer", status.as_str()),
-                ],
-            ),
+            ("fail_time", "Real", "1.2"),
+            ("fail_status", "Integer", &status),
         ],
-        &[("src", "y", "bad", "u")],
-    );
-    std::fs::write(&path, text).unwrap();
-    path
+    )
 }
 
 fn run_isolated(fail_status: i32, extra: &[&str], needles: &[&str]) {

@@ -3,6 +3,10 @@
 //! time events, step events, a discrete input, terminateSimulation, ME inside an `.ssd`, and the
 //! bad-input cases.
 
+mod csv_support;
+
+use csv_support::Table;
+
 mod master_support;
 
 use std::path::Path;
@@ -15,53 +19,9 @@ use master_support::{
 const G: f64 = 9.81;
 const E: f64 = 0.8;
 
-/// A recorded CSV: header and rows.
-struct Csv {
-    columns: Vec<String>,
-    rows: Vec<Vec<f64>>,
-}
-
-impl Csv {
-    fn read(path: &Path) -> Self {
-        let text = std::fs::read_to_string(path).unwrap();
-        let mut lines = text.lines();
-        let columns = lines
-            .next()
-            .unwrap()
-            .split(',')
-            .map(str::to_owned)
-            .collect();
-        let rows = lines
-            .filter(|l| !l.is_empty())
-            .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
-            .collect();
-        Self { columns, rows }
-    }
-
-    fn col(&self, name: &str) -> Vec<f64> {
-        let i = self
-            .columns
-            .iter()
-            .position(|c| c == name)
-            .unwrap_or_else(|| panic!("no column {name} in {:?}", self.columns));
-        self.rows.iter().map(|r| r[i]).collect()
-    }
-
-    /// The distinct values a column takes, in order (e.g. each new `last_bounce_time`).
-    fn changes(&self, name: &str) -> Vec<f64> {
-        let mut out: Vec<f64> = Vec::new();
-        for v in self.col(name) {
-            if out.last() != Some(&v) {
-                out.push(v);
-            }
-        }
-        out
-    }
-}
-
 /// Runs `uris run <fmu> args… -o <dir>/out`, asserts success; returns the CSV, the summary
 /// and stdout.
-fn run(dir: &Path, fmu: &Path, args: &[&str]) -> (Csv, serde_json::Value, String) {
+fn run(dir: &Path, fmu: &Path, args: &[&str]) -> (Table, serde_json::Value, String) {
     let out = dir.join("out");
     let mut all = vec!["run", fmu.to_str().unwrap()];
     all.extend_from_slice(args);
@@ -72,11 +32,11 @@ fn run(dir: &Path, fmu: &Path, args: &[&str]) -> (Csv, serde_json::Value, String
     assert!(r.status.success(), "uris {all:?}\n{stdout}\n{stderr}");
     let summary =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    (Csv::read(&out.join("episode_1.csv")), summary, stdout)
+    (Table::read(&out.join("episode_1.csv")), summary, stdout)
 }
 
 /// Each recorded bounce time against the closed form; returns the largest error.
-fn check_bounces(csv: &Csv, tol: f64) -> f64 {
+fn check_bounces(csv: &Table, tol: f64) -> f64 {
     let got: Vec<f64> = csv
         .changes("ball.last_bounce_time")
         .into_iter()

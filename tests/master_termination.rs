@@ -4,17 +4,10 @@
 
 mod master_support;
 
-use master_support::{check_fails, demo_fmu, scratch, ssd, uris};
+use master_support::{check_fails, demo_pair, scratch, uris};
 
 fn system(dir: &std::path::Path, params: &[(&str, &str, &str)]) -> std::path::PathBuf {
-    demo_fmu(dir, "demo");
-    let path = dir.join("sys.ssd");
-    let text = ssd(
-        &[("src", "demo.fmu", &[]), ("ender", "demo.fmu", params)],
-        &[("src", "y", "ender", "u")],
-    );
-    std::fs::write(&path, text).unwrap();
-    path
+    demo_pair(dir, "sys.ssd", "ender", params)
 }
 
 #[test]

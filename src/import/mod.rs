@@ -438,36 +438,12 @@ fn load(path: &Path, dir: &Path, id: &str, generation_tool: &str) -> Result<Libr
             binary,
         });
     }
-    // pythonfmu binaries need the Python runtime in the process: load it first when the FMU
-    // says who made it, or when the loader says so.
-    let mut python_error = None;
-    if python::made_by_pythonfmu(generation_tool) {
-        python_error = python::ensure_loaded().err();
-    }
-    let mut loaded = Library::open(&so);
-    if let Err(LoadError::Open(reason)) = &loaded {
-        if python::wants_python(reason) && python_error.is_none() {
-            match python::ensure_loaded() {
-                Ok(_) => loaded = Library::open(&so),
-                Err(e) => python_error = Some(e),
-            }
-        }
-    }
-    loaded.map_err(|e| match e {
-        LoadError::Open(mut reason) => {
-            if python::wants_python(&reason) {
-                reason.push_str(&format!(
-                    " (the binary needs the Python runtime, as pythonfmu's do; loading it \
-                     failed: {})",
-                    python_error.as_deref().unwrap_or("no interpreter found")
-                ));
-            }
-            ImportError::Load {
-                path: path.to_owned(),
-                binary: binary.clone(),
-                reason,
-            }
-        }
+    python::open_library(&so, python::made_by_pythonfmu(generation_tool)).map_err(|e| match e {
+        LoadError::Open(reason) => ImportError::Load {
+            path: path.to_owned(),
+            binary: binary.clone(),
+            reason,
+        },
         LoadError::MissingSymbol(symbol) => ImportError::MissingSymbol {
             path: path.to_owned(),
             binary: binary.clone(),

@@ -14,6 +14,8 @@ use std::sync::{Mutex, OnceLock};
 
 use libloading::os::unix::{Library as Dl, RTLD_GLOBAL, RTLD_NOW};
 
+use super::library::{Library, LoadError};
+
 static INTERPRETER: Mutex<Option<PathBuf>> = Mutex::new(None);
 static LOADED: OnceLock<Result<String, String>> = OnceLock::new();
 
@@ -34,6 +36,36 @@ pub fn made_by_pythonfmu(generation_tool: &str) -> bool {
 #[must_use]
 pub fn wants_python(load_error: &str) -> bool {
     load_error.contains("undefined symbol: Py") || load_error.contains("undefined symbol: _Py")
+}
+
+/// Loads the FMU binary `so`, with the Python runtime loaded first when `made_by_pythonfmu`,
+/// or loaded and retried when the loader reports missing Python symbols. A load error that
+/// still wants Python says why the runtime could not be loaded.
+pub(crate) fn open_library(so: &Path, made_by_pythonfmu: bool) -> Result<Library, LoadError> {
+    let mut python_error = None;
+    if made_by_pythonfmu {
+        python_error = ensure_loaded().err();
+    }
+    let mut loaded = Library::open(so);
+    if let Err(LoadError::Open(reason)) = &loaded {
+        if wants_python(reason) && python_error.is_none() {
+            match ensure_loaded() {
+                Ok(_) => loaded = Library::open(so),
+                Err(e) => python_error = Some(e),
+            }
+        }
+    }
+    loaded.map_err(|e| match e {
+        LoadError::Open(mut reason) if wants_python(&reason) => {
+            reason.push_str(&format!(
+                " (the binary needs the Python runtime, as pythonfmu's do; loading it failed: \
+                 {})",
+                python_error.as_deref().unwrap_or("no interpreter found")
+            ));
+            LoadError::Open(reason)
+        }
+        other => other,
+    })
 }
 
 const QUERY: &str = "import json, sys, sysconfig; print(json.dumps({\

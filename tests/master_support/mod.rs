@@ -266,6 +266,19 @@ pub fn ssd(components: &[ComponentSpec<'_>], connections: &[(&str, &str, &str, &
     s
 }
 
+/// `dir/<file>`: demo FMU `src` whose `y` feeds input `u` of demo FMU `name`, which has the
+/// parameters `params`; the demo FMU is written to `dir` as well.
+pub fn demo_pair(dir: &Path, file: &str, name: &str, params: &[(&str, &str, &str)]) -> PathBuf {
+    demo_fmu(dir, "demo");
+    let path = dir.join(file);
+    let text = ssd(
+        &[("src", "demo.fmu", &[]), (name, "demo.fmu", params)],
+        &[("src", "y", name, "u")],
+    );
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
 /// Runs the `uris` binary.
 pub fn uris(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_uris"))

@@ -10,7 +10,7 @@ use fmi2::state::{Reader, Writer};
 use fmi2::types::*;
 
 use super::{get_i32s, get_strs, get_u32s, op, put_i32s, put_strs, read_frame, write_frame};
-use crate::import::library::{CsFunctions, Functions, Library, LoadError};
+use crate::import::library::{CsFunctions, Functions, LoadError};
 use crate::import::logger::{uris_fmi2_logger, LogEnv};
 
 /// `uris __worker <binary>`: loads the FMU binary and serves one instance until freed or until
@@ -29,14 +29,7 @@ pub fn serve(binary: &Path) -> i32 {
     // SAFETY: `proto` is a fresh descriptor owned from here on.
     let mut out = unsafe { <std::fs::File as std::os::fd::FromRawFd>::from_raw_fd(proto) };
     let mut input = std::io::stdin().lock();
-    let mut opened = Library::open(binary);
-    if let Err(LoadError::Open(m)) = &opened {
-        if crate::import::python::wants_python(m) && crate::import::python::ensure_loaded().is_ok()
-        {
-            opened = Library::open(binary);
-        }
-    }
-    let lib = match opened {
+    let lib = match crate::import::python::open_library(binary, false) {
         Ok(l) => l,
         Err(e) => {
             let why = match e {
