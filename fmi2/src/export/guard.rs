@@ -1,0 +1,200 @@
+//! The one guard every entry point with an instance runs through, the containment of panics
+//! (`InsideFmu`, the panic hook), and the checked conversions of the importer's pointers and
+//! numbers into Rust values.
+
+use std::cell::{Cell, RefCell};
+use std::ffi::CStr;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use super::instance::Instance;
+use super::phase::{EntryPoint, Interface, Phase};
+use crate::model::Model;
+use crate::types::{fmi2Component, fmi2Status, fmi2String};
+
+pub(crate) type Body<'a, M> = &'a mut dyn FnMut(&mut Instance<M>) -> Result<fmi2Status, String>;
+
+/// Runs `body` on the instance behind `c` if `func` may be called now; see the module docs.
+pub(crate) unsafe fn guard<M: Model>(
+    c: fmi2Component,
+    func: EntryPoint,
+    body: Body<'_, M>,
+) -> fmi2Status {
+    if c.is_null() {
+        return fmi2Status::fmi2Error;
+    }
+    let inst = c.cast::<Instance<M>>();
+    // SAFETY: a non-null component is one returned by `instantiate::<M>` and not yet freed
+    // (the importer's obligation); nothing else holds a reference into it during the call.
+    let phase = unsafe { (*inst).glue.phase };
+    let _inside = InsideFmu::enter();
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: as above.
+        let inst = unsafe { &mut *inst };
+        if phase == Phase::Fatal {
+            inst.log.error(&format!(
+                "{}: the instance had a fatal error; only fmi2FreeInstance is allowed.",
+                func.name
+            ));
+            return fmi2Status::fmi2Error;
+        }
+        if phase.bit() & func.mask == 0 {
+            inst.log
+                .error(&format!("{}: Illegal call sequence.", func.name));
+            inst.glue.phase = Phase::Error;
+            return fmi2Status::fmi2Error;
+        }
+        let iface_ok = match func.interface {
+            Interface::Both => true,
+            Interface::CoSimulation => !inst.env.model_exchange,
+            Interface::ModelExchange => inst.env.model_exchange,
+        };
+        if !iface_ok {
+            let kind = if inst.env.model_exchange {
+                "Model Exchange"
+            } else {
+                "Co-Simulation"
+            };
+            inst.log.error(&format!(
+                "{}: not available in an instance for {kind}.",
+                func.name
+            ));
+            inst.glue.phase = Phase::Error;
+            return fmi2Status::fmi2Error;
+        }
+        match body(inst) {
+            Ok(status) => status,
+            Err(message) => {
+                inst.log.error(&format!("{}: {message}", func.name));
+                inst.glue.phase = Phase::Error;
+                fmi2Status::fmi2Error
+            }
+        }
+    }));
+    match result {
+        Ok(status) => status,
+        Err(payload) => {
+            let message = panic_message(payload.as_ref());
+            // SAFETY: the instance memory is still valid; the unwound closure's borrow has ended.
+            let inst = unsafe { &mut *inst };
+            inst.glue.phase = Phase::Fatal;
+            let _ = catch_unwind(AssertUnwindSafe(|| {
+                inst.log.send(
+                    fmi2Status::fmi2Fatal,
+                    crate::logger::CATEGORY_ERROR,
+                    &format!("{}: panic in the model: {message}", func.name),
+                );
+            }));
+            fmi2Status::fmi2Fatal
+        }
+    }
+}
+
+/// The message of a caught panic, with the location the panic hook recorded for it.
+pub(crate) fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    let text = if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "(no message)".to_string()
+    };
+    match LAST_PANIC_AT.with(RefCell::take) {
+        Some(at) => format!("{text} (at {at})"),
+        None => text,
+    }
+}
+
+thread_local! {
+    /// How many FMI calls of this library are running on this thread (calls can nest only
+    /// through the importer's logger callback).
+    static FMI_DEPTH: Cell<u32> = const { Cell::new(0) };
+    /// Where the last panic inside an FMI call happened, for the log message.
+    static LAST_PANIC_AT: RefCell<Option<String>> = const { RefCell::new(None) };
+}
+
+/// Marks the current thread as inside an FMI call for its lifetime. While inside, a panic is
+/// not reported by the default panic hook (which would print it and a backtrace on the
+/// importer's stderr): the hook records its location and the guard sends the message to the
+/// FMI logger only. Panics outside FMI calls go to the hook that was installed before.
+pub(crate) struct InsideFmu;
+
+impl InsideFmu {
+    pub fn enter() -> Self {
+        static HOOK: std::sync::Once = std::sync::Once::new();
+        HOOK.call_once(|| {
+            let previous = std::panic::take_hook();
+            std::panic::set_hook(Box::new(move |info| {
+                if FMI_DEPTH.with(Cell::get) > 0 {
+                    let at = info
+                        .location()
+                        .map_or_else(String::new, |l| format!("{}:{}", l.file(), l.line()));
+                    LAST_PANIC_AT.with(|p| *p.borrow_mut() = Some(at));
+                } else {
+                    previous(info);
+                }
+            }));
+        });
+        FMI_DEPTH.with(|d| d.set(d.get() + 1));
+        LAST_PANIC_AT.with(|p| p.borrow_mut().take());
+        Self
+    }
+}
+
+impl Drop for InsideFmu {
+    fn drop(&mut self) {
+        FMI_DEPTH.with(|d| d.set(d.get().saturating_sub(1)));
+    }
+}
+
+/// `n` elements at `p`; `n == 0` is an empty slice whatever `p` is.
+pub(crate) unsafe fn slice_in<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], String> {
+    if n == 0 {
+        return Ok(&[]);
+    }
+    if p.is_null() {
+        return Err(format!("argument {what} is NULL"));
+    }
+    // SAFETY: the importer passes `n` valid elements at a non-null `p`.
+    Ok(unsafe { std::slice::from_raw_parts(p, n) })
+}
+
+pub(crate) unsafe fn slice_out<'a, T>(
+    p: *mut T,
+    n: usize,
+    what: &str,
+) -> Result<&'a mut [T], String> {
+    if n == 0 {
+        return Ok(&mut []);
+    }
+    if p.is_null() {
+        return Err(format!("argument {what} is NULL"));
+    }
+    // SAFETY: the importer passes room for `n` elements at a non-null `p`.
+    Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
+}
+
+pub(crate) unsafe fn out_ref<'a, T>(p: *mut T, what: &str) -> Result<&'a mut T, String> {
+    if p.is_null() {
+        return Err(format!("argument {what} is NULL"));
+    }
+    // SAFETY: non-null, and the importer passes a valid pointer.
+    Ok(unsafe { &mut *p })
+}
+
+pub(crate) unsafe fn c_str<'a>(p: fmi2String, what: &str) -> Result<&'a str, String> {
+    if p.is_null() {
+        return Err(format!("argument {what} is NULL"));
+    }
+    // SAFETY: non-null, and the importer passes a NUL-terminated string.
+    unsafe { CStr::from_ptr(p) }
+        .to_str()
+        .map_err(|_| format!("argument {what} is not valid UTF-8"))
+}
+
+pub(crate) fn finite(name: &str, v: f64) -> Result<f64, String> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("{name} must be finite but was {v}"))
+    }
+}
