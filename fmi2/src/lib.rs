@@ -11,6 +11,8 @@
 //! - [`export`] and [`export_fmu!`]: all FMI 2.0 functions (common, Co-Simulation, Model
 //!   Exchange) for one `Model` type, with the call-sequence state machine of the standard, the
 //!   argument checks, FMU state get/set/serialize, and panics contained as `fmi2Fatal`.
+//! - [`functions`]: [`fmi2_function_table!`], every FMI 2.0 signature written once, from which
+//!   `export_fmu!` makes the entry points and an importer its function-pointer tables.
 //! - [`logger`]: the importer's logger with category filtering, always called with `"%s"`.
 //! - [`uri`]: `fmuResourceLocation` decoding.
 //! - [`state`]: the byte format of a model's part of a serialized FMU state.
@@ -21,6 +23,7 @@
 #![deny(unsafe_op_in_unsafe_fn, clippy::undocumented_unsafe_blocks)]
 
 pub mod export;
+pub mod functions;
 pub mod logger;
 pub mod model;
 pub(crate) mod schema;

@@ -18,7 +18,13 @@ fn time_tolerance(t: f64, h: f64) -> f64 {
     (1e-12 * a + 1e-9 * h.abs() + 64.0 * ulp).min(0.01 * h.abs())
 }
 
-pub unsafe fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn set_real_input_derivatives<M: Model>(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _nvr: usize,
+    _order: *const fmi2Integer,
+    _value: *const fmi2Real,
+) -> fmi2Status {
     // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
     // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
@@ -33,7 +39,13 @@ pub unsafe fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Stat
     }
 }
 
-pub unsafe fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn get_real_output_derivatives<M: Model>(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _nvr: usize,
+    _order: *const fmi2Integer,
+    _value: *mut fmi2Real,
+) -> fmi2Status {
     // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
     // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {

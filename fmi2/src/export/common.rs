@@ -16,13 +16,15 @@ use crate::types::*;
 use crate::uri::resource_dir;
 use crate::xml::{guid, log_categories};
 
+/// `fmi2GetTypesPlatform`; generic, as every entry point, so that `export_fmu!` calls all alike.
 #[must_use]
-pub fn get_types_platform() -> *const c_char {
+pub fn get_types_platform<M: Model>() -> *const c_char {
     c"default".as_ptr()
 }
 
+/// `fmi2GetVersion`.
 #[must_use]
-pub fn get_version() -> *const c_char {
+pub fn get_version<M: Model>() -> *const c_char {
     c"2.0".as_ptr()
 }
 
@@ -318,7 +320,15 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
     }
 }
 
-pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn get_directional_derivative<M: Model>(
+    c: fmi2Component,
+    _v_unknown: *const fmi2ValueReference,
+    _n_unknown: usize,
+    _v_known: *const fmi2ValueReference,
+    _n_known: usize,
+    _dv_known: *const fmi2Real,
+    _dv_unknown: *mut fmi2Real,
+) -> fmi2Status {
     // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
     // (the contract of `guard` and of the argument helpers, which check for NULL).
     unsafe {
