@@ -263,8 +263,95 @@ pub struct Environment {
     pub model_exchange: bool,
 }
 
-/// Result of model calls: an error string becomes `fmi2Error` with that log message.
-pub type ModelResult<T = ()> = Result<T, String>;
+/// How bad a model's failure is; each kind is the `fmi2Status` the glue returns for it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ErrorKind {
+    /// `fmi2Discard`: the call did not do what was asked but the instance is still usable (a
+    /// step that could not be completed: the importer may retry it, e.g. with a smaller step).
+    Discard,
+    /// `fmi2Error`: the call failed; the instance moves to the Error state, from which only
+    /// getters, FMU states, `fmi2Reset` and `fmi2FreeInstance` are allowed.
+    Error,
+    /// `fmi2Fatal`: the instance cannot be used any more; only `fmi2FreeInstance` is allowed.
+    Fatal,
+}
+
+impl ErrorKind {
+    /// The status the glue returns for an error of this kind.
+    #[must_use]
+    pub const fn status(self) -> crate::types::fmi2Status {
+        match self {
+            Self::Discard => crate::types::fmi2Status::fmi2Discard,
+            Self::Error => crate::types::fmi2Status::fmi2Error,
+            Self::Fatal => crate::types::fmi2Status::fmi2Fatal,
+        }
+    }
+}
+
+/// The error of a model call: its kind and the message the glue logs (prefixed with the FMI
+/// function's name). A `String` or `&str` converts into an [`ErrorKind::Error`], so a model can
+/// use `?` on its library's errors and `.into()` on a message.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ModelError {
+    pub kind: ErrorKind,
+    pub message: String,
+}
+
+impl ModelError {
+    /// An error of kind `kind`.
+    #[must_use]
+    pub fn new(kind: ErrorKind, message: impl Into<String>) -> Self {
+        Self {
+            kind,
+            message: message.into(),
+        }
+    }
+    /// `fmi2Error`.
+    #[must_use]
+    pub fn error(message: impl Into<String>) -> Self {
+        Self::new(ErrorKind::Error, message)
+    }
+    /// `fmi2Discard`.
+    #[must_use]
+    pub fn discard(message: impl Into<String>) -> Self {
+        Self::new(ErrorKind::Discard, message)
+    }
+    /// `fmi2Fatal`.
+    #[must_use]
+    pub fn fatal(message: impl Into<String>) -> Self {
+        Self::new(ErrorKind::Fatal, message)
+    }
+}
+
+impl std::fmt::Display for ModelError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for ModelError {}
+
+impl From<String> for ModelError {
+    fn from(message: String) -> Self {
+        Self::error(message)
+    }
+}
+
+impl From<&str> for ModelError {
+    fn from(message: &str) -> Self {
+        Self::error(message)
+    }
+}
+
+/// The message, for callers that deal in text.
+impl From<ModelError> for String {
+    fn from(e: ModelError) -> Self {
+        e.message
+    }
+}
+
+/// Result of model calls: an error is logged and returned as the status of its kind.
+pub type ModelResult<T = ()> = Result<T, ModelError>;
 
 /// State needed for Model Exchange event handling, filled by `event_update`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

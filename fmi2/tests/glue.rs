@@ -417,6 +417,34 @@ fn call_sequence_and_arguments() {
 }
 
 #[test]
+fn a_model_error_returns_the_status_of_its_kind() {
+    let with_label = |label: &CStr| {
+        let f = Fmu::new(CS);
+        let p = label.as_ptr();
+        assert_eq!(unsafe { fmi2SetString(f.c, &LABEL, 1, &p) }, OK);
+        f.init();
+        f
+    };
+    // Discard: the step did not happen, the time stays, the instance is in StepFailed.
+    let f = with_label(c"discard");
+    assert_eq!(f.step(0.0, 1.0), DISCARD);
+    assert!(f.logged("fmi2DoStep: label discard makes the step discard"));
+    let mut last = OK;
+    assert_eq!(unsafe { fmi2GetStatus(f.c, 0, &mut last) }, OK);
+    assert_eq!(last, DISCARD);
+    let mut t = f64::NAN;
+    assert_eq!(unsafe { fmi2GetRealStatus(f.c, 2, &mut t) }, OK);
+    assert_eq!(t, 0.0);
+    assert_eq!(f.get_real(Y), 0.5);
+    assert_eq!(unsafe { fmi2Terminate(f.c) }, OK);
+    // Fatal: then only fmi2FreeInstance.
+    let g = with_label(c"fatal");
+    assert_eq!(g.step(0.0, 1.0), FATAL);
+    assert!(g.logged("fmi2DoStep: label fatal makes the step fatal"));
+    assert_eq!(unsafe { fmi2Terminate(g.c) }, ERROR);
+}
+
+#[test]
 fn null_component_is_an_error() {
     unsafe {
         assert_eq!(fmi2DoStep(null_mut(), 0.0, 1.0, 0), ERROR);

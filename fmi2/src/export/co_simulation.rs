@@ -5,8 +5,8 @@ use std::os::raw::c_int;
 
 use super::guard::{guard, out_ref};
 use super::instance::Instance;
-use super::phase::{allowed, EntryPoint};
-use crate::model::Model;
+use super::phase::{allowed, EntryPoint, Phase};
+use crate::model::{ErrorKind, Model, ModelResult};
 use crate::types::*;
 
 /// How far two times near `t` may differ by rounding alone, for a step of `h`: 1e-12 of `t`,
@@ -78,7 +78,8 @@ pub unsafe fn do_step<M: Model>(
                 if !(h > 0.0 && h.is_finite()) {
                     return Err(format!(
                         "communicationStepSize must be > 0 and finite but was {h}"
-                    ));
+                    )
+                    .into());
                 }
                 let now = inst.glue.time;
                 // Masters compute t as t0 + n·h or as a sum of steps: they may differ from the
@@ -87,13 +88,15 @@ pub unsafe fn do_step<M: Model>(
                 if !t.is_finite() || (t - now).abs() > time_tolerance(now, h) {
                     return Err(format!(
                         "currentCommunicationPoint {t} is not the time of the FMU {now}"
-                    ));
+                    )
+                    .into());
                 }
                 if let Some(stop) = inst.glue.stop_time {
                     if t + h > stop + time_tolerance(stop, h) {
                         return Err(format!(
                         "the step from {t} by {h} ends after stopTime {stop} (fmi2SetupExperiment)"
-                    ));
+                    )
+                        .into());
                     }
                 }
                 // A step size the time cannot resolve would advance the time by something else.
@@ -102,10 +105,20 @@ pub unsafe fn do_step<M: Model>(
                     return Err(format!(
                         "communicationStepSize {h} is below the resolution of the time {t} \
                      (t + h - t = {advance})"
-                    ));
+                    )
+                    .into());
                 }
                 inst.glue.last_step = fmi2Status::fmi2Error;
-                inst.model.do_step(t, h, &inst.log)?;
+                if let Err(e) = inst.model.do_step(t, h, &inst.log) {
+                    if e.kind == ErrorKind::Discard {
+                        // The step did not reach t + h: the time stays, fmi2GetStatus answers
+                        // Discard, and the instance is in StepFailed (getters, FMU states,
+                        // fmi2Terminate, fmi2Reset) until a state is restored.
+                        inst.glue.last_step = fmi2Status::fmi2Discard;
+                        inst.glue.phase = Phase::StepFailed;
+                    }
+                    return Err(e);
+                }
                 // The end point the master asked for, not an accumulated sum.
                 inst.glue.time = t + h;
                 inst.glue.last_step = fmi2Status::fmi2OK;
@@ -142,7 +155,7 @@ fn not_available<M: Model>(
     inst: &Instance<M>,
     func: &str,
     kind: fmi2StatusKind,
-) -> Result<fmi2Status, String> {
+) -> ModelResult<fmi2Status> {
     if inst
         .log
         .wants(fmi2Status::fmi2Discard, crate::logger::CATEGORY_WARNING)

@@ -118,7 +118,7 @@ pub unsafe fn instantiate<M: Model>(
         };
         let model = match M::new(&env, &log) {
             Ok(m) => m,
-            Err(e) => return fail(&log, e),
+            Err(e) => return fail(&log, e.message),
         };
         let inst = Box::new(Instance {
             model,
@@ -224,9 +224,9 @@ pub unsafe fn setup_experiment<M: Model>(
                     None
                 };
                 if stop.is_some_and(|s| s < start) {
-                    return Err(format!(
-                        "stopTime {stop_time} is before startTime {start_time}"
-                    ));
+                    return Err(
+                        format!("stopTime {stop_time} is before startTime {start_time}").into(),
+                    );
                 }
                 inst.glue.start_time = start;
                 inst.glue.time = start;

@@ -8,7 +8,7 @@ use std::os::raw::{c_int, c_void};
 use super::guard::{guard, out_ref, slice_in, slice_out};
 use super::instance::{GlueState, Instance};
 use super::phase::{allowed, EntryPoint, Phase};
-use crate::model::Model;
+use crate::model::{Model, ModelResult};
 use crate::state::{checksum, Reader, Writer};
 use crate::types::*;
 
@@ -167,7 +167,7 @@ pub fn reseal_serialized_state(bytes: &mut [u8]) {
     }
 }
 
-fn deserialize<M: Model>(inst: &Instance<M>, data: &[u8]) -> Result<Snapshot<M>, String> {
+fn deserialize<M: Model>(inst: &Instance<M>, data: &[u8]) -> ModelResult<Snapshot<M>> {
     let mut r = Reader::new(data);
     let magic = r
         .u64()
@@ -179,7 +179,8 @@ fn deserialize<M: Model>(inst: &Instance<M>, data: &[u8]) -> Result<Snapshot<M>,
     if version != SERIALIZED_VERSION {
         return Err(format!(
             "serialized state has format version {version}, this FMU reads {SERIALIZED_VERSION}"
-        ));
+        )
+        .into());
     }
     let (body, sum) = data.split_at(data.len().saturating_sub(8).max(12));
     let stored = sum
@@ -194,7 +195,8 @@ fn deserialize<M: Model>(inst: &Instance<M>, data: &[u8]) -> Result<Snapshot<M>,
         return Err(format!(
             "serialized state is for GUID {g}, this FMU is {}",
             inst.guid
-        ));
+        )
+        .into());
     }
     let model_exchange = r.bool()?;
     if model_exchange != inst.env.model_exchange {
@@ -212,12 +214,13 @@ fn deserialize<M: Model>(inst: &Instance<M>, data: &[u8]) -> Result<Snapshot<M>,
     if has_stop && stop < start_time {
         return Err(format!(
             "serialized state corrupt: stop time {stop} before start time {start_time}"
-        ));
+        )
+        .into());
     }
     let last = r.u32()?;
     let last_step = match last {
         0..=5 => fmi2Status::from_raw(last as c_int),
-        _ => return Err(format!("serialized state corrupt: status {last}")),
+        _ => return Err(format!("serialized state corrupt: status {last}").into()),
     };
     let terminate_requested = r.bool()?;
     let experiment_set_up = r.bool()?;
@@ -226,22 +229,20 @@ fn deserialize<M: Model>(inst: &Instance<M>, data: &[u8]) -> Result<Snapshot<M>,
     let total = r.u64()?;
     let _checksum = r.u64()?;
     if r.remaining() != 0 {
-        return Err(format!(
-            "serialized state has {} bytes after its end",
-            r.remaining()
-        ));
+        return Err(format!("serialized state has {} bytes after its end", r.remaining()).into());
     }
     if total != data.len() as u64 {
         return Err(format!(
             "serialized state length field {total} does not match the buffer size {}",
             data.len()
-        ));
+        )
+        .into());
     }
     let mut model = inst.model.clone();
     let mut pr = Reader::new(payload);
     model.deserialize(&mut pr)?;
     if pr.remaining() != 0 {
-        return Err(format!("model payload has {} unread bytes", pr.remaining()));
+        return Err(format!("model payload has {} unread bytes", pr.remaining()).into());
     }
     Ok(Snapshot {
         model_exchange,
@@ -299,7 +300,7 @@ pub unsafe fn serialize_fmu_state<M: Model>(
                     return Err(format!(
                     "size is {size} but the serialized state has {} bytes (see fmi2SerializedFMUstateSize)",
                     bytes.len()
-                ));
+                ).into());
                 }
                 let out = slice_out(buffer.cast::<u8>(), size, "serializedState[]")?;
                 out.copy_from_slice(&bytes);

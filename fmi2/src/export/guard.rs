@@ -8,10 +8,10 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use super::instance::Instance;
 use super::phase::{EntryPoint, Interface, Phase};
-use crate::model::Model;
+use crate::model::{ErrorKind, Model, ModelError};
 use crate::types::{fmi2Component, fmi2Status, fmi2String};
 
-pub(crate) type Body<'a, M> = &'a mut dyn FnMut(&mut Instance<M>) -> Result<fmi2Status, String>;
+pub(crate) type Body<'a, M> = &'a mut dyn FnMut(&mut Instance<M>) -> Result<fmi2Status, ModelError>;
 
 /// Runs `body` on the instance behind `c` if `func` may be called now; see the module docs.
 pub(crate) unsafe fn guard<M: Model>(
@@ -63,11 +63,7 @@ pub(crate) unsafe fn guard<M: Model>(
         }
         match body(inst) {
             Ok(status) => status,
-            Err(message) => {
-                inst.log.error(&format!("{}: {message}", func.name));
-                inst.glue.phase = Phase::Error;
-                fmi2Status::fmi2Error
-            }
+            Err(e) => fail(inst, func, &e),
         }
     }));
     match result {
@@ -87,6 +83,31 @@ pub(crate) unsafe fn guard<M: Model>(
             fmi2Status::fmi2Fatal
         }
     }
+}
+
+/// Logs a failed call's error as `"<function>: <message>"` and moves the instance to the state
+/// its kind calls for: Error, Fatal, or unchanged for a Discard (`fmi2DoStep` sets its own).
+fn fail<M: Model>(inst: &mut Instance<M>, func: EntryPoint, e: &ModelError) -> fmi2Status {
+    let status = e.kind.status();
+    let message = format!("{}: {}", func.name, e.message);
+    match e.kind {
+        ErrorKind::Error => {
+            inst.log.error(&message);
+            inst.glue.phase = Phase::Error;
+        }
+        ErrorKind::Fatal => {
+            inst.log
+                .send(status, crate::logger::CATEGORY_ERROR, &message);
+            inst.glue.phase = Phase::Fatal;
+        }
+        ErrorKind::Discard => {
+            if inst.log.wants(status, crate::logger::CATEGORY_WARNING) {
+                inst.log
+                    .send(status, crate::logger::CATEGORY_WARNING, &message);
+            }
+        }
+    }
+    status
 }
 
 /// The message of a caught panic, with the location the panic hook recorded for it.

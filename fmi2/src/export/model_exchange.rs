@@ -132,7 +132,8 @@ pub unsafe fn set_time<M: Model>(c: fmi2Component, time: fmi2Real) -> fmi2Status
                         "time {t} is before {}, the time of the last completed integrator step \
                      or event",
                         inst.glue.committed_time
-                    ));
+                    )
+                    .into());
                 }
                 inst.glue.time = t;
                 inst.model.set_time(t);
@@ -171,7 +172,7 @@ pub unsafe fn set_continuous_states<M: Model>(
                 check_len("nx", nx, inst.model.number_of_states())?;
                 let x = slice_in(x, nx, "x[]")?;
                 if let Some(i) = x.iter().position(|v| !v.is_finite()) {
-                    return Err(format!("x[{i}] = {} is not finite", x[i]));
+                    return Err(format!("x[{i}] = {} is not finite", x[i]).into());
                 }
                 inst.model.set_states(x);
                 Ok(fmi2Status::fmi2OK)

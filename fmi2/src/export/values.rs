@@ -164,7 +164,7 @@ pub unsafe fn set_real<M: Model>(
                 for (&r, &v) in refs.iter().zip(vals) {
                     check_set(inst, VarType::Real, r)?;
                     if !v.is_finite() {
-                        return Err(format!("value {v} for vr {r} is not finite"));
+                        return Err(format!("value {v} for vr {r} is not finite").into());
                     }
                 }
                 for (&r, &v) in refs.iter().zip(vals) {

@@ -6,7 +6,7 @@
 use fmi2::state::{Reader, Writer};
 use fmi2::{
     Causality as C, DefaultExperiment, Environment, EventUpdate, Initial, LogLevel, Logger, Model,
-    ModelExchangeInfo, ModelInfo, ModelResult, Start, Unit, ValueReference, VarType,
+    ModelError, ModelExchangeInfo, ModelInfo, ModelResult, Start, Unit, ValueReference, VarType,
     Variability as V, Variable,
 };
 
@@ -241,7 +241,7 @@ impl Model for Dummy {
     }
     fn set_real(&mut self, vr: ValueReference, value: f64) -> ModelResult {
         match vr {
-            TAU if value <= 0.0 => return Err(format!("tau must be > 0, got {value}")),
+            TAU if value <= 0.0 => return Err(format!("tau must be > 0, got {value}").into()),
             TAU => self.tau = value,
             K => self.k = value,
             U => self.u = value,
@@ -271,6 +271,11 @@ impl Model for Dummy {
         Ok(())
     }
     fn do_step(&mut self, t: f64, h: f64, log: &dyn Logger) -> ModelResult {
+        match self.label.as_str() {
+            "discard" => return Err(ModelError::discard("label discard makes the step discard")),
+            "fatal" => return Err(ModelError::fatal("label fatal makes the step fatal")),
+            _ => {}
+        }
         match self.mode {
             1 => return Err("mode 1 makes the step fail".into()),
             2 => panic!("mode 2 makes the step panic"),

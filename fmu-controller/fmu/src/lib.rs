@@ -601,7 +601,7 @@ impl Model for ControllerFmu {
                         "{} must be in {}, not {v}",
                         p.name,
                         p.domain.text()
-                    ));
+                    ).into());
                 }
                 (p.set)(c, v);
             }
@@ -631,7 +631,7 @@ impl Model for ControllerFmu {
                 self.config.learning = v;
                 self.controller.set_learning(v);
             }
-            _ => return Err(format!("value reference {r} is not a settable Boolean")),
+            _ => return Err(format!("value reference {r} is not a settable Boolean").into()),
         }
         Ok(())
     }
@@ -640,7 +640,7 @@ impl Model for ControllerFmu {
         match r {
             vr::Q_LOAD_FILE => self.q_load_file = v.to_string(),
             vr::Q_SAVE_FILE => self.q_save_file = v.to_string(),
-            _ => return Err(format!("value reference {r} is not a settable String")),
+            _ => return Err(format!("value reference {r} is not a settable String").into()),
         }
         Ok(())
     }

@@ -86,7 +86,7 @@ fn load_errors_name_the_file_and_the_problem() {
         let mut m = ControllerFmu::new(&env(), &log).unwrap();
         m.set_string(vr::Q_LOAD_FILE, path.to_str().unwrap())
             .unwrap();
-        let e = m.exit_initialization(&log).unwrap_err();
+        let e = m.exit_initialization(&log).unwrap_err().message;
         assert!(
             e.contains(path.to_str().unwrap()) && e.contains(want),
             "'{e}' lacks the path or '{want}'"
@@ -109,7 +109,7 @@ fn invalid_parameters_are_rejected_with_their_name() {
     let log = Recorder::default();
     let mut m = ControllerFmu::new(&env(), &log).unwrap();
     let real = |n: &str| vr::real(n).unwrap();
-    let e = m.set_real(real("oa_v_gamma"), 2.0).unwrap_err();
+    let e = m.set_real(real("oa_v_gamma"), 2.0).unwrap_err().message;
     assert!(e.contains("oa_v_gamma"), "{e}");
     assert!(m.set_integer(vr::COORDINATION, 3).is_err());
     assert!(m.set_integer(vr::int("oa_h_coding").unwrap(), 2).is_err());
@@ -121,7 +121,7 @@ fn invalid_parameters_are_rejected_with_their_name() {
     assert!(m.set_real(real("oa_h_act_span"), 0.0).is_err());
     // Each value alone is in its domain, together they are not: refused at initialization.
     m.set_real(real("tf_h_critic_near"), 7.0).unwrap();
-    let e = m.exit_initialization(&log).unwrap_err();
+    let e = m.exit_initialization(&log).unwrap_err().message;
     assert!(e.contains("tf_h critic thresholds"), "{e}");
 }
 

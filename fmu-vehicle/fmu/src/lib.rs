@@ -505,7 +505,7 @@ fn band_of_code(code: u32) -> ModelResult<Band> {
         0 => Ok(Band::Reverse),
         1 => Ok(Band::Inside),
         2 => Ok(Band::Forward),
-        _ => Err(format!("vehicle state corrupt: thruster band {code}")),
+        _ => Err(format!("vehicle state corrupt: thruster band {code}").into()),
     }
 }
 
@@ -605,7 +605,7 @@ impl Model for VehicleFmu {
             }
             _ => match param_field(&mut self.config.params, r) {
                 Some(f) => *f = value,
-                None => return Err(format!("value reference {r} cannot be set")),
+                None => return Err(format!("value reference {r} cannot be set").into()),
             },
         }
         Ok(())
@@ -618,12 +618,12 @@ impl Model for VehicleFmu {
                 self.config.seed = value;
                 Ok(())
             }
-            _ => Err(format!("value reference {r} cannot be set")),
+            _ => Err(format!("value reference {r} cannot be set").into()),
         }
     }
 
     fn set_boolean(&mut self, r: ValueReference, _value: bool) -> ModelResult {
-        Err(format!("value reference {r} cannot be set"))
+        Err(format!("value reference {r} cannot be set").into())
     }
 
     fn set_string(&mut self, r: ValueReference, value: &str) -> ModelResult {
@@ -633,7 +633,7 @@ impl Model for VehicleFmu {
                 self.scenario_param = value.to_string();
                 Ok(())
             }
-            _ => Err(format!("value reference {r} cannot be set")),
+            _ => Err(format!("value reference {r} cannot be set").into()),
         }
     }
 
@@ -815,7 +815,7 @@ impl Model for VehicleFmu {
         if version != SNAPSHOT_VERSION {
             return Err(format!(
                 "vehicle state version {version}, expected {SNAPSHOT_VERSION}"
-            ));
+            ).into());
         }
         let mut next = self.clone();
         next.config.seed = r.i32()?;
@@ -851,7 +851,7 @@ impl Model for VehicleFmu {
                     return Err(format!(
                         "vehicle state corrupt: drive {tag} with {} values",
                         v.len()
-                    ))
+                    ).into())
                 }
             };
             let rng_word_pos = u128::from(r.u64()?) | (u128::from(r.u64()?) << 64);
@@ -1109,6 +1109,6 @@ mod tests {
         let k = bad.len() - 4;
         bad[k..].copy_from_slice(&7u32.to_le_bytes());
         let err = n.deserialize(&mut Reader::new(&bad)).unwrap_err();
-        assert!(err.contains("thruster band"), "{err}");
+        assert!(err.message.contains("thruster band"), "{err}");
     }
 }

@@ -116,7 +116,7 @@ fn a_bad_scenario_is_an_error_naming_the_file_and_the_problem() {
 #[test]
 fn invalid_parameters_are_an_error_when_set_or_at_initialization() {
     let mut m = instance(None);
-    let e = m.set_real(vr::INTERNAL_STEP, -0.01).unwrap_err();
+    let e = m.set_real(vr::INTERNAL_STEP, -0.01).unwrap_err().message;
     assert!(
         e.contains("internal_step must be at least 0.000001 s"),
         "{e}"
@@ -181,7 +181,8 @@ fn truncated_or_corrupt_state_is_an_error_and_leaves_the_instance_unchanged() {
     for cut in [0, 3, w.bytes.len() / 2, w.bytes.len() - 1] {
         let e = a
             .deserialize(&mut Reader::new(&w.bytes[..cut]))
-            .unwrap_err();
+            .unwrap_err()
+            .message;
         assert!(
             e.contains("truncated") || e.contains("version"),
             "cut at {cut}: {e}"
@@ -193,6 +194,7 @@ fn truncated_or_corrupt_state_is_an_error_and_leaves_the_instance_unchanged() {
     assert!(a
         .deserialize(&mut Reader::new(&bad))
         .unwrap_err()
+        .message
         .contains("version"));
 }
 
