@@ -495,6 +495,13 @@ impl ControllerFmu {
     }
 }
 
+/// A getter was asked for a variable the glue found declared but this face does not map: a bug
+/// of the face (a variable added to the list without its arm), never a silent default or another
+/// variable's value. The glue turns the panic into `fmi2Fatal` with this message in the log.
+fn unmapped(r: ValueReference, ty: VarType) -> ! {
+    panic!("value reference {r} is declared as a {ty:?} but the controller face does not map it")
+}
+
 /// The entry of `table` a value reference in `base..base + table.len()` names.
 fn entry<T>(table: &'static [T], base: ValueReference, r: ValueReference) -> Option<&'static T> {
     table.get(r.checked_sub(base)? as usize)
@@ -556,14 +563,20 @@ impl Model for ControllerFmu {
                 let l = &o.learners[((r - vr::STATS) / 4) as usize];
                 [l.reward, l.avg_reward, l.null_q, l.active_share][((r - vr::STATS) % 4) as usize]
             }
-            _ => entry(&params::REAL_PARAMS, vr::REAL_PARAMS, r).map_or(f64::NAN, |p| (p.get)(c)),
+            _ => match entry(&params::REAL_PARAMS, vr::REAL_PARAMS, r) {
+                Some(p) => (p.get)(c),
+                None => unmapped(r, VarType::Real),
+            },
         }
     }
 
     fn get_integer(&self, r: ValueReference) -> i32 {
         match r {
             vr::SEED => self.seed,
-            _ => entry(&params::INT_PARAMS, vr::INT_PARAMS, r).map_or(0, |p| (p.get)(&self.config)),
+            _ => match entry(&params::INT_PARAMS, vr::INT_PARAMS, r) {
+                Some(p) => (p.get)(&self.config),
+                None => unmapped(r, VarType::Integer),
+            },
         }
     }
 
@@ -571,7 +584,7 @@ impl Model for ControllerFmu {
         match r {
             vr::TARGET_VISIBLE => self.sensors.target_visible,
             vr::LEARNING => self.config.learning,
-            _ => false,
+            _ => unmapped(r, VarType::Boolean),
         }
     }
 
@@ -579,7 +592,7 @@ impl Model for ControllerFmu {
         match r {
             vr::Q_LOAD_FILE => self.q_load_file.clone(),
             vr::Q_SAVE_FILE => self.q_save_file.clone(),
-            _ => String::new(),
+            _ => unmapped(r, VarType::String),
         }
     }
 

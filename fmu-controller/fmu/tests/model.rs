@@ -160,3 +160,28 @@ fn parameters_read_back_and_reach_the_controller() {
     m.set_boolean(vr::LEARNING, false).unwrap();
     assert!(!m.controller().config().learning);
 }
+
+#[test]
+fn every_declared_variable_reads_as_its_own_value() {
+    use fmi2::{Causality, Start, VarType};
+    let log = Recorder::default();
+    let mut m = ControllerFmu::new(&env(), &log).unwrap();
+    // Each declared variable has a getter arm (an unmapped one panics): the parameters read
+    // back their start values, so no arm answers for a neighbour.
+    for v in uris_controller::VARIABLES.iter() {
+        let read = match v.ty {
+            VarType::Real => Start::Real(m.get_real(v.vr)),
+            VarType::Integer => Start::Integer(m.get_integer(v.vr)),
+            VarType::Boolean => Start::Boolean(m.get_boolean(v.vr)),
+            VarType::String => Start::String(Box::leak(m.get_string(v.vr).into_boxed_str())),
+        };
+        if v.causality == Causality::Parameter {
+            assert_eq!(read, v.start, "{}", v.name);
+        }
+    }
+    // A value reference no variable has is a panic (fmi2Fatal through the glue), not a value.
+    let unknown = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| m.get_boolean(999)));
+    assert!(unknown.is_err());
+    m.set_boolean(vr::LEARNING, false).unwrap();
+    assert!(!m.get_boolean(vr::LEARNING));
+}

@@ -157,8 +157,8 @@ const fn der(name: &'static str, index: u32, of: ValueReference, unit: &'static 
 
 use Variability::{Continuous, Discrete};
 
-/// Every variable of the vehicle FMU.
-pub static VARIABLES: &[Variable] = &[
+/// The variables before the physical parameters.
+const HEAD_VARIABLES: &[Variable] = &[
     input("u_setpoint", vr::U_SETPOINT, "1", "Surge set-point, normalized: 1 = u_max forward"),
     input("w_setpoint", vr::W_SETPOINT, "1", "Heave set-point, normalized: 1 = w_max downwards"),
     input("r_setpoint", vr::R_SETPOINT, "1", "Yaw-rate set-point, normalized: 1 = r_max to starboard"),
@@ -221,44 +221,10 @@ pub static VARIABLES: &[Variable] = &[
         min: Some(MIN_PERIOD),
         ..param("sensor_period", vr::SENSOR_PERIOD, 1.0, Some("s"), "Sensors are sampled at t0 + k*sensor_period and held (at least 1e-6 s)")
     },
-    param("mass", 120, NOMINAL.mass, Some("kg"), "Rigid-body mass m"),
-    param("buoyancy_margin", 121, NOMINAL.buoyancy_margin, Some("N"), "Buoyancy margin B - W (positive floats)"),
-    param("X_udot", 122, NOMINAL.x_udot, Some("kg"), "Added mass in surge"),
-    param("Y_vdot", 123, NOMINAL.y_vdot, Some("kg"), "Added mass in sway"),
-    param("Z_wdot", 124, NOMINAL.z_wdot, Some("kg"), "Added mass in heave"),
-    param("I_z", 125, NOMINAL.i_z, Some("kg.m2"), "Moment of inertia about the body z axis"),
-    param("N_rdot", 126, NOMINAL.n_rdot, Some("kg.m2"), "Added inertia in yaw"),
-    param("X_u", 127, NOMINAL.x_u, Some("kg/s"), "Linear damping in surge"),
-    param("Y_v", 128, NOMINAL.y_v, Some("kg/s"), "Linear damping in sway"),
-    param("Z_w", 129, NOMINAL.z_w, Some("kg/s"), "Linear damping in heave"),
-    param("X_uabsu", 130, NOMINAL.x_uu, Some("kg/m"), "Quadratic damping in surge X_u|u|"),
-    param("Y_vabsv", 131, NOMINAL.y_vv, Some("kg/m"), "Quadratic damping in sway Y_v|v|"),
-    param("Z_wabsw", 132, NOMINAL.z_ww, Some("kg/m"), "Quadratic damping in heave Z_w|w|"),
-    param("N_r", 133, NOMINAL.n_r, Some("N.m.s"), "Linear damping in yaw"),
-    param("N_rabsr", 134, NOMINAL.n_rr, Some("N.m.s2"), "Quadratic damping in yaw N_r|r|"),
-    param("thruster_arm", 135, NOMINAL.thruster_arm, Some("m"), "Lateral offset of each horizontal thruster"),
-    param("thrust_fwd", 136, NOMINAL.thrust_fwd, Some("N"), "Thrust at command +1"),
-    param("thrust_rev", 137, NOMINAL.thrust_rev, Some("N"), "Thrust magnitude at command -1"),
-    param("dead_zone", 138, NOMINAL.dead_zone, None, "Commands with |c| below this give no thrust"),
-    param("thruster_tau", 139, NOMINAL.thruster_tau, Some("s"), "Time constant of the thrust lag"),
-    param("u_max", 140, NOMINAL.u_max, Some("m/s"), "Surge speed of set-point 1"),
-    param("w_max", 141, NOMINAL.w_max, Some("m/s"), "Heave speed of set-point 1"),
-    param("r_max", 142, NOMINAL.r_max, Some("rad/s"), "Yaw rate of set-point 1"),
-    param("Kp_u", 143, NOMINAL.kp_u, Some("kg/s"), "Surge loop proportional gain (N per m/s)"),
-    param("Ki_u", 144, NOMINAL.ki_u, Some("kg/s2"), "Surge loop integral gain (N per m)"),
-    param("Kp_w", 145, NOMINAL.kp_w, Some("kg/s"), "Heave loop proportional gain (N per m/s)"),
-    param("Ki_w", 146, NOMINAL.ki_w, Some("kg/s2"), "Heave loop integral gain (N per m)"),
-    param("Kp_r", 147, NOMINAL.kp_r, Some("N.m.s"), "Yaw loop proportional gain (N.m per rad/s)"),
-    param("Ki_r", 148, NOMINAL.ki_r, Some("N.m"), "Yaw loop integral gain (N.m per rad)"),
-    param("aw_tau", 149, NOMINAL.aw_tau, Some("s"), "Anti-windup tracking time constant"),
-    param("radius", 150, NOMINAL.radius, Some("m"), "Collision sphere radius"),
-    param("sonar_max_range", 151, NOMINAL.sonar_max_range, Some("m"), "Sonar maximum range (no echo reads this)"),
-    param("sonar_half_angle", 152, NOMINAL.sonar_half_angle, Some("rad"), "Half-angle of the sonar beams (down: cone; horizontal: fan in yaw)"),
-    param("sonar_noise_sd", 153, NOMINAL.sonar_noise_sd, Some("m"), "Standard deviation of the sonar noise"),
-    param("camera_range", 154, NOMINAL.camera_range, Some("m"), "Camera range"),
-    param("camera_fov_h", 155, NOMINAL.camera_fov_h, Some("rad"), "Camera half field of view, horizontal"),
-    param("camera_fov_v", 156, NOMINAL.camera_fov_v, Some("rad"), "Camera half field of view, vertical"),
-    param("camera_noise_rel", 157, NOMINAL.camera_noise_rel, None, "Camera noise standard deviation relative to the distance"),
+];
+
+/// The variables after the physical parameters.
+const TAIL_VARIABLES: &[Variable] = &[
     local("integ_u", vr::INTEG, "m", "Onboard controller: surge integrator"),
     local("integ_w", vr::INTEG + 1, "m", "Onboard controller: heave integrator"),
     local("integ_r", vr::INTEG + 2, "rad", "Onboard controller: yaw integrator"),
@@ -282,49 +248,88 @@ pub static VARIABLES: &[Variable] = &[
     der("der(integ_r)", 14, vr::INTEG + 2, "rad/s"),
 ];
 
-/// The physical parameter with value reference `vr`.
-fn param_field(p: &mut VehicleParams, vr: ValueReference) -> Option<&mut f64> {
-    Some(match vr {
-        120 => &mut p.mass,
-        121 => &mut p.buoyancy_margin,
-        122 => &mut p.x_udot,
-        123 => &mut p.y_vdot,
-        124 => &mut p.z_wdot,
-        125 => &mut p.i_z,
-        126 => &mut p.n_rdot,
-        127 => &mut p.x_u,
-        128 => &mut p.y_v,
-        129 => &mut p.z_w,
-        130 => &mut p.x_uu,
-        131 => &mut p.y_vv,
-        132 => &mut p.z_ww,
-        133 => &mut p.n_r,
-        134 => &mut p.n_rr,
-        135 => &mut p.thruster_arm,
-        136 => &mut p.thrust_fwd,
-        137 => &mut p.thrust_rev,
-        138 => &mut p.dead_zone,
-        139 => &mut p.thruster_tau,
-        140 => &mut p.u_max,
-        141 => &mut p.w_max,
-        142 => &mut p.r_max,
-        143 => &mut p.kp_u,
-        144 => &mut p.ki_u,
-        145 => &mut p.kp_w,
-        146 => &mut p.ki_w,
-        147 => &mut p.kp_r,
-        148 => &mut p.ki_r,
-        149 => &mut p.aw_tau,
-        150 => &mut p.radius,
-        151 => &mut p.sonar_max_range,
-        152 => &mut p.sonar_half_angle,
-        153 => &mut p.sonar_noise_sd,
-        154 => &mut p.camera_range,
-        155 => &mut p.camera_fov_h,
-        156 => &mut p.camera_fov_v,
-        157 => &mut p.camera_noise_rel,
-        _ => return None,
-    })
+/// Declares the physical parameters once each (field of `VehicleParams`, name, value reference,
+/// unit, description; the start is the field's `NOMINAL` value) and makes of the list both their
+/// variables ([`PHYSICAL_VARIABLES`]) and the map from value reference to field
+/// ([`param_field`]).
+macro_rules! physical_parameters {
+    ($( $field:ident : $name:literal, $vr:literal, $unit:expr, $description:literal; )*) => {
+        /// The variables of the physical parameters, in value-reference order.
+        const PHYSICAL_VARIABLES: &[Variable] = &[
+            $( param($name, $vr, NOMINAL.$field, $unit, $description), )*
+        ];
+
+        /// The physical parameter with value reference `vr`.
+        fn param_field(p: &mut VehicleParams, vr: ValueReference) -> Option<&mut f64> {
+            Some(match vr {
+                $( $vr => &mut p.$field, )*
+                _ => return None,
+            })
+        }
+    };
+}
+
+physical_parameters! {
+    mass: "mass", 120, Some("kg"), "Rigid-body mass m";
+    buoyancy_margin: "buoyancy_margin", 121, Some("N"), "Buoyancy margin B - W (positive floats)";
+    x_udot: "X_udot", 122, Some("kg"), "Added mass in surge";
+    y_vdot: "Y_vdot", 123, Some("kg"), "Added mass in sway";
+    z_wdot: "Z_wdot", 124, Some("kg"), "Added mass in heave";
+    i_z: "I_z", 125, Some("kg.m2"), "Moment of inertia about the body z axis";
+    n_rdot: "N_rdot", 126, Some("kg.m2"), "Added inertia in yaw";
+    x_u: "X_u", 127, Some("kg/s"), "Linear damping in surge";
+    y_v: "Y_v", 128, Some("kg/s"), "Linear damping in sway";
+    z_w: "Z_w", 129, Some("kg/s"), "Linear damping in heave";
+    x_uu: "X_uabsu", 130, Some("kg/m"), "Quadratic damping in surge X_u|u|";
+    y_vv: "Y_vabsv", 131, Some("kg/m"), "Quadratic damping in sway Y_v|v|";
+    z_ww: "Z_wabsw", 132, Some("kg/m"), "Quadratic damping in heave Z_w|w|";
+    n_r: "N_r", 133, Some("N.m.s"), "Linear damping in yaw";
+    n_rr: "N_rabsr", 134, Some("N.m.s2"), "Quadratic damping in yaw N_r|r|";
+    thruster_arm: "thruster_arm", 135, Some("m"), "Lateral offset of each horizontal thruster";
+    thrust_fwd: "thrust_fwd", 136, Some("N"), "Thrust at command +1";
+    thrust_rev: "thrust_rev", 137, Some("N"), "Thrust magnitude at command -1";
+    dead_zone: "dead_zone", 138, None, "Commands with |c| below this give no thrust";
+    thruster_tau: "thruster_tau", 139, Some("s"), "Time constant of the thrust lag";
+    u_max: "u_max", 140, Some("m/s"), "Surge speed of set-point 1";
+    w_max: "w_max", 141, Some("m/s"), "Heave speed of set-point 1";
+    r_max: "r_max", 142, Some("rad/s"), "Yaw rate of set-point 1";
+    kp_u: "Kp_u", 143, Some("kg/s"), "Surge loop proportional gain (N per m/s)";
+    ki_u: "Ki_u", 144, Some("kg/s2"), "Surge loop integral gain (N per m)";
+    kp_w: "Kp_w", 145, Some("kg/s"), "Heave loop proportional gain (N per m/s)";
+    ki_w: "Ki_w", 146, Some("kg/s2"), "Heave loop integral gain (N per m)";
+    kp_r: "Kp_r", 147, Some("N.m.s"), "Yaw loop proportional gain (N.m per rad/s)";
+    ki_r: "Ki_r", 148, Some("N.m"), "Yaw loop integral gain (N.m per rad)";
+    aw_tau: "aw_tau", 149, Some("s"), "Anti-windup tracking time constant";
+    radius: "radius", 150, Some("m"), "Collision sphere radius";
+    sonar_max_range: "sonar_max_range", 151, Some("m"), "Sonar maximum range (no echo reads this)";
+    sonar_half_angle: "sonar_half_angle", 152, Some("rad"), "Half-angle of the sonar beams (down: cone; horizontal: fan in yaw)";
+    sonar_noise_sd: "sonar_noise_sd", 153, Some("m"), "Standard deviation of the sonar noise";
+    camera_range: "camera_range", 154, Some("m"), "Camera range";
+    camera_fov_h: "camera_fov_h", 155, Some("rad"), "Camera half field of view, horizontal";
+    camera_fov_v: "camera_fov_v", 156, Some("rad"), "Camera half field of view, vertical";
+    camera_noise_rel: "camera_noise_rel", 157, None, "Camera noise standard deviation relative to the distance";
+}
+
+/// Every variable of the vehicle FMU: the head, the physical parameters, the tail.
+pub static VARIABLES: &[Variable] = &concat_variables::<
+    { HEAD_VARIABLES.len() + PHYSICAL_VARIABLES.len() + TAIL_VARIABLES.len() },
+>([HEAD_VARIABLES, PHYSICAL_VARIABLES, TAIL_VARIABLES]);
+
+/// The variables of `parts`, one after the other (`N` is their total number).
+const fn concat_variables<const N: usize>(parts: [&[Variable]; 3]) -> [Variable; N] {
+    let mut out = [parts[0][0]; N];
+    let (mut k, mut i) = (0, 0);
+    while i < parts.len() {
+        let mut j = 0;
+        while j < parts[i].len() {
+            out[k] = parts[i][j];
+            k += 1;
+            j += 1;
+        }
+        i += 1;
+    }
+    assert!(k == N);
+    out
 }
 
 const fn unit(name: &'static str, kg: i32, m: i32, s: i32, rad: i32) -> Unit {
@@ -766,7 +771,7 @@ impl Model for VehicleFmu {
         w.str(&self.scenario_param);
         w.f64(self.config.internal_step);
         w.f64(self.config.sensor_period);
-        for var in VARIABLES {
+        for var in PHYSICAL_VARIABLES {
             let mut p = self.config.params;
             if let Some(f) = param_field(&mut p, var.vr) {
                 w.f64(*f);
@@ -824,7 +829,7 @@ impl Model for VehicleFmu {
         VehicleConfig::check_period("internal_step", next.config.internal_step)?;
         next.config.sensor_period = r.f64()?;
         VehicleConfig::check_period("sensor_period", next.config.sensor_period)?;
-        for var in VARIABLES {
+        for var in PHYSICAL_VARIABLES {
             if let Some(f) = param_field(&mut next.config.params, var.vr) {
                 *f = r.finite_f64(var.name)?;
             }
