@@ -1,4 +1,4 @@
-//! Input files (`uris run --input profile.csv`) and bare `.fmu` systems.
+//! Input files (`uris run --input profile.csv`).
 //!
 //! An input file is a CSV table: a header `time,<name>,<name>,...` and one row per change. Each
 //! `<name>` is an input variable: `component.variable`, or just `variable` when the system has
@@ -11,19 +11,15 @@
 //! Real, Integer and Boolean inputs can be fed (Integer cells must be integral, Boolean cells are
 //! `0`/`1` or `false`/`true`). An input that the system also connects is an error: it would have
 //! two sources.
-//!
-//! A bare `.fmu` given as the system is a one-component system whose component is named by the
-//! FMU's Co-Simulation `modelIdentifier` ([`single_fmu_system`]).
 
 use std::collections::HashMap;
-use std::io::Read;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use fmi2::{Causality, VarType};
 
-use crate::error::{Error, ImportError, Result};
-use crate::import::{FmiError, Instance, ModelDescription};
-use crate::system::{ComponentDecl, Experiment, Plan, SystemDescription};
+use crate::error::{Error, Result};
+use crate::import::{FmiError, Instance};
+use crate::system::Plan;
 
 /// Relative tolerance under which a communication point counts as reaching a row's time.
 const TIME_EPS: f64 = 1e-9;
@@ -301,61 +297,6 @@ impl BoundInputs {
         }
         Ok(())
     }
-}
-
-/// The one-component system of a bare `.fmu`: the component is named by the FMU's
-/// Co-Simulation `modelIdentifier` (the Model Exchange one for an FMU without Co-Simulation)
-/// and its source is the archive's absolute path.
-pub fn single_fmu_system(path: &Path) -> Result<SystemDescription> {
-    let md = read_model_description(path)?;
-    let id = md
-        .co_simulation
-        .as_ref()
-        .map(|cs| cs.model_identifier.clone())
-        .or_else(|| md.model_exchange.clone())
-        .ok_or_else(|| ImportError::NoInterface {
-            path: path.to_owned(),
-        })?;
-    let source: PathBuf = std::path::absolute(path).map_err(|e| Error::io(path, e))?;
-    Ok(SystemDescription {
-        name: id.clone(),
-        components: vec![ComponentDecl {
-            name: id,
-            source: source.to_string_lossy().into_owned(),
-            connectors: Vec::new(),
-            parameters: Vec::new(),
-        }],
-        connections: Vec::new(),
-        default_experiment: Experiment::default(),
-    })
-}
-
-/// Reads only `modelDescription.xml` out of the archive (the component is opened later).
-fn read_model_description(path: &Path) -> Result<ModelDescription> {
-    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    let mut zip =
-        zip::ZipArchive::new(std::io::BufReader::new(file)).map_err(|e| ImportError::NotZip {
-            path: path.to_owned(),
-            reason: e.to_string(),
-        })?;
-    let mut entry =
-        zip.by_name("modelDescription.xml")
-            .map_err(|_| ImportError::NoModelDescription {
-                path: path.to_owned(),
-            })?;
-    let mut text = String::new();
-    entry
-        .read_to_string(&mut text)
-        .map_err(|e| ImportError::BadModelDescription {
-            path: path.to_owned(),
-            reason: e.to_string(),
-        })?;
-    Ok(
-        ModelDescription::parse(&text).map_err(|reason| ImportError::BadModelDescription {
-            path: path.to_owned(),
-            reason,
-        })?,
-    )
 }
 
 #[cfg(test)]

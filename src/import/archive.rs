@@ -6,7 +6,7 @@ use std::path::{Component, Path, PathBuf};
 
 use tempfile::TempDir;
 
-use crate::error::ImportError;
+use super::ImportError;
 
 /// Validates one entry name of an archive and returns the relative path it may be extracted to.
 ///

@@ -2,6 +2,7 @@
 //! instances) and [`Instance`] (one component, freed on drop). A Model Exchange instance is
 //! wrapped as Co-Simulation: its `do_step` integrates with the master's solver ([`me`]).
 
+mod error;
 pub mod archive;
 mod library;
 pub mod logger;
@@ -21,9 +22,9 @@ use std::sync::Arc;
 use fmi2::types::*;
 use tempfile::TempDir;
 
-use crate::error::ImportError;
 use crate::integrator::SolverConfig;
 use library::LoadError;
+pub use error::ImportError;
 pub use library::{CsFunctions, Functions, Library, MeFunctions};
 pub use logger::Verbosity;
 use logger::{uris_fmi2_logger, LogEnv};
@@ -223,10 +224,7 @@ impl Fmu {
             path: path.to_owned(),
             reason: "not UTF-8".into(),
         })?;
-        ModelDescription::parse(&text).map_err(|reason| ImportError::BadModelDescription {
-            path: path.to_owned(),
-            reason,
-        })
+        parse_model_description(path, &text)
     }
 
     /// As [`Fmu::open`], but every Co-Simulation instance runs in a worker process of its own
@@ -1032,4 +1030,40 @@ impl Drop for Instance {
             let _ = w.flush();
         }
     }
+}
+
+/// Reads only `modelDescription.xml` out of the archive at `path`, without extracting anything
+/// else (a bare `.fmu` given as a system is named by it before it is opened).
+pub fn read_model_description(path: &Path) -> Result<ModelDescription, ImportError> {
+    use std::io::Read;
+    let file = std::fs::File::open(path).map_err(|e| ImportError::Io {
+        path: path.to_owned(),
+        source: e,
+    })?;
+    let mut zip =
+        zip::ZipArchive::new(std::io::BufReader::new(file)).map_err(|e| ImportError::NotZip {
+            path: path.to_owned(),
+            reason: e.to_string(),
+        })?;
+    let mut entry =
+        zip.by_name("modelDescription.xml")
+            .map_err(|_| ImportError::NoModelDescription {
+                path: path.to_owned(),
+            })?;
+    let mut text = String::new();
+    entry
+        .read_to_string(&mut text)
+        .map_err(|e| ImportError::BadModelDescription {
+            path: path.to_owned(),
+            reason: e.to_string(),
+        })?;
+    parse_model_description(path, &text)
+}
+
+/// Parses the text of the modelDescription of the archive at `path`.
+fn parse_model_description(path: &Path, text: &str) -> Result<ModelDescription, ImportError> {
+    ModelDescription::parse(text).map_err(|reason| ImportError::BadModelDescription {
+        path: path.to_owned(),
+        reason,
+    })
 }

@@ -2,6 +2,7 @@
 //! `.ssp` archive or the compiled-in URIS default, and binding it to opened FMUs into a checked
 //! [`Plan`] with its Gauss-Seidel order ([`gauss_seidel_order`]).
 
+mod single_fmu;
 pub mod ssd;
 
 use std::collections::{BTreeSet, HashMap};
@@ -14,6 +15,7 @@ use tempfile::TempDir;
 use crate::error::{Error, SystemError};
 use crate::import::Fmu;
 use crate::value::Value;
+pub use single_fmu::single_fmu_system;
 pub use ssd::{ComponentDecl, Connection, Endpoint, Experiment, SystemDescription};
 
 /// The URIS system (controller and vehicle, all connections, default parameters), compiled in.
@@ -46,7 +48,7 @@ impl LoadedSystem {
     }
 
     /// A `.ssd` file, a directory holding `SystemStructure.ssd`, an `.ssp` archive, or a bare
-    /// `.fmu` (a one-component system, see [`crate::input::single_fmu_system`]).
+    /// `.fmu` (a one-component system, see [`single_fmu_system`]).
     pub fn load(path: &Path) -> Result<Self, Error> {
         let origin = path.display().to_string();
         if path
@@ -54,7 +56,7 @@ impl LoadedSystem {
             .is_some_and(|e| e.eq_ignore_ascii_case("fmu"))
         {
             return Ok(Self {
-                description: crate::input::single_fmu_system(path)?,
+                description: single_fmu_system(path)?,
                 base_dir: None,
                 origin,
                 _unpacked: None,

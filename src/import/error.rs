@@ -1,0 +1,38 @@
+//! The importer's errors: opening an FMU archive and loading its binary.
+
+use std::path::PathBuf;
+
+/// Errors while opening an FMU archive and loading its binary.
+#[derive(Debug, thiserror::Error)]
+pub enum ImportError {
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{}: not a zip archive ({reason})", path.display())]
+    NotZip { path: PathBuf, reason: String },
+    #[error("{}: unsafe or broken archive: {reason}", path.display())]
+    BadArchive { path: PathBuf, reason: String },
+    #[error("{}: the archive has no modelDescription.xml", path.display())]
+    NoModelDescription { path: PathBuf },
+    #[error("{}: modelDescription.xml: {reason}", path.display())]
+    BadModelDescription { path: PathBuf, reason: String },
+    #[error("{}: the FMU declares neither <CoSimulation> nor <ModelExchange>", path.display())]
+    NoInterface { path: PathBuf },
+    #[error("{}: missing binary {binary} (no Linux x86_64 build in the FMU)", path.display())]
+    MissingBinary { path: PathBuf, binary: String },
+    #[error("{}: cannot load {binary}: {reason}", path.display())]
+    Load {
+        path: PathBuf,
+        binary: String,
+        reason: String,
+    },
+    #[error("{}: {binary} does not export the required function {symbol}", path.display())]
+    MissingSymbol {
+        path: PathBuf,
+        binary: String,
+        symbol: &'static str,
+    },
+}
