@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="uris_controller"
-  guid="{fec340c6-57b3-6c48-3843-927e25ca5384}"
+  guid="{37fff167-51ec-f0fc-feca-9ed2aebafc0d}"
   description="URIS AUV control architecture: obstacle avoidance, target following and target recovery behaviors, hybrid coordination, Q(lambda) learning"
   author="URIS co-simulation project"
   version="0.1.0"
@@ -260,224 +260,236 @@
       <Integer min="0" max="1" start="0"/>
     </ScalarVariable>
     <!-- 55 -->
+    <ScalarVariable name="guard_memory" valueReference="214" description="Safety reflex, astern from memory: iterations an echo is remembered (dead-reckoned in the body frame); when the rest of the hierarchy proposes to go astern, remembered echoes in the lane astern act like stern echoes; 0 = off" causality="parameter" variability="fixed">
+      <Integer min="0" max="1000" start="0"/>
+    </ScalarVariable>
+    <!-- 56 -->
     <ScalarVariable name="dominance_k" valueReference="300" description="Dominance exponent k of the hybrid nodes" causality="parameter" variability="fixed">
       <Real min="0" start="2"/>
     </ScalarVariable>
-    <!-- 56 -->
+    <!-- 57 -->
     <ScalarVariable name="epsilon" valueReference="301" description="Probability of a random action (ε-greedy) at the first iteration" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0"/>
     </ScalarVariable>
-    <!-- 57 -->
+    <!-- 58 -->
     <ScalarVariable name="epsilon_end" valueReference="302" description="ε after epsilon_iterations iterations (linear schedule from epsilon); unused when epsilon_iterations = 0" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0"/>
     </ScalarVariable>
-    <!-- 58 -->
+    <!-- 59 -->
     <ScalarVariable name="trace_cutoff" valueReference="303" description="Eligibility traces at or below this are dropped (&lt; 1)" causality="parameter" variability="fixed">
       <Real min="0" start="0.0001"/>
     </ScalarVariable>
-    <!-- 59 -->
+    <!-- 60 -->
     <ScalarVariable name="guard_range" valueReference="304" description="Safety reflex (preprogrammed, above obstacle avoidance): full astern (ahead) when the prow (stern) sonar&apos;s echo is nearer than this; 0 = off" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="0"/>
     </ScalarVariable>
-    <!-- 60 -->
+    <!-- 61 -->
     <ScalarVariable name="guard_span" valueReference="305" description="Safety reflex, horizontal: its activation rises from 0 at guard_range to 1 at guard_range − guard_span" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="0.5"/>
     </ScalarVariable>
-    <!-- 61 -->
+    <!-- 62 -->
     <ScalarVariable name="guard_side_range" valueReference="306" description="Safety reflex, sides: stop and turn away when the nearest echo to port (−40°, −90°) or starboard (+40°, +90°) is nearer than this; 0 = off" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="0"/>
     </ScalarVariable>
-    <!-- 62 -->
+    <!-- 63 -->
     <ScalarVariable name="guard_side_span" valueReference="307" description="Safety reflex, sides: its activation rises from 0 at guard_side_range to 1 at guard_side_range − guard_side_span" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="0.2"/>
     </ScalarVariable>
-    <!-- 63 -->
+    <!-- 64 -->
     <ScalarVariable name="guard_down_range" valueReference="308" description="Safety reflex, vertical: full up when the down sonar reads less than this; 0 = off" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="0"/>
     </ScalarVariable>
-    <!-- 64 -->
+    <!-- 65 -->
     <ScalarVariable name="guard_down_span" valueReference="309" description="Safety reflex, vertical: its activation rises from 0 at guard_down_range to 1 at guard_down_range − guard_down_span" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="0.5"/>
     </ScalarVariable>
-    <!-- 65 -->
+    <!-- 66 -->
     <ScalarVariable name="oa_h_lambda" valueReference="310" description="Obstacle avoidance (h): trace decay λ" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.8"/>
     </ScalarVariable>
-    <!-- 66 -->
+    <!-- 67 -->
     <ScalarVariable name="oa_h_gamma" valueReference="311" description="Obstacle avoidance (h): discount γ" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.7"/>
     </ScalarVariable>
-    <!-- 67 -->
+    <!-- 68 -->
     <ScalarVariable name="oa_h_alpha" valueReference="312" description="Obstacle avoidance (h): learning rate α (scaled by the control level)" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.2"/>
     </ScalarVariable>
-    <!-- 68 -->
+    <!-- 69 -->
     <ScalarVariable name="oa_v_lambda" valueReference="313" description="Obstacle avoidance (v): trace decay λ" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.8"/>
     </ScalarVariable>
-    <!-- 69 -->
+    <!-- 70 -->
     <ScalarVariable name="oa_v_gamma" valueReference="314" description="Obstacle avoidance (v): discount γ" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.7"/>
     </ScalarVariable>
-    <!-- 70 -->
+    <!-- 71 -->
     <ScalarVariable name="oa_v_alpha" valueReference="315" description="Obstacle avoidance (v): learning rate α (scaled by the control level)" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.2"/>
     </ScalarVariable>
-    <!-- 71 -->
+    <!-- 72 -->
     <ScalarVariable name="tf_h_lambda" valueReference="316" description="Target following (h): trace decay λ" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.4"/>
     </ScalarVariable>
-    <!-- 72 -->
+    <!-- 73 -->
     <ScalarVariable name="tf_h_gamma" valueReference="317" description="Target following (h): discount γ" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.3"/>
     </ScalarVariable>
-    <!-- 73 -->
+    <!-- 74 -->
     <ScalarVariable name="tf_h_alpha" valueReference="318" description="Target following (h): learning rate α (scaled by the control level)" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.1"/>
     </ScalarVariable>
-    <!-- 74 -->
+    <!-- 75 -->
     <ScalarVariable name="tf_v_lambda" valueReference="319" description="Target following (v): trace decay λ" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.4"/>
     </ScalarVariable>
-    <!-- 75 -->
+    <!-- 76 -->
     <ScalarVariable name="tf_v_gamma" valueReference="320" description="Target following (v): discount γ" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.3"/>
     </ScalarVariable>
-    <!-- 76 -->
+    <!-- 77 -->
     <ScalarVariable name="tf_v_alpha" valueReference="321" description="Target following (v): learning rate α (scaled by the control level)" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.1"/>
     </ScalarVariable>
-    <!-- 77 -->
+    <!-- 78 -->
     <ScalarVariable name="oa_h_act_range" valueReference="322" description="Obstacle avoidance (h): activation range: activation = clamp((range − d) / span, 0, 1)" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="6"/>
     </ScalarVariable>
-    <!-- 78 -->
+    <!-- 79 -->
     <ScalarVariable name="oa_h_act_span" valueReference="323" description="Obstacle avoidance (h): activation span: the activation reaches 1 at range − span" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="3"/>
     </ScalarVariable>
-    <!-- 79 -->
+    <!-- 80 -->
     <ScalarVariable name="oa_h_critic_far" valueReference="324" description="Obstacle avoidance (h): reward 0 beyond this distance" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="4"/>
     </ScalarVariable>
-    <!-- 80 -->
+    <!-- 81 -->
     <ScalarVariable name="oa_h_critic_near" valueReference="325" description="Obstacle avoidance (h): reward −1 beyond this distance (up to critic_far), −3 within it" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="2.5"/>
     </ScalarVariable>
-    <!-- 81 -->
+    <!-- 82 -->
     <ScalarVariable name="oa_h_echo_range" valueReference="326" description="Obstacle avoidance (h): sonar readings at or beyond this range are no echo" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="6"/>
     </ScalarVariable>
-    <!-- 82 -->
+    <!-- 83 -->
     <ScalarVariable name="oa_v_act_range" valueReference="327" description="Obstacle avoidance (v): activation range: activation = clamp((range − Z) / span, 0, 1)" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="6"/>
     </ScalarVariable>
-    <!-- 83 -->
+    <!-- 84 -->
     <ScalarVariable name="oa_v_act_span" valueReference="328" description="Obstacle avoidance (v): activation span: the activation reaches 1 at range − span" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="3"/>
     </ScalarVariable>
-    <!-- 84 -->
+    <!-- 85 -->
     <ScalarVariable name="oa_v_critic_far" valueReference="329" description="Obstacle avoidance (v): reward 0 beyond this distance" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="4"/>
     </ScalarVariable>
-    <!-- 85 -->
+    <!-- 86 -->
     <ScalarVariable name="oa_v_critic_near" valueReference="330" description="Obstacle avoidance (v): reward −1 beyond this distance (up to critic_far), −3 within it" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="2.5"/>
     </ScalarVariable>
-    <!-- 86 -->
+    <!-- 87 -->
     <ScalarVariable name="oa_v_echo_range" valueReference="331" description="Obstacle avoidance (v): sonar readings at or beyond this range are no echo" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="6"/>
     </ScalarVariable>
-    <!-- 87 -->
+    <!-- 88 -->
     <ScalarVariable name="tf_h_critic_far" valueReference="332" description="Target following (h): reward −7 beyond this distance" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="9"/>
     </ScalarVariable>
-    <!-- 88 -->
+    <!-- 89 -->
     <ScalarVariable name="tf_h_critic_mid" valueReference="333" description="Target following (h): reward −5 beyond this distance (up to critic_far)" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="5"/>
     </ScalarVariable>
-    <!-- 89 -->
+    <!-- 90 -->
     <ScalarVariable name="tf_h_critic_near" valueReference="334" description="Target following (h): reward −3 beyond this distance (up to critic_mid), 0 within it" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="1"/>
     </ScalarVariable>
-    <!-- 90 -->
+    <!-- 91 -->
     <ScalarVariable name="tf_v_critic_far" valueReference="335" description="Target following (v): reward −7 beyond this distance" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="9"/>
     </ScalarVariable>
-    <!-- 91 -->
+    <!-- 92 -->
     <ScalarVariable name="tf_v_critic_mid" valueReference="336" description="Target following (v): reward −5 beyond this distance (up to critic_far)" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="5"/>
     </ScalarVariable>
-    <!-- 92 -->
+    <!-- 93 -->
     <ScalarVariable name="tf_v_critic_near" valueReference="337" description="Target following (v): reward −3 beyond this distance (up to critic_mid), 0 within it" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="1"/>
     </ScalarVariable>
-    <!-- 93 -->
+    <!-- 94 -->
     <ScalarVariable name="oa_h_x_min" valueReference="338" description="Obstacle avoidance (h), state X: lower end of the binned range (values below fall into the first bin)" causality="parameter" variability="fixed">
       <Real unit="m" start="-6"/>
     </ScalarVariable>
-    <!-- 94 -->
+    <!-- 95 -->
     <ScalarVariable name="oa_h_x_max" valueReference="339" description="Obstacle avoidance (h), state X: upper end of the binned range (values above fall into the last bin)" causality="parameter" variability="fixed">
       <Real unit="m" start="6"/>
     </ScalarVariable>
-    <!-- 95 -->
+    <!-- 96 -->
     <ScalarVariable name="oa_h_y_min" valueReference="340" description="Obstacle avoidance (h), state Y: lower end of the binned range (values below fall into the first bin)" causality="parameter" variability="fixed">
       <Real unit="m" start="-5"/>
     </ScalarVariable>
-    <!-- 96 -->
+    <!-- 97 -->
     <ScalarVariable name="oa_h_y_max" valueReference="341" description="Obstacle avoidance (h), state Y: upper end of the binned range (values above fall into the last bin)" causality="parameter" variability="fixed">
       <Real unit="m" start="5"/>
     </ScalarVariable>
-    <!-- 97 -->
+    <!-- 98 -->
     <ScalarVariable name="oa_v_z_min" valueReference="342" description="Obstacle avoidance (v), state Z: lower end of the binned range (values below fall into the first bin)" causality="parameter" variability="fixed">
       <Real unit="m" start="0"/>
     </ScalarVariable>
-    <!-- 98 -->
+    <!-- 99 -->
     <ScalarVariable name="oa_v_z_max" valueReference="343" description="Obstacle avoidance (v), state Z: upper end of the binned range (values above fall into the last bin)" causality="parameter" variability="fixed">
       <Real unit="m" start="6"/>
     </ScalarVariable>
-    <!-- 99 -->
+    <!-- 100 -->
     <ScalarVariable name="tf_h_x_min" valueReference="344" description="Target following (h), state X: lower end of the binned range (values below fall into the first bin)" causality="parameter" variability="fixed">
       <Real unit="m" start="0"/>
     </ScalarVariable>
-    <!-- 100 -->
+    <!-- 101 -->
     <ScalarVariable name="tf_h_x_max" valueReference="345" description="Target following (h), state X: upper end of the binned range (values above fall into the last bin)" causality="parameter" variability="fixed">
       <Real unit="m" start="20"/>
     </ScalarVariable>
-    <!-- 101 -->
+    <!-- 102 -->
     <ScalarVariable name="tf_h_yaw_min" valueReference="346" description="Target following (h), state yaw: lower end of the binned range (values below fall into the first bin)" causality="parameter" variability="fixed">
       <Real unit="deg" start="-30"/>
     </ScalarVariable>
-    <!-- 102 -->
+    <!-- 103 -->
     <ScalarVariable name="tf_h_yaw_max" valueReference="347" description="Target following (h), state yaw: upper end of the binned range (values above fall into the last bin)" causality="parameter" variability="fixed">
       <Real unit="deg" start="30"/>
     </ScalarVariable>
-    <!-- 103 -->
+    <!-- 104 -->
     <ScalarVariable name="tf_v_pitch_min" valueReference="348" description="Target following (v), state pitch: lower end of the binned range (values below fall into the first bin)" causality="parameter" variability="fixed">
       <Real unit="deg" start="-22.5"/>
     </ScalarVariable>
-    <!-- 104 -->
+    <!-- 105 -->
     <ScalarVariable name="tf_v_pitch_max" valueReference="349" description="Target following (v), state pitch: upper end of the binned range (values above fall into the last bin)" causality="parameter" variability="fixed">
       <Real unit="deg" start="22.5"/>
     </ScalarVariable>
-    <!-- 105 -->
+    <!-- 106 -->
     <ScalarVariable name="recovery_r" valueReference="350" description="Target recovery: normalized yaw-rate magnitude of the spin" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="1"/>
     </ScalarVariable>
-    <!-- 106 -->
+    <!-- 107 -->
     <ScalarVariable name="recovery_w" valueReference="351" description="Target recovery: normalized heave magnitude" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.5"/>
     </ScalarVariable>
-    <!-- 107 -->
+    <!-- 108 -->
     <ScalarVariable name="recovery_w_distance" valueReference="352" description="Target recovery: vertical distance per iteration at heave set-point 1; it heaves for ceil(|Z| / (recovery_w * recovery_w_distance)) iterations after a loss, then holds depth" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="0.4"/>
     </ScalarVariable>
-    <!-- 108 -->
+    <!-- 109 -->
     <ScalarVariable name="recovery_r_angle" valueReference="353" description="Target recovery: yaw angle per iteration at yaw-rate set-point 1; a whole turn of the spin takes ceil(2 pi / (recovery_r * recovery_r_angle)) iterations" causality="parameter" variability="fixed">
       <Real unit="rad" min="0" start="0.5"/>
     </ScalarVariable>
-    <!-- 109 -->
+    <!-- 110 -->
     <ScalarVariable name="recovery_u" valueReference="354" description="Target recovery: normalized surge set-point after a whole turn without a sighting (search phase)" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.5"/>
+    </ScalarVariable>
+    <!-- 111 -->
+    <ScalarVariable name="guard_memory_width" valueReference="355" description="Safety reflex, astern from memory: half-width of the lane astern in which a remembered echo counts as a stern echo at its distance astern" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="0.5"/>
+    </ScalarVariable>
+    <!-- 112 -->
+    <ScalarVariable name="guard_memory_step" valueReference="356" description="Safety reflex, astern from memory: distance the vehicle goes ahead in one iteration at surge set-point 1 (the dead reckoning that moves the remembered echoes; the yaw is recovery_r_angle per iteration at yaw-rate set-point 1)" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="0.4"/>
     </ScalarVariable>
   </ModelVariables>
 

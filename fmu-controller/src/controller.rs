@@ -18,7 +18,7 @@ use std::path::Path;
 
 use crate::codec::{Dec, Enc};
 use crate::coordination::{coordinate, Coordination, Response};
-use crate::guard::Guard;
+use crate::guard::{EchoMemory, Guard};
 use crate::learners::{LearnerDef, PAPER};
 use crate::params::{INT_PARAMS, REAL_PARAMS};
 use crate::qlambda::{QLambda, QParams, QTable};
@@ -372,13 +372,15 @@ pub struct Controller {
     config: Config,
     learners: [Learner; 4],
     recovery: Recovery,
+    /// The safety reflex's memory of echoes (empty while `guard_memory` = 0).
+    memory: EchoMemory,
     rng: Rng,
     outputs: Outputs,
     /// Iterations done (the clock of the ε schedule).
     iteration: u64,
 }
 
-const STATE_MAGIC: &[u8; 8] = b"URISCTL\x03";
+const STATE_MAGIC: &[u8; 8] = b"URISCTL\x04";
 
 impl Controller {
     /// A controller with empty tables. Outputs are 0 until the first step.
@@ -411,6 +413,7 @@ impl Controller {
             config,
             learners,
             recovery,
+            memory: EchoMemory::default(),
             rng: rng::seeded(config.seed),
             outputs: Outputs::default(),
             iteration: 0,
@@ -539,7 +542,22 @@ impl Controller {
                 activation: recovery_activation,
             },
         ];
-        let (guard_h, guard_v) = (cfg.guard.horizontal(s), cfg.guard.vertical(s));
+        let guard_h = if cfg.guard.memory > 0 {
+            self.memory.observe(
+                s,
+                [self.outputs.u, self.outputs.r],
+                cfg.guard.memory,
+                cfg.guard.memory_step,
+                cfg.recovery_r_angle,
+            );
+            // What the rest of the hierarchy proposes: the reflex's astern rule reads it.
+            let (proposal, _) = coordinate(cfg.coordination, &horizontal, cfg.dominance_k);
+            cfg.guard
+                .horizontal_with(s, Some((&self.memory, proposal.v)))
+        } else {
+            cfg.guard.horizontal(s)
+        };
+        let guard_v = cfg.guard.vertical(s);
         let guard_act = [guard_h.1, guard_v.1];
         let [on_h, on_v] = cfg.guard.enabled();
         let (out_h, cl_h, g_h) = with_guard(
@@ -614,6 +632,12 @@ impl Controller {
             }
         }
         self.recovery.encode(&mut e);
+        e.usize(self.memory.points.len());
+        for p in &self.memory.points {
+            e.f64(p.x);
+            e.f64(p.y);
+            e.u64(u64::from(p.age));
+        }
         let (seed, stream, pos) = rng::save(&self.rng);
         e.raw(&seed);
         e.u64(stream);
@@ -652,6 +676,22 @@ impl Controller {
             };
         }
         c.recovery.decode_into(&mut d)?;
+        let n = d.usize()?;
+        let keep = c.config.guard.memory;
+        if n > crate::sensors::HORIZONTAL_SONARS.len() * keep as usize {
+            return Err("controller state corrupt: echo memory".into());
+        }
+        for _ in 0..n {
+            let (x, y, age) = (d.f64()?, d.f64()?, d.u64()?);
+            c.memory.points.push(crate::guard::Remembered {
+                x,
+                y,
+                age: u32::try_from(age).unwrap_or(u32::MAX),
+            });
+        }
+        if !c.memory.is_consistent(keep) {
+            return Err("controller state corrupt: echo memory".into());
+        }
         let seed = d.array32()?;
         let stream = d.u64()?;
         let pos = d.u128()?;
@@ -917,6 +957,7 @@ pub(crate) mod tests {
                 side_span: 0.2,
                 down_range: 2.5,
                 down_span: 0.5,
+                ..Guard::default()
             },
             ..Config::default()
         };
@@ -955,6 +996,7 @@ pub(crate) mod tests {
                 side_span: 0.3,
                 down_range: 0.0,
                 down_span: 0.1,
+                ..Guard::default()
             },
             ..Config::default()
         };

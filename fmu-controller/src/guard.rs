@@ -28,11 +28,30 @@
 //! - **Vertical plane.** The down sonar `Z` gives `clamp((down_range − Z)/down_span, 0, 1)` and
 //!   the response `w = −1` (full up).
 //!
+//! - **Astern, from memory** (`guard_memory` > 0). The six horizontal beams leave the stern
+//!   quarters blind (between ±90° and 180°): a pillar a few decimetres off the track line astern
+//!   is hit there without ever being in a beam, while the beams *had* seen it a few iterations
+//!   earlier, before obstacle avoidance turned it out of them. The reflex remembers every echo
+//!   of the last `guard_memory` iterations as a point in the body frame, moved each iteration
+//!   by the dead-reckoned motion of the set-points the vehicle was given (`guard_memory_step` m
+//!   ahead per iteration at surge set-point 1, `recovery_r_angle` rad of yaw per iteration at
+//!   yaw-rate set-point 1). When the rest of the hierarchy (`node(OA, node(TF, TR))`) proposes
+//!   `(u, r)` with u < 0, the remembered points in the lane the hull sweeps astern
+//!   (|Y| < `guard_memory_width`, X < 0) count like a stern echo at range −X, with the stern
+//!   rule's activation, and the response is the proposal without its surge, `(0, r)`: stop going
+//!   astern, keep turning (a turn in place does not move the hull). The rule reads the proposal,
+//!   not the sensors alone, because alongside a wall the remembered points astern are no danger
+//!   to a vehicle going ahead or turning in place. (Measured on seeds 2001–2040, 300,000
+//!   iterations: remembering 10 iterations left the window collisions as they were — the last
+//!   echo of the pillars hit was often 11 or more iterations old; 30 iterations with the response
+//!   "full ahead" halved them but pushed the vehicle onto the target, 32 episodes ≥ 90 % in view
+//!   against 37; with `(0, r)` 38.)
+//!
 //! A range of 0 switches the reflex off in that plane (its activation is then 0 and the
 //! coordinator runs over the paper's three behaviors only, exactly as without it). With it on,
 //! the hierarchy is node(reflex, node(OA, node(TF, TR))) and its control level is an output.
 
-use crate::sensors::{Sensors, SONAR_MAX_RANGE};
+use crate::sensors::{Sensors, HORIZONTAL_SONARS, SONAR_MAX_RANGE};
 
 /// The reflex's parameters (FMU parameters `guard_*`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -50,6 +69,13 @@ pub struct Guard {
     pub down_range: f64,
     /// Vertical: its activation is 1 at `down_range − down_span`.
     pub down_span: f64,
+    /// Astern from memory: iterations an echo is remembered; 0 = off.
+    pub memory: u32,
+    /// Astern from memory: half-width (m) of the lane astern in which a remembered echo counts.
+    pub memory_width: f64,
+    /// Astern from memory: distance (m) the vehicle goes ahead in one iteration at surge
+    /// set-point 1 (dead reckoning).
+    pub memory_step: f64,
 }
 
 impl Default for Guard {
@@ -62,7 +88,85 @@ impl Default for Guard {
             side_span: 0.2,
             down_range: 0.0,
             down_span: 0.5,
+            memory: 0,
+            memory_width: 0.5,
+            memory_step: 0.4,
         }
+    }
+}
+
+/// Most iterations an echo may be remembered (`guard_memory`).
+pub const MAX_MEMORY: u32 = 1000;
+
+/// An echo remembered by the reflex: body-frame position (m) and age (iterations).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Remembered {
+    pub x: f64,
+    pub y: f64,
+    pub age: u32,
+}
+
+/// The echoes of the last iterations in the current body frame, dead-reckoned
+/// ([`Guard::memory`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct EchoMemory {
+    pub points: Vec<Remembered>,
+}
+
+impl EchoMemory {
+    /// Once per iteration, with the sensors at its start: move the remembered points by the motion
+    /// of the set-points `(u, r)` the vehicle was given over the iteration that just ended,
+    /// forget those `keep` iterations old, then remember the new echoes.
+    pub fn observe(&mut self, s: &Sensors, applied: [f64; 2], keep: u32, step: f64, yaw: f64) {
+        if keep == 0 {
+            self.points.clear();
+            return;
+        }
+        let ahead = applied[0] * step;
+        let turn = applied[1] * yaw;
+        // The displacement along the mean heading of the iteration, then the rotation into the
+        // new body frame (+Y starboard, a positive yaw turns the prow towards +Y).
+        let (sh, ch) = (0.5 * turn).sin_cos();
+        let (dx, dy) = (ahead * ch, ahead * sh);
+        let (s_t, c_t) = turn.sin_cos();
+        self.points.retain_mut(|p| {
+            p.age += 1;
+            let (x, y) = (p.x - dx, p.y - dy);
+            (p.x, p.y) = (c_t * x + s_t * y, -s_t * x + c_t * y);
+            p.age < keep
+        });
+        for (&d, &(_, bearing)) in s.horizontal.iter().zip(HORIZONTAL_SONARS.iter()) {
+            if d < SONAR_MAX_RANGE && d.is_finite() {
+                let (sb, cb) = bearing.to_radians().sin_cos();
+                let d = d.max(0.0);
+                self.points.push(Remembered {
+                    x: d * cb,
+                    y: d * sb,
+                    age: 0,
+                });
+            }
+        }
+    }
+
+    /// The distance astern (m) of the nearest remembered point in the lane of half-width
+    /// `width` behind the hull; infinity if none.
+    #[must_use]
+    pub fn astern(&self, width: f64) -> f64 {
+        self.points
+            .iter()
+            .filter(|p| p.x < 0.0 && p.y.abs() < width)
+            .map(|p| -p.x)
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Whether the points are a memory of `keep` iterations could hold.
+    #[must_use]
+    pub fn is_consistent(&self, keep: u32) -> bool {
+        self.points.len() <= HORIZONTAL_SONARS.len() * keep as usize
+            && self
+                .points
+                .iter()
+                .all(|p| p.x.is_finite() && p.y.is_finite() && p.age < keep)
     }
 }
 
@@ -92,9 +196,20 @@ impl Guard {
         ]
     }
 
-    /// Horizontal response `((u, r), activation)`.
+    /// Horizontal response `((u, r), activation)` from the sensors alone (the memory off).
     #[must_use]
     pub fn horizontal(&self, s: &Sensors) -> ([f64; 2], f64) {
+        self.horizontal_with(s, None)
+    }
+
+    /// Horizontal response `((u, r), activation)`; `astern` is the memory and the `(u, r)` the
+    /// rest of the hierarchy proposes, when the memory is on.
+    #[must_use]
+    pub fn horizontal_with(
+        &self,
+        s: &Sensors,
+        astern: Option<(&EchoMemory, [f64; 2])>,
+    ) -> ([f64; 2], f64) {
         let fore = FORE
             .iter()
             .map(|&k| s.horizontal[k])
@@ -106,10 +221,17 @@ impl Guard {
             proximity(self.side_range, self.side_span, d)
         };
         let (a_port, a_stbd) = (side(PORT), side(STARBOARD));
+        let (a_memory, r_memory) = match astern {
+            Some((memory, [u, r])) if self.memory > 0 && u < 0.0 => {
+                (proximity(self.range, self.span, memory.astern(self.memory_width)), r)
+            }
+            _ => (0.0, 0.0),
+        };
         [
             ([1.0, 0.0], a_aft),
             ([0.0, 1.0], a_port),
             ([0.0, -1.0], a_stbd),
+            ([0.0, r_memory], a_memory),
         ]
         .into_iter()
         .fold(
@@ -138,6 +260,7 @@ mod tests {
             side_span: 0.2,
             down_range: 1.0,
             down_span: 0.5,
+            ..Guard::default()
         };
         let mut s = Sensors::default();
         assert_eq!(g.horizontal(&s).1, 0.0);
@@ -198,5 +321,88 @@ mod tests {
         assert_eq!(off.enabled(), [false, false]);
         assert_eq!(off.horizontal(&s).1, 0.0);
         assert_eq!(off.vertical(&s).1, 0.0);
+    }
+
+    fn with_memory() -> Guard {
+        Guard {
+            range: 1.2,
+            span: 0.4,
+            side_range: 0.6,
+            side_span: 0.2,
+            down_range: 3.0,
+            down_span: 0.5,
+            memory: 10,
+            memory_width: 0.5,
+            memory_step: 0.4,
+        }
+    }
+
+    #[test]
+    fn memory_dead_reckons_the_echoes() {
+        let g = with_memory();
+        let mut m = EchoMemory::default();
+        let mut s = Sensors::default();
+        s.horizontal[0] = 2.0;
+        m.observe(&s, [0.0, 0.0], g.memory, g.memory_step, 0.5);
+        assert_eq!(m.points.len(), 1);
+        // One iteration at full ahead: the point is 0.4 m nearer.
+        let none = Sensors::default();
+        m.observe(&none, [1.0, 0.0], g.memory, g.memory_step, 0.5);
+        assert!((m.points[0].x - 1.6).abs() < 1e-12 && m.points[0].y.abs() < 1e-12);
+        // π/2 of yaw to starboard in place: the point ahead is now to port.
+        m.observe(&none, [0.0, 1.0], g.memory, g.memory_step, std::f64::consts::FRAC_PI_2);
+        assert!(m.points[0].x.abs() < 1e-12 && (m.points[0].y + 1.6).abs() < 1e-12);
+        // Forgotten after `memory` iterations.
+        for _ in 0..7 {
+            m.observe(&none, [0.0, 0.0], g.memory, g.memory_step, 0.5);
+        }
+        assert_eq!(m.points.len(), 1);
+        m.observe(&none, [0.0, 0.0], g.memory, g.memory_step, 0.5);
+        assert!(m.points.is_empty());
+        assert!(m.is_consistent(g.memory));
+    }
+
+    #[test]
+    fn memory_stops_going_astern_into_a_pillar_out_of_the_beams() {
+        let g = with_memory();
+        let mut m = EchoMemory::default();
+        // A pillar abeam to starboard at 0.6 m, then turned out of the beams: 2 iterations of
+        // yaw to port at 0.5 rad each put it at bearing 147°, 0.33 m off the lane's axis.
+        let mut s = Sensors::default();
+        s.horizontal[3] = 0.6;
+        m.observe(&s, [0.0, 0.0], g.memory, g.memory_step, 0.5);
+        let blind = Sensors::default();
+        for _ in 0..2 {
+            m.observe(&blind, [0.0, -1.0], g.memory, g.memory_step, 0.5);
+        }
+        let p = m.points[0];
+        assert!(p.x < -0.45 && p.y.abs() < 0.35, "{p:?}");
+        // No sonar sees it now: the sensor rules are silent.
+        assert_eq!(g.horizontal(&blind).1, 0.0);
+        // Going astern is refused (the proposal's turn without its surge), going ahead or
+        // turning is not.
+        let (v, a) = g.horizontal_with(&blind, Some((&m, [-0.9, 0.3])));
+        assert_eq!(v, [0.0, 0.3]);
+        assert!(a > 0.9, "{a}");
+        assert_eq!(g.horizontal_with(&blind, Some((&m, [0.5, 0.3]))).1, 0.0);
+        assert_eq!(g.horizontal_with(&blind, Some((&m, [0.0, 1.0]))).1, 0.0);
+        // With the memory off it is not seen either.
+        let off = Guard { memory: 0, ..g };
+        assert_eq!(off.horizontal_with(&blind, Some((&m, [-0.9, 0.0]))).1, 0.0);
+    }
+
+    #[test]
+    fn a_wall_alongside_is_no_danger_astern() {
+        let g = with_memory();
+        let mut m = EchoMemory::default();
+        // Ahead along a wall 0.8 m to port: its echoes fall astern, outside the lane.
+        let mut s = Sensors::default();
+        s.horizontal[4] = 0.8;
+        s.horizontal[2] = 0.8 / 40f64.to_radians().sin();
+        for _ in 0..10 {
+            m.observe(&s, [1.0, 0.0], g.memory, g.memory_step, 0.5);
+        }
+        assert!(m.points.iter().any(|p| p.x < -1.0));
+        assert_eq!(g.horizontal_with(&s, Some((&m, [-1.0, 0.0]))).1, 0.0);
     }
 }

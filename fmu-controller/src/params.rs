@@ -388,9 +388,27 @@ const RECOVERY: [RealParam; 5] = [
     ),
 ];
 
+/// Parameters added after the first ones, at the end so that earlier value references stay.
+const GUARD_MEMORY: [RealParam; 2] = [
+    real!(
+        "guard_memory_width",
+        Some("m"),
+        Positive,
+        "Safety reflex, astern from memory: half-width of the lane astern in which a remembered echo counts as a stern echo at its distance astern",
+        |c| c.guard.memory_width
+    ),
+    real!(
+        "guard_memory_step",
+        Some("m"),
+        NonNegative,
+        "Safety reflex, astern from memory: distance the vehicle goes ahead in one iteration at surge set-point 1 (the dead reckoning that moves the remembered echoes; the yaw is recovery_r_angle per iteration at yaw-rate set-point 1)",
+        |c| c.guard.memory_step
+    ),
+];
+
 /// Every Real parameter of the controller, in a fixed order (the FMU's value references and
 /// the serialized configuration follow it).
-pub static REAL_PARAMS: [RealParam; 55] = flatten(&[
+pub static REAL_PARAMS: [RealParam; 57] = flatten(&[
     &GENERAL,
     &learner_q!(0, "oa_h", "Obstacle avoidance (h)"),
     &learner_q!(1, "oa_v", "Obstacle avoidance (v)"),
@@ -413,10 +431,11 @@ pub static REAL_PARAMS: [RealParam; 55] = flatten(&[
         "Target following (v), state pitch"
     ),
     &RECOVERY,
+    &GUARD_MEMORY,
 ]);
 
 /// Every Integer parameter of the controller but `seed` (the face keeps the FMI value).
-pub static INT_PARAMS: [IntParam; 4] = [
+pub static INT_PARAMS: [IntParam; 5] = [
     IntParam {
         name: "coordination",
         min: 0,
@@ -466,6 +485,25 @@ pub static INT_PARAMS: [IntParam; 4] = [
                 1 => true,
                 _ => return Err(format!("recovery_search must be 0 or 1, not {v}")),
             };
+            Ok(())
+        },
+    },
+    IntParam {
+        name: "guard_memory",
+        min: 0,
+        max: crate::guard::MAX_MEMORY as i32,
+        description: "Safety reflex, astern from memory: iterations an echo is remembered (dead-reckoned in the body frame); when the rest of the hierarchy proposes to go astern, remembered echoes in the lane astern act like stern echoes; 0 = off",
+        get: |c| i32::try_from(c.guard.memory).unwrap_or(i32::MAX),
+        set: |c, v| {
+            c.guard.memory = u32::try_from(v)
+                .ok()
+                .filter(|&m| m <= crate::guard::MAX_MEMORY)
+                .ok_or_else(|| {
+                    format!(
+                        "guard_memory must be 0 to {}, not {v}",
+                        crate::guard::MAX_MEMORY
+                    )
+                })?;
             Ok(())
         },
     },

@@ -81,6 +81,10 @@ const GUARD: &[Change] = &[
 /// Target recovery's directed search ([`crate::recovery::Directed`]).
 const RECOVERY_SEARCH: &[Change] = &[ch("recovery_search", 1.0)];
 
+/// The reflex remembers echoes for 30 iterations and stops going astern into them
+/// ([`crate::guard`], astern from memory).
+const GUARD_MEMORY: &[Change] = &[ch("guard_memory", 30.0)];
+
 pub const MISSION: Preset = Preset {
     name: "mission",
     description: "the configuration that carries out the mission, found by measurement",
@@ -104,6 +108,11 @@ pub const MISSION: Preset = Preset {
             label: "directed recovery search",
             reason: "most of the time out of view in the episodes below 90 % was spent in recoveries of more than 10 iterations with the target outside the field of view: the count-based search took a spin cancelled by obstacle avoidance for a whole turn and then advanced on circles that drifted into walls and corners while the target was beyond the camera's 20 m range or behind a pillar; the directed search measures the turn by the applied yaw-rate set-points, changes the spin's direction when obstacle avoidance turns the other way, and then heads for the bearing of the last sighting",
             changes: RECOVERY_SEARCH,
+        },
+        Step {
+            label: "reflex memory astern",
+            reason: "the late collisions left were on the blind stern quarters: target following backed for 3-6 iterations into a pillar that no beam saw then, which the stern or a side beam had seen 4-15 iterations before, until obstacle avoidance or the vehicle's turn took it out of the beams; the reflex remembers the echoes of the last 30 iterations, dead-reckoned from the set-points, and when the rest of the hierarchy proposes to go astern into one of them it stops the astern motion and keeps the turn",
+            changes: GUARD_MEMORY,
         },
     ],
 };
@@ -180,6 +189,7 @@ mod tests {
             (1.2, 0.6, 3.0)
         );
         assert!(c.recovery_directed);
+        assert_eq!(c.guard.memory, 30);
         assert_eq!(c.epsilon, 0.0);
     }
 
