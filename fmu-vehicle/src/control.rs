@@ -7,7 +7,9 @@
 //! the achievable force corresponds to, with time constant `aw_tau`. Sway is not actuated.
 
 use crate::params::Coefficients;
-use crate::thrusters::{saturate, thrust_for_force, Band, PORT, STBD, VERT_PORT, VERT_STBD};
+use crate::thrusters::{
+    saturate, thrust_for_force, thrust_of_saturated, Band, PORT, STBD, VERT_PORT, VERT_STBD,
+};
 
 /// Normalized velocity set-points, each in [−1, 1] (values outside are clamped).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -33,6 +35,35 @@ pub struct ControlOutput {
     pub integrator_rates: [f64; 3],
 }
 
+/// The parts of the controller law that depend on the set-points only: the desired velocities
+/// and the damping feed-forward at them. They are constant while the set-points are, so the
+/// Co-Simulation stepper computes them once per interval instead of at every evaluation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SetpointTerms {
+    /// Desired surge, heave and yaw rate (m/s, m/s, rad/s).
+    pub desired: [f64; 3],
+    /// Feed-forward force (surge, heave: with the buoyancy) and moment (yaw).
+    pub feed_forward: [f64; 3],
+}
+
+impl SetpointTerms {
+    #[must_use]
+    #[inline]
+    pub fn new(c: &Coefficients, sp: &Setpoints) -> Self {
+        let p = &c.p;
+        let u_d = p.u_max * sp.u.clamp(-1.0, 1.0);
+        let w_d = p.w_max * sp.w.clamp(-1.0, 1.0);
+        let r_d = p.r_max * sp.r.clamp(-1.0, 1.0);
+        let ff_u = -(p.x_u + p.x_uu * u_d.abs()) * u_d;
+        let ff_w = -(p.z_w + p.z_ww * w_d.abs()) * w_d + p.buoyancy_margin;
+        let ff_r = -(p.n_r + p.n_rr * r_d.abs()) * r_d;
+        Self {
+            desired: [u_d, w_d, r_d],
+            feed_forward: [ff_u, ff_w, ff_r],
+        }
+    }
+}
+
 /// The controller law; `nu` = (u, v, w, r), `integ` = the three integrator states. `held`:
 /// `None` puts each wanted force through the thrust map with its dead zone (Co-Simulation, the
 /// continuous-time model); `Some(bands)` keeps each thruster on the branch of its band, a
@@ -46,15 +77,42 @@ pub fn control(
     integ: [f64; 3],
     held: Option<&[Band; 4]>,
 ) -> ControlOutput {
-    let p = &c.p;
-    let u_d = p.u_max * sp.u.clamp(-1.0, 1.0);
-    let w_d = p.w_max * sp.w.clamp(-1.0, 1.0);
-    let r_d = p.r_max * sp.r.clamp(-1.0, 1.0);
-    let (e_u, e_w, e_r) = (u_d - nu[0], w_d - nu[2], r_d - nu[3]);
+    let terms = SetpointTerms::new(c, sp);
+    law(c, &terms, nu, integ, |i, f, _| match held {
+        None => thrust_for_force(&c.p, f),
+        Some(bands) => bands[i].thrust(&c.p, f),
+    })
+}
 
-    let ff_u = -(p.x_u + p.x_uu * u_d.abs()) * u_d;
-    let ff_w = -(p.z_w + p.z_ww * w_d.abs()) * w_d + p.buoyancy_margin;
-    let ff_r = -(p.n_r + p.n_rr * r_d.abs()) * r_d;
+/// [`control`] with `held = None` on set-point terms computed beforehand: the same numbers for
+/// finite states, bit for bit (the Co-Simulation stepper's right-hand side; the thrust map
+/// is [`thrust_of_saturated`]).
+#[must_use]
+#[inline(always)]
+pub fn control_free(
+    c: &Coefficients,
+    terms: &SetpointTerms,
+    nu: [f64; 4],
+    integ: [f64; 3],
+) -> ControlOutput {
+    law(c, terms, nu, integ, |_, f, saturated| {
+        thrust_of_saturated(c, f, saturated)
+    })
+}
+
+/// The law itself, with the thrust map of each thruster `target(i, wanted force, saturated)`.
+#[inline(always)]
+fn law(
+    c: &Coefficients,
+    terms: &SetpointTerms,
+    nu: [f64; 4],
+    integ: [f64; 3],
+    target: impl Fn(usize, f64, f64) -> f64,
+) -> ControlOutput {
+    let p = &c.p;
+    let [u_d, w_d, r_d] = terms.desired;
+    let [ff_u, ff_w, ff_r] = terms.feed_forward;
+    let (e_u, e_w, e_r) = (u_d - nu[0], w_d - nu[2], r_d - nu[3]);
 
     let f_u = ff_u + p.kp_u * e_u + p.ki_u * integ[0];
     let f_w = ff_w + p.kp_w * e_w + p.ki_w * integ[1];
@@ -70,11 +128,8 @@ pub fn control(
     let mut thrust_targets = [0.0; 4];
     let mut achieved = [0.0; 4];
     for i in 0..4 {
-        thrust_targets[i] = match held {
-            None => thrust_for_force(p, wanted[i]),
-            Some(bands) => bands[i].thrust(p, wanted[i]),
-        };
         achieved[i] = saturate(p, wanted[i]);
+        thrust_targets[i] = target(i, wanted[i], achieved[i]);
     }
     let f_u_sat = achieved[PORT] + achieved[STBD];
     let n_r_sat = p.thruster_arm * (achieved[PORT] - achieved[STBD]);

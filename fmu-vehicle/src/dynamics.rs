@@ -22,7 +22,7 @@
 //! y = −a, the starboard one at y = +a, so more port thrust turns the vehicle to starboard
 //! (positive r).
 
-use crate::control::{control, Setpoints};
+use crate::control::{control, control_free, SetpointTerms, Setpoints};
 use crate::params::{Coefficients, VehicleParams};
 use crate::thrusters::{thrust_of_command, Band, PORT, STBD, VERT_PORT, VERT_STBD};
 
@@ -90,13 +90,27 @@ impl State {
     #[must_use]
     #[inline]
     pub fn add_scaled(&self, k: f64, d: &State) -> State {
-        let a = self.to_array();
-        let b = d.to_array();
-        let mut out = [0.0; N_STATES];
-        for i in 0..N_STATES {
-            out[i] = a[i] + k * b[i];
+        self.zip(d, |a, b| a + k * b)
+    }
+
+    /// `f` applied to each pair of components of `self` and `other`, field by field.
+    #[must_use]
+    #[inline(always)]
+    pub fn zip(&self, other: &State, f: impl Fn(f64, f64) -> f64) -> State {
+        let (t, u) = (&self.thrust, &other.thrust);
+        let (i, j) = (&self.integ, &other.integ);
+        State {
+            x: f(self.x, other.x),
+            y: f(self.y, other.y),
+            z: f(self.z, other.z),
+            psi: f(self.psi, other.psi),
+            u: f(self.u, other.u),
+            v: f(self.v, other.v),
+            w: f(self.w, other.w),
+            r: f(self.r, other.r),
+            thrust: [f(t[0], u[0]), f(t[1], u[1]), f(t[2], u[2]), f(t[3], u[3])],
+            integ: [f(i[0], j[0]), f(i[1], j[1]), f(i[2], j[2])],
         }
-        State::from_array(&out)
     }
 
     /// Body velocity ν = (u, v, w, r).
@@ -163,16 +177,84 @@ pub fn derivatives(c: &Coefficients, s: &State, drive: &Drive, held: Option<&[Ba
         }
         Drive::Commands(cmd) => (cmd.map(|x| thrust_of_command(p, x)), [0.0; 3]),
     };
+    assemble(c, s, targets, integ_rates, s.psi.sin_cos())
+}
+
+/// A drive with what stays constant while it does computed once: the set-point terms of the
+/// onboard controller, or the thrust targets of direct commands. The Co-Simulation stepper
+/// prepares the drive once per interval and evaluates [`derivatives_free`] on it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PreparedDrive {
+    Setpoints(SetpointTerms),
+    /// The steady thrust of each command.
+    Commands([f64; 4]),
+}
+
+impl PreparedDrive {
+    #[must_use]
+    #[inline]
+    pub fn new(c: &Coefficients, drive: &Drive) -> Self {
+        match drive {
+            Drive::Setpoints(sp) => PreparedDrive::Setpoints(SetpointTerms::new(c, sp)),
+            Drive::Commands(cmd) => {
+                PreparedDrive::Commands(cmd.map(|x| thrust_of_command(&c.p, x)))
+            }
+        }
+    }
+}
+
+/// `derivatives(c, s, drive, None)`, bit for bit, for `d = PreparedDrive::new(c, drive)`,
+/// except the position rates ẋ and ẏ, which are 0 here: no rate depends on x, y or ψ, so the
+/// stepper computes ẋ, ẏ ([`position_rates`]) of all four stages after the rest, with their
+/// sines and cosines together.
+#[must_use]
+#[inline(always)]
+pub fn derivatives_free(c: &Coefficients, d: &PreparedDrive, s: &State) -> State {
+    let (targets, integ_rates) = match d {
+        PreparedDrive::Setpoints(terms) => {
+            let out = control_free(c, terms, s.nu(), s.integ);
+            (out.thrust_targets, out.integrator_rates)
+        }
+        PreparedDrive::Commands(targets) => (*targets, [0.0; 3]),
+    };
+    assemble(c, s, targets, integ_rates, (0.0, 0.0))
+}
+
+/// ẋ and ẏ, the world-frame horizontal velocity of the body velocity (u, v) at the heading
+/// whose (sin ψ, cos ψ) is given.
+#[must_use]
+#[inline(always)]
+pub fn position_rates(s: &State, sin_cos: (f64, f64)) -> (f64, f64) {
+    position_rates_of(s.u, s.v, sin_cos)
+}
+
+/// [`position_rates`] of the velocity (u, v).
+#[must_use]
+#[inline(always)]
+pub fn position_rates_of(u: f64, v: f64, (sin, cos): (f64, f64)) -> (f64, f64) {
+    (u * cos - v * sin, u * sin + v * cos)
+}
+
+/// The derivative from the thrust targets, the integrator rates and (sin ψ, cos ψ).
+#[inline(always)]
+fn assemble(
+    c: &Coefficients,
+    s: &State,
+    targets: [f64; 4],
+    integ_rates: [f64; 3],
+    sin_cos: (f64, f64),
+) -> State {
+    let p: &VehicleParams = &c.p;
     let mut thrust_rates = [0.0; 4];
     for i in 0..4 {
         thrust_rates[i] = (targets[i] - s.thrust[i]) * c.inv_thruster_tau;
     }
     let tau = thruster_forces(p, &s.thrust);
     let acc = body_acceleration(c, s.nu(), tau);
-    let (sin, cos) = s.psi.sin_cos();
+    let (x, y) = position_rates(s, sin_cos);
     State {
-        x: s.u * cos - s.v * sin,
-        y: s.u * sin + s.v * cos,
+        x,
+        y,
         z: s.w,
         psi: s.r,
         u: acc[0],

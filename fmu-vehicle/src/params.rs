@@ -212,6 +212,9 @@ pub struct Coefficients {
     pub inv_two_arm: f64,
     pub inv_thrust_fwd: f64,
     pub inv_thrust_rev: f64,
+    /// The forces at the dead zone's edges, `T_fwd·dz²` and `T_rev·dz²` (N).
+    pub dead_zone_fwd: f64,
+    pub dead_zone_rev: f64,
     /// Back-calculation gains 1 / (K_i·aw_tau) for surge, heave, yaw (0 when K_i = 0).
     pub aw_gain: [f64; 3],
 }
@@ -234,6 +237,8 @@ impl Coefficients {
             inv_two_arm: 1.0 / (2.0 * p.thruster_arm),
             inv_thrust_fwd: 1.0 / p.thrust_fwd,
             inv_thrust_rev: 1.0 / p.thrust_rev,
+            dead_zone_fwd: p.thrust_fwd * (p.dead_zone * p.dead_zone),
+            dead_zone_rev: p.thrust_rev * (p.dead_zone * p.dead_zone),
             aw_gain: [aw(p.ki_u), aw(p.ki_w), aw(p.ki_r)],
         }
     }

@@ -124,7 +124,27 @@ impl Band {
 #[must_use]
 #[inline]
 pub fn saturate(p: &VehicleParams, f: f64) -> f64 {
-    f.clamp(-p.thrust_rev, p.thrust_fwd)
+    // `f.clamp(-p.thrust_rev, p.thrust_fwd)` without its check that the bounds are ordered
+    // (validated parameters are), the same comparisons otherwise.
+    let f = if f < -p.thrust_rev { -p.thrust_rev } else { f };
+    if f > p.thrust_fwd {
+        p.thrust_fwd
+    } else {
+        f
+    }
+}
+
+/// [`thrust_for_force`] of `f` from `saturated = saturate(&c.p, f)`: the same number for
+/// every finite `f` (a NaN gives NaN instead of `−T_rev`), without the branches: outside the
+/// dead zone the thrust is the saturated force. The Co-Simulation stepper's thrust map.
+#[must_use]
+#[inline(always)]
+pub fn thrust_of_saturated(c: &Coefficients, f: f64, saturated: f64) -> f64 {
+    if (f < c.dead_zone_fwd) & (-f < c.dead_zone_rev) {
+        0.0
+    } else {
+        saturated
+    }
 }
 
 #[cfg(test)]

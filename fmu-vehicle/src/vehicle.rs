@@ -3,10 +3,10 @@
 use std::sync::Arc;
 
 use crate::control::Setpoints;
-use crate::dynamics::{Drive, State};
+use crate::dynamics::{Drive, PreparedDrive, State};
 use crate::geometry::V3;
 use crate::params::{Coefficients, VehicleParams};
-use crate::rk4::rk4_step;
+use crate::rk4::rk4_step_free;
 use crate::rng::NoiseRng;
 use crate::scenario::Scenario;
 use crate::sensors::{self, SensorReadings};
@@ -385,7 +385,9 @@ impl Vehicle {
         }
         let n = ((len / self.config.internal_step).round() as u64).max(1);
         let c = self.coefficients;
-        let drive = self.drive;
+        let drive = PreparedDrive::new(&c, &self.drive);
+        // (sin ψ, cos ψ) of the current state when the contact resolution computed it.
+        let mut sin_cos = None;
         let mut ta = a;
         for i in 1..=n {
             let tb = if i == n {
@@ -393,8 +395,9 @@ impl Vehicle {
             } else {
                 a + i as f64 * len / n as f64
             };
-            self.state = flush_subnormals(rk4_step(&c, &self.state, &drive, tb - ta));
-            self.resolve_contacts();
+            let sc = sin_cos.unwrap_or_else(|| self.state.psi.sin_cos());
+            self.state = flush_subnormals(rk4_step_free(&c, &self.state, &drive, sc, tb - ta));
+            sin_cos = self.resolve_contacts();
             ta = tb;
         }
     }
@@ -415,22 +418,46 @@ impl Vehicle {
 
     /// Keeps the sphere inside the pool and outside every obstacle: a penetrating sphere is
     /// moved back along the surface normal and loses its inward velocity component. Obstacles
-    /// are resolved first, the pool faces last, so the pool is never left.
-    fn resolve_contacts(&mut self) {
+    /// are resolved first, the pool faces last, so the pool is never left. Returns
+    /// `(sin ψ, cos ψ)` when a contact needed them (ψ is not changed here).
+    fn resolve_contacts(&mut self) -> Option<(f64, f64)> {
         let r = self.config.params.radius;
         let release = r + CONTACT_RELEASE;
         let sc = &*self.scenario;
         let s = &mut self.state;
         let mut pos = V3::new(s.x, s.y, s.z);
-        let (sin, cos) = s.psi.sin_cos();
-        let mut vel: Option<V3> = None;
+        let (lo, hi) = (sc.pool.min, sc.pool.max);
+        // Broad phase: away from every face and every obstacle's box nothing can touch; the
+        // distances are the narrow phase's own, so the decision is the same.
+        let faces = [
+            pos.x - lo.x,
+            hi.x - pos.x,
+            pos.y - lo.y,
+            hi.y - pos.y,
+            pos.z - lo.z,
+            hi.z - pos.z,
+        ];
+        if faces.iter().all(|&d| d >= release)
+            && sc.obstacles.iter().all(|ob| ob.far_from(&pos, release))
+        {
+            self.contacts = 0;
+            return None;
+        }
+        let psi = s.psi;
+        // (world velocity, sin ψ, cos ψ), computed at the first penetration.
+        let mut vel: Option<(V3, f64, f64)> = None;
         let mut touching = 0u64;
         let contacts = self.contacts;
         let mut touch = |bit: u64, dist: f64, normal: V3, pos: &mut V3| {
             let bit = 1u64 << bit;
             if dist < r {
-                let v = vel.get_or_insert_with(|| {
-                    V3::new(s.u * cos - s.v * sin, s.u * sin + s.v * cos, s.w)
+                let (v, _, _) = vel.get_or_insert_with(|| {
+                    let (sin, cos) = psi.sin_cos();
+                    (
+                        V3::new(s.u * cos - s.v * sin, s.u * sin + s.v * cos, s.w),
+                        sin,
+                        cos,
+                    )
                 });
                 *pos += normal * (r - dist);
                 let vn = v.dot(&normal);
@@ -449,7 +476,6 @@ impl Vehicle {
                 touch(6 + j as u64, sd.distance, sd.normal, &mut pos);
             }
         }
-        let (lo, hi) = (sc.pool.min, sc.pool.max);
         touch(0, pos.x - lo.x, V3::new(1.0, 0.0, 0.0), &mut pos);
         touch(1, hi.x - pos.x, V3::new(-1.0, 0.0, 0.0), &mut pos);
         touch(2, pos.y - lo.y, V3::new(0.0, 1.0, 0.0), &mut pos);
@@ -458,14 +484,14 @@ impl Vehicle {
         touch(5, hi.z - pos.z, V3::new(0.0, 0.0, -1.0), &mut pos);
         self.collisions += (touching & !self.contacts & !NOT_COLLISIONS).count_ones();
         self.contacts = touching;
-        if let Some(v) = vel {
-            s.x = pos.x;
-            s.y = pos.y;
-            s.z = pos.z;
-            s.u = v.x * cos + v.y * sin;
-            s.v = -v.x * sin + v.y * cos;
-            s.w = v.z;
-        }
+        let (v, sin, cos) = vel?;
+        s.x = pos.x;
+        s.y = pos.y;
+        s.z = pos.z;
+        s.u = v.x * cos + v.y * sin;
+        s.v = -v.x * sin + v.y * cos;
+        s.w = v.z;
+        Some((sin, cos))
     }
 }
 
@@ -475,14 +501,142 @@ impl Vehicle {
 /// (|x| < 2.2e-308) are set to 0; nothing larger changes.
 #[inline]
 fn flush_subnormals(s: State) -> State {
+    // `is_subnormal` without its classification: 0 < |x| < f64::MIN_POSITIVE (false for NaN).
+    let sub = |v: f64| (v.abs() < f64::MIN_POSITIVE) & (v != 0.0);
     let mut a = s.to_array();
-    if a.iter().any(|v| v.is_subnormal()) {
+    if a.iter().fold(false, |any, &v| any | sub(v)) {
         for v in &mut a {
-            if v.is_subnormal() {
+            if sub(*v) {
                 *v = 0.0;
             }
         }
         return State::from_array(&a);
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The contact resolution as it was before its broad phase: every obstacle's box test and
+    /// every face, with the heading's sine and cosine always computed.
+    fn resolve_contacts_reference(v: &mut Vehicle) {
+        let r = v.config.params.radius;
+        let release = r + CONTACT_RELEASE;
+        let sc = &*v.scenario;
+        let s = &mut v.state;
+        let mut pos = V3::new(s.x, s.y, s.z);
+        let (sin, cos) = s.psi.sin_cos();
+        let mut vel: Option<V3> = None;
+        let mut touching = 0u64;
+        let contacts = v.contacts;
+        let mut touch = |bit: u64, dist: f64, normal: V3, pos: &mut V3| {
+            let bit = 1u64 << bit;
+            if dist < r {
+                let w = vel.get_or_insert_with(|| {
+                    V3::new(s.u * cos - s.v * sin, s.u * sin + s.v * cos, s.w)
+                });
+                *pos += normal * (r - dist);
+                let vn = w.dot(&normal);
+                if vn < 0.0 {
+                    *w -= normal * vn;
+                }
+                touching |= bit;
+            } else if dist < release {
+                touching |= bit & contacts;
+            }
+        };
+        for (j, ob) in sc.obstacles.iter().enumerate() {
+            if !ob.far_from(&pos, release) {
+                let sd = ob.surface_distance(&pos);
+                touch(6 + j as u64, sd.distance, sd.normal, &mut pos);
+            }
+        }
+        let (lo, hi) = (sc.pool.min, sc.pool.max);
+        touch(0, pos.x - lo.x, V3::new(1.0, 0.0, 0.0), &mut pos);
+        touch(1, hi.x - pos.x, V3::new(-1.0, 0.0, 0.0), &mut pos);
+        touch(2, pos.y - lo.y, V3::new(0.0, 1.0, 0.0), &mut pos);
+        touch(3, hi.y - pos.y, V3::new(0.0, -1.0, 0.0), &mut pos);
+        touch(4, pos.z - lo.z, V3::new(0.0, 0.0, 1.0), &mut pos);
+        touch(5, hi.z - pos.z, V3::new(0.0, 0.0, -1.0), &mut pos);
+        v.collisions += (touching & !v.contacts & !NOT_COLLISIONS).count_ones();
+        v.contacts = touching;
+        if let Some(w) = vel {
+            s.x = pos.x;
+            s.y = pos.y;
+            s.z = pos.z;
+            s.u = w.x * cos + w.y * sin;
+            s.v = -w.x * sin + w.y * cos;
+            s.w = w.z;
+        }
+    }
+
+    #[test]
+    fn contacts_with_the_broad_phase_are_the_reference_contacts() {
+        let mut v =
+            Vehicle::new(VehicleConfig::default(), Scenario::default_shared(), 0.0).unwrap();
+        let (lo, hi) = (v.scenario.pool.min, v.scenario.pool.max);
+        // Points near every surface: the pool's faces and corners, each obstacle's box.
+        let mut boxes = vec![(lo, hi)];
+        for ob in &v.scenario.obstacles {
+            boxes.push(match ob {
+                crate::geometry::Obstacle::Box(b) => (b.min, b.max),
+                crate::geometry::Obstacle::Cylinder(c) => (
+                    V3::new(c.cx - c.radius, c.cy - c.radius, c.z_min),
+                    V3::new(c.cx + c.radius, c.cy + c.radius, c.z_max),
+                ),
+            });
+        }
+        let mut seed = 11u64;
+        let mut unit = move || {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut touched, mut free) = (0, 0);
+        for k in 0..200_000 {
+            let (a, b) = boxes[k % boxes.len()];
+            let near = |lo: f64, hi: f64, t: f64| lo - 0.4 + (hi - lo + 0.8) * t;
+            let mut s = v.state;
+            s.x = near(a.x, b.x, unit()).clamp(lo.x, hi.x);
+            s.y = near(a.y, b.y, unit()).clamp(lo.y, hi.y);
+            s.z = near(a.z, b.z, unit()).clamp(lo.z, hi.z);
+            s.psi = 40.0 * (unit() - 0.5);
+            s.u = unit() - 0.5;
+            s.v = 0.4 * (unit() - 0.5);
+            s.w = unit() - 0.5;
+            let contacts =
+                (unit() * 512.0) as u64 & ((1u64 << (6 + v.scenario.obstacles.len())) - 1);
+            v.state = s;
+            v.contacts = contacts;
+            v.collisions = 5;
+            let mut want = v.clone();
+            resolve_contacts_reference(&mut want);
+            let sin_cos = v.resolve_contacts();
+            assert_eq!(
+                v.state.to_array().map(f64::to_bits),
+                want.state.to_array().map(f64::to_bits),
+                "{s:?}"
+            );
+            assert_eq!(
+                (v.contacts, v.collisions),
+                (want.contacts, want.collisions),
+                "{s:?}"
+            );
+            if let Some(sc) = sin_cos {
+                assert_eq!(sc, v.state.psi.sin_cos());
+            }
+            if v.contacts == 0 {
+                free += 1
+            } else {
+                touched += 1
+            }
+        }
+        assert!(
+            touched > 20_000 && free > 20_000,
+            "touched {touched}, free {free}"
+        );
+    }
 }
