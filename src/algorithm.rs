@@ -628,9 +628,16 @@ impl Inputs {
     }
 
     fn apply(&self, inst: &mut Instance) -> Result<(), FmiError> {
-        inst.set_real(&self.real_vrs, &self.real)?;
-        inst.set_integer(&self.int_vrs, &self.int)?;
-        inst.set_boolean(&self.bool_vrs, &self.bools)?;
+        // Only the types that have inputs: no call per step for the others.
+        if !self.real_vrs.is_empty() {
+            inst.set_real(&self.real_vrs, &self.real)?;
+        }
+        if !self.int_vrs.is_empty() {
+            inst.set_integer(&self.int_vrs, &self.int)?;
+        }
+        if !self.bool_vrs.is_empty() {
+            inst.set_boolean(&self.bool_vrs, &self.bools)?;
+        }
         Ok(())
     }
 }
@@ -807,6 +814,8 @@ impl Engine<'_> {
         };
         let mut times = Vec::new();
         let mut series: Vec<Vec<f64>> = vec![Vec::new(); self.columns.len()];
+        // The recorded row, one buffer for the episode (no allocation per step).
+        let mut row: Vec<f64> = Vec::with_capacity(self.columns.len());
         let mut acc = SummaryAccumulator::new(
             self.learners.clone(),
             self.integers.clone(),
@@ -829,11 +838,12 @@ impl Engine<'_> {
                 let last = after_step && k + 1 == self.schedule.len();
                 let index = if after_step { k + 1 } else { 0 };
                 if index % self.decimate == 0 || last {
-                    let row: Vec<f64> = self
-                        .columns
-                        .iter()
-                        .map(|p| samples[p.component].value(p.slot))
-                        .collect();
+                    row.clear();
+                    row.extend(
+                        self.columns
+                            .iter()
+                            .map(|p| samples[p.component].value(p.slot)),
+                    );
                     if let Some((path, w)) = csv.as_mut() {
                         w.row(t, &row).map_err(|e| Error::io(path.as_path(), e))?;
                     }

@@ -196,10 +196,18 @@ const fn me(name: &'static str, mask: u32) -> Func {
 struct Table {
     /// `(type, vr, index into variables)`, sorted by `(type, vr)`.
     by_ref: Vec<(u8, ValueReference, u32)>,
+    /// Per type (`ty as usize`): `index + 1` of the variable with value reference `vr` at
+    /// `[vr]`, 0 where there is none; the getters and setters look every reference up on every
+    /// call, and a binary search was most of their cost. Empty for a type whose references are
+    /// too sparse for a table (then `by_ref` is searched).
+    dense: [Vec<u32>; 4],
     settable: Vec<Settable>,
 }
 
 impl Table {
+    /// Largest value reference held in a dense table (a table of at most 256 KiB per type).
+    const DENSE_LIMIT: ValueReference = 1 << 16;
+
     fn new<M: Model>() -> Self {
         let vars = M::info().variables;
         let mut by_ref: Vec<_> = vars
@@ -208,14 +216,37 @@ impl Table {
             .map(|(i, v)| (v.ty as u8, v.vr, i as u32))
             .collect();
         by_ref.sort_unstable();
+        let mut dense: [Vec<u32>; 4] = Default::default();
+        for (ty, table) in dense.iter_mut().enumerate() {
+            let refs = || by_ref.iter().filter(|&&(t, _, _)| usize::from(t) == ty);
+            let Some(max) = refs().map(|&(_, r, _)| r).max() else {
+                continue;
+            };
+            if max < Self::DENSE_LIMIT {
+                *table = vec![0; max as usize + 1];
+                // The first of equal references, as sorted (aliases share one).
+                for &(_, r, i) in refs().rev() {
+                    table[r as usize] = i + 1;
+                }
+            }
+        }
         Self {
             by_ref,
+            dense,
             settable: vars.iter().map(settable).collect(),
         }
     }
 
     /// Index of the variable of type `ty` with reference `vr`; the error names the problem.
+    #[inline]
     fn find<M: Model>(&self, ty: VarType, vr: ValueReference) -> Result<usize, String> {
+        match self.dense[ty as usize].get(vr as usize) {
+            Some(&i) if i != 0 => Ok(i as usize - 1),
+            _ => self.search::<M>(ty, vr),
+        }
+    }
+
+    fn search<M: Model>(&self, ty: VarType, vr: ValueReference) -> Result<usize, String> {
         match self
             .by_ref
             .binary_search_by(|&(t, r, _)| (t, r).cmp(&(ty as u8, vr)))

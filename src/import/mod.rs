@@ -558,7 +558,19 @@ impl Instance {
         }
     }
 
+    /// The result of a call that returned `raw`; `fmi2OK`, the status of nearly every call,
+    /// is decided inline.
+    #[inline]
     fn check(&mut self, call: &'static str, raw: c_int) -> FmiResult {
+        if raw == fmi2Status::fmi2OK as c_int {
+            return Ok(Status::Ok);
+        }
+        self.check_status(call, raw)
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn check_status(&mut self, call: &'static str, raw: c_int) -> FmiResult {
         let status = match fmi2Status::from_raw(raw) {
             fmi2Status::fmi2OK => return Ok(Status::Ok),
             fmi2Status::fmi2Warning => return Ok(Status::Warning),

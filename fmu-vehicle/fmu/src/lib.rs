@@ -547,6 +547,8 @@ impl Model for VehicleFmu {
             vr::R_SETPOINT => self.setpoints.r,
             vr::INTERNAL_STEP => self.config.internal_step,
             vr::SENSOR_PERIOD => self.config.sensor_period,
+            // Outputs lie below the parameters: no copy of the parameters to read one.
+            _ if r < vr::FIRST_PHYSICAL => self.with_vehicle(|v| Self::real_output(v, r), 0.0),
             _ => {
                 let mut p = self.config.params;
                 if let Some(f) = param_field(&mut p, r) {
