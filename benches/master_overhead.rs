@@ -35,7 +35,10 @@ fn config(system: &Path, steps: u64, output: Option<&Path>) -> RunConfig {
 
 fn main() {
     let mut args = std::env::args().skip(1).filter(|a| a != "--bench");
-    let steps: u64 = args.next().and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
+    let steps: u64 = args
+        .next()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1_000_000);
     let repeat: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(5);
     // Only this case (1, 2, 3), e.g. under a profiler.
     let only: Option<usize> = args.next().and_then(|s| s.parse().ok());
@@ -44,9 +47,18 @@ fn main() {
     let pair = master_support::demo_pair(dir.path(), "pair.ssd", "dst", &[]);
     let csv_dir = dir.path().join("out");
     let cases: [(&str, RunConfig); 3] = [
-        ("1 FMU, every output recorded in memory", config(&one, steps, None)),
-        ("1 FMU, every output written to CSV", config(&one, steps, Some(&csv_dir))),
-        ("2 FMUs connected, every output in memory", config(&pair, steps, None)),
+        (
+            "1 FMU, every output recorded in memory",
+            config(&one, steps, None),
+        ),
+        (
+            "1 FMU, every output written to CSV",
+            config(&one, steps, Some(&csv_dir)),
+        ),
+        (
+            "2 FMUs connected, every output in memory",
+            config(&pair, steps, None),
+        ),
     ];
     let mut times = vec![Vec::new(); cases.len()];
     for _ in 0..repeat.max(1) {
