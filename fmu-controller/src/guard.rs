@@ -41,7 +41,9 @@
 //!   rule's activation, and the response is the proposal without its surge, `(0, r)`: stop going
 //!   astern, keep turning (a turn in place does not move the hull). The rule reads the proposal,
 //!   not the sensors alone, because alongside a wall the remembered points astern are no danger
-//!   to a vehicle going ahead or turning in place. (Measured on seeds 2001–2040, 300,000
+//!   to a vehicle going ahead or turning in place. The dead reckoning assumes the vehicle was
+//!   given this controller's previous set-points (Gauss-Seidel, controller first; under Jacobi
+//!   they arrive a step later and the estimate lags by one iteration). (Measured on seeds 2001–2040, 300,000
 //!   iterations: remembering 10 iterations left the window collisions as they were — the last
 //!   echo of the pillars hit was often 11 or more iterations old; 30 iterations with the response
 //!   "full ahead" halved them but pushed the vehicle onto the target, 32 episodes ≥ 90 % in view
