@@ -96,8 +96,9 @@ def main():
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--out", help="also write the results as JSON here")
     a = ap.parse_args()
-    uris = REPO / "target" / "release" / "uris"
-    fmu_dir = REPO / "target" / "fmu"
+    target = REPO / os.environ.get("CARGO_TARGET_DIR", "target")
+    uris = target / "release" / "uris"
+    fmu_dir = target / "fmu"
     work = Path(tempfile.mkdtemp(prefix="bench-sweep-files-"))
     files = {}
     for name, it in (("sweep", a.iterations), ("tiny", 1)):

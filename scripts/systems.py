@@ -17,32 +17,34 @@ from pathlib import Path
 from fmpy import read_model_description
 
 REPO = Path(__file__).resolve().parent.parent
-FMU_DIR = REPO / "target" / "fmu"
+# what `uris pack` writes: $CARGO_TARGET_DIR/fmu (relative to the repository), else target/fmu
+FMU_DIR = REPO / os.environ.get("CARGO_TARGET_DIR", "target") / "fmu"
 VEHICLE_FMU = FMU_DIR / "uris_vehicle.fmu"
 CONTROLLER_FMU = FMU_DIR / "uris_controller.fmu"
 
-# The contract between the two FMUs (same names on both sides).
-SENSORS = (
-    "sonar_0",
-    "sonar_40",
-    "sonar_m40",
-    "sonar_90",
-    "sonar_m90",
-    "sonar_180",
-    "sonar_down",
-    "target_visible",
-    "target_x",
-    "target_y",
-    "target_z",
-)
-SETPOINTS = ("u_setpoint", "w_setpoint", "r_setpoint")
+URIS_SSD = REPO / "systems" / "uris.ssd"
+
+
+def _ssd_connections(path: Path) -> list[tuple[str, str, str, str]]:
+    """(source instance, output, destination instance, input) of every connection of an .ssd."""
+    import xml.etree.ElementTree as ET
+
+    ns = "{http://ssp-standard.org/SSP1/SystemStructureDescription}"
+    return [
+        (c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
+        for c in ET.parse(path).getroot().iter(f"{ns}Connection")
+    ]
+
+
+# The contract between the two FMUs, read from the URIS system (same names on both sides).
+_URIS = _ssd_connections(URIS_SSD)
+SENSORS = tuple(out for src, out, dst, _ in _URIS if (src, dst) == ("vehicle", "controller"))
+SETPOINTS = tuple(out for src, out, dst, _ in _URIS if (src, dst) == ("controller", "vehicle"))
 
 
 def uris_connections() -> list[tuple[str, str, str, str]]:
     """(source instance, output, destination instance, input) of the default URIS system."""
-    return [("vehicle", s, "controller", s) for s in SENSORS] + [
-        ("controller", s, "vehicle", s) for s in SETPOINTS
-    ]
+    return list(_URIS)
 
 
 def uris_seeds(seed: int) -> dict[str, int]:

@@ -1,14 +1,19 @@
-//! `uris`: the command-line face of the master. Flags are parsed into a validated config; every
-//! error becomes one line on stderr and a non-zero exit code.
+//! `uris`: the command-line face of the master (`uris` library: run, info, fuzz, the
+//! `--isolate` worker) and of the URIS study (`uris_study`: pack, mission, experiment, sweep,
+//! bench). Flags are parsed into a validated config; every error becomes one line on stderr and
+//! a non-zero exit code.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use uris::algorithm::{Algorithm, InterfaceChoice, RunConfig, SystemSource};
 use uris::import::{Fmu, Verbosity};
 use uris::integrator::Method;
 use uris::system::ParamOverride;
+use uris_study::experiment::{preset, Coordinator};
+use uris_study::{fmus, CoordinationParam};
 
 /// Writes to stdout; a closed pipe (`uris … | head`) is an error `main` turns into a quiet,
 /// successful exit (after the destructors ran, so temporary directories are removed).
@@ -80,6 +85,16 @@ enum CoordinationArg {
     Cooperative,
 }
 
+impl From<CoordinationArg> for Coordinator {
+    fn from(c: CoordinationArg) -> Self {
+        match c {
+            CoordinationArg::Hybrid => Coordinator::Hybrid,
+            CoordinationArg::Competitive => Coordinator::Competitive,
+            CoordinationArg::Cooperative => Coordinator::Cooperative,
+        }
+    }
+}
+
 #[derive(Clone, Copy, ValueEnum)]
 enum AlgorithmArg {
     GaussSeidel,
@@ -135,7 +150,7 @@ struct RunArgs {
     #[arg(long, value_delimiter = ',')]
     order: Option<Vec<String>>,
     /// Where component FMUs are looked up after the system's own directory (repeatable;
-    /// default: target/fmu)
+    /// default: target/fmu, then for the built-in system the FMUs built into this program)
     #[arg(long)]
     fmu_dir: Vec<PathBuf>,
     /// Variables to record, comma separated `component.variable` (default: all outputs)
@@ -228,7 +243,7 @@ struct ExperimentArgs {
     /// Directory holding uris_vehicle.fmu and uris_controller.fmu (then nothing is packed)
     #[arg(long)]
     fmu_dir: Option<PathBuf>,
-    /// Skip building and packing (use the FMUs already in target/fmu)
+    /// Skip packing (use the FMUs already in target/fmu)
     #[arg(long)]
     no_pack: bool,
     /// Start value `component.variable=value` for every episode (repeatable; after the preset's)
@@ -275,13 +290,13 @@ struct SweepArgs {
     /// Times a failed episode is run again before its row records the failure
     #[arg(long, default_value_t = 2)]
     retries: usize,
-    /// Python with ray for the Ray driver (default: $URIS_PYTHON, the workspace's .venv, python3)
+    /// Python with ray for the Ray driver (default: $URIS_PYTHON, ./.venv/bin/python, python3)
     #[arg(long)]
     python: Option<PathBuf>,
     /// Directory holding uris_vehicle.fmu and uris_controller.fmu (then nothing is packed)
     #[arg(long)]
     fmu_dir: Option<PathBuf>,
-    /// Skip building and packing (use the FMUs already in target/fmu)
+    /// Skip packing (use the FMUs already in target/fmu)
     #[arg(long)]
     no_pack: bool,
     /// Print the episodes of the sweep as JSON and run nothing
@@ -290,7 +305,7 @@ struct SweepArgs {
 }
 
 fn sweep(a: SweepArgs) -> uris::Result<()> {
-    use uris::sweep::{self, Backend, SweepConfig};
+    use uris_study::sweep::{self, Backend, SweepConfig};
     let config = |m: String| uris::Error::Config(m);
     if a.list_episodes {
         let s = sweep::Sweep::from_file(&a.file).map_err(|e| config(format!("sweep {e}")))?;
@@ -314,18 +329,10 @@ fn sweep(a: SweepArgs) -> uris::Result<()> {
     }
     // the file first: a bad one is reported before anything is built
     sweep::Sweep::from_file(&a.file).map_err(|e| config(format!("sweep {e}")))?;
-    let fmu_dir = match a.fmu_dir {
-        Some(d) => d,
-        None => {
-            let out = uris::pack::default_out_dir();
-            if !a.no_pack {
-                for p in uris::pack::pack(&out)? {
-                    println!("wrote {}", p.display());
-                }
-            }
-            out
-        }
-    };
+    let fmu_dir = fmus::prepare_dir(a.fmu_dir, a.no_pack, &mut |p| {
+        println!("wrote {}", p.display());
+        Ok(())
+    })?;
     let cfg = SweepConfig {
         file: a.file,
         output: a.output,
@@ -357,7 +364,7 @@ fn sweep(a: SweepArgs) -> uris::Result<()> {
 }
 
 fn experiment(a: ExperimentArgs) -> uris::Result<()> {
-    use uris::experiment::{self, Coordinator, ExperimentConfig};
+    use uris_study::experiment::{self, ExperimentConfig};
     let mut cfg = ExperimentConfig::new(a.output);
     cfg.episodes = a.episodes;
     cfg.iterations = a.iterations;
@@ -366,32 +373,16 @@ fn experiment(a: ExperimentArgs) -> uris::Result<()> {
     cfg.scenario = a.scenario;
     cfg.params = a.params;
     cfg.preset = a.preset;
-    cfg.coordinators = a
-        .coordinators
-        .iter()
-        .map(|c| match c {
-            CoordinationArg::Hybrid => Coordinator::Hybrid,
-            CoordinationArg::Competitive => Coordinator::Competitive,
-            CoordinationArg::Cooperative => Coordinator::Cooperative,
-        })
-        .collect();
+    cfg.coordinators = a.coordinators.iter().map(|&c| c.into()).collect();
     cfg.coordinators.dedup();
     cfg.report.metrics.window = a.window;
     cfg.report.metrics.block = a.window;
     cfg.validate()
         .map_err(|e| uris::Error::Config(e.to_string()))?;
-    cfg.fmu_dir = match a.fmu_dir {
-        Some(d) => d,
-        None => {
-            let out = uris::pack::default_out_dir();
-            if !a.no_pack {
-                for p in uris::pack::pack(&out)? {
-                    sayln!("wrote {}", p.display());
-                }
-            }
-            out
-        }
-    };
+    cfg.fmu_dir = fmus::prepare_dir(a.fmu_dir, a.no_pack, &mut |p| {
+        sayln!("wrote {}", p.display());
+        Ok(())
+    })?;
     let started = std::time::Instant::now();
     let summary = experiment::run(&cfg).map_err(|e| uris::Error::Other(e.to_string()))?;
     say!(
@@ -399,10 +390,9 @@ fn experiment(a: ExperimentArgs) -> uris::Result<()> {
         experiment::summary_text(&summary, started.elapsed().as_secs_f64())
     );
     if a.ablation {
-        use uris::experiment::ablation;
+        use uris_study::experiment::ablation;
         let ab = ablation::AblationConfig {
-            preset: fmu_controller::presets::Preset::named("mission")
-                .ok_or_else(|| uris::Error::Other("no mission preset".into()))?,
+            preset: preset::named("mission").map_err(uris::Error::Other)?,
             episodes: a.ablation_episodes.max(1),
             iterations: a.ablation_iterations.unwrap_or(cfg.iterations).max(1),
             step: cfg.step,
@@ -447,7 +437,8 @@ enum Cmd {
         #[arg(long)]
         check_binary: bool,
     },
-    /// Build uris_vehicle and uris_controller in release mode and write their .fmu archives
+    /// Write the .fmu archives of uris_vehicle and uris_controller, built from the sources this
+    /// program was compiled with
     Pack {
         /// Output directory (default: target/fmu)
         #[arg(long)]
@@ -469,7 +460,7 @@ enum Cmd {
         window: u64,
         #[arg(long, value_enum, default_value = "hybrid")]
         coordination: CoordinationArg,
-        /// Skip building and packing (use the FMUs already in target/fmu)
+        /// Skip packing (use the FMUs already in target/fmu)
         #[arg(long)]
         no_pack: bool,
         /// Controller preset: `mission` (the configuration that carries out the mission) or
@@ -521,6 +512,8 @@ enum Cmd {
         /// Parallel episodes for the parallel measurement
         #[arg(long, default_value_t = 4)]
         episodes: usize,
+        /// Directory holding uris_vehicle.fmu and uris_controller.fmu (default: the FMUs built
+        /// into this program)
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
         /// Alternate the single-episode runs this many times and report the fastest
@@ -529,20 +522,29 @@ enum Cmd {
     },
 }
 
-fn coordination(c: CoordinationArg) -> i32 {
-    match c {
-        CoordinationArg::Hybrid => 0,
-        CoordinationArg::Competitive => 1,
-        CoordinationArg::Cooperative => 2,
-    }
-}
-
-fn run_config(a: RunArgs) -> uris::Result<RunConfig> {
+/// `uris run`: the master's configuration of the arguments, and the FMUs built into the program
+/// when the built-in system may need them (kept until the run ends).
+fn run_config(a: RunArgs) -> uris::Result<(RunConfig, Option<fmus::Unpacked>)> {
     if let Some(python) = &a.python {
         uris::import::python::set_interpreter(python);
     }
-    let params = uris::experiment::preset::with_preset(a.preset.as_deref(), &a.params)
-        .map_err(uris::Error::Config)?;
+    let params =
+        preset::with_preset(a.preset.as_deref(), &a.params).map_err(uris::Error::Config)?;
+    let system = a.system.map_or(
+        SystemSource::Builtin(&uris_study::URIS_SYSTEM),
+        SystemSource::Path,
+    );
+    let (fmu_dirs, unpacked) = if !a.fmu_dir.is_empty() {
+        (a.fmu_dir, None)
+    } else if matches!(system, SystemSource::Builtin(_)) {
+        let unpacked = fmus::Unpacked::new()?;
+        (
+            vec![fmus::default_out_dir(), unpacked.dir().to_owned()],
+            Some(unpacked),
+        )
+    } else {
+        (vec![fmus::default_out_dir()], None)
+    };
     let mut interface = InterfaceChoice::default();
     for i in &a.interface {
         interface.add(i).map_err(uris::Error::Config)?;
@@ -558,16 +560,14 @@ fn run_config(a: RunArgs) -> uris::Result<RunConfig> {
             )))
         }
     };
-    Ok(RunConfig {
+    let cfg = RunConfig {
         interface,
         solver,
         solver_step: a.solver_step,
         rtol: a.rtol,
         atol: a.atol,
-        system: a
-            .system
-            .map_or(SystemSource::DefaultUris, SystemSource::Path),
-        fmu_dirs: a.fmu_dir,
+        system,
+        fmu_dirs,
         start_time: a.start_time,
         stop_time: a.stop_time,
         step: a.step,
@@ -578,7 +578,12 @@ fn run_config(a: RunArgs) -> uris::Result<RunConfig> {
             AlgorithmArg::GaussSeidel => Algorithm::GaussSeidel,
             AlgorithmArg::Jacobi => Algorithm::Jacobi,
         },
-        coordination: a.coordination.map(coordination),
+        start_values: a
+            .coordination
+            .map(|c| Arc::new(CoordinationParam(Coordinator::from(c).into())) as _)
+            .into_iter()
+            .collect(),
+        sections: vec![Arc::new(uris_study::Learners)],
         params,
         variables: a.variables,
         decimate: a.decimate,
@@ -599,7 +604,8 @@ fn run_config(a: RunArgs) -> uris::Result<RunConfig> {
         progress_bar: None,
         order: a.order,
         input: a.input,
-    })
+    };
+    Ok((cfg, unpacked))
 }
 
 fn run(cfg: &RunConfig) -> uris::Result<()> {
@@ -626,14 +632,14 @@ fn info(path: &std::path::Path, check_binary: bool) -> uris::Result<()> {
 fn main_inner(cli: Cli) -> uris::Result<()> {
     match cli.command {
         Cmd::Run(a) => {
-            let cfg = run_config(*a)?;
+            let (cfg, _unpacked) = run_config(*a)?;
             cfg.validate()?;
             run(&cfg)
         }
         Cmd::Info { fmu, check_binary } => info(&fmu, check_binary),
         Cmd::Pack { out } => {
-            let out = out.unwrap_or_else(uris::pack::default_out_dir);
-            for p in uris::pack::pack(&out)? {
+            let out = out.unwrap_or_else(fmus::default_out_dir);
+            for p in fmus::write(&out)? {
                 sayln!("wrote {}", p.display());
             }
             Ok(())
@@ -642,53 +648,30 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
             output,
             seed,
             stop_time,
-            coordination: c,
+            coordination,
             no_pack,
             preset,
-            params: user,
+            params,
             window,
         } => {
-            let mut params = uris::experiment::preset::with_preset(Some(&preset), &user)
-                .map_err(uris::Error::Config)?;
-            let out = uris::pack::default_out_dir();
-            if !no_pack {
-                for p in uris::pack::pack(&out)? {
-                    sayln!("wrote {}", p.display());
-                }
-            }
-            let q_tables = output.join("q_tables.qtab");
-            let cfg = RunConfig {
-                fmu_dirs: vec![out],
-                stop_time: Some(stop_time),
-                step: Some(1.0),
-                start_time: Some(0.0),
-                seed: Some(seed),
-                coordination: Some(coordination(c)),
-                params: {
-                    params.extend([
-                        ParamOverride {
-                            component: "controller".into(),
-                            variable: "learning".into(),
-                            value: "true".into(),
-                        },
-                        // the learned tables are the mission's result too: saved at termination
-                        ParamOverride {
-                            component: "controller".into(),
-                            variable: "q_save_file".into(),
-                            value: q_tables.to_string_lossy().into_owned(),
-                        },
-                    ]);
-                    params
-                },
-                decimate: 10,
-                output: Some(output),
-                progress: true,
-                summary_window: Some(window),
-                ..RunConfig::default()
+            let fmu_dir = fmus::prepare_dir(None, no_pack, &mut |p| {
+                sayln!("wrote {}", p.display());
+                Ok(())
+            })?;
+            let mission = uris_study::mission::MissionConfig {
+                output,
+                seed,
+                stop_time,
+                window,
+                coordinator: coordination.into(),
+                preset,
+                params,
+                fmu_dir,
             };
+            let cfg = mission.run_config().map_err(uris::Error::Config)?;
             cfg.validate()?;
             run(&cfg)?;
-            sayln!("Q tables saved to {}", q_tables.display());
+            sayln!("Q tables saved to {}", mission.q_tables().display());
             Ok(())
         }
         Cmd::Experiment(a) => experiment(a),
@@ -704,7 +687,8 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
             let mut text = String::new();
             std::io::Read::read_to_string(&mut std::io::stdin(), &mut text)
                 .map_err(|e| uris::Error::Other(format!("reading the episode from stdin: {e}")))?;
-            let row = uris::sweep::episode_row(&text, &fmu_dir).map_err(uris::Error::Other)?;
+            let row =
+                uris_study::sweep::episode_row(&text, &fmu_dir).map_err(uris::Error::Other)?;
             println!("{row}");
             Ok(())
         }
@@ -745,8 +729,15 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
             fmu_dir,
             repeat,
         } => {
-            let dir = fmu_dir.unwrap_or_else(uris::pack::default_out_dir);
-            say!("{}", uris::bench::run(&dir, steps, episodes, repeat)?);
+            let unpacked;
+            let dir = match fmu_dir {
+                Some(d) => d,
+                None => {
+                    unpacked = fmus::Unpacked::new()?;
+                    unpacked.dir().to_owned()
+                }
+            };
+            say!("{}", uris_study::bench::run(&dir, steps, episodes, repeat)?);
             Ok(())
         }
     }

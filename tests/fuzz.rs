@@ -3,6 +3,7 @@
 //! and the fuzzer does find the defects of an FMU that checks nothing.
 
 mod master_support;
+mod uris_fmus;
 
 use std::path::PathBuf;
 
@@ -11,13 +12,7 @@ use uris::fuzz::{fuzz, FindingKind, FuzzOptions};
 use uris::import::Fmu;
 
 fn packed(name: &str) -> PathBuf {
-    let path = uris::pack::default_out_dir().join(name);
-    assert!(
-        path.is_file(),
-        "{} is missing: run `cargo run --release -- pack` first",
-        path.display()
-    );
-    path
+    uris_fmus::dir().join(name)
 }
 
 fn clean_run(name: &str, seed: u64) {

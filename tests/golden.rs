@@ -5,7 +5,7 @@
 //! absorbs the last digits of floating-point rounding; a code change that moves a trajectory by
 //! more fails here. Regenerate with `scripts/regen-golden` (see tests/golden/README.md).
 //!
-//! Needs `target/fmu/uris_vehicle.fmu`: `cargo run --release -- pack` (scripts/test does it).
+//! The vehicle FMU is the one built into `uris-study` (`csv_support::vehicle_fmu`).
 
 mod csv_support;
 
@@ -71,7 +71,6 @@ fn config(name: &str, step: f64, decimate: u64) -> RunConfig {
         value: value.into(),
     };
     RunConfig {
-        system: SystemSource::Path(vehicle_fmu()),
         input: Some(profile(name)),
         start_time: Some(0.0),
         stop_time: Some(stop_time(name)),
@@ -81,7 +80,7 @@ fn config(name: &str, step: f64, decimate: u64) -> RunConfig {
         decimate,
         keep_series: true,
         verbosity: Verbosity::Error,
-        ..RunConfig::default()
+        ..RunConfig::new(SystemSource::Path(vehicle_fmu()))
     }
 }
 
@@ -279,7 +278,7 @@ fn an_input_file_cannot_feed_a_connected_input() {
         stop_time: Some(2.0),
         step: Some(1.0),
         verbosity: Verbosity::Error,
-        ..RunConfig::default()
+        ..RunConfig::new(uris_study::system::uris_system())
     };
     let e = uris::run_system(&cfg).unwrap_err().to_string();
     assert!(

@@ -9,7 +9,7 @@
 //!   of the wall after each RK4 sub-step, ME stops it at the event);
 //! - loop (17 set-point changes): position 5e-4 m.
 //!
-//! Needs `target/fmu/uris_vehicle.fmu`: `cargo run --release -- pack` (scripts/test does it).
+//! The vehicle FMU is the one built into `uris-study` (`csv_support::vehicle_fmu`).
 
 mod csv_support;
 
@@ -48,7 +48,6 @@ fn run(name: &str, interface: Interface, step: f64) -> Run {
     };
     let me = interface == Interface::ModelExchange;
     let cfg = RunConfig {
-        system: SystemSource::Path(vehicle_fmu()),
         input: Some(repo().join(format!("tests/golden/profiles/{name}.csv"))),
         start_time: Some(0.0),
         stop_time: Some(stop_time(name)),
@@ -63,7 +62,7 @@ fn run(name: &str, interface: Interface, step: f64) -> Run {
         },
         solver: me.then_some(Method::Dopri5),
         rtol: me.then_some(1e-8),
-        ..RunConfig::default()
+        ..RunConfig::new(SystemSource::Path(vehicle_fmu()))
     };
     let r = uris::run_system(&cfg).unwrap_or_else(|e| panic!("{name}: {e}"));
     assert_eq!(r.model_exchange.len(), usize::from(me));

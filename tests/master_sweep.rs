@@ -2,22 +2,14 @@
 //! to `target/fmu/`; the project's test command packs before it runs the tests).
 
 mod master_support;
+mod uris_fmus;
 
 use std::path::{Path, PathBuf};
 
 use master_support::{check_fails, scratch, uris};
 
 fn fmu_dir() -> PathBuf {
-    let dir = uris::pack::default_out_dir();
-    for id in ["uris_vehicle", "uris_controller"] {
-        let f = dir.join(format!("{id}.fmu"));
-        assert!(
-            f.is_file(),
-            "{} is missing: run `cargo run --release -- pack` first",
-            f.display()
-        );
-    }
-    dir
+    uris_fmus::dir().to_owned()
 }
 
 fn s(p: &Path) -> &str {

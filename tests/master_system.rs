@@ -29,14 +29,13 @@ fn chain(dir: &std::path::Path) -> std::path::PathBuf {
 
 fn config(system: &std::path::Path, algorithm: Algorithm) -> RunConfig {
     RunConfig {
-        system: SystemSource::Path(system.to_owned()),
         start_time: Some(0.0),
         stop_time: Some(1.2),
         step: Some(0.5),
         algorithm,
         keep_series: true,
         verbosity: Verbosity::Error,
-        ..RunConfig::default()
+        ..RunConfig::new(SystemSource::Path(system.to_owned()))
     }
 }
 

@@ -1,35 +1,26 @@
-//! The URIS system through the packed FMUs (`cargo run --release -- pack` writes them to
-//! `target/fmu/`; the project's test command packs before it runs the tests).
+//! The URIS system through the packed FMUs (the ones built into `uris-study`, from the current
+//! sources).
 
-use std::path::PathBuf;
+mod uris_fmus;
 
-use uris::algorithm::{Algorithm, RunConfig, SystemSource};
+use std::sync::Arc;
+
+use fmu_controller::coordination::Coordination;
+use uris::algorithm::{Algorithm, RunConfig};
 use uris::import::Verbosity;
-
-fn fmu_dir() -> PathBuf {
-    let dir = uris::pack::default_out_dir();
-    for id in ["uris_vehicle", "uris_controller"] {
-        let f = dir.join(format!("{id}.fmu"));
-        assert!(
-            f.is_file(),
-            "{} is missing: run `cargo run --release -- pack` first",
-            f.display()
-        );
-    }
-    dir
-}
+use uris::section::Figure;
+use uris_study::system::{uris_run_config, uris_system};
+use uris_study::CoordinationParam;
 
 fn config(steps: u64, seed: i32) -> RunConfig {
     RunConfig {
-        system: SystemSource::DefaultUris,
-        fmu_dirs: vec![fmu_dir()],
         start_time: Some(0.0),
         stop_time: Some(steps as f64),
         step: Some(1.0),
         seed: Some(seed),
         keep_series: true,
         verbosity: Verbosity::Error,
-        ..RunConfig::default()
+        ..uris_run_config(uris_system(), vec![uris_fmus::dir().to_owned()])
     }
 }
 
@@ -59,7 +50,8 @@ fn the_default_system_runs_and_summarises_by_variable_names() {
     let e = &r.episodes[0];
     assert_eq!(e.times.len(), 301);
     assert_eq!(*e.times.last().unwrap(), 300.0);
-    let learners: Vec<&str> = e.summary.learners.keys().map(String::as_str).collect();
+    let section = e.summary.sections.get("learners").unwrap();
+    let learners: Vec<&str> = section.rows.keys().map(String::as_str).collect();
     assert_eq!(
         learners,
         [
@@ -69,13 +61,21 @@ fn the_default_system_runs_and_summarises_by_variable_names() {
             "controller.tf_v"
         ]
     );
-    for (name, l) in &e.summary.learners {
+    for name in section.rows.keys() {
+        let real = |c| match section.figure(name, c) {
+            Some(Figure::Real(v)) => v,
+            f => panic!("{name}.{c}: {f:?}"),
+        };
         assert!(
-            (0.0..=1.0).contains(&l.null_q) && (0.0..=1.0).contains(&l.active_share),
-            "{name}: {l:?}"
+            (0.0..=1.0).contains(&real("null_q")) && (0.0..=1.0).contains(&real("active_share")),
+            "{name}: {:?}",
+            section.rows[name]
         );
-        assert!(l.avg_reward <= 0.0, "{name}: rewards are never positive");
-        assert!(l.active_steps <= 300);
+        assert!(
+            real("avg_reward") <= 0.0,
+            "{name}: rewards are never positive"
+        );
+        assert!(matches!(section.figure(name, "active_steps"), Some(Figure::Count(n)) if n <= 300));
     }
     assert!(e.summary.integers_final.contains_key("vehicle.collisions"));
     let seen = e.summary.booleans_true_share["vehicle.target_visible"];
@@ -141,8 +141,7 @@ fn runs_are_reproducible_and_seeds_matter() {
 fn the_fmi_path_equals_the_libraries_in_process() {
     let steps = 300;
     let r = uris::run_system(&config(steps, 1)).unwrap();
-    let scenario = uris::pack::workspace_root().join("fmu-vehicle/resources/scenario.json");
-    let end = uris::bench::in_process(steps, &scenario).unwrap();
+    let end = uris_study::bench::in_process(steps).unwrap();
     let fmi = [
         column(&r, "vehicle.x"),
         column(&r, "vehicle.y"),
@@ -162,11 +161,11 @@ fn the_mission_preset_through_the_fmus_is_the_library_configuration() {
     // library's configuration give the same trajectory bit for bit.
     let steps = 3000;
     let mut cfg = config(steps, 1);
-    cfg.params = uris::experiment::preset::with_preset(Some("mission"), &[]).unwrap();
+    cfg.params = uris_study::experiment::preset::with_preset(Some("mission"), &[]).unwrap();
     let r = uris::run_system(&cfg).unwrap();
-    let scenario = uris::pack::workspace_root().join("fmu-vehicle/resources/scenario.json");
+    let scenario = fmu_vehicle::Scenario::default_shared();
     let mission = fmu_controller::presets::MISSION.config().unwrap();
-    let end = uris::bench::in_process_with(steps, &scenario, mission).unwrap();
+    let end = uris_study::bench::in_process_with(steps, scenario, mission).unwrap();
     let fmi = [
         column(&r, "vehicle.x"),
         column(&r, "vehicle.y"),
@@ -175,7 +174,7 @@ fn the_mission_preset_through_the_fmus_is_the_library_configuration() {
     .map(|s| *s.last().unwrap());
     assert_eq!(fmi.map(f64::to_bits), end.map(f64::to_bits));
     // The paper's controller goes elsewhere, and the reflex of the mission preset acts.
-    let paper = uris::bench::in_process(steps, &scenario).unwrap();
+    let paper = uris_study::bench::in_process(steps).unwrap();
     assert_ne!(paper, end);
     let reflex = column(&r, "controller.cl_guard_h");
     assert!(reflex.iter().any(|&c| c > 0.0), "the reflex never acted");
@@ -186,7 +185,7 @@ fn the_mission_preset_through_the_fmus_is_the_library_configuration() {
 fn jacobi_and_the_other_coordinators_run() {
     let mut cfg = config(100, 1);
     cfg.algorithm = Algorithm::Jacobi;
-    cfg.coordination = Some(1);
+    cfg.start_values = vec![Arc::new(CoordinationParam(Coordination::Competitive))];
     let r = uris::run_system(&cfg).unwrap();
     let act = column(&r, "controller.cl_oa_h");
     assert!(
@@ -212,7 +211,7 @@ fn jacobi_and_the_other_coordinators_run() {
     );
     // cooperative coordination blends the behaviors: OA's share is strictly between 0 and 1
     // at some steps, which the competitive coordinator above never gives
-    cfg.coordination = Some(2);
+    cfg.start_values = vec![Arc::new(CoordinationParam(Coordination::Cooperative))];
     cfg.stop_time = Some(2000.0);
     cfg.episodes = 2;
     let r = uris::run_system(&cfg).unwrap();
@@ -224,44 +223,89 @@ fn jacobi_and_the_other_coordinators_run() {
     );
 }
 
+/// `uris` after `cargo install`: a copy of the binary in a directory of its own, run from an
+/// empty one with no repository around, runs the mission, the experiment and the benchmark with
+/// the FMUs built into it.
 #[test]
-fn the_mission_and_bench_commands_run() {
+fn the_mission_experiment_and_bench_commands_run_anywhere() {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("mission");
-    let r = std::process::Command::new(env!("CARGO_BIN_EXE_uris"))
-        .args([
-            "mission",
-            "--no-pack",
-            "--stop-time",
-            "600",
-            "--window",
-            "100",
-            "-o",
-        ])
-        .arg(&out)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&r.stdout);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let bin = dir.path().join("bin");
+    let work = dir.path().join("work");
+    std::fs::create_dir_all(&bin).unwrap();
+    std::fs::create_dir_all(&work).unwrap();
+    let uris = bin.join("uris");
+    std::fs::copy(env!("CARGO_BIN_EXE_uris"), &uris).unwrap();
+    let run = |args: &[&str]| {
+        let r = std::process::Command::new(&uris)
+            .args(args)
+            .current_dir(&work)
+            .env_remove("CARGO_TARGET_DIR")
+            .env_remove("CARGO")
+            .env_remove("CARGO_MANIFEST_DIR")
+            .env("PATH", "/usr/bin:/bin")
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&r.stdout).into_owned();
+        assert!(
+            r.status.success(),
+            "uris {args:?}: {}",
+            String::from_utf8_lossy(&r.stderr)
+        );
+        stdout
+    };
+    let stdout = run(&["mission", "--stop-time", "600", "--window", "100"]);
+    assert!(
+        stdout.starts_with(
+            "wrote target/fmu/uris_vehicle.fmu\nwrote target/fmu/uris_controller.fmu\n"
+        ),
+        "{stdout}"
+    );
     assert!(stdout.contains("last 100 steps:"), "{stdout}");
+    let out = work.join("results/mission");
     assert!(out.join("episode_1.csv").is_file() && out.join("q_tables.qtab").is_file());
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["steps"], 600);
-    let r = std::process::Command::new(env!("CARGO_BIN_EXE_uris"))
-        .args([
-            "bench",
-            "--steps",
-            "500",
-            "--episodes",
-            "2",
-            "--repeat",
-            "1",
-        ])
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&r.stdout);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    for (id, bytes) in uris_study::fmus::FMUS {
+        let written = std::fs::read(work.join(format!("target/fmu/{id}.fmu"))).unwrap();
+        assert!(written == bytes, "{id}.fmu is the built-in archive");
+    }
+    // --no-pack runs the FMUs already there
+    let stdout = run(&[
+        "mission",
+        "--no-pack",
+        "--stop-time",
+        "100",
+        "--window",
+        "10",
+    ]);
+    assert!(!stdout.contains("wrote"), "{stdout}");
+
+    let stdout = run(&[
+        "experiment",
+        "--episodes",
+        "1",
+        "--iterations",
+        "300",
+        "--window",
+        "100",
+        "--coordinators",
+        "hybrid",
+    ]);
+    assert!(stdout.contains("results in results/experiment"), "{stdout}");
+    let summary = std::fs::read_to_string(work.join("results/experiment/summary.json")).unwrap();
+    assert!(summary.contains("\"fmu_dir\": \"target/fmu\""), "{summary}");
+    assert!(work.join("results/experiment/table3.md").is_file());
+
+    let stdout = run(&[
+        "bench",
+        "--steps",
+        "500",
+        "--episodes",
+        "2",
+        "--repeat",
+        "1",
+    ]);
     assert!(
         stdout.contains("1 episode of 500 steps") && stdout.contains("(bit-identical)"),
         "{stdout}"

@@ -50,7 +50,9 @@ def find_fmu(path: str | os.PathLike | None = None) -> Path:
         elif os.environ.get(ENV_FMU_DIR):
             path = Path(os.environ[ENV_FMU_DIR]) / "uris_vehicle.fmu"
         else:
-            path = Path(__file__).resolve().parents[2] / "target" / "fmu" / "uris_vehicle.fmu"
+            repo = Path(__file__).resolve().parents[2]
+            target = repo / os.environ.get("CARGO_TARGET_DIR", "target")
+            path = target / "fmu" / "uris_vehicle.fmu"
     p = Path(path)
     if not p.is_file():
         raise FileNotFoundError(

@@ -1,4 +1,4 @@
-//! Shared by the tests that read CSV results: the repository root, the packed vehicle FMU, and
+//! Shared by the tests that read CSV results: the repository root, the built-in vehicle FMU, and
 //! a CSV table by column name.
 #![allow(dead_code)]
 
@@ -8,15 +8,12 @@ pub fn repo() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// `target/fmu/uris_vehicle.fmu`, which the test command packs first.
+/// `uris_vehicle.fmu` as built into `uris-study` (from the current sources), written to
+/// `$CARGO_TARGET_TMPDIR/uris-fmus`.
 pub fn vehicle_fmu() -> PathBuf {
-    let f = repo().join("target/fmu/uris_vehicle.fmu");
-    assert!(
-        f.is_file(),
-        "{} is missing: run `cargo run --release -- pack` first",
-        f.display()
-    );
-    f
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("uris-fmus");
+    uris_study::fmus::write(&dir).expect("write the built-in FMUs");
+    dir.join("uris_vehicle.fmu")
 }
 
 /// A CSV table: header names and rows of numbers.

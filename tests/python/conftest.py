@@ -28,8 +28,11 @@ from fmpy.fmi2 import (  # noqa: E402
 )
 from fmpy.logging import addLoggerProxy  # noqa: E402
 
+# cargo's target directory: $CARGO_TARGET_DIR (relative to the repository, where scripts/test
+# runs cargo) or target/
+CARGO_TARGET = REPO / os.environ.get("CARGO_TARGET_DIR", "target")
 # URIS_FMU_DIR points the tests at other archives (default: what `uris pack` writes)
-FMU_DIR = Path(os.environ.get("URIS_FMU_DIR", REPO / "target" / "fmu"))
+FMU_DIR = Path(os.environ.get("URIS_FMU_DIR", CARGO_TARGET / "fmu"))
 PACK = "run `cargo run --release -- pack` (or scripts/test) first"
 FMUS_SRC = Path(__file__).resolve().parent / "fmus"
 
@@ -52,7 +55,7 @@ def controller_fmu() -> Path:
 
 @pytest.fixture(scope="session")
 def uris_bin() -> Path:
-    return require(REPO / "target" / "release" / "uris", "run `cargo build --release` (or scripts/test) first")
+    return require(CARGO_TARGET / "release" / "uris", "run `cargo build --release` (or scripts/test) first")
 
 
 @pytest.fixture(scope="session")

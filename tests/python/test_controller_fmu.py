@@ -13,9 +13,12 @@ import pytest
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
-SONARS = ("sonar_0", "sonar_40", "sonar_m40", "sonar_90", "sonar_m90", "sonar_180", "sonar_down")
-TARGET = ("target_x", "target_y", "target_z")
-SETPOINTS = ("u_setpoint", "w_setpoint", "r_setpoint")
+import systems
+
+# the interface as systems/uris.ssd connects it
+SONARS = tuple(s for s in systems.SENSORS if s.startswith("sonar_"))
+TARGET = tuple(s for s in systems.SENSORS if s.startswith("target_") and s != "target_visible")
+SETPOINTS = systems.SETPOINTS
 LEARNERS = ("oa_h", "oa_v", "tf_h", "tf_v")
 BEHAVIOURS = ("oa_h", "oa_v", "tf_h", "tf_v", "tr_h", "tr_v")
 

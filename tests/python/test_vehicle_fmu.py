@@ -15,7 +15,9 @@ from fmpy import simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
-SETPOINTS = ("u_setpoint", "w_setpoint", "r_setpoint")
+import systems
+
+SETPOINTS = systems.SETPOINTS  # as systems/uris.ssd connects them
 
 
 def bits(values) -> list:

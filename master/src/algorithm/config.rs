@@ -1,0 +1,244 @@
+//! What a run is asked to do: [`RunConfig`] (validated before anything runs), where the system
+//! comes from ([`SystemSource`]), the algorithm and the interface choice.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::import::{Interface, Verbosity};
+use crate::integrator::{Method, SolverConfig};
+use crate::section::{StartValues, SummarySection};
+use crate::system::{BuiltinSystem, ParamOverride};
+
+/// Fixed-step algorithm.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algorithm {
+    #[default]
+    GaussSeidel,
+    Jacobi,
+}
+
+/// Where the system comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SystemSource {
+    /// A description compiled into the program (its sources are found in `fmu_dirs`).
+    Builtin(&'static BuiltinSystem),
+    /// A `.ssd`, a directory holding `SystemStructure.ssd`, or an `.ssp`.
+    Path(PathBuf),
+}
+
+/// Everything a run needs, validated by [`RunConfig::validate`] before anything runs.
+#[derive(Clone, Debug)]
+pub struct RunConfig {
+    pub system: SystemSource,
+    /// Directories where component sources are looked up after the `.ssd`'s own directory.
+    pub fmu_dirs: Vec<PathBuf>,
+    /// `None`: the system's DefaultExperiment, else the first FMU's, else 0.
+    pub start_time: Option<f64>,
+    /// `None`: the system's DefaultExperiment, else the first FMU's.
+    pub stop_time: Option<f64>,
+    /// `None`: the system's `baseStepSize`, else the first FMU's default step size.
+    pub step: Option<f64>,
+    /// Base seed: episode `k` sets `seed = base + k` on every component with an Integer
+    /// parameter `seed`. `None`: the system's value (or the FMU's start value) `+ k`.
+    pub seed: Option<i32>,
+    pub episodes: usize,
+    /// Worker threads; `None`: min(episodes, available cores).
+    pub jobs: Option<usize>,
+    pub algorithm: Algorithm,
+    /// Start values `component.variable=value`, after the [`RunConfig::start_values`] hooks'
+    /// and the system's own (the last one given for a variable wins).
+    pub params: Vec<ParamOverride>,
+    /// Start values a study derives from the system's FMUs, set before `params`.
+    pub start_values: Vec<Arc<dyn StartValues>>,
+    /// Sections a study adds to every episode's summary (`summary.json`, the text summary).
+    pub sections: Vec<Arc<dyn SummarySection>>,
+    /// `component.variable` to record; `None`: every output.
+    pub variables: Option<Vec<String>>,
+    /// Record every N-th communication point (t0 and the last point are always recorded).
+    pub decimate: u64,
+    /// Directory for `episode_<k>.csv` and `summary.json`; `None`: nothing written.
+    pub output: Option<PathBuf>,
+    /// Keep the recorded series in memory in [`RunResult`].
+    pub keep_series: bool,
+    pub log_fmi_calls: bool,
+    pub verbosity: Verbosity,
+    /// Show a progress bar (only if stderr is a terminal).
+    pub progress: bool,
+    /// Also summarize the last this many steps of each episode (Boolean outputs: share true;
+    /// Integer outputs: change), e.g. a learning run's converged behavior; `None`: the whole
+    /// episode only.
+    pub summary_window: Option<u64>,
+    /// Advance this bar (e.g. one line of a caller's `MultiProgress`) by the steps done instead
+    /// of drawing one; the caller draws and finishes it.
+    pub progress_bar: Option<indicatif::ProgressBar>,
+    /// Gauss-Seidel order (component names) instead of the one derived from the connections.
+    pub order: Option<Vec<String>>,
+    /// CSV of input signals, zero-order hold (see [`crate::input`]).
+    pub input: Option<PathBuf>,
+    /// Run every FMU instance in a worker process of its own (see [`crate::import::remote`]):
+    /// a crash, `exit()` or hang of an FMU fails that episode only.
+    pub isolate: bool,
+    /// With `isolate`: a call not answered within this many seconds is a hang (the worker is
+    /// killed); `None` waits forever.
+    pub fmu_timeout: Option<f64>,
+    /// Run even when the run would write more than [`MAX_OUTPUT_BYTES`] or make more than
+    /// [`MAX_FMU_STEPS`] FMU steps (without it such a run is refused with the figures).
+    pub force: bool,
+    /// Which FMI interface each component uses (default: Co-Simulation when the FMU has it).
+    pub interface: InterfaceChoice,
+    /// The integrator of Model Exchange components; `None`: dopri5. Giving any of `solver`,
+    /// `solver_step`, `rtol`, `atol` for a run without an ME component is an error.
+    pub solver: Option<Method>,
+    /// Step of the fixed-step methods; `None`: min(communication step, (stop − start)/1000).
+    pub solver_step: Option<f64>,
+    /// Relative tolerance of dopri5; `None`: 1e-6.
+    pub rtol: Option<f64>,
+    /// Absolute tolerance of dopri5; `None`: rtol × each state's nominal value.
+    pub atol: Option<f64>,
+}
+
+/// `--interface`: a choice for every component (`cs`, `me`) and per-component choices
+/// (`name=cs`, `name=me`), which win.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct InterfaceChoice {
+    /// `me`: every component whose FMU has Model Exchange uses it (at least one must);
+    /// `cs`: every component uses Co-Simulation; `None`: CS when the FMU has it, else ME.
+    pub all: Option<Interface>,
+    pub components: Vec<(String, Interface)>,
+}
+
+impl InterfaceChoice {
+    /// Parses one `--interface` value: `cs`, `me`, `component=cs` or `component=me`.
+    pub fn add(&mut self, arg: &str) -> Result<(), String> {
+        let parse = |v: &str| match v {
+            "cs" => Ok(Interface::CoSimulation),
+            "me" => Ok(Interface::ModelExchange),
+            _ => Err(format!(
+                "--interface {arg:?}: expected cs, me, COMPONENT=cs or COMPONENT=me"
+            )),
+        };
+        match arg.split_once('=') {
+            Some((c, v)) if !c.is_empty() => self.components.push((c.to_owned(), parse(v)?)),
+            Some(_) => return Err(format!("--interface {arg:?}: no component name before =")),
+            None => self.all = Some(parse(arg)?),
+        }
+        Ok(())
+    }
+}
+
+/// Above this estimate of the CSV bytes a run writes, it needs [`RunConfig::force`] (a step of
+/// 1e-6 s over 100,000 s once wrote 40 GB unasked).
+pub const MAX_OUTPUT_BYTES: f64 = 4e9;
+/// Above this many FMU steps (steps × components × episodes: days at a few µs each), a run needs
+/// [`RunConfig::force`].
+pub const MAX_FMU_STEPS: f64 = 1e11;
+
+impl RunConfig {
+    /// One episode of `system` with every other setting at its default.
+    #[must_use]
+    pub fn new(system: SystemSource) -> Self {
+        Self {
+            system,
+            fmu_dirs: Vec::new(),
+            start_time: None,
+            stop_time: None,
+            step: None,
+            seed: None,
+            episodes: 1,
+            jobs: None,
+            algorithm: Algorithm::GaussSeidel,
+            params: Vec::new(),
+            start_values: Vec::new(),
+            sections: Vec::new(),
+            variables: None,
+            decimate: 1,
+            output: None,
+            keep_series: false,
+            log_fmi_calls: false,
+            verbosity: Verbosity::Warning,
+            progress: false,
+            summary_window: None,
+            progress_bar: None,
+            order: None,
+            input: None,
+            isolate: false,
+            fmu_timeout: None,
+            force: false,
+            interface: InterfaceChoice::default(),
+            solver: None,
+            solver_step: None,
+            rtol: None,
+            atol: None,
+        }
+    }
+
+    /// Checks what can be checked without opening anything.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |m: String| Err(Error::Config(m));
+        if self.episodes == 0 {
+            return bad("--episodes must be at least 1".into());
+        }
+        if self.jobs == Some(0) {
+            return bad("--jobs must be at least 1".into());
+        }
+        if self.decimate == 0 {
+            return bad("--decimate must be at least 1".into());
+        }
+        for (name, v) in [
+            ("--start-time", self.start_time),
+            ("--stop-time", self.stop_time),
+            ("--fmu-timeout", self.fmu_timeout),
+            ("--step", self.step),
+        ] {
+            if let Some(v) = v {
+                if !v.is_finite() {
+                    return bad(format!("{name} {v} is not a finite number"));
+                }
+            }
+        }
+        if let Some(h) = self.step {
+            if h <= 0.0 {
+                return bad(format!("--step {h} must be positive"));
+            }
+        }
+        if let Some(t) = self.fmu_timeout {
+            if t <= 0.0 {
+                return bad(format!("--fmu-timeout {t} must be positive"));
+            }
+        }
+        if let Some(vars) = &self.variables {
+            for v in vars {
+                if v.split_once('.')
+                    .is_none_or(|(a, b)| a.is_empty() || b.is_empty())
+                {
+                    return bad(format!("--variables: {v:?} is not component.variable"));
+                }
+            }
+        }
+        SolverConfig {
+            method: self.solver.unwrap_or_default(),
+            rtol: self.rtol.unwrap_or(1e-6),
+            atol: self.atol,
+            step: self.solver_step.unwrap_or(1.0),
+        }
+        .validate()
+        .map_err(Error::Config)?;
+        if let Some(seed) = self.seed {
+            if i32::try_from(self.episodes - 1)
+                .ok()
+                .and_then(|e| seed.checked_add(e))
+                .is_none()
+            {
+                return bad(format!(
+                    "--seed {seed} + {} episodes overflows an Integer",
+                    self.episodes
+                ));
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,88 @@
+//! The parallel runner: episodes on worker threads, one progress bar, the first failure
+//! cancelling the others (unless FMUs are isolated).
+
+use std::io::IsTerminal;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+use super::engine::{Engine, Progress};
+use super::{EpisodeResult, RunConfig};
+use crate::error::{Error, Result};
+
+/// The completed episodes (by number) and the failed ones (number, error); an episode cancelled
+/// because another failed is in neither.
+pub(super) type Outcome = (Vec<EpisodeResult>, Vec<(usize, Error)>);
+
+/// Runs `cfg.episodes` episodes of `engine` on up to `cfg.jobs` threads (one at a time when an
+/// FMU can be instantiated only once per process).
+pub(super) fn run_episodes(engine: &Engine<'_>, cfg: &RunConfig) -> Outcome {
+    let schedule = engine.schedule;
+    let once_per_process = engine.plan.components.iter().any(|c| {
+        c.fmu
+            .model_description()
+            .co_simulation
+            .as_ref()
+            .is_some_and(|cs| cs.can_be_instantiated_only_once_per_process)
+    });
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    let mut jobs = cfg.jobs.unwrap_or(cores).min(cfg.episodes).max(1);
+    if once_per_process && jobs > 1 {
+        eprintln!("warning: an FMU can be instantiated only once per process: episodes run one after another");
+        jobs = 1;
+    }
+    let own_progress = cfg.progress_bar.is_none();
+    let progress = cfg.progress_bar.clone().or_else(|| {
+        (cfg.progress && std::io::stderr().is_terminal()).then(|| {
+            let bar = indicatif::ProgressBar::new(schedule.len() * cfg.episodes as u64);
+            if let Ok(style) = indicatif::ProgressStyle::with_template(
+                "{bar:40} {percent:>3}% {pos}/{len} steps, eta {eta}",
+            ) {
+                bar.set_style(style);
+            }
+            bar
+        })
+    });
+
+    let next = AtomicUsize::new(0);
+    let cancel = AtomicBool::new(false);
+    let results: Mutex<Vec<(usize, Result<EpisodeResult>)>> = Mutex::new(Vec::new());
+    std::thread::scope(|s| {
+        for _ in 0..jobs {
+            s.spawn(|| loop {
+                let e = next.fetch_add(1, Ordering::SeqCst);
+                if e >= cfg.episodes || cancel.load(Ordering::Relaxed) {
+                    break;
+                }
+                let r = engine.run_episode(
+                    e,
+                    &Progress {
+                        cancel: &cancel,
+                        bar: progress.as_ref(),
+                    },
+                );
+                // Isolated FMUs cannot take the master down: the other episodes go on.
+                if r.is_err() && !cfg.isolate {
+                    cancel.store(true, Ordering::Relaxed);
+                }
+                if let Ok(mut g) = results.lock() {
+                    g.push((e, r));
+                }
+            });
+        }
+    });
+    if let Some(p) = progress.as_ref().filter(|_| own_progress) {
+        p.finish_and_clear();
+    }
+    let mut episodes = Vec::new();
+    let mut failures: Vec<(usize, Error)> = Vec::new();
+    for (e, r) in results.into_inner().unwrap_or_default() {
+        match r {
+            Ok(ep) => episodes.push(ep),
+            Err(Error::Other(m)) if m.starts_with("cancelled") => {}
+            Err(err) => failures.push((e + 1, err)),
+        }
+    }
+    episodes.sort_by_key(|e| e.episode);
+    failures.sort_by_key(|f| f.0);
+    (episodes, failures)
+}

@@ -1,0 +1,513 @@
+//! `uris experiment --ablation`: what each change of a preset does, measured.
+//!
+//! Starting from `paper`, the preset's steps (see `fmu_controller::presets`) are applied each on
+//! its own and cumulatively (the last cumulative variant is the preset itself). Every variant runs
+//! the same `episodes` hybrid episodes (seeds `seed`, `seed + 1`, …, the same for every variant,
+//! so the variants are compared episode by episode) through the packed FMUs, on one worker thread
+//! per core. Reported per variant, mean ± sd over the episodes: target in view and collisions in
+//! the convergence window, collisions over the whole episode, Table 3's indexes, and the safety
+//! reflex's mean control level in the window.
+
+use std::collections::VecDeque;
+use std::fmt::Write as _;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use fmu_controller::presets::{Preset, PAPER};
+use serde::Serialize;
+
+use super::episode::{run_episode, EpisodeSpec};
+use super::preset;
+use super::record::{
+    episode_metrics, Coordinator, EpisodeId, EpisodeMetrics, MetricsConfig, LEARNERS,
+};
+use super::stats::{self, MeanSd};
+use super::table::fmt_ms;
+use super::ExperimentError;
+use uris::system::ParamOverride;
+
+/// One configuration of the ablation.
+#[derive(Clone, Debug, Serialize)]
+pub struct Variant {
+    /// Row label, e.g. `paper`, `+ OA zone halved`, `paper + steps 1-2`.
+    pub label: String,
+    /// `paper`, `alone` or `cumulative`.
+    pub kind: &'static str,
+    /// The controller start values of the variant (on top of the paper's defaults).
+    #[serde(serialize_with = "params_as_text")]
+    pub params: Vec<ParamOverride>,
+}
+
+fn params_as_text<S: serde::Serializer>(p: &[ParamOverride], s: S) -> Result<S::Ok, S::Error> {
+    s.collect_seq(p.iter().map(|p| format!("{}={}", p.variable, p.value)))
+}
+
+/// The variants of `preset`: `paper`, each step alone, then the steps cumulatively (a
+/// cumulative variant equal to an earlier one is left out).
+#[must_use]
+pub fn variants(preset: &Preset) -> Vec<Variant> {
+    let params = |steps: &[&fmu_controller::presets::Step]| -> Vec<ParamOverride> {
+        steps
+            .iter()
+            .flat_map(|s| s.changes.iter().map(preset::param))
+            .collect()
+    };
+    let mut out = vec![Variant {
+        label: PAPER.name.into(),
+        kind: "paper",
+        params: Vec::new(),
+    }];
+    for (i, s) in preset.steps.iter().enumerate() {
+        out.push(Variant {
+            label: format!("paper + {}. {}", i + 1, s.label),
+            kind: "alone",
+            params: params(&[s]),
+        });
+    }
+    for n in 2..=preset.steps.len() {
+        let steps: Vec<_> = preset.steps[..n].iter().collect();
+        let label = if n == preset.steps.len() {
+            format!("{} (paper + 1-{n})", preset.name)
+        } else {
+            format!("paper + 1-{n}")
+        };
+        out.push(Variant {
+            label,
+            kind: "cumulative",
+            params: params(&steps),
+        });
+    }
+    out
+}
+
+/// What one variant measured.
+#[derive(Clone, Debug, Serialize)]
+pub struct VariantResult {
+    pub variant: Variant,
+    pub episodes: Vec<EpisodeMetrics>,
+    pub visible_pct: Option<MeanSd>,
+    pub visible_pct_min: Option<f64>,
+    pub collisions_in_window: Option<MeanSd>,
+    /// Episodes with at least one collision in the window.
+    pub episodes_with_late_collisions: usize,
+    pub collisions_total: Option<MeanSd>,
+    /// Per learner (Table 3's order): average reward at convergence, null Q %, iterations %.
+    pub avg_reward: Vec<Option<MeanSd>>,
+    pub null_q_pct: Vec<Option<MeanSd>>,
+    pub iterations_pct: Vec<Option<MeanSd>>,
+    /// Mean control level of the safety reflex in the window, %, (horizontal, vertical).
+    pub reflex_pct: [Option<MeanSd>; 2],
+}
+
+/// Validated configuration of the ablation.
+#[derive(Clone, Debug)]
+pub struct AblationConfig {
+    pub preset: &'static Preset,
+    pub episodes: usize,
+    pub iterations: usize,
+    pub step: f64,
+    pub seed: i32,
+    pub fmu_dir: PathBuf,
+    pub scenario: Option<PathBuf>,
+    /// The user's start values, applied after every variant's own.
+    pub params: Vec<ParamOverride>,
+    pub metrics: MetricsConfig,
+    /// Show one line per finished episode on stderr.
+    pub verbose: bool,
+}
+
+fn summarize(variant: Variant, episodes: Vec<EpisodeMetrics>) -> VariantResult {
+    let col = |f: &dyn Fn(&EpisodeMetrics) -> Option<f64>| -> Option<MeanSd> {
+        let v: Vec<f64> = episodes.iter().filter_map(f).collect();
+        stats::mean_sd(&v)
+    };
+    let visible: Vec<f64> = episodes
+        .iter()
+        .map(|m| 100.0 * m.last_window.visible_share)
+        .collect();
+    VariantResult {
+        visible_pct: stats::mean_sd(&visible),
+        visible_pct_min: visible.iter().copied().reduce(f64::min),
+        collisions_in_window: col(&|m| Some(m.last_window.collisions as f64)),
+        episodes_with_late_collisions: episodes
+            .iter()
+            .filter(|m| m.last_window.collisions > 0)
+            .count(),
+        collisions_total: col(&|m| Some(m.total_collisions as f64)),
+        avg_reward: (0..LEARNERS.len())
+            .map(|j| col(&|m| m.learners[j].avg_reward))
+            .collect(),
+        null_q_pct: (0..LEARNERS.len())
+            .map(|j| col(&|m| Some(m.learners[j].null_q_pct)))
+            .collect(),
+        iterations_pct: (0..LEARNERS.len())
+            .map(|j| col(&|m| Some(m.learners[j].iterations_pct)))
+            .collect(),
+        reflex_pct: [0, 1].map(|p| col(&|m| m.reflex_control.map(|r| 100.0 * r[p]))),
+        variant,
+        episodes,
+    }
+}
+
+/// Runs every variant's episodes with `run_one` (the FMUs: [`run_episode`]) on one worker per
+/// core and summarizes them. Q tables go to a temporary directory.
+pub fn run_with(
+    cfg: &AblationConfig,
+    run_one: &(dyn Fn(&EpisodeSpec) -> Result<super::EpisodeRecord, String> + Sync),
+) -> Result<Vec<VariantResult>, ExperimentError> {
+    let tables = tempfile::tempdir().map_err(|e| ExperimentError::Io {
+        path: "a temporary directory".into(),
+        message: e.to_string(),
+    })?;
+    let variants = variants(cfg.preset);
+    let mut queue = VecDeque::new();
+    for (v, variant) in variants.iter().enumerate() {
+        for index in 0..cfg.episodes {
+            let mut params = variant.params.clone();
+            params.extend_from_slice(&cfg.params);
+            let seed = cfg.seed + index as i32;
+            queue.push_back((
+                v,
+                EpisodeSpec {
+                    id: EpisodeId {
+                        coordinator: Coordinator::Hybrid,
+                        index,
+                        seed,
+                    },
+                    iterations: cfg.iterations,
+                    step: cfg.step,
+                    fmu_dir: cfg.fmu_dir.clone(),
+                    scenario: cfg.scenario.clone(),
+                    params,
+                    q_save_file: tables.path().join(format!("v{v}_{index}.qtab")),
+                    progress: None,
+                },
+            ));
+        }
+    }
+    let total = queue.len();
+    // On a terminal: one bar over all iterations of all episodes.
+    if std::io::stderr().is_terminal() {
+        let bar = indicatif::ProgressBar::new((total * cfg.iterations) as u64);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "ablation {bar:40} {percent:>3}% {pos}/{len} iterations, eta {eta}",
+        ) {
+            bar.set_style(style);
+        }
+        for (_, spec) in &mut queue {
+            spec.progress = Some(bar.clone());
+        }
+    }
+    let queue = Mutex::new(queue);
+    let done: Mutex<Vec<(usize, Result<EpisodeMetrics, String>)>> = Mutex::new(Vec::new());
+    let workers = std::thread::available_parallelism()
+        .map_or(1, usize::from)
+        .min(total.max(1));
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| loop {
+                let Some((v, spec)) = queue.lock().map_or(None, |mut q| q.pop_front()) else {
+                    break;
+                };
+                let r = run_one(&spec)
+                    .and_then(|rec| episode_metrics(&rec, &cfg.metrics).map_err(|e| e.to_string()));
+                if let Ok(mut d) = done.lock() {
+                    d.push((v, r));
+                    if cfg.verbose && spec.progress.is_none() {
+                        eprintln!(
+                            "  ablation {}/{total}: {} episode {} (seed {})",
+                            d.len(),
+                            variants[v].label,
+                            spec.id.index + 1,
+                            spec.id.seed
+                        );
+                    }
+                }
+            });
+        }
+    });
+    let done = done.into_inner().unwrap_or_default();
+    if done.len() != total {
+        return Err(ExperimentError::Config(
+            "ablation: a worker thread stopped early".into(),
+        ));
+    }
+    let mut per: Vec<Vec<EpisodeMetrics>> = vec![Vec::new(); variants.len()];
+    for (v, r) in done {
+        let m = r.map_err(|message| {
+            ExperimentError::Config(format!(
+                "ablation, variant '{}': {message}",
+                variants[v].label
+            ))
+        })?;
+        per[v].push(m);
+    }
+    Ok(variants
+        .into_iter()
+        .zip(per)
+        .map(|(variant, mut eps)| {
+            eps.sort_by_key(|m| m.id.index);
+            summarize(variant, eps)
+        })
+        .collect())
+}
+
+/// Runs the ablation through the packed FMUs.
+pub fn run(cfg: &AblationConfig) -> Result<Vec<VariantResult>, ExperimentError> {
+    run_with(cfg, &run_episode)
+}
+
+/// `ablation.md`: the table, the changes of every step and why.
+#[must_use]
+pub fn markdown(cfg: &AblationConfig, results: &[VariantResult]) -> String {
+    let w = cfg.metrics.window.min(cfg.iterations);
+    let n = cfg.episodes;
+    let mut s = String::new();
+    let _ = writeln!(s, "# Ablation: from `paper` to `{}`\n", cfg.preset.name);
+    let seeds = if n == 1 {
+        format!("seed {}", cfg.seed)
+    } else {
+        format!("seeds {}–{}", cfg.seed, cfg.seed + n as i32 - 1)
+    };
+    let spread = if n == 1 {
+        "one episode, no standard deviation"
+    } else {
+        "mean ± sd over the episodes"
+    };
+    let _ = writeln!(
+        s,
+        "Hybrid coordinator, {n} episode{} per variant ({seeds}, the same for every variant) × {} iterations of {} s; \
+         window = the last {w} iterations; {spread}. Produced by `uris experiment --ablation`.\n",
+        if n == 1 { "" } else { "s" },
+        cfg.iterations,
+        cfg.step
+    );
+    let _ = writeln!(
+        s,
+        "| Variant | Target in view (window) | min | Collisions (window) | Episodes with one | Collisions (episode) | Reflex control h / v |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+    for r in results {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} of {} | {} | {} / {} |",
+            r.variant.label,
+            fmt_ms(&r.visible_pct, 1, " %"),
+            r.visible_pct_min
+                .map_or("n/a".into(), |v| format!("{v:.1} %")),
+            fmt_ms(&r.collisions_in_window, 2, ""),
+            r.episodes_with_late_collisions,
+            r.episodes.len(),
+            fmt_ms(&r.collisions_total, 1, ""),
+            fmt_ms(&r.reflex_pct[0], 1, " %"),
+            fmt_ms(&r.reflex_pct[1], 1, " %"),
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nTable 3's indexes of every variant (OA h / OA v / TF h / TF v):\n"
+    );
+    let _ = writeln!(
+        s,
+        "| Variant | Index | OA horiz. | OA vert. | TF horiz. | TF vert. |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    for r in results {
+        for (name, vals, d, unit) in [
+            ("Average reward", &r.avg_reward, 3, ""),
+            ("Null Q values", &r.null_q_pct, 1, " %"),
+            ("Number of iter.", &r.iterations_pct, 1, " %"),
+        ] {
+            let cells: Vec<String> = vals.iter().map(|m| fmt_ms(m, d, unit)).collect();
+            let label = if name == "Average reward" {
+                r.variant.label.as_str()
+            } else {
+                ""
+            };
+            let _ = writeln!(s, "| {label} | {name} | {} |", cells.join(" | "));
+        }
+    }
+    let _ = writeln!(s, "\nThe steps of `{}`:\n", cfg.preset.name);
+    for (i, step) in cfg.preset.steps.iter().enumerate() {
+        let changes: Vec<String> = step
+            .changes
+            .iter()
+            .map(|c| format!("`{}` = {}", c.name, c.value))
+            .collect();
+        let _ = writeln!(
+            s,
+            "{}. **{}** ({}): {}.",
+            i + 1,
+            step.label,
+            changes.join(", "),
+            step.reason
+        );
+    }
+    if !cfg.params.is_empty() {
+        let p: Vec<String> = cfg
+            .params
+            .iter()
+            .map(|p| format!("{}.{}={}", p.component, p.variable, p.value))
+            .collect();
+        let _ = writeln!(s, "\nEvery variant also had: {}.", p.join(", "));
+    }
+    s
+}
+
+/// The file stem of an ablation of `iterations` per episode: `ablation_100k`, `ablation_2500`.
+#[must_use]
+pub fn file_stem(iterations: usize) -> String {
+    if iterations.is_multiple_of(1000) {
+        format!("ablation_{}k", iterations / 1000)
+    } else {
+        format!("ablation_{iterations}")
+    }
+}
+
+/// Writes `<stem>.md` and `<stem>.json` ([`file_stem`]) into `dir`; returns their paths.
+pub fn write(
+    dir: &Path,
+    cfg: &AblationConfig,
+    results: &[VariantResult],
+) -> Result<Vec<PathBuf>, ExperimentError> {
+    let io = |p: &Path| {
+        let path = p.display().to_string();
+        move |e: std::io::Error| ExperimentError::Io {
+            path: path.clone(),
+            message: e.to_string(),
+        }
+    };
+    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    let stem = file_stem(cfg.iterations);
+    let md = dir.join(format!("{stem}.md"));
+    std::fs::write(&md, markdown(cfg, results)).map_err(io(&md))?;
+    let json = dir.join(format!("{stem}.json"));
+    let text = serde_json::to_string_pretty(results).map_err(|e| ExperimentError::Io {
+        path: json.display().to_string(),
+        message: e.to_string(),
+    })?;
+    std::fs::write(&json, text).map_err(io(&json))?;
+    Ok(vec![md, json])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::record;
+    use fmu_controller::presets::MISSION;
+
+    fn config(episodes: usize) -> AblationConfig {
+        AblationConfig {
+            preset: &MISSION,
+            episodes,
+            iterations: 2000,
+            step: 1.0,
+            seed: 3,
+            fmu_dir: "fmus".into(),
+            scenario: None,
+            params: vec!["controller.trace_cutoff=0.001".parse().unwrap()],
+            metrics: MetricsConfig {
+                window: 1000,
+                block: 1000,
+            },
+            verbose: false,
+        }
+    }
+
+    #[test]
+    fn every_variant_runs_the_same_seeds_and_the_report_names_each_step() {
+        let seen = Mutex::new(Vec::new());
+        let fake = |spec: &EpisodeSpec| -> Result<super::super::EpisodeRecord, String> {
+            let mut p: Vec<String> = spec
+                .params
+                .iter()
+                .map(|p| format!("{}={}", p.variable, p.value))
+                .collect();
+            p.sort();
+            seen.lock().unwrap().push((spec.id.seed, p));
+            let mut r =
+                record::tests::synthetic(Coordinator::Hybrid, spec.id.index, spec.iterations);
+            r.id = spec.id.clone();
+            Ok(r)
+        };
+        let cfg = config(2);
+        let results = run_with(&cfg, &fake).unwrap();
+        let v = variants(&MISSION);
+        assert_eq!(results.len(), v.len());
+        let seen = seen.into_inner().unwrap();
+        assert_eq!(seen.len(), v.len() * 2);
+        // Seeds 3 and 4 for every variant; the user's parameter reaches every episode.
+        for r in &results {
+            let seeds: Vec<i32> = r.episodes.iter().map(|m| m.id.seed).collect();
+            assert_eq!(seeds, [3, 4], "{}", r.variant.label);
+            assert_eq!(r.episodes_with_late_collisions, 2);
+            assert!((r.visible_pct.unwrap().mean - 75.0).abs() < 1e-9);
+        }
+        assert!(seen
+            .iter()
+            .all(|(_, p)| p.contains(&"trace_cutoff=0.001".to_string())));
+        // The paper variant has no preset change; the last has all of them.
+        assert_eq!(seen.iter().filter(|(_, p)| p.len() == 1).count(), 2);
+        let n_mission = MISSION.changes().count() + 1;
+        assert_eq!(seen.iter().filter(|(_, p)| p.len() == n_mission).count(), 2);
+        let md = markdown(&cfg, &results);
+        for s in MISSION.steps {
+            assert!(md.contains(s.label), "{}", s.label);
+        }
+        assert!(md.contains("| paper | 75.0 ± 0.0 %"), "{md}");
+        assert!(md.contains("seeds 3–4"));
+        let dir = tempfile::tempdir().unwrap();
+        let files = write(dir.path(), &cfg, &results).unwrap();
+        assert!(files.iter().all(|f| f.is_file()));
+        assert!(dir.path().join("ablation_2k.json").is_file());
+    }
+
+    #[test]
+    fn one_episode_per_variant_shows_no_spread() {
+        let fake = |spec: &EpisodeSpec| -> Result<super::super::EpisodeRecord, String> {
+            let mut r =
+                record::tests::synthetic(Coordinator::Hybrid, spec.id.index, spec.iterations);
+            r.id = spec.id.clone();
+            Ok(r)
+        };
+        let cfg = config(1);
+        let md = markdown(&cfg, &run_with(&cfg, &fake).unwrap());
+        assert!(!md.contains('±'), "{md}");
+        assert!(md.contains("1 episode per variant"));
+    }
+
+    #[test]
+    fn a_failing_episode_names_its_variant() {
+        let fake = |spec: &EpisodeSpec| -> Result<super::super::EpisodeRecord, String> {
+            if spec.params.iter().any(|p| p.variable == "guard_range") {
+                Err("boom".into())
+            } else {
+                let mut r =
+                    record::tests::synthetic(Coordinator::Hybrid, spec.id.index, spec.iterations);
+                r.id = spec.id.clone();
+                Ok(r)
+            }
+        };
+        let e = run_with(&config(1), &fake).unwrap_err().to_string();
+        assert!(e.contains("boom") && e.contains("safety reflex"), "{e}");
+    }
+
+    #[test]
+    fn variants_are_paper_each_step_alone_then_cumulative_ending_at_the_preset() {
+        let v = variants(&MISSION);
+        let k = MISSION.steps.len();
+        assert_eq!(v.len(), 1 + k + (k - 1));
+        assert_eq!(v[0].label, "paper");
+        assert!(v[0].params.is_empty());
+        for (i, s) in MISSION.steps.iter().enumerate() {
+            assert_eq!(v[1 + i].params.len(), s.changes.len());
+            assert_eq!(v[1 + i].kind, "alone");
+        }
+        let last = v.last().unwrap();
+        assert_eq!(last.params, preset::params_of(&MISSION));
+        assert!(last.label.starts_with("mission"));
+        assert_eq!(file_stem(100_000), "ablation_100k");
+        assert_eq!(file_stem(2500), "ablation_2500");
+    }
+}

@@ -1,0 +1,109 @@
+//! The two URIS FMUs, built and packed from the workspace's sources by `build.rs` and embedded
+//! in the program: `uris pack` writes them out, `uris mission`, `uris experiment` and
+//! `uris sweep` write them to the default directory before they run, and the tests use them,
+//! so nothing runs FMUs older than the sources it was compiled with, and no command needs the
+//! repository or `cargo` at run time.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use uris::{Error, Result};
+
+/// The FMUs: (model identifier, the `.fmu` archive).
+pub const FMUS: [(&str, &[u8]); 2] = [
+    (
+        "uris_vehicle",
+        include_bytes!(concat!(env!("OUT_DIR"), "/uris_vehicle.fmu")),
+    ),
+    (
+        "uris_controller",
+        include_bytes!(concat!(env!("OUT_DIR"), "/uris_controller.fmu")),
+    ),
+];
+
+/// Where `uris pack` writes and the study's commands look by default: `$CARGO_TARGET_DIR/fmu`
+/// when that is set, else `target/fmu`, relative to the current directory.
+#[must_use]
+pub fn default_out_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .filter(|d| !d.is_empty())
+        .map_or_else(|| PathBuf::from("target"), PathBuf::from)
+        .join("fmu")
+}
+
+/// Writes `<out>/<id>.fmu` for both FMUs (each through a temporary file of this process renamed
+/// into place, so processes writing the same directory at once leave whole archives; an
+/// archive already there with the same bytes is left as it is); returns the paths.
+pub fn write(out: &Path) -> Result<Vec<PathBuf>> {
+    fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    let mut written = Vec::new();
+    for (id, bytes) in FMUS {
+        let dest = out.join(format!("{id}.fmu"));
+        if fs::read(&dest).is_ok_and(|b| b == bytes) {
+            written.push(dest);
+            continue;
+        }
+        let tmp = out.join(format!(".{id}.fmu.{}.partial", std::process::id()));
+        fs::write(&tmp, bytes).map_err(|e| Error::io(&tmp, e))?;
+        fs::rename(&tmp, &dest).map_err(|e| Error::io(&dest, e))?;
+        written.push(dest);
+    }
+    Ok(written)
+}
+
+/// Both FMUs in a private temporary directory, removed on drop.
+pub struct Unpacked {
+    dir: tempfile::TempDir,
+}
+
+impl Unpacked {
+    /// Writes both FMUs into a new temporary directory.
+    pub fn new() -> Result<Self> {
+        let dir = tempfile::Builder::new()
+            .prefix("uris-fmus-")
+            .tempdir()
+            .map_err(|e| Error::io(Path::new("a temporary directory"), e))?;
+        write(dir.path())?;
+        Ok(Self { dir })
+    }
+
+    /// The directory holding `uris_vehicle.fmu` and `uris_controller.fmu`.
+    #[must_use]
+    pub fn dir(&self) -> &Path {
+        self.dir.path()
+    }
+}
+
+/// The FMU directory of a study command: `fmu_dir` when given; else the default directory,
+/// where the built-in FMUs are written first unless `no_pack` (then it must hold them already).
+/// `say` is told each file written.
+pub fn prepare_dir(
+    fmu_dir: Option<PathBuf>,
+    no_pack: bool,
+    say: &mut dyn FnMut(&Path) -> Result<()>,
+) -> Result<PathBuf> {
+    if let Some(d) = fmu_dir {
+        return Ok(d);
+    }
+    let out = default_out_dir();
+    if !no_pack {
+        for p in write(&out)? {
+            say(&p)?;
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_embedded_fmus_open_and_name_themselves() {
+        let fmus = Unpacked::new().unwrap();
+        for (id, _) in FMUS {
+            let fmu = uris::import::Fmu::open(fmus.dir().join(format!("{id}.fmu"))).unwrap();
+            assert_eq!(fmu.model_description().model_name, id);
+        }
+    }
+}
