@@ -16,6 +16,7 @@ pub mod experiment;
 pub mod fmus;
 pub mod learners;
 pub mod mission;
+pub mod pool;
 pub mod sweep;
 pub mod system;
 pub mod wiring;

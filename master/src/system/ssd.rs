@@ -196,11 +196,7 @@ pub fn parse_ssd(xml: &str, dir: Option<&Path>) -> Result<SystemDescription, Str
     };
     let mut root = false;
     let mut systems = 0;
-    let mut comp: Option<ComponentDecl> = None;
-    let mut connector: Option<(String, ConnectorKind)> = None;
-    let mut connector_ty: Option<VarType> = None;
-    let mut param: Option<String> = None;
-    let mut in_values = false;
+    let mut open = Open::default();
 
     loop {
         let ev = reader
@@ -211,15 +207,7 @@ pub fn parse_ssd(xml: &str, dir: Option<&Path>) -> Result<SystemDescription, Str
             Event::Empty(e) => (e, true),
             Event::End(_) => {
                 let name = stack.pop().unwrap_or_default();
-                close(
-                    &name,
-                    &mut comp,
-                    &mut connector,
-                    &mut connector_ty,
-                    &mut param,
-                    &mut in_values,
-                    &mut sys,
-                );
+                open.close(&name, &mut sys);
                 continue;
             }
             Event::Eof => break,
@@ -274,22 +262,14 @@ pub fn parse_ssd(xml: &str, dir: Option<&Path>) -> Result<SystemDescription, Str
                 if sys.components.iter().any(|c| c.name == name) {
                     return Err(format!("component name {name:?} is used twice"));
                 }
-                comp = Some(ComponentDecl {
+                open.comp = Some(ComponentDecl {
                     name,
                     source,
                     connectors: Vec::new(),
                     parameters: Vec::new(),
                 });
                 if empty {
-                    close(
-                        "Component",
-                        &mut comp,
-                        &mut connector,
-                        &mut connector_ty,
-                        &mut param,
-                        &mut in_values,
-                        &mut sys,
-                    );
+                    open.close("Component", &mut sys);
                 }
             }
             (Some("Elements"), other @ ("System" | "SignalDictionaryReference")) => {
@@ -307,23 +287,15 @@ pub fn parse_ssd(xml: &str, dir: Option<&Path>) -> Result<SystemDescription, Str
                     "inout" => ConnectorKind::Inout,
                     other => return Err(format!("connector {name:?}: unknown kind {other:?}")),
                 };
-                connector = Some((name, kind));
-                connector_ty = None;
+                open.connector = Some((name, kind));
+                open.connector_ty = None;
                 if empty {
-                    close(
-                        "Connector",
-                        &mut comp,
-                        &mut connector,
-                        &mut connector_ty,
-                        &mut param,
-                        &mut in_values,
-                        &mut sys,
-                    );
+                    open.close("Connector", &mut sys);
                 }
             }
-            (Some("Connector"), t) if connector.is_some() => {
+            (Some("Connector"), t) if open.connector.is_some() => {
                 if let Some(ty) = type_of(t) {
-                    connector_ty = Some(ty);
+                    open.connector_ty = Some(ty);
                 }
             }
             (Some("ParameterBindings"), "ParameterBinding") => {
@@ -341,16 +313,16 @@ pub fn parse_ssd(xml: &str, dir: Option<&Path>) -> Result<SystemDescription, Str
                         .map_err(|e| format!("ParameterBinding source {}: {e}", path.display()))?;
                     let values =
                         parse_ssv(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-                    if let Some(c) = comp.as_mut() {
+                    if let Some(c) = open.comp.as_mut() {
                         c.parameters.extend(values);
                     }
                 }
             }
-            (Some("ParameterValues"), "ParameterSet") => in_values = true,
-            (Some(_), l) if in_values => {
+            (Some("ParameterValues"), "ParameterSet") => open.in_values = true,
+            (Some(_), l) if open.in_values => {
                 let mut out = Vec::new();
-                parameter_event(&stack, l, &a, &mut param, &mut out)?;
-                if let Some(c) = comp.as_mut() {
+                parameter_event(&stack, l, &a, &mut open.param, &mut out)?;
+                if let Some(c) = open.comp.as_mut() {
                     c.parameters.extend(out);
                 }
             }
@@ -409,34 +381,38 @@ pub fn parse_ssd(xml: &str, dir: Option<&Path>) -> Result<SystemDescription, Str
     Ok(sys)
 }
 
-#[allow(clippy::too_many_arguments)]
-fn close(
-    name: &str,
-    comp: &mut Option<ComponentDecl>,
-    connector: &mut Option<(String, ConnectorKind)>,
-    connector_ty: &mut Option<VarType>,
-    param: &mut Option<String>,
-    in_values: &mut bool,
-    sys: &mut SystemDescription,
-) {
-    match name {
-        "Component" => {
-            if let Some(c) = comp.take() {
-                sys.components.push(c);
+/// The elements being read whose end completes them.
+#[derive(Default)]
+struct Open {
+    comp: Option<ComponentDecl>,
+    connector: Option<(String, ConnectorKind)>,
+    connector_ty: Option<VarType>,
+    param: Option<String>,
+    in_values: bool,
+}
+
+impl Open {
+    /// At the end of element `name`: a component or connector goes where it belongs.
+    fn close(&mut self, name: &str, sys: &mut SystemDescription) {
+        match name {
+            "Component" => {
+                if let Some(c) = self.comp.take() {
+                    sys.components.push(c);
+                }
             }
-        }
-        "Connector" => {
-            if let (Some((n, kind)), Some(c)) = (connector.take(), comp.as_mut()) {
-                c.connectors.push(Connector {
-                    name: n,
-                    kind,
-                    ty: connector_ty.take(),
-                });
+            "Connector" => {
+                if let (Some((n, kind)), Some(c)) = (self.connector.take(), self.comp.as_mut()) {
+                    c.connectors.push(Connector {
+                        name: n,
+                        kind,
+                        ty: self.connector_ty.take(),
+                    });
+                }
             }
+            "Parameter" => self.param = None,
+            "ParameterSet" => self.in_values = false,
+            _ => {}
         }
-        "Parameter" => *param = None,
-        "ParameterSet" => *in_values = false,
-        _ => {}
     }
 }
 

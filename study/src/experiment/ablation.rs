@@ -12,7 +12,7 @@ use std::collections::VecDeque;
 use std::fmt::Write as _;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use fmu_controller::presets::{Preset, PAPER};
 use serde::Serialize;
@@ -199,40 +199,25 @@ pub fn run_with(
             spec.progress = Some(bar.clone());
         }
     }
-    let queue = Mutex::new(queue);
-    let done: Mutex<Vec<(usize, Result<EpisodeMetrics, String>)>> = Mutex::new(Vec::new());
-    let workers = std::thread::available_parallelism()
-        .map_or(1, usize::from)
-        .min(total.max(1));
-    std::thread::scope(|scope| {
-        for _ in 0..workers {
-            scope.spawn(|| loop {
-                let Some((v, spec)) = queue.lock().map_or(None, |mut q| q.pop_front()) else {
-                    break;
-                };
-                let r = run_one(&spec)
-                    .and_then(|rec| episode_metrics(&rec, &cfg.metrics).map_err(|e| e.to_string()));
-                if let Ok(mut d) = done.lock() {
-                    d.push((v, r));
-                    if cfg.verbose && spec.progress.is_none() {
-                        eprintln!(
-                            "  ablation {}/{total}: {} episode {} (seed {})",
-                            d.len(),
-                            variants[v].label,
-                            spec.id.index + 1,
-                            spec.id.seed
-                        );
-                    }
-                }
-            });
+    let queue = Vec::from(queue);
+    let finished = AtomicUsize::new(0);
+    let done = crate::pool::map(&queue, crate::pool::cores(), &|(v, spec): &(
+        usize,
+        EpisodeSpec,
+    )| {
+        let r = run_one(spec)
+            .and_then(|rec| episode_metrics(&rec, &cfg.metrics).map_err(|e| e.to_string()));
+        let n = finished.fetch_add(1, Ordering::SeqCst) + 1;
+        if cfg.verbose && spec.progress.is_none() {
+            eprintln!(
+                "  ablation {n}/{total}: {} episode {} (seed {})",
+                variants[*v].label,
+                spec.id.index + 1,
+                spec.id.seed
+            );
         }
+        (*v, r)
     });
-    let done = done.into_inner().unwrap_or_default();
-    if done.len() != total {
-        return Err(ExperimentError::Config(
-            "ablation: a worker thread stopped early".into(),
-        ));
-    }
     let mut per: Vec<Vec<EpisodeMetrics>> = vec![Vec::new(); variants.len()];
     for (v, r) in done {
         let m = r.map_err(|message| {
@@ -395,6 +380,7 @@ pub fn write(
 mod tests {
     use super::*;
     use crate::experiment::record;
+    use std::sync::Mutex;
     use fmu_controller::presets::MISSION;
 
     fn config(episodes: usize) -> AblationConfig {

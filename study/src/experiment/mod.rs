@@ -292,36 +292,25 @@ pub fn run_with(
         }
     }
     let started = Instant::now();
-    let results: Vec<Result<EpisodeRecord, String>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = specs
-            .iter()
-            .map(|spec| {
-                scope.spawn(move || {
-                    let t0 = Instant::now();
-                    let r = run_one(spec);
-                    if let Some(bar) = &spec.progress {
-                        bar.finish();
-                    } else if r.is_ok() {
-                        eprintln!(
-                            "  {} episode {} (seed {}) done in {:.1} s",
-                            spec.id.coordinator.name(),
-                            spec.id.index + 1,
-                            spec.id.seed,
-                            t0.elapsed().as_secs_f64()
-                        );
-                    }
-                    r
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| {
-                h.join()
-                    .unwrap_or_else(|_| Err("the episode's thread panicked".to_string()))
-            })
-            .collect()
-    });
+    // Every episode at once, as the paper's experiment runs them.
+    let results: Vec<Result<EpisodeRecord, String>> =
+        crate::pool::map(&specs, specs.len(), &|spec: &episode::EpisodeSpec| {
+            let t0 = Instant::now();
+            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_one(spec)))
+                .unwrap_or_else(|_| Err("the episode's thread panicked".to_string()));
+            if let Some(bar) = &spec.progress {
+                bar.finish();
+            } else if r.is_ok() {
+                eprintln!(
+                    "  {} episode {} (seed {}) done in {:.1} s",
+                    spec.id.coordinator.name(),
+                    spec.id.index + 1,
+                    spec.id.seed,
+                    t0.elapsed().as_secs_f64()
+                );
+            }
+            r
+        });
     let run_time = started.elapsed().as_secs_f64();
     let mut records = Vec::with_capacity(results.len());
     for (spec, r) in specs.iter().zip(results) {

@@ -19,7 +19,7 @@ pub mod ray;
 pub mod report;
 pub mod row;
 
-use std::collections::{BTreeSet, VecDeque};
+use std::collections::BTreeSet;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -239,58 +239,47 @@ pub fn run_local(pending: &[&Episode], cfg: &SweepConfig, run_one: &RunOne<'_>) 
         bar.set_message(format!("0/{total} episodes"));
         bar
     });
-    let queue: Mutex<VecDeque<&Episode>> = Mutex::new(pending.iter().copied().collect());
     let done = Mutex::new((0usize, 0usize));
-    let workers = cfg
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from))
-        .clamp(1, total.max(1));
-    std::thread::scope(|scope| {
-        for _ in 0..workers {
-            scope.spawn(|| {
-                while let Some(ep) = queue.lock().map_or(None, |mut q| q.pop_front()) {
-                    let t0 = Instant::now();
-                    let mut last = String::new();
-                    let mut result = None;
-                    for _ in 0..=cfg.retries {
-                        let attempt =
-                            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                                run_one(ep, bar.clone())
-                            }))
-                            .unwrap_or_else(|_| Err("the episode panicked".into()));
-                        match attempt {
-                            Ok(r) => {
-                                result = Some(r);
-                                break;
-                            }
-                            Err(e) => last = e,
-                        }
-                    }
-                    let ok = result.is_some();
-                    let r = result.unwrap_or_else(|| row::failed(ep, cfg.retries + 1, &last));
-                    let written = row::write(&cfg.output, &r);
-                    if let Ok(mut d) = done.lock() {
-                        d.0 += 1;
-                        d.1 += usize::from(!ok || written.is_err());
-                        let (n, failed) = *d;
-                        if let Some(b) = &bar {
-                            b.set_message(format!("{n}/{total} episodes, {failed} failed"));
-                        } else if cfg.verbose {
-                            let what = match (&written, ok) {
-                                (Err(e), _) => format!("not written: {e}"),
-                                (Ok(()), true) => {
-                                    format!("done in {:.1} s", t0.elapsed().as_secs_f64())
-                                }
-                                (Ok(()), false) => r.error.clone(),
-                            };
-                            eprintln!(
-                                "  sweep {n}/{total}: episode {} (seed {}) {what}",
-                                ep.index, ep.seed
-                            );
-                        }
-                    }
+    let workers = cfg.jobs.unwrap_or_else(crate::pool::cores);
+    crate::pool::map(pending, workers, &|ep: &&Episode| {
+        let ep = *ep;
+        let t0 = Instant::now();
+        let mut last = String::new();
+        let mut result = None;
+        for _ in 0..=cfg.retries {
+            let attempt =
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_one(ep, bar.clone())))
+                    .unwrap_or_else(|_| Err("the episode panicked".into()));
+            match attempt {
+                Ok(r) => {
+                    result = Some(r);
+                    break;
                 }
-            });
+                Err(e) => last = e,
+            }
+        }
+        let ok = result.is_some();
+        let r = result.unwrap_or_else(|| row::failed(ep, cfg.retries + 1, &last));
+        let written = row::write(&cfg.output, &r);
+        if let Ok(mut d) = done.lock() {
+            d.0 += 1;
+            d.1 += usize::from(!ok || written.is_err());
+            let (n, failed) = *d;
+            if let Some(b) = &bar {
+                b.set_message(format!("{n}/{total} episodes, {failed} failed"));
+            } else if cfg.verbose {
+                let what = match (&written, ok) {
+                    (Err(e), _) => format!("not written: {e}"),
+                    (Ok(()), true) => {
+                        format!("done in {:.1} s", t0.elapsed().as_secs_f64())
+                    }
+                    (Ok(()), false) => r.error.clone(),
+                };
+                eprintln!(
+                    "  sweep {n}/{total}: episode {} (seed {}) {what}",
+                    ep.index, ep.seed
+                );
+            }
         }
     });
     if let Some(b) = bar {
