@@ -40,6 +40,12 @@ pub fn write(out: &Path) -> Result<Vec<PathBuf>> {
     for (id, bytes) in FMUS {
         let dest = out.join(format!("{id}.fmu"));
         if fs::read(&dest).is_ok_and(|b| b == bytes) {
+            // as new as the program that wrote it (what tests/python checks against the sources)
+            fs::File::options()
+                .write(true)
+                .open(&dest)
+                .and_then(|f| f.set_modified(std::time::SystemTime::now()))
+                .map_err(|e| Error::io(&dest, e))?;
             written.push(dest);
             continue;
         }

@@ -43,14 +43,40 @@ def require(path: Path, how: str = PACK) -> Path:
     return path
 
 
+# What a packed FMU is made of (see study/build.rs): an archive older than any of these was
+# packed before the last edit of its model.
+FMU_SOURCES = ("fmi2", "fmu-vehicle", "fmu-controller", "modelDescription", "Cargo.lock")
+
+
+def newest_source() -> tuple[float, Path]:
+    newest = (0.0, REPO)
+    for name in FMU_SOURCES:
+        root = REPO / name
+        for p in [root] if root.is_file() else root.rglob("*"):
+            if p.is_file():
+                newest = max(newest, (p.stat().st_mtime, p))
+    return newest
+
+
+def require_fresh(path: Path) -> Path:
+    """A packed FMU of this repository, not older than its sources (unless URIS_FMU_DIR points
+    the tests elsewhere)."""
+    require(path)
+    if "URIS_FMU_DIR" not in os.environ:
+        t, src = newest_source()
+        if path.stat().st_mtime < t:
+            pytest.fail(f"{path.name} is older than {src.relative_to(REPO)}: {PACK}")
+    return path
+
+
 @pytest.fixture(scope="session")
 def vehicle_fmu() -> Path:
-    return require(FMU_DIR / "uris_vehicle.fmu")
+    return require_fresh(FMU_DIR / "uris_vehicle.fmu")
 
 
 @pytest.fixture(scope="session")
 def controller_fmu() -> Path:
-    return require(FMU_DIR / "uris_controller.fmu")
+    return require_fresh(FMU_DIR / "uris_controller.fmu")
 
 
 @pytest.fixture(scope="session")

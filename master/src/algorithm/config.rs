@@ -62,7 +62,7 @@ pub struct RunConfig {
     pub decimate: u64,
     /// Directory for `episode_<k>.csv` and `summary.json`; `None`: nothing written.
     pub output: Option<PathBuf>,
-    /// Keep the recorded series in memory in [`RunResult`].
+    /// Keep the recorded series in memory in [`super::RunResult`].
     pub keep_series: bool,
     pub log_fmi_calls: bool,
     pub verbosity: Verbosity,

@@ -3,7 +3,7 @@
 //!
 //! Data flow of one step `[t_n, t_n+1]` (inputs are never set during initialization: they keep
 //! their start values until the first step):
-//! - **Gauss-Seidel**, in [`Plan::order`]: just before a component steps, its inputs are set from
+//! - **Gauss-Seidel**, in [`crate::system::Plan::order`]: just before a component steps, its inputs are set from
 //!   the current outputs of their sources, so a component later in the order sees what the
 //!   earlier ones computed for `t_n+1`, an earlier one sees the outputs at `t_n`.
 //! - **Jacobi**: every input is set from the outputs at `t_n`, then every component steps.
