@@ -4,7 +4,8 @@
 //! heave set-point moves the vehicle towards a target reported at positive Z (below); target
 //! recovery spins towards the side where the target was last seen and finds it again within a
 //! fraction of a turn. The vehicle starts at the default scenario's initial pose, turned so the
-//! target sits at a chosen bearing; sensor noise is off.
+//! target sits at a chosen bearing; sensor noise is off. (In the study, beside the one wiring of
+//! the vehicle's sensors to the controller, `uris_study::wiring`.)
 
 use fmu_controller::learners::TF_H;
 use fmu_controller::recovery::Recovery;
@@ -31,15 +32,7 @@ fn vehicle_with_target_at(bearing_deg: f64) -> Vehicle {
 }
 
 fn sensors(v: &Vehicle) -> Sensors {
-    let s = v.sensors();
-    let mut horizontal = [0.0; 6];
-    horizontal.copy_from_slice(&s.sonar[..6]);
-    Sensors {
-        horizontal,
-        down: s.sonar[6],
-        target_visible: s.target_visible,
-        target: s.target_body,
-    }
+    uris_study::wiring::controller_sensors(v.sensors())
 }
 
 /// Steps `n` iterations of 1 s at the set-points; returns the sensors after each.
