@@ -150,7 +150,7 @@ struct RunArgs {
     #[arg(long, value_delimiter = ',')]
     order: Option<Vec<String>>,
     /// Where component FMUs are looked up after the system's own directory (repeatable;
-    /// default: target/fmu, then for the built-in system the FMUs built into this program)
+    /// default: the FMUs built into this program for the built-in system, else target/fmu)
     #[arg(long)]
     fmu_dir: Vec<PathBuf>,
     /// Variables to record, comma separated `component.variable` (default: all outputs)
@@ -537,11 +537,9 @@ fn run_config(a: RunArgs) -> uris::Result<(RunConfig, Option<fmus::Unpacked>)> {
     let (fmu_dirs, unpacked) = if !a.fmu_dir.is_empty() {
         (a.fmu_dir, None)
     } else if matches!(system, SystemSource::Builtin(_)) {
+        // the FMUs this program was built with: made from the same sources as it
         let unpacked = fmus::Unpacked::new()?;
-        (
-            vec![fmus::default_out_dir(), unpacked.dir().to_owned()],
-            Some(unpacked),
-        )
+        (vec![unpacked.dir().to_owned()], Some(unpacked))
     } else {
         (vec![fmus::default_out_dir()], None)
     };
