@@ -14,15 +14,3 @@ pub fn dir() -> &'static Path {
         dir
     })
 }
-
-/// `uris_vehicle.fmu`.
-#[allow(dead_code)]
-pub fn vehicle() -> PathBuf {
-    dir().join("uris_vehicle.fmu")
-}
-
-/// `uris_controller.fmu`.
-#[allow(dead_code)]
-pub fn controller() -> PathBuf {
-    dir().join("uris_controller.fmu")
-}
