@@ -21,7 +21,6 @@ use uris::algorithm::{run_system, RunConfig, SystemSource};
 
 fn config(system: &Path, steps: u64, output: Option<&Path>) -> RunConfig {
     RunConfig {
-        system: SystemSource::Path(system.to_owned()),
         start_time: Some(0.0),
         stop_time: Some(steps as f64),
         step: Some(1.0),
@@ -29,7 +28,7 @@ fn config(system: &Path, steps: u64, output: Option<&Path>) -> RunConfig {
         decimate: 1,
         keep_series: output.is_none(),
         output: output.map(Path::to_owned),
-        ..RunConfig::default()
+        ..RunConfig::new(SystemSource::Path(system.to_owned()))
     }
 }
 

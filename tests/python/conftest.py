@@ -28,8 +28,11 @@ from fmpy.fmi2 import (  # noqa: E402
 )
 from fmpy.logging import addLoggerProxy  # noqa: E402
 
+# cargo's target directory: $CARGO_TARGET_DIR (relative to the repository, where scripts/test
+# runs cargo) or target/
+CARGO_TARGET = REPO / os.environ.get("CARGO_TARGET_DIR", "target")
 # URIS_FMU_DIR points the tests at other archives (default: what `uris pack` writes)
-FMU_DIR = Path(os.environ.get("URIS_FMU_DIR", REPO / "target" / "fmu"))
+FMU_DIR = Path(os.environ.get("URIS_FMU_DIR", CARGO_TARGET / "fmu"))
 PACK = "run `cargo run --release -- pack` (or scripts/test) first"
 FMUS_SRC = Path(__file__).resolve().parent / "fmus"
 
@@ -40,19 +43,45 @@ def require(path: Path, how: str = PACK) -> Path:
     return path
 
 
+# What a packed FMU is made of (see study/build.rs): an archive older than any of these was
+# packed before the last edit of its model.
+FMU_SOURCES = ("fmi2", "fmu-vehicle", "fmu-controller", "modelDescription", "Cargo.lock")
+
+
+def newest_source() -> tuple[float, Path]:
+    newest = (0.0, REPO)
+    for name in FMU_SOURCES:
+        root = REPO / name
+        for p in [root] if root.is_file() else root.rglob("*"):
+            if p.is_file():
+                newest = max(newest, (p.stat().st_mtime, p))
+    return newest
+
+
+def require_fresh(path: Path) -> Path:
+    """A packed FMU of this repository, not older than its sources (unless URIS_FMU_DIR points
+    the tests elsewhere)."""
+    require(path)
+    if "URIS_FMU_DIR" not in os.environ:
+        t, src = newest_source()
+        if path.stat().st_mtime < t:
+            pytest.fail(f"{path.name} is older than {src.relative_to(REPO)}: {PACK}")
+    return path
+
+
 @pytest.fixture(scope="session")
 def vehicle_fmu() -> Path:
-    return require(FMU_DIR / "uris_vehicle.fmu")
+    return require_fresh(FMU_DIR / "uris_vehicle.fmu")
 
 
 @pytest.fixture(scope="session")
 def controller_fmu() -> Path:
-    return require(FMU_DIR / "uris_controller.fmu")
+    return require_fresh(FMU_DIR / "uris_controller.fmu")
 
 
 @pytest.fixture(scope="session")
 def uris_bin() -> Path:
-    return require(REPO / "target" / "release" / "uris", "run `cargo build --release` (or scripts/test) first")
+    return require(CARGO_TARGET / "release" / "uris", "run `cargo build --release` (or scripts/test) first")
 
 
 @pytest.fixture(scope="session")
