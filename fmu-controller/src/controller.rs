@@ -16,7 +16,7 @@
 
 use std::path::Path;
 
-use crate::codec::{Dec, Enc};
+use crate::codec::{Dec, Enc, StateError};
 use crate::coordination::{coordinate, Coordination, Response};
 use crate::guard::{EchoMemory, Guard};
 use crate::learners::{LearnerDef, PAPER};
@@ -140,11 +140,11 @@ impl Config {
 
     /// The configuration of bytes made by [`Config::to_bytes`], each value checked as a setter
     /// checks it (the orderings are checked when a controller is made of it).
-    pub fn from_bytes(bytes: &[u8]) -> Result<Self, String> {
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, StateError> {
         let mut d = Dec::new(bytes);
         let c = Self::decode(&mut d)?;
         if !d.is_empty() {
-            return Err("configuration state corrupt: trailing bytes".into());
+            return Err(StateError::Config("trailing bytes".into()));
         }
         Ok(c)
     }
@@ -164,22 +164,22 @@ impl Config {
     /// The configuration written by [`Config::encode`], each value checked as a setter checks
     /// it (a configuration being edited before initialization may be out of order for a while;
     /// [`Controller::new`] checks the orderings).
-    fn decode(d: &mut Dec<'_>) -> Result<Self, String> {
+    fn decode(d: &mut Dec<'_>) -> Result<Self, StateError> {
         let mut c = Config {
             seed: d.u64()?,
             learning: d.bool()?,
             ..Config::default()
         };
         for p in &INT_PARAMS {
-            let v = i32::try_from(d.u64()? as i64)
-                .map_err(|_| format!("configuration state corrupt: {}", p.name))?;
-            (p.set)(&mut c, v).map_err(|e| format!("configuration state corrupt: {e}"))?;
+            let v =
+                i32::try_from(d.u64()? as i64).map_err(|_| StateError::Config(p.name.into()))?;
+            (p.set)(&mut c, v).map_err(StateError::Config)?;
         }
         for p in &REAL_PARAMS {
             (p.set)(&mut c, d.f64()?);
         }
         c.validate_values()
-            .map_err(|e| format!("configuration state corrupt: {e}"))?;
+            .map_err(|e| StateError::Config(e.to_string()))?;
         Ok(c)
     }
 
@@ -302,9 +302,9 @@ impl Outputs {
         v
     }
 
-    fn from_slice(v: &[f64]) -> Result<Self, String> {
+    fn from_slice(v: &[f64]) -> Result<Self, StateError> {
         if v.len() != 3 + 16 + 16 {
-            return Err("controller state corrupt: outputs".into());
+            return Err(StateError::Corrupt("outputs"));
         }
         let three = |i: usize| [v[i], v[i + 1], v[i + 2]];
         let mut out = Self {
@@ -648,16 +648,15 @@ impl Controller {
     }
 
     /// The controller of bytes made by [`Controller::to_bytes`].
-    pub fn from_bytes(bytes: &[u8]) -> Result<Self, String> {
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, StateError> {
         let mut d = Dec::new(bytes);
         if d.take(STATE_MAGIC.len())? != STATE_MAGIC {
-            return Err(
-                "controller state corrupt: not a URIS controller state (bad magic or version)"
-                    .into(),
-            );
+            return Err(StateError::Corrupt(
+                "not a URIS controller state (bad magic or version)",
+            ));
         }
         let config = Config::decode(&mut d)?;
-        let mut c = Self::new(config).map_err(|e| format!("controller state corrupt: {e}"))?;
+        let mut c = Self::new(config).map_err(StateError::Controller)?;
         for (i, l) in c.learners.iter_mut().enumerate() {
             l.q.decode_into(&mut d)?;
             l.stats = LearnerStats::decode(&mut d)?;
@@ -668,7 +667,7 @@ impl Controller {
                     control: d.f64()?,
                 };
                 if p.state >= PAPER[i].n_states() || p.action >= PAPER[i].n_actions() {
-                    return Err("controller state corrupt: pending action".into());
+                    return Err(StateError::Corrupt("pending action"));
                 }
                 Some(p)
             } else {
@@ -679,7 +678,7 @@ impl Controller {
         let n = d.usize()?;
         let keep = c.config.guard.memory;
         if n > crate::sensors::HORIZONTAL_SONARS.len() * keep as usize {
-            return Err("controller state corrupt: echo memory".into());
+            return Err(StateError::Corrupt("echo memory"));
         }
         for _ in 0..n {
             let (x, y, age) = (d.f64()?, d.f64()?, d.u64()?);
@@ -690,7 +689,7 @@ impl Controller {
             });
         }
         if !c.memory.is_consistent(keep) {
-            return Err("controller state corrupt: echo memory".into());
+            return Err(StateError::Corrupt("echo memory"));
         }
         let seed = d.array32()?;
         let stream = d.u64()?;
@@ -699,7 +698,7 @@ impl Controller {
         c.outputs = Outputs::from_slice(&d.f64s()?)?;
         c.iteration = d.u64()?;
         if !d.is_empty() {
-            return Err("controller state corrupt: trailing bytes".into());
+            return Err(StateError::Corrupt("trailing bytes"));
         }
         Ok(c)
     }

@@ -37,6 +37,7 @@ pub mod sensors;
 pub mod stats;
 pub mod tables;
 
+pub use codec::StateError;
 pub use controller::{Config, ConfigError, Controller, LearnerOutputs, Outputs};
 pub use coordination::Coordination;
 pub use learners::{LearnerDef, LEARNERS, PAPER};

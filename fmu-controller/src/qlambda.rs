@@ -24,7 +24,7 @@
 //! ([`dense::DenseQLambda`]). With cut-off `κ` the list holds at most
 //! `⌈ln κ / ln γλ⌉ + 1` pairs (≈ 17 for OA, 9 for TF at the default 1e-4).
 
-use crate::codec::{Dec, Enc};
+use crate::codec::{Dec, Enc, StateError};
 use crate::rng::{self, Rng};
 
 /// λ, γ, α of one learner (Table 3).
@@ -201,12 +201,12 @@ impl QTable {
         e.bools(&self.updated);
     }
 
-    pub(crate) fn decode(d: &mut Dec<'_>) -> Result<Self, String> {
+    pub(crate) fn decode(d: &mut Dec<'_>) -> Result<Self, StateError> {
         let n_states = d.usize()?;
         let n_actions = d.usize()?;
         let q = d.f64s()?;
         let updated = d.bools()?;
-        Self::from_parts(n_states, n_actions, q, updated)
+        Self::from_parts(n_states, n_actions, q, updated).map_err(StateError::Table)
     }
 }
 
@@ -303,24 +303,24 @@ impl QLambda {
     }
 
     /// Restore table and traces written by `encode` (parameters and cut-off are kept).
-    pub(crate) fn decode_into(&mut self, d: &mut Dec<'_>) -> Result<(), String> {
+    pub(crate) fn decode_into(&mut self, d: &mut Dec<'_>) -> Result<(), StateError> {
         let table = QTable::decode(d)?;
         if (table.n_states, table.n_actions) != (self.table.n_states, self.table.n_actions) {
-            return Err(format!(
-                "controller state corrupt: table {}×{} where {}×{} was expected",
-                table.n_states, table.n_actions, self.table.n_states, self.table.n_actions
-            ));
+            return Err(StateError::TableShape {
+                found: (table.n_states, table.n_actions),
+                expected: (self.table.n_states, self.table.n_actions),
+            });
         }
         let n = d.usize()?;
         if n > table.len() {
-            return Err("controller state corrupt: trace count".into());
+            return Err(StateError::Corrupt("trace count"));
         }
         let mut traces = Vec::with_capacity(n);
         for _ in 0..n {
             let i = d.usize()?;
             let tr = d.f64()?;
             if i >= table.len() || !tr.is_finite() {
-                return Err("controller state corrupt: trace entry".into());
+                return Err(StateError::Corrupt("trace entry"));
             }
             traces.push((i, tr));
         }

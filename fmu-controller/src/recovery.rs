@@ -27,7 +27,7 @@
 //!
 //! Its activation is `1 − a_TF` (computed by the controller).
 
-use crate::codec::{Dec, Enc};
+use crate::codec::{Dec, Enc, StateError};
 use crate::sensors::Sensors;
 
 /// The directed search (`recovery_search` = 1): the sweep is measured by the yaw-rate set-point
@@ -283,7 +283,7 @@ impl Recovery {
     }
 
     /// Restore the memory written by [`Recovery::encode`].
-    pub fn decode_into(&mut self, d: &mut Dec<'_>) -> Result<(), String> {
+    pub fn decode_into(&mut self, d: &mut Dec<'_>) -> Result<(), StateError> {
         self.last_side = d.f64()?;
         self.last_vertical = d.f64()?;
         self.heave_left = d.u64()?;

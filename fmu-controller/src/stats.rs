@@ -1,6 +1,6 @@
 //! Per-learner performance indexes (the paper's Table 3 and Figures 10–11).
 
-use crate::codec::{Dec, Enc};
+use crate::codec::{Dec, Enc, StateError};
 
 /// Length of the moving window of the average reward.
 pub const REWARD_WINDOW: usize = 500;
@@ -83,7 +83,7 @@ impl LearnerStats {
         e.u64(self.active_iterations);
     }
 
-    pub(crate) fn decode(d: &mut Dec<'_>) -> Result<Self, String> {
+    pub(crate) fn decode(d: &mut Dec<'_>) -> Result<Self, StateError> {
         let last_reward = d.f64()?;
         let mut window = d.f64s()?;
         let next = d.usize()?;
@@ -94,7 +94,7 @@ impl LearnerStats {
             || next >= REWARD_WINDOW.max(1)
             || active_iterations > iterations
         {
-            return Err("controller state corrupt: learner statistics".into());
+            return Err(StateError::Corrupt("learner statistics"));
         }
         window.reserve(REWARD_WINDOW - window.len());
         Ok(Self {

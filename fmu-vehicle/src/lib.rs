@@ -29,4 +29,4 @@ pub use dynamics::{derivatives, Drive, State, N_STATES};
 pub use params::{Coefficients, VehicleParams};
 pub use scenario::{Scenario, ScenarioError};
 pub use sensors::SensorReadings;
-pub use vehicle::{Vehicle, VehicleConfig, VehicleSnapshot};
+pub use vehicle::{StepError, Vehicle, VehicleConfig, VehicleSnapshot};

@@ -29,6 +29,37 @@ pub const MIN_PERIOD: f64 = 1e-6;
 /// work); a longer step is an error that names a shorter one.
 pub const MAX_WORK_PER_STEP: f64 = 1e7;
 
+/// Why [`Vehicle::step`] refused an interval (the vehicle is left as it was).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum StepError {
+    /// The start time is not finite or the step size is not a positive finite number.
+    #[error("step from t = {t} with h = {h}: need finite t and h > 0")]
+    Interval { t: f64, h: f64 },
+    /// The step takes more than [`MAX_WORK_PER_STEP`] sub-steps and sensor samples.
+    #[error(
+        "a step of {h} s takes {work:.3e} RK4 sub-steps and sensor samples (internal_step \
+         {internal_step} s, sensor_period {sensor_period} s), more than the {max:.0e} \
+         allowed per step: use shorter communication steps",
+        max = MAX_WORK_PER_STEP
+    )]
+    TooMuchWork {
+        h: f64,
+        work: f64,
+        internal_step: f64,
+        sensor_period: f64,
+    },
+    /// The elapsed time at the end of the step is too large to resolve the internal step.
+    #[error(
+        "{elapsed} s after the start the time no longer resolves internal_step \
+         {internal_step} s and sensor_period {sensor_period} s"
+    )]
+    Unresolved {
+        elapsed: f64,
+        internal_step: f64,
+        sensor_period: f64,
+    },
+}
+
 /// Distance from `x` to the next larger double: the resolution of a time near `x`.
 fn ulp(x: f64) -> f64 {
     let a = x.abs();
@@ -330,30 +361,29 @@ impl Vehicle {
     /// the absolute time), so a start at 1e15 s steps like a start at 0, and the work of a
     /// step depends on h only; more than [`MAX_WORK_PER_STEP`] sub-steps and samples, or an
     /// elapsed time too large to resolve the internal step, is an error.
-    pub fn step(&mut self, t: f64, h: f64) -> Result<(), String> {
+    pub fn step(&mut self, t: f64, h: f64) -> Result<(), StepError> {
         if !(h > 0.0 && h.is_finite() && t.is_finite()) {
-            return Err(format!(
-                "step from t = {t} with h = {h}: need finite t and h > 0"
-            ));
+            return Err(StepError::Interval { t, h });
         }
         let (dt, period) = (self.config.internal_step, self.config.sensor_period);
         let work = h / dt + h / period;
         if work > MAX_WORK_PER_STEP {
-            return Err(format!(
-                "a step of {h} s takes {:.3e} RK4 sub-steps and sensor samples (internal_step \
-                 {dt} s, sensor_period {period} s), more than the {MAX_WORK_PER_STEP:.0e} \
-                 allowed per step: use shorter communication steps",
-                work.ceil()
-            ));
+            return Err(StepError::TooMuchWork {
+                h,
+                work: work.ceil(),
+                internal_step: dt,
+                sensor_period: period,
+            });
         }
         let end = t + h;
         // Elapsed times; with t0 = 0 they are the times themselves, bit for bit.
         let (start, stop) = (t - self.t0, end - self.t0);
         if ulp(stop) > 1e-6 * dt.min(period) {
-            return Err(format!(
-                "{stop} s after the start the time no longer resolves internal_step {dt} s \
-                 and sensor_period {period} s"
-            ));
+            return Err(StepError::Unresolved {
+                elapsed: stop,
+                internal_step: dt,
+                sensor_period: period,
+            });
         }
         let eps = sample_tolerance(period, stop);
         // A master that starts the step later than where the vehicle stopped skips the samples

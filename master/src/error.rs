@@ -56,6 +56,9 @@ pub enum Error {
     },
     #[error("{0}")]
     Other(String),
+    /// An episode stopped because another one failed (the runner reports only the failure).
+    #[error("cancelled because another episode failed")]
+    Cancelled,
 }
 
 impl Error {

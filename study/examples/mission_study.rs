@@ -184,7 +184,7 @@ fn episode(a: &Args, seed: i32) -> Result<Figures, String> {
         let mut hit_line = None;
         let before = vehicle.collisions();
         let pre = *vehicle.state();
-        vehicle.step(k as f64, 1.0)?;
+        vehicle.step(k as f64, 1.0).map_err(|e| e.to_string())?;
         let hit = vehicle.collisions() - before;
         if hit > 0 && k >= start && a.verbose {
             hit_line = Some(describe_hit(seed, k, &vehicle, &pre, &sensors, &out));

@@ -218,7 +218,7 @@ fn run(setup: Setup, steps: usize, seed: i32) -> Result<Figures, String> {
             collisions_at_window = vehicle.collisions();
         }
         vehicle.set_setpoints(sp);
-        vehicle.step(k as f64, 1.0)?;
+        vehicle.step(k as f64, 1.0).map_err(|e| e.to_string())?;
         // The sample at the end of the step: was the target in view after this iteration?
         if vehicle.sensors().target_visible {
             f.visible += 1;

@@ -68,7 +68,9 @@ pub fn in_process_with(
         let t = k as f64;
         let out = controller.step(&controller_sensors(vehicle.sensors()));
         vehicle.set_setpoints(vehicle_setpoints(&out));
-        vehicle.step(t, 1.0).map_err(Error::Other)?;
+        vehicle
+            .step(t, 1.0)
+            .map_err(|e| Error::Other(e.to_string()))?;
     }
     let p = vehicle.state();
     Ok([p.x, p.y, p.z])

@@ -717,7 +717,7 @@ impl Model for ControllerFmu {
     }
 
     fn deserialize(&mut self, input: &mut Reader<'_>) -> ModelResult {
-        let config = Config::from_bytes(input.raw()?)?;
+        let config = Config::from_bytes(input.raw()?).map_err(|e| e.to_string())?;
         let seed = input.i32()?;
         let q_load_file = input.str()?;
         let q_save_file = input.str()?;
@@ -730,7 +730,7 @@ impl Model for ControllerFmu {
             *v = input.f64()?;
         }
         sensors.target_visible = input.bool()?;
-        let controller = Controller::from_bytes(input.raw()?)?;
+        let controller = Controller::from_bytes(input.raw()?).map_err(|e| e.to_string())?;
         *self = Self {
             config,
             seed,

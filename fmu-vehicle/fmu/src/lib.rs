@@ -672,7 +672,7 @@ impl Model for VehicleFmu {
             .as_mut()
             .ok_or("the vehicle is not initialized")?;
         let before = v.collisions();
-        v.step(t, h)?;
+        v.step(t, h).map_err(|e| e.to_string())?;
         if v.collisions() > before {
             log.log(
                 LogLevel::Ok,

@@ -529,9 +529,7 @@ impl Engine<'_> {
                     p.inc(256);
                 }
                 if cancel.load(Ordering::Relaxed) {
-                    return Err(Error::Other(
-                        "cancelled because another episode failed".into(),
-                    ));
+                    return Err(Error::Cancelled);
                 }
             }
         }

@@ -78,7 +78,7 @@ pub(super) fn run_episodes(engine: &Engine<'_>, cfg: &RunConfig) -> Outcome {
     for (e, r) in results.into_inner().unwrap_or_default() {
         match r {
             Ok(ep) => episodes.push(ep),
-            Err(Error::Other(m)) if m.starts_with("cancelled") => {}
+            Err(Error::Cancelled) => {}
             Err(err) => failures.push((e + 1, err)),
         }
     }

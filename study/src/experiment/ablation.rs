@@ -17,7 +17,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use fmu_controller::presets::{Preset, PAPER};
 use serde::Serialize;
 
-use super::episode::{run_episode, EpisodeSpec};
+use super::episode::{run_episode, EpisodeError, EpisodeSpec};
 use super::preset;
 use super::record::{
     episode_metrics, Coordinator, EpisodeId, EpisodeMetrics, MetricsConfig, LEARNERS,
@@ -154,7 +154,7 @@ fn summarize(variant: Variant, episodes: Vec<EpisodeMetrics>) -> VariantResult {
 /// core and summarizes them. Q tables go to a temporary directory.
 pub fn run_with(
     cfg: &AblationConfig,
-    run_one: &(dyn Fn(&EpisodeSpec) -> Result<super::EpisodeRecord, String> + Sync),
+    run_one: &(dyn Fn(&EpisodeSpec) -> Result<super::EpisodeRecord, EpisodeError> + Sync),
 ) -> Result<Vec<VariantResult>, ExperimentError> {
     let tables = tempfile::tempdir().map_err(|e| ExperimentError::Io {
         path: "a temporary directory".into(),
@@ -206,6 +206,7 @@ pub fn run_with(
         EpisodeSpec,
     )| {
         let r = run_one(spec)
+            .map_err(|e| e.to_string())
             .and_then(|rec| episode_metrics(&rec, &cfg.metrics).map_err(|e| e.to_string()));
         let n = finished.fetch_add(1, Ordering::SeqCst) + 1;
         if cfg.verbose && spec.progress.is_none() {
@@ -404,7 +405,7 @@ mod tests {
     #[test]
     fn every_variant_runs_the_same_seeds_and_the_report_names_each_step() {
         let seen = Mutex::new(Vec::new());
-        let fake = |spec: &EpisodeSpec| -> Result<super::super::EpisodeRecord, String> {
+        let fake = |spec: &EpisodeSpec| -> Result<super::super::EpisodeRecord, EpisodeError> {
             let mut p: Vec<String> = spec
                 .params
                 .iter()
@@ -451,7 +452,7 @@ mod tests {
 
     #[test]
     fn one_episode_per_variant_shows_no_spread() {
-        let fake = |spec: &EpisodeSpec| -> Result<super::super::EpisodeRecord, String> {
+        let fake = |spec: &EpisodeSpec| -> Result<super::super::EpisodeRecord, EpisodeError> {
             let mut r =
                 record::tests::synthetic(Coordinator::Hybrid, spec.id.index, spec.iterations);
             r.id = spec.id.clone();
@@ -465,9 +466,9 @@ mod tests {
 
     #[test]
     fn a_failing_episode_names_its_variant() {
-        let fake = |spec: &EpisodeSpec| -> Result<super::super::EpisodeRecord, String> {
+        let fake = |spec: &EpisodeSpec| -> Result<super::super::EpisodeRecord, EpisodeError> {
             if spec.params.iter().any(|p| p.variable == "guard_range") {
-                Err("boom".into())
+                Err(uris::Error::Other("boom".into()).into())
             } else {
                 let mut r =
                     record::tests::synthetic(Coordinator::Hybrid, spec.id.index, spec.iterations);

@@ -15,6 +15,25 @@ use uris::system::ParamOverride;
 use crate::coordination::CoordinationParam;
 use crate::system::uris_system;
 
+/// Why an episode did not make a record.
+#[derive(Debug, thiserror::Error)]
+pub enum EpisodeError {
+    /// A path the controller or the vehicle is given is not UTF-8 (FMI strings are).
+    #[error("the {what} path {} is not UTF-8", path.display())]
+    NotUtf8 { what: &'static str, path: PathBuf },
+    /// The master's run failed.
+    #[error(transparent)]
+    Master(#[from] uris::Error),
+    #[error("the master returned no episode")]
+    NoEpisode,
+    /// The master recorded another number of points than the episode's iterations + 1.
+    #[error("expected {expected} recorded points, the master returned {got}")]
+    Points { expected: usize, got: usize },
+    /// The thread running the episode panicked.
+    #[error("the episode's thread panicked")]
+    Panicked,
+}
+
 /// Everything one episode needs.
 #[derive(Clone, Debug)]
 pub struct EpisodeSpec {
@@ -34,11 +53,14 @@ pub struct EpisodeSpec {
 impl EpisodeSpec {
     /// The master's configuration of this episode: one episode of the default URIS system with
     /// this episode's seed, coordinator, table file and scenario.
-    pub fn run_config(&self) -> Result<RunConfig, String> {
-        let path = |p: &PathBuf, what: &str| {
+    pub fn run_config(&self) -> Result<RunConfig, EpisodeError> {
+        let path = |p: &PathBuf, what: &'static str| {
             p.to_str()
                 .map(str::to_owned)
-                .ok_or_else(|| format!("the {what} path {} is not UTF-8", p.display()))
+                .ok_or_else(|| EpisodeError::NotUtf8 {
+                    what,
+                    path: p.clone(),
+                })
         };
         let mut params = self.params.clone();
         params.push(ParamOverride {
@@ -85,21 +107,21 @@ impl EpisodeSpec {
 }
 
 /// Runs one episode and returns its record. The controller's `q_save_file` receives its tables.
-pub fn run_episode(spec: &EpisodeSpec) -> Result<EpisodeRecord, String> {
+pub fn run_episode(spec: &EpisodeSpec) -> Result<EpisodeRecord, EpisodeError> {
     let cfg = spec.run_config()?;
-    let result = uris::run_system(&cfg).map_err(|e| e.to_string())?;
+    let result = uris::run_system(&cfg)?;
     let episode = result
         .episodes
         .into_iter()
         .next()
-        .ok_or("the master returned no episode")?;
+        .ok_or(EpisodeError::NoEpisode)?;
     // The master records t0 and then every communication point: row 0 is the initial state.
     let rows = episode.times.len();
     if rows != spec.iterations + 1 {
-        return Err(format!(
-            "expected {} recorded points, the master returned {rows}",
-            spec.iterations + 1
-        ));
+        return Err(EpisodeError::Points {
+            expected: spec.iterations + 1,
+            got: rows,
+        });
     }
     let mut columns = BTreeMap::new();
     let mut collisions_before = 0.0;

@@ -28,6 +28,7 @@ use fmu_vehicle::geometry::Obstacle;
 use fmu_vehicle::Scenario;
 use serde::Serialize;
 
+pub use episode::EpisodeError;
 pub use record::{Coordinator, EpisodeId, EpisodeRecord};
 use record::{EpisodeMetrics, LEARNERS};
 pub use report::ReportConfig;
@@ -251,7 +252,7 @@ pub fn plan_scene(s: &Scenario) -> figures::PlanScene {
 /// all episodes in parallel threads, then writes the report into `cfg.output`.
 pub fn run_with(
     cfg: &ExperimentConfig,
-    run_one: &(dyn Fn(&episode::EpisodeSpec) -> Result<EpisodeRecord, String> + Sync),
+    run_one: &(dyn Fn(&episode::EpisodeSpec) -> Result<EpisodeRecord, EpisodeError> + Sync),
 ) -> Result<Summary, ExperimentError> {
     cfg.validate()?;
     let io = |p: &Path| {
@@ -293,11 +294,11 @@ pub fn run_with(
     }
     let started = Instant::now();
     // Every episode at once, as the paper's experiment runs them.
-    let results: Vec<Result<EpisodeRecord, String>> =
+    let results: Vec<Result<EpisodeRecord, EpisodeError>> =
         crate::pool::map(&specs, specs.len(), &|spec: &episode::EpisodeSpec| {
             let t0 = Instant::now();
             let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_one(spec)))
-                .unwrap_or_else(|_| Err("the episode's thread panicked".to_string()));
+                .unwrap_or(Err(EpisodeError::Panicked));
             if let Some(bar) = &spec.progress {
                 bar.finish();
             } else if r.is_ok() {
@@ -314,11 +315,11 @@ pub fn run_with(
     let run_time = started.elapsed().as_secs_f64();
     let mut records = Vec::with_capacity(results.len());
     for (spec, r) in specs.iter().zip(results) {
-        records.push(r.map_err(|message| ExperimentError::Episode {
+        records.push(r.map_err(|e| ExperimentError::Episode {
             coordinator: spec.id.coordinator.name(),
             episode: spec.id.index + 1,
             seed: spec.id.seed,
-            message,
+            message: e.to_string(),
         })?);
     }
     // Figure 12 from the tables the hybrid controllers saved at termination.
@@ -506,7 +507,7 @@ mod tests {
         let mut cfg = small(dir.path());
         // An absolute directory inside the current one is reported relative to it.
         cfg.fmu_dir = std::env::current_dir().unwrap().join("target").join("fmu");
-        let fake = |spec: &episode::EpisodeSpec| -> Result<EpisodeRecord, String> {
+        let fake = |spec: &episode::EpisodeSpec| -> Result<EpisodeRecord, EpisodeError> {
             let mut r =
                 record::tests::synthetic(spec.id.coordinator, spec.id.index, spec.iterations);
             r.id = spec.id.clone();
@@ -551,9 +552,12 @@ mod tests {
     fn a_failing_episode_names_itself() {
         let dir = tempfile::tempdir().unwrap();
         let cfg = small(dir.path());
-        let fail = |spec: &episode::EpisodeSpec| -> Result<EpisodeRecord, String> {
+        let fail = |spec: &episode::EpisodeSpec| -> Result<EpisodeRecord, EpisodeError> {
             if spec.id.seed == 9 {
-                Err("uris_vehicle: fmi2DoStep returned fmi2Error at t = 3".into())
+                Err(uris::Error::Other(
+                    "uris_vehicle: fmi2DoStep returned fmi2Error at t = 3".into(),
+                )
+                .into())
             } else {
                 let mut r = record::tests::synthetic(spec.id.coordinator, spec.id.index, 10);
                 r.id = spec.id.clone();

@@ -94,7 +94,7 @@ pub fn run(
         progress,
     };
     let started = Instant::now();
-    let rec = run_episode(&spec)?;
+    let rec = run_episode(&spec).map_err(|e| e.to_string())?;
     let wall = started.elapsed().as_secs_f64();
     let m = episode_metrics(&rec, &ep.metrics_config()).map_err(|e| e.to_string())?;
     let mut values = std::collections::BTreeMap::new();
