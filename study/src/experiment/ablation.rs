@@ -18,10 +18,10 @@ use fmu_controller::presets::{Preset, PAPER};
 use serde::Serialize;
 
 use super::episode::{run_episode, EpisodeError, EpisodeSpec};
-use super::preset;
-use super::record::{
+use super::episode_record::{
     episode_metrics, Coordinator, EpisodeId, EpisodeMetrics, MetricsConfig, LEARNERS,
 };
+use super::preset;
 use super::stats::{self, MeanSd};
 use super::table::fmt_ms;
 use super::ExperimentError;
@@ -380,9 +380,9 @@ pub fn write(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::experiment::record;
-    use std::sync::Mutex;
+    use crate::experiment::episode_record;
     use fmu_controller::presets::MISSION;
+    use std::sync::Mutex;
 
     fn config(episodes: usize) -> AblationConfig {
         AblationConfig {
@@ -413,8 +413,11 @@ mod tests {
                 .collect();
             p.sort();
             seen.lock().unwrap().push((spec.id.seed, p));
-            let mut r =
-                record::tests::synthetic(Coordinator::Hybrid, spec.id.index, spec.iterations);
+            let mut r = episode_record::tests::synthetic(
+                Coordinator::Hybrid,
+                spec.id.index,
+                spec.iterations,
+            );
             r.id = spec.id.clone();
             Ok(r)
         };
@@ -453,8 +456,11 @@ mod tests {
     #[test]
     fn one_episode_per_variant_shows_no_spread() {
         let fake = |spec: &EpisodeSpec| -> Result<super::super::EpisodeRecord, EpisodeError> {
-            let mut r =
-                record::tests::synthetic(Coordinator::Hybrid, spec.id.index, spec.iterations);
+            let mut r = episode_record::tests::synthetic(
+                Coordinator::Hybrid,
+                spec.id.index,
+                spec.iterations,
+            );
             r.id = spec.id.clone();
             Ok(r)
         };
@@ -470,8 +476,11 @@ mod tests {
             if spec.params.iter().any(|p| p.variable == "guard_range") {
                 Err(uris::Error::Other("boom".into()).into())
             } else {
-                let mut r =
-                    record::tests::synthetic(Coordinator::Hybrid, spec.id.index, spec.iterations);
+                let mut r = episode_record::tests::synthetic(
+                    Coordinator::Hybrid,
+                    spec.id.index,
+                    spec.iterations,
+                );
                 r.id = spec.id.clone();
                 Ok(r)
             }

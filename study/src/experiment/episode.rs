@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use super::record::{recorded_variables, EpisodeId, EpisodeRecord};
+use super::episode_record::{recorded_variables, EpisodeId, EpisodeRecord};
 use std::sync::Arc;
 
 use uris::algorithm::{Algorithm, RunConfig};
@@ -145,7 +145,7 @@ pub fn run_episode(spec: &EpisodeSpec) -> Result<EpisodeRecord, EpisodeError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::experiment::record::Coordinator;
+    use crate::experiment::episode_record::Coordinator;
 
     #[test]
     fn the_master_is_asked_for_one_episode_with_this_episodes_settings() {

@@ -3,19 +3,19 @@
 //! Every coordinator compared (hybrid and competitive by default) runs `episodes` episodes of
 //! `iterations` steps of `step` seconds through the packed FMUs, all episodes in parallel threads
 //! with distinct seeds. Each episode records the controller's and vehicle's outputs listed in
-//! [`record::recorded_variables`] at every iteration, in memory, and the controller saves its Q
-//! tables at termination. From these the report writes `table3.md`/`table3.json`, the figures and
-//! `summary.json`.
+//! [`episode_record::recorded_variables`] at every iteration, in memory, and the controller saves
+//! its Q tables at termination. From these the report writes `table3.md`/`table3.json`, the
+//! figures and `summary.json`.
 //!
-//! Map: [`stats`] (pure statistics), [`record`] (an episode's series and its indexes),
+//! Map: [`stats`] (pure statistics), [`episode_record`] (an episode's series and its indexes),
 //! [`table`] (Table 3), [`figures`] (plotters drawing), [`report`] (files from records),
 //! [`episode`] (one episode through the FMUs).
 
 pub mod ablation;
 pub mod episode;
+pub mod episode_record;
 pub mod figures;
 pub mod preset;
-pub mod record;
 pub mod report;
 pub mod stats;
 pub mod table;
@@ -29,8 +29,8 @@ use fmu_vehicle::Scenario;
 use serde::Serialize;
 
 pub use episode::EpisodeError;
-pub use record::{Coordinator, EpisodeId, EpisodeRecord};
-use record::{EpisodeMetrics, LEARNERS};
+pub use episode_record::{Coordinator, EpisodeId, EpisodeRecord};
+use episode_record::{EpisodeMetrics, LEARNERS};
 pub use report::ReportConfig;
 
 /// The goals of the experiment for the hybrid coordinator after learning, checked on the
@@ -457,7 +457,7 @@ mod tests {
         cfg.episodes = 2;
         cfg.iterations = 2000;
         cfg.seed = 7;
-        cfg.report.metrics = record::MetricsConfig {
+        cfg.report.metrics = episode_record::MetricsConfig {
             window: 500,
             block: 500,
         };
@@ -508,8 +508,11 @@ mod tests {
         // An absolute directory inside the current one is reported relative to it.
         cfg.fmu_dir = std::env::current_dir().unwrap().join("target").join("fmu");
         let fake = |spec: &episode::EpisodeSpec| -> Result<EpisodeRecord, EpisodeError> {
-            let mut r =
-                record::tests::synthetic(spec.id.coordinator, spec.id.index, spec.iterations);
+            let mut r = episode_record::tests::synthetic(
+                spec.id.coordinator,
+                spec.id.index,
+                spec.iterations,
+            );
             r.id = spec.id.clone();
             Ok(r)
         };
@@ -559,7 +562,8 @@ mod tests {
                 )
                 .into())
             } else {
-                let mut r = record::tests::synthetic(spec.id.coordinator, spec.id.index, 10);
+                let mut r =
+                    episode_record::tests::synthetic(spec.id.coordinator, spec.id.index, 10);
                 r.id = spec.id.clone();
                 Ok(r)
             }

@@ -9,11 +9,11 @@ use fmu_controller::stats::REWARD_WINDOW;
 use fmu_controller::QTable;
 use serde::Serialize;
 
-use super::figures::{self, Curve, Grid, Panel, PlanScene, Track, BLUE, GREEN, ORANGE, RED};
-use super::record::{
+use super::episode_record::{
     episode_metrics, reward_mask, Coordinator, EpisodeMetrics, EpisodeRecord, Learner,
     MetricsConfig, LEARNERS,
 };
+use super::figures::{self, Curve, Grid, Panel, PlanScene, Track, BLUE, GREEN, ORANGE, RED};
 use super::stats::{decimate, mean_curve, mean_sd};
 use super::table::{table3, Table3};
 
@@ -42,7 +42,7 @@ impl Default for ReportConfig {
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
     #[error(transparent)]
-    Missing(#[from] super::record::MissingColumn),
+    Missing(#[from] super::episode_record::MissingColumn),
     #[error(transparent)]
     Figure(#[from] figures::FigureError),
     #[error("{path}: {source}")]
@@ -557,8 +557,8 @@ pub fn write_report(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::experiment::episode_record::tests::synthetic;
     use crate::experiment::figures::tests::png_size;
-    use crate::experiment::record::tests::synthetic;
 
     /// Every record's indexes with a window and block of 500 iterations.
     fn metrics_500(records: &[EpisodeRecord]) -> Vec<EpisodeMetrics> {

@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use super::record::{Coordinator, EpisodeMetrics, LEARNERS};
+use super::episode_record::{Coordinator, EpisodeMetrics, LEARNERS};
 use super::stats::{mean_sd, MeanSd};
 
 /// One column of the paper's Table 3 (Carreras, Batlle, Ridao, Pagès). These published values are
@@ -374,7 +374,7 @@ impl Table3 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::experiment::record::{EpisodeId, LearnerIndexes};
+    use crate::experiment::episode_record::{EpisodeId, LearnerIndexes};
     use crate::experiment::stats::MissionBlock;
 
     fn fake(c: Coordinator, index: usize, reward: f64, null_q: f64, iters: f64) -> EpisodeMetrics {

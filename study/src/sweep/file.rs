@@ -25,8 +25,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::experiment::record::Coordinator;
-use crate::experiment::{preset, record::MetricsConfig};
+use crate::experiment::episode_record::Coordinator;
+use crate::experiment::{episode_record::MetricsConfig, preset};
 use uris::system::ParamOverride;
 
 /// A value of a parameter list: written into the `--param` text as the file has it.

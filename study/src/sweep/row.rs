@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use super::file::Episode;
 use crate::experiment::episode::{run_episode, EpisodeSpec};
-use crate::experiment::record::{episode_metrics, EpisodeId, LEARNERS};
+use crate::experiment::episode_record::{episode_metrics, EpisodeId, LEARNERS};
 
 /// The result columns of an episode, after its parameters, in table order.
 #[must_use]
