@@ -78,19 +78,20 @@ struct Cli {
     command: Cmd,
 }
 
+/// A study [`Coordinator`] as the command line spells it (`--coordination`, `--coordinators`).
 #[derive(Clone, Copy, ValueEnum)]
-enum CoordinationArg {
+enum CoordinatorArg {
     Hybrid,
     Competitive,
     Cooperative,
 }
 
-impl From<CoordinationArg> for Coordinator {
-    fn from(c: CoordinationArg) -> Self {
+impl From<CoordinatorArg> for Coordinator {
+    fn from(c: CoordinatorArg) -> Self {
         match c {
-            CoordinationArg::Hybrid => Coordinator::Hybrid,
-            CoordinationArg::Competitive => Coordinator::Competitive,
-            CoordinationArg::Cooperative => Coordinator::Cooperative,
+            CoordinatorArg::Hybrid => Coordinator::Hybrid,
+            CoordinatorArg::Competitive => Coordinator::Competitive,
+            CoordinatorArg::Cooperative => Coordinator::Cooperative,
         }
     }
 }
@@ -141,7 +142,7 @@ struct RunArgs {
     output: PathBuf,
     /// Sets every Integer parameter `coordination`
     #[arg(long, value_enum)]
-    coordination: Option<CoordinationArg>,
+    coordination: Option<CoordinatorArg>,
     /// Fixed-step algorithm: Gauss-Seidel in the order derived from the connections, or Jacobi
     #[arg(long, value_enum, default_value = "gauss-seidel")]
     algorithm: AlgorithmArg,
@@ -233,7 +234,7 @@ struct ExperimentArgs {
         value_delimiter = ',',
         default_value = "hybrid,competitive"
     )]
-    coordinators: Vec<CoordinationArg>,
+    coordinators: Vec<CoordinatorArg>,
     /// Convergence window and block length of the mission indexes, in iterations
     #[arg(long, default_value_t = 10_000)]
     window: usize,
@@ -459,7 +460,7 @@ enum Cmd {
         #[arg(long, default_value_t = 10_000)]
         window: u64,
         #[arg(long, value_enum, default_value = "hybrid")]
-        coordination: CoordinationArg,
+        coordination: CoordinatorArg,
         /// Skip packing (use the FMUs already in target/fmu)
         #[arg(long)]
         no_pack: bool,

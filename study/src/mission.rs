@@ -9,8 +9,8 @@ use uris::system::ParamOverride;
 use uris::RunConfig;
 
 use crate::coordination::CoordinationParam;
+use crate::coordination::Coordinator;
 use crate::experiment::preset;
-use crate::experiment::Coordinator;
 use crate::system::{uris_run_config, uris_system};
 
 /// What `uris mission` runs.

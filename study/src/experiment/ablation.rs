@@ -18,13 +18,12 @@ use fmu_controller::presets::{Preset, PAPER};
 use serde::Serialize;
 
 use super::episode::{run_episode, EpisodeError, EpisodeSpec};
-use super::episode_record::{
-    episode_metrics, Coordinator, EpisodeId, EpisodeMetrics, MetricsConfig, LEARNERS,
-};
+use super::episode_record::{episode_metrics, EpisodeId, EpisodeMetrics, MetricsConfig, LEARNERS};
 use super::preset;
 use super::stats::{self, MeanSd};
 use super::table::fmt_ms;
 use super::ExperimentError;
+use crate::coordination::Coordinator;
 use uris::system::ParamOverride;
 
 /// One configuration of the ablation.

@@ -145,7 +145,7 @@ pub fn run_episode(spec: &EpisodeSpec) -> Result<EpisodeRecord, EpisodeError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::experiment::episode_record::Coordinator;
+    use crate::coordination::Coordinator;
 
     #[test]
     fn the_master_is_asked_for_one_episode_with_this_episodes_settings() {

@@ -4,50 +4,10 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use fmu_controller::coordination::Coordination;
+use crate::coordination::Coordinator;
 use serde::Serialize;
 
 use super::stats::{self, MissionBlock};
-
-/// The coordinators the experiment compares (the controller's `coordination` parameter, as
-/// [`Coordination`]; this type adds the names of the command line, the sweep file and the
-/// reports).
-#[derive(
-    Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, serde::Deserialize,
-)]
-#[serde(rename_all = "lowercase")]
-pub enum Coordinator {
-    Hybrid,
-    Competitive,
-    Cooperative,
-}
-
-impl From<Coordinator> for Coordination {
-    fn from(c: Coordinator) -> Self {
-        match c {
-            Coordinator::Hybrid => Coordination::Hybrid,
-            Coordinator::Competitive => Coordination::Competitive,
-            Coordinator::Cooperative => Coordination::Cooperative,
-        }
-    }
-}
-
-impl Coordinator {
-    /// Value of the controller's Integer parameter `coordination` (the controller's own code).
-    #[must_use]
-    pub fn parameter(self) -> i32 {
-        Coordination::from(self).code()
-    }
-
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Coordinator::Hybrid => "hybrid",
-            Coordinator::Competitive => "competitive",
-            Coordinator::Cooperative => "cooperative",
-        }
-    }
-}
 
 /// One learner of the controller and the names of its variables.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -28,8 +28,9 @@ use fmu_vehicle::geometry::Obstacle;
 use fmu_vehicle::Scenario;
 use serde::Serialize;
 
+pub use crate::coordination::Coordinator;
 pub use episode::EpisodeError;
-pub use episode_record::{Coordinator, EpisodeId, EpisodeRecord};
+pub use episode_record::{EpisodeId, EpisodeRecord};
 use episode_record::{EpisodeMetrics, LEARNERS};
 pub use report::ReportConfig;
 

@@ -10,12 +10,12 @@ use fmu_controller::QTable;
 use serde::Serialize;
 
 use super::episode_record::{
-    episode_metrics, reward_mask, Coordinator, EpisodeMetrics, EpisodeRecord, Learner,
-    MetricsConfig, LEARNERS,
+    episode_metrics, reward_mask, EpisodeMetrics, EpisodeRecord, Learner, MetricsConfig, LEARNERS,
 };
 use super::figures::{self, Curve, Grid, Panel, PlanScene, Track, BLUE, GREEN, ORANGE, RED};
 use super::stats::{decimate, mean_curve, mean_sd};
 use super::table::{table3, Table3};
+use crate::coordination::Coordinator;
 
 /// How the report is computed and drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]

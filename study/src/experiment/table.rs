@@ -4,8 +4,9 @@
 
 use serde::Serialize;
 
-use super::episode_record::{Coordinator, EpisodeMetrics, LEARNERS};
+use super::episode_record::{EpisodeMetrics, LEARNERS};
 use super::stats::{mean_sd, MeanSd};
+use crate::coordination::Coordinator;
 
 /// One column of the paper's Table 3 (Carreras, Batlle, Ridao, Pagès). These published values are
 /// the only numbers typed into the experiment; they are printed as the paper's, for comparison.

@@ -25,7 +25,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::experiment::episode_record::Coordinator;
+use crate::coordination::Coordinator;
 use crate::experiment::{episode_record::MetricsConfig, preset};
 use uris::system::ParamOverride;
 
