@@ -9,7 +9,7 @@
 
 mod csv_support;
 
-use csv_support::{repo, vehicle_fmu, Table};
+use csv_support::{repo, vehicle_fmu, CsvTable};
 
 use std::path::PathBuf;
 
@@ -22,7 +22,7 @@ const REL_TOL: f64 = 1e-9;
 
 /// The first deviation beyond the tolerance: (column, time, actual, golden).
 fn first_deviation(
-    golden: &Table,
+    golden: &CsvTable,
     times: &[f64],
     column: impl Fn(&str) -> Option<Vec<f64>>,
 ) -> Result<(), String> {
@@ -60,7 +60,7 @@ fn profile(name: &str) -> PathBuf {
 
 /// The stop time of a profile: its last row's time.
 fn stop_time(name: &str) -> f64 {
-    let t = Table::read(&profile(name));
+    let t = CsvTable::read(&profile(name));
     *t.column("time").expect("time").last().expect("a row")
 }
 
@@ -86,7 +86,7 @@ fn config(name: &str, step: f64, decimate: u64) -> RunConfig {
 
 /// Runs profile `name` through the master and compares it with its golden result.
 fn check(name: &str) {
-    let golden = Table::read(&repo().join(format!("tests/golden/{name}_out.csv")));
+    let golden = CsvTable::read(&repo().join(format!("tests/golden/{name}_out.csv")));
     let r = uris::run_system(&config(name, 1.0, 1)).unwrap_or_else(|e| panic!("{name}: {e}"));
     assert_eq!(
         r.system, "uris_vehicle",
@@ -135,7 +135,7 @@ fn loop_matches_its_golden_result() {
 #[test]
 fn golden_results_have_the_contacts_their_profiles_are_for() {
     let collisions = |name: &str| {
-        let t = Table::read(&repo().join(format!("tests/golden/{name}_out.csv")));
+        let t = CsvTable::read(&repo().join(format!("tests/golden/{name}_out.csv")));
         *t.column("collisions")
             .expect("collisions")
             .last()
@@ -150,7 +150,7 @@ fn golden_results_have_the_contacts_their_profiles_are_for() {
 /// The comparison is not vacuous: a deviation just beyond the tolerance in one cell fails it.
 #[test]
 fn a_deviation_beyond_the_tolerance_is_detected() {
-    let golden = Table::read(&repo().join("tests/golden/turn_out.csv"));
+    let golden = CsvTable::read(&repo().join("tests/golden/turn_out.csv"));
     let times = golden.column("time").unwrap();
     let same = |n: &str| golden.column(n);
     assert!(first_deviation(&golden, &times, same).is_ok());
@@ -172,7 +172,7 @@ fn a_deviation_beyond_the_tolerance_is_detected() {
 fn a_tenth_of_the_communication_step_gives_the_same_trajectory() {
     for name in ["straight", "wall"] {
         let fine = uris::run_system(&config(name, 0.1, 10)).unwrap();
-        let golden = Table::read(&repo().join(format!("tests/golden/{name}_out.csv")));
+        let golden = CsvTable::read(&repo().join(format!("tests/golden/{name}_out.csv")));
         let ep = &fine.episodes[0];
         let gx = golden.column("x").unwrap();
         let gy = golden.column("y").unwrap();
@@ -229,8 +229,8 @@ fn the_command_line_writes_the_golden_result() {
         .status()
         .unwrap();
     assert!(status.success());
-    let run = Table::read(&out.path().join("episode_1.csv"));
-    let golden = Table::read(&repo().join("tests/golden/dive_out.csv"));
+    let run = CsvTable::read(&out.path().join("episode_1.csv"));
+    let golden = CsvTable::read(&repo().join("tests/golden/dive_out.csv"));
     let times = run.column("time").unwrap();
     first_deviation(&golden, &times, |n| {
         run.column(&format!("uris_vehicle.{n}"))

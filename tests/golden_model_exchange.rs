@@ -13,7 +13,7 @@
 
 mod csv_support;
 
-use csv_support::{repo, vehicle_fmu, Table};
+use csv_support::{repo, vehicle_fmu, CsvTable};
 
 use uris::import::{Interface, Verbosity};
 use uris::integrator::Method;
@@ -36,7 +36,7 @@ impl Run {
 }
 
 fn stop_time(name: &str) -> f64 {
-    let t = Table::read(&repo().join(format!("tests/golden/profiles/{name}.csv")));
+    let t = CsvTable::read(&repo().join(format!("tests/golden/profiles/{name}.csv")));
     *t.col("time").last().unwrap()
 }
 
@@ -75,7 +75,7 @@ fn run(name: &str, interface: Interface, step: f64) -> Run {
 }
 
 /// max |a − b| over `names` and the rows where `keep(time)`.
-fn max_dev(me: &Run, golden: &Table, names: &[&str], keep: impl Fn(f64) -> bool) -> f64 {
+fn max_dev(me: &Run, golden: &CsvTable, names: &[&str], keep: impl Fn(f64) -> bool) -> f64 {
     let gt = golden.col("time");
     assert_eq!(me.times, gt, "the same communication points");
     let mut worst: f64 = 0.0;
@@ -90,8 +90,8 @@ fn max_dev(me: &Run, golden: &Table, names: &[&str], keep: impl Fn(f64) -> bool)
     worst
 }
 
-fn golden(name: &str) -> Table {
-    Table::read(&repo().join(format!("tests/golden/{name}_out.csv")))
+fn golden(name: &str) -> CsvTable {
+    CsvTable::read(&repo().join(format!("tests/golden/{name}_out.csv")))
 }
 
 const POSITION: [&str; 3] = ["x", "y", "z"];

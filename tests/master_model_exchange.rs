@@ -5,7 +5,7 @@
 
 mod csv_support;
 
-use csv_support::Table;
+use csv_support::CsvTable;
 
 mod master_support;
 
@@ -21,7 +21,7 @@ const E: f64 = 0.8;
 
 /// Runs `uris run <fmu> args… -o <dir>/out`, asserts success; returns the CSV, the summary
 /// and stdout.
-fn run(dir: &Path, fmu: &Path, args: &[&str]) -> (Table, serde_json::Value, String) {
+fn run(dir: &Path, fmu: &Path, args: &[&str]) -> (CsvTable, serde_json::Value, String) {
     let out = dir.join("out");
     let mut all = vec!["run", fmu.to_str().unwrap()];
     all.extend_from_slice(args);
@@ -32,11 +32,11 @@ fn run(dir: &Path, fmu: &Path, args: &[&str]) -> (Table, serde_json::Value, Stri
     assert!(r.status.success(), "uris {all:?}\n{stdout}\n{stderr}");
     let summary =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    (Table::read(&out.join("episode_1.csv")), summary, stdout)
+    (CsvTable::read(&out.join("episode_1.csv")), summary, stdout)
 }
 
 /// Each recorded bounce time against the closed form; returns the largest error.
-fn check_bounces(csv: &Table, tol: f64) -> f64 {
+fn check_bounces(csv: &CsvTable, tol: f64) -> f64 {
     let got: Vec<f64> = csv
         .changes("ball.last_bounce_time")
         .into_iter()

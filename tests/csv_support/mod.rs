@@ -17,12 +17,12 @@ pub fn vehicle_fmu() -> PathBuf {
 }
 
 /// A CSV table: header names and rows of numbers.
-pub struct Table {
+pub struct CsvTable {
     pub columns: Vec<String>,
     pub rows: Vec<Vec<f64>>,
 }
 
-impl Table {
+impl CsvTable {
     pub fn read(path: &Path) -> Self {
         let text = std::fs::read_to_string(path).unwrap_or_else(|e| {
             panic!(
