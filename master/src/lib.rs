@@ -39,6 +39,7 @@ pub mod record;
 pub mod section;
 pub mod system;
 pub mod value;
+mod xml_attrs;
 
 pub use algorithm::{
     run_system, Algorithm, EpisodeResult, InterfaceChoice, RunConfig, RunResult, Schedule,

@@ -8,10 +8,11 @@
 use std::collections::HashMap;
 
 use fmi2::{Causality, Initial, VarType, Variability};
-use quick_xml::events::{BytesStart, Event};
+use quick_xml::events::Event;
 use quick_xml::Reader;
 
 use crate::value::Value;
+use crate::xml_attrs::{attrs, bool_attr, f64_attr, Attrs};
 
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct CoSimulation {
@@ -111,39 +112,6 @@ impl ModelDescription {
     }
 }
 
-fn attrs(e: &BytesStart<'_>) -> Result<HashMap<String, String>, String> {
-    let mut out = HashMap::new();
-    for a in e.attributes() {
-        let a = a.map_err(|err| format!("bad attribute: {err}"))?;
-        let key = String::from_utf8_lossy(a.key.local_name().as_ref()).into_owned();
-        let value = a
-            .unescape_value()
-            .map_err(|err| format!("bad attribute value: {err}"))?
-            .into_owned();
-        out.insert(key, value);
-    }
-    Ok(out)
-}
-
-fn parse_bool(a: &HashMap<String, String>, key: &str, what: &str) -> Result<bool, String> {
-    match a.get(key).map(String::as_str) {
-        None => Ok(false),
-        Some("true" | "1") => Ok(true),
-        Some("false" | "0") => Ok(false),
-        Some(other) => Err(format!("{what}: {key}={other:?} is not a boolean")),
-    }
-}
-
-fn parse_f64(a: &HashMap<String, String>, key: &str, what: &str) -> Result<Option<f64>, String> {
-    a.get(key)
-        .map(|s| {
-            s.trim()
-                .parse::<f64>()
-                .map_err(|_| format!("{what}: {key}={s:?} is not a number"))
-        })
-        .transpose()
-}
-
 fn causality(s: Option<&str>, what: &str) -> Result<Causality, String> {
     let s = s.unwrap_or("local");
     Causality::from_name(s).ok_or_else(|| format!("{what}: unknown causality {s:?}"))
@@ -160,8 +128,8 @@ fn initial(s: Option<&str>, what: &str) -> Result<Option<Initial>, String> {
 }
 
 struct PendingVar {
-    attrs: HashMap<String, String>,
-    ty: Option<(VarType, bool, HashMap<String, String>)>,
+    attrs: Attrs,
+    ty: Option<(VarType, bool, Attrs)>,
     line: usize,
 }
 
@@ -289,13 +257,13 @@ fn parse(xml: &str) -> Result<ModelDescription, String> {
                         .get("modelIdentifier")
                         .cloned()
                         .ok_or("CoSimulation has no modelIdentifier")?,
-                    needs_execution_tool: parse_bool(&a, "needsExecutionTool", w)?,
-                    can_handle_variable_communication_step_size: parse_bool(
+                    needs_execution_tool: bool_attr(&a, "needsExecutionTool", w)?,
+                    can_handle_variable_communication_step_size: bool_attr(
                         &a,
                         "canHandleVariableCommunicationStepSize",
                         w,
                     )?,
-                    can_interpolate_inputs: parse_bool(&a, "canInterpolateInputs", w)?,
+                    can_interpolate_inputs: bool_attr(&a, "canInterpolateInputs", w)?,
                     max_output_derivative_order: a
                         .get("maxOutputDerivativeOrder")
                         .map(|s| {
@@ -305,20 +273,20 @@ fn parse(xml: &str) -> Result<ModelDescription, String> {
                         })
                         .transpose()?
                         .unwrap_or(0),
-                    can_run_asynchronuously: parse_bool(&a, "canRunAsynchronuously", w)?,
-                    can_be_instantiated_only_once_per_process: parse_bool(
+                    can_run_asynchronuously: bool_attr(&a, "canRunAsynchronuously", w)?,
+                    can_be_instantiated_only_once_per_process: bool_attr(
                         &a,
                         "canBeInstantiatedOnlyOncePerProcess",
                         w,
                     )?,
-                    can_not_use_memory_management_functions: parse_bool(
+                    can_not_use_memory_management_functions: bool_attr(
                         &a,
                         "canNotUseMemoryManagementFunctions",
                         w,
                     )?,
-                    can_get_and_set_fmu_state: parse_bool(&a, "canGetAndSetFMUstate", w)?,
-                    can_serialize_fmu_state: parse_bool(&a, "canSerializeFMUstate", w)?,
-                    provides_directional_derivative: parse_bool(
+                    can_get_and_set_fmu_state: bool_attr(&a, "canGetAndSetFMUstate", w)?,
+                    can_serialize_fmu_state: bool_attr(&a, "canSerializeFMUstate", w)?,
+                    provides_directional_derivative: bool_attr(
                         &a,
                         "providesDirectionalDerivative",
                         w,
@@ -331,10 +299,10 @@ fn parse(xml: &str) -> Result<ModelDescription, String> {
             (Some("fmiModelDescription"), "DefaultExperiment") => {
                 let w = "DefaultExperiment";
                 md.default_experiment = Some(DefaultExperiment {
-                    start_time: parse_f64(&a, "startTime", w)?,
-                    stop_time: parse_f64(&a, "stopTime", w)?,
-                    tolerance: parse_f64(&a, "tolerance", w)?,
-                    step_size: parse_f64(&a, "stepSize", w)?,
+                    start_time: f64_attr(&a, "startTime", w)?,
+                    stop_time: f64_attr(&a, "stopTime", w)?,
+                    tolerance: f64_attr(&a, "tolerance", w)?,
+                    step_size: f64_attr(&a, "stepSize", w)?,
                 });
             }
             (Some("LogCategories"), "Category") => md.log_categories.push(LogCategory {

@@ -6,14 +6,14 @@
 //!
 //! Elements are matched by local name, so any namespace prefix works.
 
-use std::collections::HashMap;
 use std::path::Path;
 
 use fmi2::VarType;
-use quick_xml::events::{BytesStart, Event};
+use quick_xml::events::Event;
 use quick_xml::Reader;
 
 use crate::value::Value;
+use crate::xml_attrs::{attrs, f64_attr, required, Attrs};
 
 /// `kind` of an `<ssd:Connector>`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -78,36 +78,6 @@ pub struct SystemDescription {
     pub default_experiment: Experiment,
 }
 
-fn attrs(e: &BytesStart<'_>) -> Result<HashMap<String, String>, String> {
-    let mut out = HashMap::new();
-    for a in e.attributes() {
-        let a = a.map_err(|err| format!("bad attribute: {err}"))?;
-        let key = String::from_utf8_lossy(a.key.local_name().as_ref()).into_owned();
-        let value = a
-            .unescape_value()
-            .map_err(|err| format!("bad attribute value: {err}"))?
-            .into_owned();
-        out.insert(key, value);
-    }
-    Ok(out)
-}
-
-fn req<'a>(a: &'a HashMap<String, String>, key: &str, what: &str) -> Result<&'a str, String> {
-    a.get(key)
-        .map(String::as_str)
-        .ok_or_else(|| format!("{what} has no {key} attribute"))
-}
-
-fn f64_attr(a: &HashMap<String, String>, key: &str, what: &str) -> Result<Option<f64>, String> {
-    a.get(key)
-        .map(|s| {
-            s.trim()
-                .parse::<f64>()
-                .map_err(|_| format!("{what}: {key}={s:?} is not a number"))
-        })
-        .transpose()
-}
-
 fn type_of(local: &str) -> Option<VarType> {
     Some(match local {
         "Real" => VarType::Real,
@@ -166,16 +136,16 @@ pub fn parse_ssv(xml: &str) -> Result<Vec<(String, Value)>, String> {
 fn parameter_event(
     stack: &[String],
     local: &str,
-    a: &HashMap<String, String>,
+    a: &Attrs,
     current: &mut Option<String>,
     out: &mut Vec<(String, Value)>,
 ) -> Result<(), String> {
     let parent = stack.last().map(String::as_str);
     if parent == Some("Parameters") && local == "Parameter" {
-        *current = Some(req(a, "name", "ssv:Parameter")?.to_owned());
+        *current = Some(required(a, "name", "ssv:Parameter")?.to_owned());
     } else if parent == Some("Parameter") {
         if let (Some(name), Some(ty)) = (current.as_ref(), type_of(local)) {
-            let text = req(a, "value", &format!("parameter {name:?}"))?;
+            let text = required(a, "value", &format!("parameter {name:?}"))?;
             let value = Value::parse(ty, text).map_err(|e| format!("parameter {name:?}: {e}"))?;
             out.push((name.clone(), value));
         }
@@ -251,14 +221,14 @@ pub fn parse_ssd(xml: &str, dir: Option<&Path>) -> Result<SystemDescription, Str
                     f64_attr(&a, "baseStepSize", "FixedStepAlgorithm")?;
             }
             (Some("Elements"), "Component") => {
-                let name = req(&a, "name", "ssd:Component")?.to_owned();
+                let name = required(&a, "name", "ssd:Component")?.to_owned();
                 let what = format!("component {name:?}");
                 if let Some(t) = a.get("type") {
                     if t != "application/x-fmu-sharedlibrary" {
                         return Err(format!("{what}: type {t:?} is not supported (only FMUs)"));
                     }
                 }
-                let source = req(&a, "source", &what)?.to_owned();
+                let source = required(&a, "source", &what)?.to_owned();
                 if sys.components.iter().any(|c| c.name == name) {
                     return Err(format!("component name {name:?} is used twice"));
                 }
@@ -278,8 +248,8 @@ pub fn parse_ssd(xml: &str, dir: Option<&Path>) -> Result<SystemDescription, Str
                 ));
             }
             (Some("Connectors"), "Connector") if stack.iter().any(|s| s == "Component") => {
-                let name = req(&a, "name", "ssd:Connector")?.to_owned();
-                let kind = match req(&a, "kind", &format!("connector {name:?}"))? {
+                let name = required(&a, "name", "ssd:Connector")?.to_owned();
+                let kind = match required(&a, "kind", &format!("connector {name:?}"))? {
                     "input" => ConnectorKind::Input,
                     "output" => ConnectorKind::Output,
                     "parameter" => ConnectorKind::Parameter,
@@ -338,11 +308,11 @@ pub fn parse_ssd(xml: &str, dir: Option<&Path>) -> Result<SystemDescription, Str
                 sys.connections.push(Connection {
                     from: Endpoint {
                         component: se.clone(),
-                        variable: req(&a, "startConnector", what)?.to_owned(),
+                        variable: required(&a, "startConnector", what)?.to_owned(),
                     },
                     to: Endpoint {
                         component: ee.clone(),
-                        variable: req(&a, "endConnector", what)?.to_owned(),
+                        variable: required(&a, "endConnector", what)?.to_owned(),
                     },
                 });
             }
