@@ -19,7 +19,8 @@
 //! - [`qlambda`]: Peng & Williams Q(λ) with sparse eligibility traces;
 //! - [`stats`]: the per-learner performance indexes of the paper's Table 3;
 //! - [`controller`]: [`Controller`], one paper iteration per [`Controller::step`];
-//! - [`tables`]: the versioned Q-table file format.
+//! - [`tables`]: the versioned Q-table file format;
+//! - [`codec`]: the controller's state as bytes, and [`StateError`] when bytes are not one.
 #![forbid(unsafe_code)]
 
 pub mod codec;
