@@ -224,9 +224,10 @@ impl Guard {
         };
         let (a_port, a_stbd) = (side(PORT), side(STARBOARD));
         let (a_memory, r_memory) = match astern {
-            Some((memory, [u, r])) if self.memory > 0 && u < 0.0 => {
-                (proximity(self.range, self.span, memory.astern(self.memory_width)), r)
-            }
+            Some((memory, [u, r])) if self.memory > 0 && u < 0.0 => (
+                proximity(self.range, self.span, memory.astern(self.memory_width)),
+                r,
+            ),
             _ => (0.0, 0.0),
         };
         [
@@ -352,7 +353,13 @@ mod tests {
         m.observe(&none, [1.0, 0.0], g.memory, g.memory_step, 0.5);
         assert!((m.points[0].x - 1.6).abs() < 1e-12 && m.points[0].y.abs() < 1e-12);
         // π/2 of yaw to starboard in place: the point ahead is now to port.
-        m.observe(&none, [0.0, 1.0], g.memory, g.memory_step, std::f64::consts::FRAC_PI_2);
+        m.observe(
+            &none,
+            [0.0, 1.0],
+            g.memory,
+            g.memory_step,
+            std::f64::consts::FRAC_PI_2,
+        );
         assert!(m.points[0].x.abs() < 1e-12 && (m.points[0].y + 1.6).abs() < 1e-12);
         // Forgotten after `memory` iterations.
         for _ in 0..7 {

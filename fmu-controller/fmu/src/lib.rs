@@ -610,11 +610,9 @@ impl Model for ControllerFmu {
                 let p = entry(&params::REAL_PARAMS, vr::REAL_PARAMS, r)
                     .ok_or_else(|| format!("value reference {r} is not a settable Real"))?;
                 if !p.domain.contains(v) {
-                    return Err(format!(
-                        "{} must be in {}, not {v}",
-                        p.name,
-                        p.domain.text()
-                    ).into());
+                    return Err(
+                        format!("{} must be in {}, not {v}", p.name, p.domain.text()).into(),
+                    );
                 }
                 (p.set)(c, v);
             }

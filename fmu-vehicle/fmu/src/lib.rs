@@ -225,12 +225,42 @@ const HEAD_VARIABLES: &[Variable] = &[
 
 /// The variables after the physical parameters.
 const TAIL_VARIABLES: &[Variable] = &[
-    local("integ_u", vr::INTEG, "m", "Onboard controller: surge integrator"),
-    local("integ_w", vr::INTEG + 1, "m", "Onboard controller: heave integrator"),
-    local("integ_r", vr::INTEG + 2, "rad", "Onboard controller: yaw integrator"),
-    local("x_disp", vr::DISP, "m", "Displacement north from the start position (the state behind x)"),
-    local("y_disp", vr::DISP + 1, "m", "Displacement east from the start position (the state behind y)"),
-    local("z_disp", vr::DISP + 2, "m", "Displacement down from the start position (the state behind z)"),
+    local(
+        "integ_u",
+        vr::INTEG,
+        "m",
+        "Onboard controller: surge integrator",
+    ),
+    local(
+        "integ_w",
+        vr::INTEG + 1,
+        "m",
+        "Onboard controller: heave integrator",
+    ),
+    local(
+        "integ_r",
+        vr::INTEG + 2,
+        "rad",
+        "Onboard controller: yaw integrator",
+    ),
+    local(
+        "x_disp",
+        vr::DISP,
+        "m",
+        "Displacement north from the start position (the state behind x)",
+    ),
+    local(
+        "y_disp",
+        vr::DISP + 1,
+        "m",
+        "Displacement east from the start position (the state behind y)",
+    ),
+    local(
+        "z_disp",
+        vr::DISP + 2,
+        "m",
+        "Displacement down from the start position (the state behind z)",
+    ),
     der("der(x_disp)", 0, vr::DISP, "m/s"),
     der("der(y_disp)", 1, vr::DISP + 1, "m/s"),
     der("der(z_disp)", 2, vr::DISP + 2, "m/s"),
@@ -820,9 +850,9 @@ impl Model for VehicleFmu {
     fn deserialize(&mut self, r: &mut Reader<'_>) -> ModelResult {
         let version = r.u32()?;
         if version != SNAPSHOT_VERSION {
-            return Err(format!(
-                "vehicle state version {version}, expected {SNAPSHOT_VERSION}"
-            ).into());
+            return Err(
+                format!("vehicle state version {version}, expected {SNAPSHOT_VERSION}").into(),
+            );
         }
         let mut next = self.clone();
         next.config.seed = r.i32()?;
@@ -858,7 +888,8 @@ impl Model for VehicleFmu {
                     return Err(format!(
                         "vehicle state corrupt: drive {tag} with {} values",
                         v.len()
-                    ).into())
+                    )
+                    .into())
                 }
             };
             let rng_word_pos = u128::from(r.u64()?) | (u128::from(r.u64()?) << 64);
