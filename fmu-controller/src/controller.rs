@@ -632,12 +632,7 @@ impl Controller {
             }
         }
         self.recovery.encode(&mut e);
-        e.usize(self.memory.points.len());
-        for p in &self.memory.points {
-            e.f64(p.x);
-            e.f64(p.y);
-            e.u64(u64::from(p.age));
-        }
+        self.memory.encode(&mut e);
         let (seed, stream, pos) = rng::save(&self.rng);
         e.raw(&seed);
         e.u64(stream);
@@ -675,22 +670,7 @@ impl Controller {
             };
         }
         c.recovery.decode_into(&mut d)?;
-        let n = d.usize()?;
-        let keep = c.config.guard.memory;
-        if n > crate::sensors::HORIZONTAL_SONARS.len() * keep as usize {
-            return Err(StateError::Corrupt("echo memory"));
-        }
-        for _ in 0..n {
-            let (x, y, age) = (d.f64()?, d.f64()?, d.u64()?);
-            c.memory.points.push(crate::guard::Remembered {
-                x,
-                y,
-                age: u32::try_from(age).unwrap_or(u32::MAX),
-            });
-        }
-        if !c.memory.is_consistent(keep) {
-            return Err(StateError::Corrupt("echo memory"));
-        }
+        c.memory = EchoMemory::decode(&mut d, c.config.guard.memory)?;
         let seed = d.array32()?;
         let stream = d.u64()?;
         let pos = d.u128()?;

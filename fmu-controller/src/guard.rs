@@ -53,6 +53,7 @@
 //! coordinator runs over the paper's three behaviors only, exactly as without it). With it on,
 //! the hierarchy is node(reflex, node(OA, node(TF, TR))) and its control level is an output.
 
+use crate::codec::{Dec, Enc, StateError};
 use crate::sensors::{Sensors, HORIZONTAL_SONARS, SONAR_MAX_RANGE};
 
 /// The reflex's parameters (FMU parameters `guard_*`).
@@ -159,6 +160,37 @@ impl EchoMemory {
             .filter(|p| p.x < 0.0 && p.y.abs() < width)
             .map(|p| -p.x)
             .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The memory for the FMU state.
+    pub fn encode(&self, e: &mut Enc) {
+        e.usize(self.points.len());
+        for p in &self.points {
+            e.f64(p.x);
+            e.f64(p.y);
+            e.u64(u64::from(p.age));
+        }
+    }
+
+    /// The memory written by [`EchoMemory::encode`], refused unless a memory of `keep`
+    /// iterations could hold it.
+    pub fn decode(d: &mut Dec<'_>, keep: u32) -> Result<Self, StateError> {
+        let corrupt = || StateError::Corrupt("echo memory");
+        let n = d.usize()?;
+        if n > HORIZONTAL_SONARS.len() * keep as usize {
+            return Err(corrupt());
+        }
+        let mut memory = Self::default();
+        for _ in 0..n {
+            let (x, y, age) = (d.f64()?, d.f64()?, d.u64()?);
+            let age = u32::try_from(age).map_err(|_| corrupt())?;
+            memory.points.push(Remembered { x, y, age });
+        }
+        if memory.is_consistent(keep) {
+            Ok(memory)
+        } else {
+            Err(corrupt())
+        }
     }
 
     /// Whether the points are a memory of `keep` iterations could hold.

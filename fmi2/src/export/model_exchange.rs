@@ -181,23 +181,47 @@ pub unsafe fn set_continuous_states<M: Model>(
     }
 }
 
+/// The four array getters of Model Exchange: `n` (the argument called `n_name`) must be
+/// `expected(model)`, `out` an array of `n` reals (called `out_name` in messages) that `fill`
+/// writes.
+///
+/// # Safety
+/// As for the `fmi2Get…` functions that call it: `c` and `out` are what FMI 2.0 requires of the
+/// importer.
+unsafe fn fill_reals<M: Model>(
+    c: fmi2Component,
+    entry: EntryPoint,
+    (n_name, n): (&str, usize),
+    (out_name, out): (&str, *mut fmi2Real),
+    expected: fn(&M) -> usize,
+    fill: fn(&mut M, &mut [f64]),
+) -> fmi2Status {
+    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
+    // (the contract of `guard` and of the argument helpers, which check for NULL).
+    unsafe {
+        guard::<M>(c, entry, &mut |inst| {
+            check_len(n_name, n, expected(&inst.model))?;
+            let out = slice_out(out, n, out_name)?;
+            fill(&mut inst.model, out);
+            Ok(fmi2Status::fmi2OK)
+        })
+    }
+}
+
 pub unsafe fn get_derivatives<M: Model>(
     c: fmi2Component,
     dx: *mut fmi2Real,
     nx: usize,
 ) -> fmi2Status {
-    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
-    // (the contract of `guard` and of the argument helpers, which check for NULL).
+    // SAFETY: the caller's contract is `fill_reals`'s.
     unsafe {
-        guard::<M>(
+        fill_reals::<M>(
             c,
             EntryPoint::model_exchange("fmi2GetDerivatives", allowed::GET_DERIVATIVES),
-            &mut |inst| {
-                check_len("nx", nx, inst.model.number_of_states())?;
-                let dx = slice_out(dx, nx, "derivatives[]")?;
-                inst.model.get_derivatives(dx);
-                Ok(fmi2Status::fmi2OK)
-            },
+            ("nx", nx),
+            ("derivatives[]", dx),
+            M::number_of_states,
+            M::get_derivatives,
         )
     }
 }
@@ -207,18 +231,15 @@ pub unsafe fn get_event_indicators<M: Model>(
     z: *mut fmi2Real,
     ni: usize,
 ) -> fmi2Status {
-    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
-    // (the contract of `guard` and of the argument helpers, which check for NULL).
+    // SAFETY: the caller's contract is `fill_reals`'s.
     unsafe {
-        guard::<M>(
+        fill_reals::<M>(
             c,
             EntryPoint::model_exchange("fmi2GetEventIndicators", allowed::GET_EVENT_INDICATORS),
-            &mut |inst| {
-                check_len("ni", ni, number_of_event_indicators::<M>())?;
-                let z = slice_out(z, ni, "eventIndicators[]")?;
-                inst.model.get_event_indicators(z);
-                Ok(fmi2Status::fmi2OK)
-            },
+            ("ni", ni),
+            ("eventIndicators[]", z),
+            |_| number_of_event_indicators::<M>(),
+            M::get_event_indicators,
         )
     }
 }
@@ -228,18 +249,15 @@ pub unsafe fn get_continuous_states<M: Model>(
     x: *mut fmi2Real,
     nx: usize,
 ) -> fmi2Status {
-    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
-    // (the contract of `guard` and of the argument helpers, which check for NULL).
+    // SAFETY: the caller's contract is `fill_reals`'s.
     unsafe {
-        guard::<M>(
+        fill_reals::<M>(
             c,
             EntryPoint::model_exchange("fmi2GetContinuousStates", allowed::GET_CONTINUOUS_STATES),
-            &mut |inst| {
-                check_len("nx", nx, inst.model.number_of_states())?;
-                let x = slice_out(x, nx, "x[]")?;
-                inst.model.get_states(x);
-                Ok(fmi2Status::fmi2OK)
-            },
+            ("nx", nx),
+            ("x[]", x),
+            M::number_of_states,
+            |m, x| m.get_states(x),
         )
     }
 }
@@ -249,18 +267,15 @@ pub unsafe fn get_nominals_of_continuous_states<M: Model>(
     x: *mut fmi2Real,
     nx: usize,
 ) -> fmi2Status {
-    // SAFETY: `c` and the pointer arguments are what FMI 2.0 requires of the importer
-    // (the contract of `guard` and of the argument helpers, which check for NULL).
+    // SAFETY: the caller's contract is `fill_reals`'s.
     unsafe {
-        guard::<M>(
+        fill_reals::<M>(
             c,
             EntryPoint::model_exchange("fmi2GetNominalsOfContinuousStates", allowed::GET_NOMINALS),
-            &mut |inst| {
-                check_len("nx", nx, inst.model.number_of_states())?;
-                let x = slice_out(x, nx, "x_nominal[]")?;
-                inst.model.get_nominals(x);
-                Ok(fmi2Status::fmi2OK)
-            },
+            ("nx", nx),
+            ("x_nominal[]", x),
+            M::number_of_states,
+            |m, x| m.get_nominals(x),
         )
     }
 }
