@@ -25,9 +25,10 @@ const FMUS: [(&str, &str); 2] = [
 ];
 
 /// What the FMUs are made of, relative to the workspace root: a change of any reruns this script.
-const INPUTS: [&str; 7] = [
+const INPUTS: [&str; 8] = [
     "Cargo.toml",
     "Cargo.lock",
+    "state-codec",
     "fmi2",
     "fmu-vehicle",
     "fmu-controller",

@@ -289,8 +289,9 @@ impl ErrorKind {
 }
 
 /// The error of a model call: its kind and the message the glue logs (prefixed with the FMI
-/// function's name). A `String` or `&str` converts into an [`ErrorKind::Error`], so a model can
-/// use `?` on its library's errors and `.into()` on a message.
+/// function's name). A `String`, a `&str` or a [`crate::state::DecodeError`] converts into an
+/// [`ErrorKind::Error`], so a model can use `?` on its library's errors and `.into()` on a
+/// message.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ModelError {
     pub kind: ErrorKind,
@@ -340,6 +341,13 @@ impl From<String> for ModelError {
 impl From<&str> for ModelError {
     fn from(message: &str) -> Self {
         Self::error(message)
+    }
+}
+
+/// Bytes that are not a state the model wrote: `fmi2Error`, with the codec's message.
+impl From<crate::state::DecodeError> for ModelError {
+    fn from(e: crate::state::DecodeError) -> Self {
+        Self::error(e.to_string())
     }
 }
 

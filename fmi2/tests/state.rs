@@ -23,7 +23,7 @@ fn round_trip() {
     assert_eq!(r.str().unwrap(), "ä\"b");
     assert_eq!(r.raw().unwrap(), [1, 2, 3]);
     assert_eq!(r.remaining(), 0);
-    assert!(r.u32().unwrap_err().contains("truncated"));
+    assert!(r.u32().unwrap_err().to_string().contains("truncated"));
 }
 
 #[test]
@@ -39,9 +39,14 @@ fn corrupt_input_is_an_error_not_a_panic() {
     assert!(Reader::new(&[2])
         .bool()
         .unwrap_err()
+        .to_string()
         .contains("boolean byte 2"));
     let mut w = Writer::default();
     w.raw(&[0xff, 0xfe]);
-    assert!(Reader::new(&w.bytes).str().unwrap_err().contains("string"));
+    assert!(Reader::new(&w.bytes)
+        .str()
+        .unwrap_err()
+        .to_string()
+        .contains("string"));
     assert!(Reader::new(&[1, 2, 3]).f64().is_err());
 }

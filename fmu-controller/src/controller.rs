@@ -16,7 +16,7 @@
 
 use std::path::Path;
 
-use crate::codec::{Dec, Enc, StateError};
+use crate::codec::{reader, Reader, StateError, Writer};
 use crate::coordination::{coordinate, Coordination, Response};
 use crate::guard::{EchoMemory, Guard};
 use crate::learners::{LearnerDef, PAPER};
@@ -133,7 +133,7 @@ impl Config {
     /// The configuration as bytes (for FMU state serialization).
     #[must_use]
     pub fn to_bytes(&self) -> Vec<u8> {
-        let mut e = Enc::default();
+        let mut e = Writer::default();
         self.encode(&mut e);
         e.bytes
     }
@@ -141,7 +141,7 @@ impl Config {
     /// The configuration of bytes made by [`Config::to_bytes`], each value checked as a setter
     /// checks it (the orderings are checked when a controller is made of it).
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, StateError> {
-        let mut d = Dec::new(bytes);
+        let mut d = reader(bytes);
         let c = Self::decode(&mut d)?;
         if !d.is_empty() {
             return Err(StateError::Config("trailing bytes".into()));
@@ -150,7 +150,7 @@ impl Config {
     }
 
     /// Seed, learning and every parameter of [`crate::params`], in table order.
-    fn encode(&self, e: &mut Enc) {
+    fn encode(&self, e: &mut Writer) {
         e.u64(self.seed);
         e.bool(self.learning);
         for p in &INT_PARAMS {
@@ -164,7 +164,7 @@ impl Config {
     /// The configuration written by [`Config::encode`], each value checked as a setter checks
     /// it (a configuration being edited before initialization may be out of order for a while;
     /// [`Controller::new`] checks the orderings).
-    fn decode(d: &mut Dec<'_>) -> Result<Self, StateError> {
+    fn decode(d: &mut Reader<'_>) -> Result<Self, StateError> {
         let mut c = Config {
             seed: d.u64()?,
             learning: d.bool()?,
@@ -615,8 +615,8 @@ impl Controller {
     /// recovery memory, generator, outputs) as bytes.
     #[must_use]
     pub fn to_bytes(&self) -> Vec<u8> {
-        let mut e = Enc::default();
-        e.raw(STATE_MAGIC);
+        let mut e = Writer::default();
+        e.fixed(STATE_MAGIC);
         self.config.encode(&mut e);
         for l in &self.learners {
             l.q.encode(&mut e);
@@ -634,7 +634,7 @@ impl Controller {
         self.recovery.encode(&mut e);
         self.memory.encode(&mut e);
         let (seed, stream, pos) = rng::save(&self.rng);
-        e.raw(&seed);
+        e.fixed(&seed);
         e.u64(stream);
         e.u128(pos);
         e.f64s(&self.outputs.to_vec());
@@ -644,8 +644,8 @@ impl Controller {
 
     /// The controller of bytes made by [`Controller::to_bytes`].
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, StateError> {
-        let mut d = Dec::new(bytes);
-        if d.take(STATE_MAGIC.len())? != STATE_MAGIC {
+        let mut d = reader(bytes);
+        if d.fixed(STATE_MAGIC.len())? != STATE_MAGIC {
             return Err(StateError::Corrupt(
                 "not a URIS controller state (bad magic or version)",
             ));
@@ -671,7 +671,7 @@ impl Controller {
         }
         c.recovery.decode_into(&mut d)?;
         c.memory = EchoMemory::decode(&mut d, c.config.guard.memory)?;
-        let seed = d.array32()?;
+        let seed = d.array::<32>()?;
         let stream = d.u64()?;
         let pos = d.u128()?;
         c.rng = rng::restore(seed, stream, pos);

@@ -53,7 +53,7 @@
 //! coordinator runs over the paper's three behaviors only, exactly as without it). With it on,
 //! the hierarchy is node(reflex, node(OA, node(TF, TR))) and its control level is an output.
 
-use crate::codec::{Dec, Enc, StateError};
+use crate::codec::{Reader, StateError, Writer};
 use crate::sensors::{Sensors, HORIZONTAL_SONARS, SONAR_MAX_RANGE};
 
 /// The reflex's parameters (FMU parameters `guard_*`).
@@ -163,7 +163,7 @@ impl EchoMemory {
     }
 
     /// The memory for the FMU state.
-    pub fn encode(&self, e: &mut Enc) {
+    pub fn encode(&self, e: &mut Writer) {
         e.usize(self.points.len());
         for p in &self.points {
             e.f64(p.x);
@@ -174,7 +174,7 @@ impl EchoMemory {
 
     /// The memory written by [`EchoMemory::encode`], refused unless a memory of `keep`
     /// iterations could hold it.
-    pub fn decode(d: &mut Dec<'_>, keep: u32) -> Result<Self, StateError> {
+    pub fn decode(d: &mut Reader<'_>, keep: u32) -> Result<Self, StateError> {
         let corrupt = || StateError::Corrupt("echo memory");
         let n = d.usize()?;
         if n > HORIZONTAL_SONARS.len() * keep as usize {

@@ -24,7 +24,7 @@
 //! ([`dense::DenseQLambda`]). With cut-off `κ` the list holds at most
 //! `⌈ln κ / ln γλ⌉ + 1` pairs (≈ 17 for OA, 9 for TF at the default 1e-4).
 
-use crate::codec::{Dec, Enc, StateError};
+use crate::codec::{Reader, StateError, Writer};
 use crate::rng::{self, Rng};
 
 /// λ, γ, α of one learner (Table 3).
@@ -194,14 +194,14 @@ impl QTable {
         }
     }
 
-    pub(crate) fn encode(&self, e: &mut Enc) {
+    pub(crate) fn encode(&self, e: &mut Writer) {
         e.usize(self.n_states);
         e.usize(self.n_actions);
         e.f64s(&self.q);
         e.bools(&self.updated);
     }
 
-    pub(crate) fn decode(d: &mut Dec<'_>) -> Result<Self, StateError> {
+    pub(crate) fn decode(d: &mut Reader<'_>) -> Result<Self, StateError> {
         let n_states = d.usize()?;
         let n_actions = d.usize()?;
         let q = d.f64s()?;
@@ -293,7 +293,7 @@ impl QLambda {
         }
     }
 
-    pub(crate) fn encode(&self, e: &mut Enc) {
+    pub(crate) fn encode(&self, e: &mut Writer) {
         self.table.encode(e);
         e.usize(self.traces.len());
         for &(i, tr) in &self.traces {
@@ -303,7 +303,7 @@ impl QLambda {
     }
 
     /// Restore table and traces written by `encode` (parameters and cut-off are kept).
-    pub(crate) fn decode_into(&mut self, d: &mut Dec<'_>) -> Result<(), StateError> {
+    pub(crate) fn decode_into(&mut self, d: &mut Reader<'_>) -> Result<(), StateError> {
         let table = QTable::decode(d)?;
         if (table.n_states, table.n_actions) != (self.table.n_states, self.table.n_actions) {
             return Err(StateError::TableShape {
@@ -383,6 +383,7 @@ pub mod dense {
 mod tests {
     use super::dense::DenseQLambda;
     use super::*;
+    use crate::codec::reader;
 
     const P: QParams = QParams {
         lambda: 0.8,
@@ -646,15 +647,15 @@ mod tests {
         let mut l = QLambda::new(3, 2, P, 1e-4);
         l.update(0, 1, -1.0, 2, 1.0);
         l.update(2, 0, -3.0, 1, 0.5);
-        let mut e = Enc::default();
+        let mut e = Writer::default();
         l.encode(&mut e);
         let mut m = QLambda::new(3, 2, P, 1e-4);
-        m.decode_into(&mut Dec::new(&e.bytes)).unwrap();
+        m.decode_into(&mut reader(&e.bytes)).unwrap();
         assert_eq!(l, m);
         assert!(m
-            .decode_into(&mut Dec::new(&e.bytes[..e.bytes.len() - 1]))
+            .decode_into(&mut reader(&e.bytes[..e.bytes.len() - 1]))
             .is_err());
         let mut wrong = QLambda::new(2, 3, P, 1e-4);
-        assert!(wrong.decode_into(&mut Dec::new(&e.bytes)).is_err());
+        assert!(wrong.decode_into(&mut reader(&e.bytes)).is_err());
     }
 }

@@ -27,7 +27,7 @@
 //!
 //! Its activation is `1 − a_TF` (computed by the controller).
 
-use crate::codec::{Dec, Enc, StateError};
+use crate::codec::{Reader, StateError, Writer};
 use crate::sensors::Sensors;
 
 /// The directed search (`recovery_search` = 1): the sweep is measured by the yaw-rate set-point
@@ -267,7 +267,7 @@ impl Recovery {
     }
 
     /// The memory (not the configuration) for the FMU state.
-    pub fn encode(&self, e: &mut Enc) {
+    pub fn encode(&self, e: &mut Writer) {
         e.f64(self.last_side);
         e.f64(self.last_vertical);
         e.u64(self.heave_left);
@@ -283,7 +283,7 @@ impl Recovery {
     }
 
     /// Restore the memory written by [`Recovery::encode`].
-    pub fn decode_into(&mut self, d: &mut Dec<'_>) -> Result<(), StateError> {
+    pub fn decode_into(&mut self, d: &mut Reader<'_>) -> Result<(), StateError> {
         self.last_side = d.f64()?;
         self.last_vertical = d.f64()?;
         self.heave_left = d.u64()?;
@@ -305,6 +305,7 @@ impl Recovery {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::codec::reader;
 
     fn seen(y: f64, z: f64) -> Sensors {
         Sensors {
@@ -401,10 +402,10 @@ mod tests {
         let mut rec = Recovery::new(1.0, 0.5, 0.4, 0, 0.5);
         rec.observe(&seen(-1.0, 2.0));
         rec.observe(&Sensors::default());
-        let mut e = Enc::default();
+        let mut e = Writer::default();
         rec.encode(&mut e);
         let mut back = Recovery::new(1.0, 0.5, 0.4, 0, 0.5);
-        back.decode_into(&mut Dec::new(&e.bytes)).unwrap();
+        back.decode_into(&mut reader(&e.bytes)).unwrap();
         assert_eq!(back, rec);
     }
 
@@ -451,10 +452,10 @@ mod tests {
         // A sighting resets the search; the memory round-trips through the state bytes.
         rec.observe_applied(&seen(-2.0, 0.0), 0.0);
         assert_eq!(rec.horizontal(), [0.0, -1.0]);
-        let mut e = Enc::default();
+        let mut e = Writer::default();
         rec.encode(&mut e);
         let mut back = Recovery::new(1.0, 0.5, 0.4, turn, 0.5).with_directed_search(0.5);
-        back.decode_into(&mut Dec::new(&e.bytes)).unwrap();
+        back.decode_into(&mut reader(&e.bytes)).unwrap();
         assert_eq!(back, rec);
     }
 }

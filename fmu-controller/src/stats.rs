@@ -1,6 +1,6 @@
 //! Per-learner performance indexes (the paper's Table 3 and Figures 10–11).
 
-use crate::codec::{Dec, Enc, StateError};
+use crate::codec::{Reader, StateError, Writer};
 
 /// Length of the moving window of the average reward.
 pub const REWARD_WINDOW: usize = 500;
@@ -74,7 +74,7 @@ impl LearnerStats {
         }
     }
 
-    pub(crate) fn encode(&self, e: &mut Enc) {
+    pub(crate) fn encode(&self, e: &mut Writer) {
         e.f64(self.last_reward);
         e.f64s(&self.window);
         e.usize(self.next);
@@ -83,7 +83,7 @@ impl LearnerStats {
         e.u64(self.active_iterations);
     }
 
-    pub(crate) fn decode(d: &mut Dec<'_>) -> Result<Self, StateError> {
+    pub(crate) fn decode(d: &mut Reader<'_>) -> Result<Self, StateError> {
         let last_reward = d.f64()?;
         let mut window = d.f64s()?;
         let next = d.usize()?;

@@ -45,7 +45,7 @@ def require(path: Path, how: str = PACK) -> Path:
 
 # What a packed FMU is made of (see study/build.rs): an archive older than any of these was
 # packed before the last edit of its model.
-FMU_SOURCES = ("fmi2", "fmu-vehicle", "fmu-controller", "modelDescription", "Cargo.lock")
+FMU_SOURCES = ("state-codec", "fmi2", "fmu-vehicle", "fmu-controller", "modelDescription", "Cargo.lock")
 
 
 def newest_source() -> tuple[float, Path]:

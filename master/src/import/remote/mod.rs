@@ -102,18 +102,30 @@ mod op {
     pub const DESERIALIZE: u8 = 23;
 }
 
+/// Why a frame is not what the other side of the pipe sends: the request is refused (the
+/// worker answers `fmi2Error`), the answer is not used.
+#[derive(Debug, thiserror::Error)]
+pub(crate) enum FrameError {
+    #[error(transparent)]
+    Decode(#[from] fmi2::state::DecodeError),
+    #[error("frame corrupt: {0}")]
+    Corrupt(&'static str),
+    #[error("the binary has no Co-Simulation functions")]
+    NoCoSimulation,
+}
+
 fn put_u32s(w: &mut Writer, v: &[u32]) {
     w.u64(v.len() as u64);
     for &x in v {
         w.u32(x);
     }
 }
-fn get_u32s(r: &mut Reader<'_>) -> Result<Vec<u32>, String> {
+fn get_u32s(r: &mut Reader<'_>) -> Result<Vec<u32>, FrameError> {
     let n = r.u64()? as usize;
     if n > r.remaining() / 4 {
-        return Err("frame corrupt: length".into());
+        return Err(FrameError::Corrupt("length"));
     }
-    (0..n).map(|_| r.u32()).collect()
+    (0..n).map(|_| Ok(r.u32()?)).collect()
 }
 fn put_i32s(w: &mut Writer, v: &[i32]) {
     w.u64(v.len() as u64);
@@ -121,12 +133,12 @@ fn put_i32s(w: &mut Writer, v: &[i32]) {
         w.i32(x);
     }
 }
-fn get_i32s(r: &mut Reader<'_>) -> Result<Vec<i32>, String> {
+fn get_i32s(r: &mut Reader<'_>) -> Result<Vec<i32>, FrameError> {
     let n = r.u64()? as usize;
     if n > r.remaining() / 4 {
-        return Err("frame corrupt: length".into());
+        return Err(FrameError::Corrupt("length"));
     }
-    (0..n).map(|_| r.i32()).collect()
+    (0..n).map(|_| Ok(r.i32()?)).collect()
 }
 fn put_strs(w: &mut Writer, v: &[String]) {
     w.u64(v.len() as u64);
@@ -134,12 +146,12 @@ fn put_strs(w: &mut Writer, v: &[String]) {
         w.str(s);
     }
 }
-fn get_strs(r: &mut Reader<'_>) -> Result<Vec<String>, String> {
+fn get_strs(r: &mut Reader<'_>) -> Result<Vec<String>, FrameError> {
     let n = r.u64()? as usize;
     if n > r.remaining() / 8 {
-        return Err("frame corrupt: length".into());
+        return Err(FrameError::Corrupt("length"));
     }
-    (0..n).map(|_| r.str()).collect()
+    (0..n).map(|_| Ok(r.str()?)).collect()
 }
 
 fn write_frame(out: &mut impl Write, bytes: &[u8]) -> std::io::Result<()> {
@@ -511,7 +523,7 @@ unsafe fn get(
     code: u8,
     vr: *const fmi2ValueReference,
     n: usize,
-    store: impl FnOnce(&mut Remote, &mut Reader<'_>) -> Result<(), String>,
+    store: impl FnOnce(&mut Remote, &mut Reader<'_>) -> Result<(), FrameError>,
 ) -> c_int {
     guarded(|| {
         // SAFETY: the trampoline's contract.

@@ -9,7 +9,9 @@ use std::path::Path;
 use fmi2::state::{Reader, Writer};
 use fmi2::types::*;
 
-use super::{get_i32s, get_strs, get_u32s, op, put_i32s, put_strs, read_frame, write_frame};
+use super::{
+    get_i32s, get_strs, get_u32s, op, put_i32s, put_strs, read_frame, write_frame, FrameError,
+};
 use crate::import::library::{CsFunctions, Functions, LoadError};
 use crate::import::logger::{uris_fmi2_logger, LogEnv};
 
@@ -94,8 +96,8 @@ struct Worker<'a> {
     next_state: u64,
 }
 
-fn c_string(s: &str) -> Result<CString, String> {
-    CString::new(s).map_err(|_| "NUL in a string".to_string())
+fn c_string(s: &str) -> Result<CString, FrameError> {
+    CString::new(s).map_err(|_| FrameError::Corrupt("NUL in a string"))
 }
 
 impl Worker<'_> {
@@ -116,10 +118,10 @@ impl Worker<'_> {
         code: u8,
         r: &mut Reader<'_>,
         out: &mut Writer,
-    ) -> Result<c_int, String> {
+    ) -> Result<c_int, FrameError> {
         let (f, c) = (self.f, self.c);
         let cs_table = self.cs;
-        let cs = || cs_table.ok_or_else(|| "the binary has no Co-Simulation functions".to_string());
+        let cs = || cs_table.ok_or(FrameError::NoCoSimulation);
         // SAFETY (whole body): see the function's contract.
         Ok(unsafe {
             match code {
