@@ -598,6 +598,7 @@ fn run_config(a: RunArgs) -> uris::Result<(RunConfig, Option<fmus::Unpacked>)> {
             VerbosityArg::Warning => Verbosity::Warning,
             VerbosityArg::Info => Verbosity::Info,
         },
+        diagnostics: uris_study::stderr_diagnostics(),
         progress: true,
         summary_window: a.window,
         progress_bar: None,

@@ -174,3 +174,58 @@ fn help_and_usage_errors_are_clap_s_own() {
     assert_eq!(r.status.code(), Some(2), "{stderr}");
     assert!(!stderr.contains("exit()"), "{stderr}");
 }
+
+/// The library prints nothing: a run's warnings and notes reach the caller's sink (the binary's
+/// prints them as the tests above read them), as they happen.
+#[test]
+fn warnings_and_notes_reach_the_callers_sink() {
+    use std::sync::{Arc, Mutex};
+    use uris::{Diagnostic, DiagnosticSink, RunConfig, SystemSource};
+
+    let d = scratch("sink");
+    let md = model_description(None)
+        .replace(
+            r#"  <DefaultExperiment startTime="0" stopTime="2" stepSize="0.5"/>
+"#,
+            "",
+        )
+        .replace(
+            r#"canHandleVariableCommunicationStepSize="true""#,
+            r#"canHandleVariableCommunicationStepSize="false" canBeInstantiatedOnlyOncePerProcess="true""#,
+        );
+    let fmu = demo_fmu_with(d.path(), "once", &md);
+    let seen = Arc::new(Mutex::new(Vec::new()));
+    let sink = {
+        let seen = Arc::clone(&seen);
+        DiagnosticSink::new(move |d| seen.lock().unwrap().push(d.clone()))
+    };
+    let cfg = RunConfig {
+        step: Some(0.3),
+        episodes: 2,
+        jobs: Some(2),
+        diagnostics: sink,
+        ..RunConfig::new(SystemSource::Path(fmu))
+    };
+    let r = uris::run_system(&cfg).unwrap();
+    assert_eq!(r.episodes.len(), 2);
+    let seen = seen.lock().unwrap().clone();
+    let note = seen
+        .iter()
+        .find(|d| matches!(d, Diagnostic::Default(_)))
+        .unwrap_or_else(|| panic!("{seen:?}"));
+    assert_eq!(note.severity(), uris::algorithm::Severity::Note);
+    assert!(note.to_string().contains("running to 1 s"), "{note}");
+    assert!(seen.contains(&Diagnostic::OncePerProcess), "{seen:?}");
+    let short = seen
+        .iter()
+        .find(|d| matches!(d, Diagnostic::ShorterLastStep { .. }))
+        .unwrap_or_else(|| panic!("{seen:?}"));
+    assert!(
+        short
+            .to_string()
+            .starts_with("demo cannot handle variable communication step sizes"),
+        "{short}"
+    );
+    // the notes are in the result (and summary.json) as before
+    assert!(r.warnings.iter().any(|w| w.contains("running to 1 s")));
+}

@@ -42,7 +42,7 @@ pub mod value;
 mod xml_attrs;
 
 pub use algorithm::{
-    run_system, Algorithm, EpisodeResult, InterfaceChoice, RunConfig, RunResult, Schedule,
-    SystemSource,
+    run_system, Algorithm, Diagnostic, DiagnosticSink, EpisodeResult, InterfaceChoice, RunConfig,
+    RunResult, Schedule, SystemSource,
 };
 pub use error::{Error, ImportError, Result, SystemError};

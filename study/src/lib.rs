@@ -23,4 +23,4 @@ pub mod wiring;
 
 pub use coordination::CoordinationParam;
 pub use learners::Learners;
-pub use system::{uris_run_config, URIS_SYSTEM};
+pub use system::{stderr_diagnostics, uris_run_config, URIS_SYSTEM};

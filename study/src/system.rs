@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use uris::system::BuiltinSystem;
-use uris::{RunConfig, SystemSource};
+use uris::{DiagnosticSink, RunConfig, SystemSource};
 
 use crate::learners::Learners;
 
@@ -24,14 +24,23 @@ pub fn uris_system() -> SystemSource {
 }
 
 /// A run of `system` with the study's summary section (the learners), FMUs looked up in
-/// `fmu_dirs`, everything else at the master's defaults.
+/// `fmu_dirs`, the run's warnings and notes on stderr ([`stderr_diagnostics`]), everything
+/// else at the master's defaults.
 #[must_use]
 pub fn uris_run_config(system: SystemSource, fmu_dirs: Vec<PathBuf>) -> RunConfig {
     RunConfig {
         fmu_dirs,
         sections: vec![Arc::new(Learners)],
+        diagnostics: stderr_diagnostics(),
         ..RunConfig::new(system)
     }
+}
+
+/// The sink of the study's runs and of `uris run`: each warning or note of a run as one line
+/// on stderr, `warning: …` or `note: …`.
+#[must_use]
+pub fn stderr_diagnostics() -> DiagnosticSink {
+    DiagnosticSink::new(|d| eprintln!("{}: {d}", d.severity()))
 }
 
 #[cfg(test)]

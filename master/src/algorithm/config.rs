@@ -6,6 +6,7 @@ use std::sync::Arc;
 
 use serde::Serialize;
 
+use super::DiagnosticSink;
 use crate::error::{Error, Result};
 use crate::import::{Interface, Verbosity};
 use crate::integrator::{Method, SolverConfig};
@@ -65,7 +66,12 @@ pub struct RunConfig {
     /// Keep the recorded series in memory in [`super::RunResult`].
     pub keep_series: bool,
     pub log_fmi_calls: bool,
+    /// Which FMU log messages are shown, and whether the run's warnings and notes are reported:
+    /// below [`Verbosity::Warning`] only [`super::Diagnostic::OncePerProcess`] and
+    /// [`super::Diagnostic::ShorterLastStep`] are.
     pub verbosity: Verbosity,
+    /// Where the run's warnings and notes go ([`super::Diagnostic`]); the default drops them.
+    pub diagnostics: DiagnosticSink,
     /// Show a progress bar (only if stderr is a terminal).
     pub progress: bool,
     /// Also summarize the last this many steps of each episode (Boolean outputs: share true;
@@ -160,6 +166,7 @@ impl RunConfig {
             keep_series: false,
             log_fmi_calls: false,
             verbosity: Verbosity::Warning,
+            diagnostics: DiagnosticSink::default(),
             progress: false,
             summary_window: None,
             progress_bar: None,

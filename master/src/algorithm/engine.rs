@@ -11,7 +11,9 @@ use std::time::Instant;
 
 use fmi2::VarType;
 
-use super::{Algorithm, EndedBy, EpisodeResult, MeEpisodeStats, Schedule};
+use super::{
+    Algorithm, Diagnostic, DiagnosticSink, EndedBy, EpisodeResult, MeEpisodeStats, Schedule,
+};
 use crate::error::{Error, Result};
 use crate::import::{ErrorStatus, FmiError, Instance, InstanceOptions, Status, Verbosity};
 use crate::input::BoundInputs;
@@ -37,8 +39,8 @@ struct Sample {
     real_names: Vec<String>,
     /// Whether a non-finite value of each Real was reported (once per variable and episode).
     reported: Vec<bool>,
-    /// Report non-finite Reals on stderr.
-    warn: bool,
+    /// Where non-finite Reals are reported; `None`: they are not.
+    warn: Option<DiagnosticSink>,
 }
 
 impl Sample {
@@ -54,7 +56,7 @@ impl Sample {
             slot_of: HashMap::new(),
             real_names: Vec::new(),
             reported: Vec::new(),
-            warn: false,
+            warn: None,
         }
     }
 
@@ -100,7 +102,7 @@ impl Sample {
         inst.get_real(&self.real_vrs, &mut self.real)?;
         inst.get_integer(&self.int_vrs, &mut self.int)?;
         inst.get_boolean(&self.bool_vrs, &mut self.bools)?;
-        if self.warn && self.real.iter().any(|v| !v.is_finite()) {
+        if self.warn.is_some() && self.real.iter().any(|v| !v.is_finite()) {
             self.report_non_finite(inst.time());
         }
         Ok(())
@@ -111,10 +113,13 @@ impl Sample {
         for (i, v) in self.real.iter().enumerate() {
             if !v.is_finite() && !self.reported[i] {
                 self.reported[i] = true;
-                eprintln!(
-                    "warning: {} is {v} after the step from t = {t} (reported once per variable)",
-                    self.real_names[i]
-                );
+                if let Some(sink) = &self.warn {
+                    sink.report(Diagnostic::NonFinite {
+                        variable: self.real_names[i].clone(),
+                        value: *v,
+                        time: t,
+                    });
+                }
             }
         }
     }
@@ -191,6 +196,8 @@ pub(super) struct Engine<'a> {
     pub keep_series: bool,
     pub log_fmi_calls: bool,
     pub verbosity: Verbosity,
+    /// Where the non-finite warnings go.
+    pub diagnostics: DiagnosticSink,
     /// Inputs fed from `--input`.
     pub file_inputs: Option<&'a BoundInputs>,
 }
@@ -234,7 +241,7 @@ impl Engine<'_> {
                     }
                 }
                 s.reported = vec![false; s.real.len()];
-                s.warn = self.verbosity >= Verbosity::Warning;
+                s.warn = (self.verbosity >= Verbosity::Warning).then(|| self.diagnostics.clone());
                 s
             })
             .collect()

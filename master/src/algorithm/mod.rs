@@ -19,6 +19,7 @@
 //! else), and not called at all after Fatal.
 
 mod config;
+mod diagnostic;
 mod engine;
 mod layout;
 mod result;
@@ -32,6 +33,7 @@ use std::time::Instant;
 pub use config::{
     Algorithm, InterfaceChoice, RunConfig, SystemSource, MAX_FMU_STEPS, MAX_OUTPUT_BYTES,
 };
+pub use diagnostic::{Diagnostic, DiagnosticSink, Severity};
 pub use result::{
     ComponentInterface, EndedBy, EpisodeResult, FailedEpisode, MeEpisodeStats, RunResult,
 };
@@ -86,6 +88,7 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
         keep_series: cfg.keep_series,
         log_fmi_calls: cfg.log_fmi_calls,
         verbosity: cfg.verbosity,
+        diagnostics: cfg.diagnostics.clone(),
         file_inputs: file_inputs.as_ref(),
     };
     let (episodes, failures) = runner::run_episodes(&engine, cfg);

@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use super::engine::{Engine, Progress};
-use super::{EpisodeResult, RunConfig};
+use super::{Diagnostic, EpisodeResult, RunConfig};
 use crate::error::{Error, Result};
 
 /// The completed episodes (by number) and the failed ones (number, error); an episode cancelled
@@ -27,7 +27,7 @@ pub(super) fn run_episodes(engine: &Engine<'_>, cfg: &RunConfig) -> Outcome {
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
     let mut jobs = cfg.jobs.unwrap_or(cores).min(cfg.episodes).max(1);
     if once_per_process && jobs > 1 {
-        eprintln!("warning: an FMU can be instantiated only once per process: episodes run one after another");
+        cfg.diagnostics.report(Diagnostic::OncePerProcess);
         jobs = 1;
     }
     let own_progress = cfg.progress_bar.is_none();

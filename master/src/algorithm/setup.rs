@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use super::{
-    auto_interval, Algorithm, InterfaceChoice, RunConfig, Schedule, SystemSource, MAX_FMU_STEPS,
-    MAX_OUTPUT_BYTES,
+    auto_interval, Algorithm, Diagnostic, InterfaceChoice, RunConfig, Schedule, SystemSource,
+    MAX_FMU_STEPS, MAX_OUTPUT_BYTES,
 };
 use crate::error::{Error, Result, SystemError};
 use crate::import::{Fmu, Interface, Verbosity};
@@ -149,7 +149,8 @@ pub(super) struct Setup {
 }
 
 /// Loads the system, opens its FMUs, binds the start values (the hooks', then the run's own)
-/// and resolves the experiment, the interfaces and the solvers; says the warnings and notes.
+/// and resolves the experiment, the interfaces and the solvers; reports the warnings and notes
+/// to `cfg.diagnostics`.
 pub(super) fn prepare(cfg: &RunConfig) -> Result<Setup> {
     let loaded = load(&cfg.system)?;
     let isolation = Isolation {
@@ -199,7 +200,7 @@ pub(super) fn prepare(cfg: &RunConfig) -> Result<Setup> {
     }
     if cfg.verbosity >= Verbosity::Warning {
         for w in &plan.warnings {
-            eprintln!("warning: {w}");
+            cfg.diagnostics.report(Diagnostic::System(w.clone()));
         }
     }
 
@@ -249,7 +250,7 @@ pub(super) fn prepare(cfg: &RunConfig) -> Result<Setup> {
     };
     if cfg.verbosity >= Verbosity::Warning {
         for n in &notes {
-            eprintln!("note: {n}");
+            cfg.diagnostics.report(Diagnostic::Default(n.clone()));
         }
     }
     let schedule = Schedule::new(t0, h, stop).map_err(Error::Config)?;
@@ -295,11 +296,9 @@ pub(super) fn prepare(cfg: &RunConfig) -> Result<Setup> {
     if cfg.isolate && cfg.verbosity >= Verbosity::Warning {
         for (c, i) in plan.components.iter().zip(&interfaces) {
             if *i == Interface::ModelExchange {
-                eprintln!(
-                    "warning: {} runs as Model Exchange, which --isolate does not isolate (its \
-                     instances run in the master's process)",
-                    c.name
-                );
+                cfg.diagnostics.report(Diagnostic::NotIsolated {
+                    component: c.name.clone(),
+                });
             }
         }
     }
@@ -309,11 +308,10 @@ pub(super) fn prepare(cfg: &RunConfig) -> Result<Setup> {
         if cs.is_some_and(|cs| !cs.can_handle_variable_communication_step_size)
             && schedule.step(schedule.len() - 1).1 != h
         {
-            eprintln!(
-                "warning: {} cannot handle variable communication step sizes, but the last step is shorter ({})",
-                c.name,
-                schedule.step(schedule.len() - 1).1
-            );
+            cfg.diagnostics.report(Diagnostic::ShorterLastStep {
+                component: c.name.clone(),
+                last_step: schedule.step(schedule.len() - 1).1,
+            });
         }
     }
     Ok(Setup {

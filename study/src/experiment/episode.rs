@@ -13,7 +13,7 @@ use uris::import::Verbosity;
 use uris::system::ParamOverride;
 
 use crate::coordination::CoordinationParam;
-use crate::system::uris_system;
+use crate::system::{stderr_diagnostics, uris_system};
 
 /// Why an episode did not make a record.
 #[derive(Debug, thiserror::Error)]
@@ -97,6 +97,7 @@ impl EpisodeSpec {
             keep_series: true,
             log_fmi_calls: false,
             verbosity: Verbosity::Warning,
+            diagnostics: stderr_diagnostics(),
             progress: false,
             progress_bar: self.progress.clone(),
             // Everything else (Gauss-Seidel order from the connections, no input file, ...) as
