@@ -36,7 +36,7 @@ pub enum StateError {
     },
     /// A table's entries that do not make a table.
     #[error("{0}")]
-    Table(String),
+    Table(crate::qlambda::TableError),
     /// The decoded configuration does not make a controller.
     #[error("controller state corrupt: {0}")]
     Controller(crate::controller::ConfigError),

@@ -173,7 +173,7 @@ impl Config {
         for p in &INT_PARAMS {
             let v =
                 i32::try_from(d.u64()? as i64).map_err(|_| StateError::Config(p.name.into()))?;
-            (p.set)(&mut c, v).map_err(StateError::Config)?;
+            (p.set)(&mut c, v).map_err(|e| StateError::Config(e.to_string()))?;
         }
         for p in &REAL_PARAMS {
             (p.set)(&mut c, d.f64()?);

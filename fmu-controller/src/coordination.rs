@@ -23,6 +23,8 @@
 //! dominant input, `a_nd (1 − a_d)^k / a` for the other. Over active behaviors they sum to 1
 //! (when any behavior is active).
 
+use crate::params::ParamError;
+
 /// Which coordinator combines the behaviors (FMI parameter `coordination`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Coordination {
@@ -37,14 +39,16 @@ pub enum Coordination {
 
 impl Coordination {
     /// From the FMI Integer code.
-    pub fn from_code(code: i32) -> Result<Self, String> {
+    pub fn from_code(code: i32) -> Result<Self, ParamError> {
         match code {
             0 => Ok(Self::Hybrid),
             1 => Ok(Self::Competitive),
             2 => Ok(Self::Cooperative),
-            _ => Err(format!(
-                "coordination must be 0 (hybrid), 1 (competitive) or 2 (cooperative), not {code}"
-            )),
+            _ => Err(ParamError::Code {
+                name: "coordination",
+                expected: "0 (hybrid), 1 (competitive) or 2 (cooperative)",
+                value: code,
+            }),
         }
     }
 

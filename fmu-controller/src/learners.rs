@@ -38,6 +38,7 @@
 //!   r), a state index likewise over the state variables (X before Y / yaw).
 
 use crate::coding::{mixed_index, Bins};
+use crate::params::ParamError;
 use crate::sensors::{Sensors, SONAR_MAX_RANGE};
 
 /// The desired position of the target in the body frame (m), Table 2.
@@ -76,13 +77,15 @@ pub enum OaCoding {
 
 impl OaCoding {
     /// From the FMI Integer code.
-    pub fn from_code(code: i32) -> Result<Self, String> {
+    pub fn from_code(code: i32) -> Result<Self, ParamError> {
         match code {
             0 => Ok(Self::Split),
             1 => Ok(Self::Nearest),
-            _ => Err(format!(
-                "oa_h_coding must be 0 (fore/aft X, lateral Y) or 1 (single nearest echo), not {code}"
-            )),
+            _ => Err(ParamError::Code {
+                name: "oa_h_coding",
+                expected: "0 (fore/aft X, lateral Y) or 1 (single nearest echo)",
+                value: code,
+            }),
         }
     }
 

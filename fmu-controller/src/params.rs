@@ -69,6 +69,42 @@ pub struct RealParam {
     pub set: fn(&mut Config, f64),
 }
 
+/// Why a value is refused for a controller parameter; the text is the message the FMU face logs.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ParamError {
+    /// An Integer that is none of the parameter's codes (`expected` lists them).
+    #[error("{name} must be {expected}, not {value}")]
+    Code {
+        name: &'static str,
+        expected: &'static str,
+        value: i32,
+    },
+    /// An Integer outside `0..=max`.
+    #[error("{name} must be 0 to {max}, not {value}")]
+    Range {
+        name: &'static str,
+        max: u32,
+        value: i32,
+    },
+    /// A Real outside its domain.
+    #[error("parameter {name} = {value} is outside {domain}")]
+    Domain {
+        name: String,
+        value: f64,
+        domain: &'static str,
+    },
+    /// A value for an Integer parameter that is not a whole number in its range.
+    #[error("parameter {name} = {value} is not a whole number in [{min}, {max}]")]
+    NotWhole {
+        name: String,
+        value: f64,
+        min: i32,
+        max: i32,
+    },
+    #[error("the controller has no parameter '{0}'")]
+    Unknown(String),
+}
+
 /// One Integer parameter; `set` checks the value.
 #[derive(Clone, Copy, Debug)]
 pub struct IntParam {
@@ -77,7 +113,7 @@ pub struct IntParam {
     pub max: i32,
     pub description: &'static str,
     pub get: fn(&Config) -> i32,
-    pub set: fn(&mut Config, i32) -> Result<(), String>,
+    pub set: fn(&mut Config, i32) -> Result<(), ParamError>,
 }
 
 macro_rules! real {
@@ -469,7 +505,11 @@ pub static INT_PARAMS: [IntParam; 5] = [
         get: |c| i32::try_from(c.epsilon_iterations).unwrap_or(i32::MAX),
         set: |c, v| {
             c.epsilon_iterations =
-                u64::try_from(v).map_err(|_| format!("epsilon_iterations must be ≥ 0, not {v}"))?;
+                u64::try_from(v).map_err(|_| ParamError::Code {
+                    name: "epsilon_iterations",
+                    expected: "≥ 0",
+                    value: v,
+                })?;
             Ok(())
         },
     },
@@ -483,7 +523,13 @@ pub static INT_PARAMS: [IntParam; 5] = [
             c.recovery_directed = match v {
                 0 => false,
                 1 => true,
-                _ => return Err(format!("recovery_search must be 0 or 1, not {v}")),
+                _ => {
+                    return Err(ParamError::Code {
+                        name: "recovery_search",
+                        expected: "0 or 1",
+                        value: v,
+                    })
+                }
             };
             Ok(())
         },
@@ -498,11 +544,10 @@ pub static INT_PARAMS: [IntParam; 5] = [
             c.guard.memory = u32::try_from(v)
                 .ok()
                 .filter(|&m| m <= crate::guard::MAX_MEMORY)
-                .ok_or_else(|| {
-                    format!(
-                        "guard_memory must be 0 to {}, not {v}",
-                        crate::guard::MAX_MEMORY
-                    )
+                .ok_or(ParamError::Range {
+                    name: "guard_memory",
+                    max: crate::guard::MAX_MEMORY,
+                    value: v,
                 })?;
             Ok(())
         },
@@ -524,26 +569,29 @@ pub fn int(name: &str) -> Option<&'static IntParam> {
 /// Sets the parameter `name` (Real or Integer) of `c` to `value`, checking its domain (an
 /// Integer parameter takes only whole numbers). The cross checks of `Config::validate` are not
 /// made here.
-pub fn set(c: &mut Config, name: &str, value: f64) -> Result<(), String> {
+pub fn set(c: &mut Config, name: &str, value: f64) -> Result<(), ParamError> {
     if let Some(p) = real(name) {
         if !p.domain.contains(value) {
-            return Err(format!(
-                "parameter {name} = {value} is outside {}",
-                p.domain.text()
-            ));
+            return Err(ParamError::Domain {
+                name: name.to_owned(),
+                value,
+                domain: p.domain.text(),
+            });
         }
         (p.set)(c, value);
         Ok(())
     } else if let Some(p) = int(name) {
         if value.fract() != 0.0 || value < f64::from(p.min) || value > f64::from(p.max) {
-            return Err(format!(
-                "parameter {name} = {value} is not a whole number in [{}, {}]",
-                p.min, p.max
-            ));
+            return Err(ParamError::NotWhole {
+                name: name.to_owned(),
+                value,
+                min: p.min,
+                max: p.max,
+            });
         }
         (p.set)(c, value as i32)
     } else {
-        Err(format!("the controller has no parameter '{name}'"))
+        Err(ParamError::Unknown(name.to_owned()))
     }
 }
 
@@ -615,9 +663,9 @@ mod tests {
         assert!(set(&mut c, "oa_h_act_span", 0.0).is_err());
         assert!(set(&mut c, "oa_h_coding", 0.5).is_err());
         assert!(set(&mut c, "oa_h_coding", 2.0).is_err());
-        assert!(set(&mut c, "no_such", 1.0)
-            .unwrap_err()
-            .contains("no parameter"));
+        let e = set(&mut c, "no_such", 1.0).unwrap_err();
+        assert_eq!(e, ParamError::Unknown("no_such".into()));
+        assert_eq!(e.to_string(), "the controller has no parameter 'no_such'");
         set(&mut c, "oa_h_coding", 1.0).unwrap();
         assert_eq!(c.defs[0].percept, Percept::Echoes(OaCoding::Nearest));
         set(&mut c, "tf_h_critic_mid", 4.0).unwrap();

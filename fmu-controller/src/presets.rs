@@ -10,8 +10,18 @@
 //! parameter of [`crate::params`]; masters apply it as ordinary parameter values, so an FMU user
 //! can apply the same list by hand.
 
-use crate::controller::Config;
-use crate::params;
+use crate::controller::{Config, ConfigError};
+use crate::params::{self, ParamError};
+
+/// Why a preset does not make a configuration: a change the parameter refuses, or values that
+/// do not fit together.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PresetError {
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+}
 
 /// One parameter value of a preset.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -133,18 +143,18 @@ impl Preset {
     }
 
     /// The configuration of the preset (on the paper's defaults).
-    pub fn config(&self) -> Result<Config, String> {
+    pub fn config(&self) -> Result<Config, PresetError> {
         let mut c = Config::default();
         self.apply(&mut c)?;
         Ok(c)
     }
 
     /// Apply the preset's changes to `c`.
-    pub fn apply(&self, c: &mut Config) -> Result<(), String> {
+    pub fn apply(&self, c: &mut Config) -> Result<(), PresetError> {
         for change in self.changes() {
             params::set(c, change.name, change.value)?;
         }
-        c.validate().map_err(|e| e.to_string())
+        Ok(c.validate()?)
     }
 }
 

@@ -66,6 +66,33 @@ pub struct QTable {
     n_updated: usize,
 }
 
+/// Why values and flags do not make a [`QTable`]; the text is the message logged.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum TableError {
+    #[error("table of {n_states}×{n_actions} entries is too large")]
+    TooLarge { n_states: usize, n_actions: usize },
+    #[error(
+        "table of {n_states}×{n_actions} needs {} entries, got {values} values and {flags} flags",
+        .n_states * .n_actions
+    )]
+    Size {
+        n_states: usize,
+        n_actions: usize,
+        values: usize,
+        flags: usize,
+    },
+    /// An entry that is not finite, or not 0 though never updated.
+    #[error(
+        "entry {index} is {value} but {}",
+        if *.updated { "not finite" } else { "marked never updated" }
+    )]
+    Entry {
+        index: usize,
+        value: f64,
+        updated: bool,
+    },
+}
+
 impl QTable {
     /// All zero, nothing updated.
     #[must_use]
@@ -86,31 +113,31 @@ impl QTable {
         n_actions: usize,
         q: Vec<f64>,
         updated: Vec<bool>,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, TableError> {
         let n = n_states
             .checked_mul(n_actions)
-            .ok_or_else(|| format!("table of {n_states}×{n_actions} entries is too large"))?;
+            .ok_or(TableError::TooLarge {
+                n_states,
+                n_actions,
+            })?;
         if q.len() != n || updated.len() != n {
-            return Err(format!(
-                "table of {n_states}×{n_actions} needs {n} entries, got {} values and {} flags",
-                q.len(),
-                updated.len()
-            ));
+            return Err(TableError::Size {
+                n_states,
+                n_actions,
+                values: q.len(),
+                flags: updated.len(),
+            });
         }
         if let Some(i) = q
             .iter()
             .zip(&updated)
             .position(|(&v, &u)| !v.is_finite() || (!u && v != 0.0))
         {
-            return Err(format!(
-                "entry {i} is {} but {}",
-                q[i],
-                if updated[i] {
-                    "not finite"
-                } else {
-                    "marked never updated"
-                }
-            ));
+            return Err(TableError::Entry {
+                index: i,
+                value: q[i],
+                updated: updated[i],
+            });
         }
         let n_updated = updated.iter().filter(|&&u| u).count();
         Ok(Self {

@@ -195,7 +195,7 @@ pub fn from_text(text: &str) -> Result<Vec<QTable>, String> {
                 ));
             }
         }
-        tables.push(QTable::from_parts(ns, na, q, updated)?);
+        tables.push(QTable::from_parts(ns, na, q, updated).map_err(|e| e.to_string())?);
     }
     let hashed = offset.get();
     let (n, end) = next("the end line")?;

@@ -26,7 +26,7 @@ pub mod vehicle;
 
 pub use control::Setpoints;
 pub use dynamics::{derivatives, Drive, State, N_STATES};
-pub use params::{Coefficients, VehicleParams};
+pub use params::{Coefficients, ParamError, VehicleParams};
 pub use scenario::{Scenario, ScenarioError};
 pub use sensors::SensorReadings;
-pub use vehicle::{StepError, Vehicle, VehicleConfig, VehicleSnapshot};
+pub use vehicle::{ConfigError, SnapshotError, StepError, Vehicle, VehicleConfig, VehicleSnapshot};

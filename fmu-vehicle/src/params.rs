@@ -140,9 +140,26 @@ impl Default for VehicleParams {
     }
 }
 
+/// A parameter value a simulation cannot run with; the message names the parameter (it is the
+/// message the FMU face logs).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum ParamError {
+    #[error("parameter {name} must be positive and finite, got {value}")]
+    NotPositive { name: &'static str, value: f64 },
+    #[error("parameter {name} must be non-negative and finite, got {value}")]
+    Negative { name: &'static str, value: f64 },
+    /// At or above its bound (`limit`, with its unit).
+    #[error("parameter {name} must be below {limit}, got {value}")]
+    TooLarge {
+        name: &'static str,
+        limit: &'static str,
+        value: f64,
+    },
+}
+
 impl VehicleParams {
-    /// Checks the values a simulation cannot run with; the message names the parameter.
-    pub fn validate(&self) -> Result<(), String> {
+    /// Checks the values a simulation cannot run with; the error names the parameter.
+    pub fn validate(&self) -> Result<(), ParamError> {
         let positive = [
             ("mass", self.mass),
             ("mass - X_udot", self.mass - self.x_udot),
@@ -162,9 +179,7 @@ impl VehicleParams {
         ];
         for (name, v) in positive {
             if !(v > 0.0 && v.is_finite()) {
-                return Err(format!(
-                    "parameter {name} must be positive and finite, got {v}"
-                ));
+                return Err(ParamError::NotPositive { name, value: v });
             }
         }
         let non_negative = [
@@ -178,22 +193,22 @@ impl VehicleParams {
         ];
         for (name, v) in non_negative {
             if !(v >= 0.0 && v.is_finite()) {
-                return Err(format!(
-                    "parameter {name} must be non-negative and finite, got {v}"
-                ));
+                return Err(ParamError::Negative { name, value: v });
             }
         }
         if self.dead_zone >= 1.0 {
-            return Err(format!(
-                "parameter dead_zone must be below 1, got {}",
-                self.dead_zone
-            ));
+            return Err(ParamError::TooLarge {
+                name: "dead_zone",
+                limit: "1",
+                value: self.dead_zone,
+            });
         }
         if self.sonar_half_angle >= 0.5 {
-            return Err(format!(
-                "parameter sonar_half_angle must be below 0.5 rad, got {}",
-                self.sonar_half_angle
-            ));
+            return Err(ParamError::TooLarge {
+                name: "sonar_half_angle",
+                limit: "0.5 rad",
+                value: self.sonar_half_angle,
+            });
         }
         Ok(())
     }

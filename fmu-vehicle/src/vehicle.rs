@@ -5,7 +5,7 @@ use std::sync::Arc;
 use crate::control::Setpoints;
 use crate::dynamics::{Drive, PreparedDrive, State};
 use crate::geometry::V3;
-use crate::params::{Coefficients, VehicleParams};
+use crate::params::{Coefficients, ParamError, VehicleParams};
 use crate::rk4::rk4_step_free;
 use crate::rng::NoiseRng;
 use crate::scenario::Scenario;
@@ -96,21 +96,40 @@ impl Default for VehicleConfig {
     }
 }
 
+/// Why a vehicle cannot be made: its configuration or its start time (the text is the
+/// message the FMU face logs).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum ConfigError {
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// `internal_step` or `sensor_period` below [`MIN_PERIOD`] or not finite.
+    #[error("{name} must be at least {min} s and finite, got {value}", min = MIN_PERIOD)]
+    Period { name: &'static str, value: f64 },
+    #[error("start time must be finite, got {0}")]
+    StartTime(f64),
+}
+
+/// Why a [`VehicleSnapshot`] is not a state this vehicle can be in; `reason` says what is
+/// wrong with it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("vehicle state corrupt: {reason}")]
+pub struct SnapshotError {
+    pub reason: String,
+}
+
 impl VehicleConfig {
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ConfigError> {
         self.params.validate()?;
         Self::check_period("internal_step", self.internal_step)?;
         Self::check_period("sensor_period", self.sensor_period)
     }
 
     /// `internal_step` and `sensor_period` are finite and at least [`MIN_PERIOD`].
-    pub fn check_period(name: &str, value: f64) -> Result<(), String> {
+    pub fn check_period(name: &'static str, value: f64) -> Result<(), ConfigError> {
         if value >= MIN_PERIOD && value.is_finite() {
             Ok(())
         } else {
-            Err(format!(
-                "{name} must be at least {MIN_PERIOD} s and finite, got {value}"
-            ))
+            Err(ConfigError::Period { name, value })
         }
     }
 }
@@ -160,10 +179,14 @@ pub struct Vehicle {
 impl Vehicle {
     /// A vehicle at the scenario's initial pose at time `t0`, at rest and in trim (the vertical
     /// thrusters already balance the buoyancy), with the first sensor sample taken.
-    pub fn new(config: VehicleConfig, scenario: Arc<Scenario>, t0: f64) -> Result<Self, String> {
+    pub fn new(
+        config: VehicleConfig,
+        scenario: Arc<Scenario>,
+        t0: f64,
+    ) -> Result<Self, ConfigError> {
         config.validate()?;
         if !t0.is_finite() {
-            return Err(format!("start time must be finite, got {t0}"));
+            return Err(ConfigError::StartTime(t0));
         }
         let p = &config.params;
         let mut state = State {
@@ -277,8 +300,8 @@ impl Vehicle {
     /// finite numbers, time not before the start, the sample counter near the time, contact
     /// bits only for surfaces that exist, sliding only on surfaces in contact, sensor readings
     /// in range. A corrupt state is an error here, not a panic later.
-    pub fn check_snapshot(&self, s: &VehicleSnapshot) -> Result<(), String> {
-        let bad = |what: String| Err(format!("vehicle state corrupt: {what}"));
+    pub fn check_snapshot(&self, s: &VehicleSnapshot) -> Result<(), SnapshotError> {
+        let bad = |reason: String| Err(SnapshotError { reason });
         if let Some(i) = s.state.to_array().iter().position(|v| !v.is_finite()) {
             return bad(format!("state component {i} is not finite"));
         }
@@ -336,7 +359,7 @@ impl Vehicle {
     }
 
     /// Continues from `s` (see [`Vehicle::check_snapshot`]; an invalid one changes nothing).
-    pub fn restore(&mut self, s: &VehicleSnapshot) -> Result<(), String> {
+    pub fn restore(&mut self, s: &VehicleSnapshot) -> Result<(), SnapshotError> {
         self.check_snapshot(s)?;
         self.state = s.state;
         self.t0 = s.t0;

@@ -373,7 +373,7 @@ fn invalid_configuration_is_an_error_naming_the_parameter() {
     ];
     for (config, name) in cases {
         let e = Vehicle::new(config, open_water(), 0.0).unwrap_err();
-        assert!(e.contains(name), "{e}");
+        assert!(e.to_string().contains(name), "{e}");
     }
     let mut v = vehicle(open_water(), 0.01);
     assert!(v.step(0.0, 0.0).is_err());

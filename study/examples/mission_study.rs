@@ -113,13 +113,13 @@ struct Figures {
 }
 
 fn episode(a: &Args, seed: i32) -> Result<Figures, String> {
-    let mut config = a.preset.config()?;
+    let mut config = a.preset.config().map_err(|e| e.to_string())?;
     config.seed = i64::from(seed) as u64;
     for (k, v) in &a.changes {
-        params::set(&mut config, k, *v)?;
+        params::set(&mut config, k, *v).map_err(|e| e.to_string())?;
     }
     if let Some(c) = a.coordination {
-        params::set(&mut config, "coordination", c)?;
+        params::set(&mut config, "coordination", c).map_err(|e| e.to_string())?;
     }
     config.validate().map_err(|e| e.to_string())?;
     let mut controller = Controller::new(config).map_err(|e| e.to_string())?;
@@ -127,7 +127,8 @@ fn episode(a: &Args, seed: i32) -> Result<Figures, String> {
         seed,
         ..VehicleConfig::default()
     };
-    let mut vehicle = Vehicle::new(vc, Scenario::default_shared(), 0.0)?;
+    let mut vehicle =
+        Vehicle::new(vc, Scenario::default_shared(), 0.0).map_err(|e| e.to_string())?;
     let mut f = Figures::default();
     let mut recent: std::collections::VecDeque<String> = std::collections::VecDeque::new();
     let start = a.iterations.saturating_sub(a.window);

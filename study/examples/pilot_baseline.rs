@@ -131,7 +131,8 @@ fn run(setup: Setup, steps: usize, seed: i32) -> Result<Figures, String> {
         },
         Arc::clone(&Scenario::default_shared()),
         0.0,
-    )?;
+    )
+    .map_err(|e| e.to_string())?;
     let cfg = Config {
         seed: u64::try_from(seed).map_err(|_| format!("seed must be ≥ 0, not {seed}"))?,
         ..Config::default()

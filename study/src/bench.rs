@@ -58,7 +58,8 @@ pub fn in_process_with(
         seed: SEED,
         ..VehicleConfig::default()
     };
-    let mut vehicle = Vehicle::new(config, scenario, 0.0).map_err(Error::Other)?;
+    let mut vehicle =
+        Vehicle::new(config, scenario, 0.0).map_err(|e| Error::Other(e.to_string()))?;
     let mut controller = Controller::new(Config {
         seed: i64::from(SEED) as u64,
         ..controller

@@ -629,7 +629,7 @@ impl Model for ControllerFmu {
             _ => {
                 let p = entry(&params::INT_PARAMS, vr::INT_PARAMS, r)
                     .ok_or_else(|| format!("value reference {r} is not a settable Integer"))?;
-                (p.set)(&mut self.config, v)?;
+                (p.set)(&mut self.config, v).map_err(|e| e.to_string())?;
             }
         }
         Ok(())

@@ -465,7 +465,8 @@ impl VehicleFmu {
 
     fn build(&self) -> Result<Vehicle, String> {
         let (scenario, _) = self.load_scenario()?;
-        let mut v = Vehicle::new(self.config, scenario, self.start_time)?;
+        let mut v =
+            Vehicle::new(self.config, scenario, self.start_time).map_err(|e| e.to_string())?;
         v.set_setpoints(self.setpoints);
         Ok(v)
     }
@@ -633,11 +634,11 @@ impl Model for VehicleFmu {
                 }
             }
             vr::INTERNAL_STEP => {
-                VehicleConfig::check_period("internal_step", value)?;
+                VehicleConfig::check_period("internal_step", value).map_err(|e| e.to_string())?;
                 self.config.internal_step = value;
             }
             vr::SENSOR_PERIOD => {
-                VehicleConfig::check_period("sensor_period", value)?;
+                VehicleConfig::check_period("sensor_period", value).map_err(|e| e.to_string())?;
                 self.config.sensor_period = value;
             }
             _ => match param_field(&mut self.config.params, r) {
@@ -681,14 +682,15 @@ impl Model for VehicleFmu {
     }
 
     fn exit_initialization(&mut self, log: &dyn Logger) -> ModelResult {
-        self.config.validate()?;
+        self.config.validate().map_err(|e| e.to_string())?;
         let (scenario, origin) = self.load_scenario()?;
         log.log(
             LogLevel::Ok,
             LOG_EVENTS,
             &format!("scenario loaded from {origin}"),
         );
-        let mut v = Vehicle::new(self.config, scenario, self.start_time)?;
+        let mut v =
+            Vehicle::new(self.config, scenario, self.start_time).map_err(|e| e.to_string())?;
         v.set_setpoints(self.setpoints);
         v.update_bands();
         self.vehicle = Some(v);
@@ -858,9 +860,11 @@ impl Model for VehicleFmu {
         next.config.seed = r.i32()?;
         next.scenario_param = r.str()?;
         next.config.internal_step = r.f64()?;
-        VehicleConfig::check_period("internal_step", next.config.internal_step)?;
+        VehicleConfig::check_period("internal_step", next.config.internal_step)
+            .map_err(|e| e.to_string())?;
         next.config.sensor_period = r.f64()?;
-        VehicleConfig::check_period("sensor_period", next.config.sensor_period)?;
+        VehicleConfig::check_period("sensor_period", next.config.sensor_period)
+            .map_err(|e| e.to_string())?;
         for var in PHYSICAL_VARIABLES {
             if let Some(f) = param_field(&mut next.config.params, var.vr) {
                 *f = r.finite_f64(var.name)?;
@@ -932,7 +936,7 @@ impl Model for VehicleFmu {
                 (Some(v), true) => v.clone(),
                 _ => next.build()?,
             };
-            v.restore(&snap)?;
+            v.restore(&snap).map_err(|e| e.to_string())?;
             next.vehicle = Some(v);
         } else {
             next.vehicle = None;
