@@ -546,7 +546,7 @@ fn run_config(a: RunArgs) -> uris::Result<(RunConfig, Option<fmus::Unpacked>)> {
     };
     let mut interface = InterfaceChoice::default();
     for i in &a.interface {
-        interface.add(i).map_err(uris::Error::Config)?;
+        interface.add(i)?;
     }
     let solver = match a.solver.as_deref() {
         None => None,

@@ -2,8 +2,12 @@
 
 use std::path::PathBuf;
 
+pub use crate::algorithm::{InterfaceArgError, ScheduleError};
 use crate::import::FmiError;
-pub use crate::import::ImportError;
+pub use crate::import::{ImportError, InterfaceError};
+pub use crate::integrator::SolverError;
+pub use crate::system::{OrderError, ParamSyntaxError};
+pub use crate::value::ValueError;
 
 /// Errors in a system description or in how it fits the FMUs it names.
 #[derive(Debug, thiserror::Error)]
@@ -48,6 +52,24 @@ pub enum Error {
     Fmi(#[from] FmiError),
     #[error("{0}")]
     Config(String),
+    /// Times that do not make a schedule of communication points.
+    #[error(transparent)]
+    Schedule(#[from] ScheduleError),
+    /// A Model Exchange solver setting out of its range.
+    #[error(transparent)]
+    Solver(#[from] SolverError),
+    /// An `--interface` value that is none.
+    #[error(transparent)]
+    InterfaceArg(#[from] InterfaceArgError),
+    /// A component's FMU without the interface asked for.
+    #[error(transparent)]
+    Interface(#[from] InterfaceError),
+    /// An `--order` that is not an order of the system's components.
+    #[error(transparent)]
+    Order(#[from] OrderError),
+    /// A `--param` that is not `component.variable=value`.
+    #[error(transparent)]
+    ParamSyntax(#[from] ParamSyntaxError),
     #[error("{}: {source}", path.display())]
     Io {
         path: PathBuf,

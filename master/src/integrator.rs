@@ -78,22 +78,30 @@ impl Default for SolverConfig {
     }
 }
 
+/// A number of a [`SolverConfig`] out of its range (named by its command-line option).
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum SolverError {
+    #[error("--rtol {0} must be a number between 0 and 1 (exclusive)")]
+    Rtol(f64),
+    #[error("--atol {0} must be a positive number")]
+    Atol(f64),
+    #[error("--solver-step {0} must be positive")]
+    Step(f64),
+}
+
 impl SolverConfig {
     /// Checks the numbers (positive, finite, rtol below 1).
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), SolverError> {
         if !(self.rtol.is_finite() && self.rtol > 0.0 && self.rtol < 1.0) {
-            return Err(format!(
-                "--rtol {} must be a number between 0 and 1 (exclusive)",
-                self.rtol
-            ));
+            return Err(SolverError::Rtol(self.rtol));
         }
         if let Some(a) = self.atol {
             if !(a.is_finite() && a > 0.0) {
-                return Err(format!("--atol {a} must be a positive number"));
+                return Err(SolverError::Atol(a));
             }
         }
         if !(self.step.is_finite() && self.step > 0.0) {
-            return Err(format!("--solver-step {} must be positive", self.step));
+            return Err(SolverError::Step(self.step));
         }
         Ok(())
     }

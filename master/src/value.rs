@@ -12,6 +12,18 @@ pub enum Value {
     String(String),
 }
 
+/// Text that is not a value of the type asked for.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{text:?} is not {}", match .ty {
+    VarType::Real => "a Real",
+    VarType::Integer => "an Integer",
+    _ => "a Boolean (true/false)",
+})]
+pub struct ValueError {
+    pub ty: VarType,
+    pub text: String,
+}
+
 impl Value {
     #[must_use]
     pub fn ty(&self) -> VarType {
@@ -24,21 +36,19 @@ impl Value {
     }
 
     /// Parses `text` as a value of type `ty` (`true`/`false`/`1`/`0` for Boolean).
-    pub fn parse(ty: VarType, text: &str) -> Result<Self, String> {
+    pub fn parse(ty: VarType, text: &str) -> Result<Self, ValueError> {
         let t = text.trim();
+        let bad = || ValueError {
+            ty,
+            text: text.to_owned(),
+        };
         match ty {
-            VarType::Real => t
-                .parse::<f64>()
-                .map(Self::Real)
-                .map_err(|_| format!("{text:?} is not a Real")),
-            VarType::Integer => t
-                .parse::<i32>()
-                .map(Self::Integer)
-                .map_err(|_| format!("{text:?} is not an Integer")),
+            VarType::Real => t.parse::<f64>().map(Self::Real).map_err(|_| bad()),
+            VarType::Integer => t.parse::<i32>().map(Self::Integer).map_err(|_| bad()),
             VarType::Boolean => match t {
                 "true" | "1" => Ok(Self::Boolean(true)),
                 "false" | "0" => Ok(Self::Boolean(false)),
-                _ => Err(format!("{text:?} is not a Boolean (true/false)")),
+                _ => Err(bad()),
             },
             VarType::String => Ok(Self::String(text.to_owned())),
         }

@@ -117,19 +117,26 @@ pub struct InterfaceChoice {
     pub components: Vec<(String, Interface)>,
 }
 
+/// An `--interface` value that is not `cs`, `me`, `COMPONENT=cs` or `COMPONENT=me`.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum InterfaceArgError {
+    #[error("--interface {0:?}: expected cs, me, COMPONENT=cs or COMPONENT=me")]
+    Expected(String),
+    #[error("--interface {0:?}: no component name before =")]
+    NoComponent(String),
+}
+
 impl InterfaceChoice {
     /// Parses one `--interface` value: `cs`, `me`, `component=cs` or `component=me`.
-    pub fn add(&mut self, arg: &str) -> Result<(), String> {
+    pub fn add(&mut self, arg: &str) -> Result<(), InterfaceArgError> {
         let parse = |v: &str| match v {
             "cs" => Ok(Interface::CoSimulation),
             "me" => Ok(Interface::ModelExchange),
-            _ => Err(format!(
-                "--interface {arg:?}: expected cs, me, COMPONENT=cs or COMPONENT=me"
-            )),
+            _ => Err(InterfaceArgError::Expected(arg.to_owned())),
         };
         match arg.split_once('=') {
             Some((c, v)) if !c.is_empty() => self.components.push((c.to_owned(), parse(v)?)),
-            Some(_) => return Err(format!("--interface {arg:?}: no component name before =")),
+            Some(_) => return Err(InterfaceArgError::NoComponent(arg.to_owned())),
             None => self.all = Some(parse(arg)?),
         }
         Ok(())
@@ -232,8 +239,7 @@ impl RunConfig {
             atol: self.atol,
             step: self.solver_step.unwrap_or(1.0),
         }
-        .validate()
-        .map_err(Error::Config)?;
+        .validate()?;
         if let Some(seed) = self.seed {
             if i32::try_from(self.episodes - 1)
                 .ok()

@@ -31,13 +31,14 @@ use std::fs;
 use std::time::Instant;
 
 pub use config::{
-    Algorithm, InterfaceChoice, RunConfig, SystemSource, MAX_FMU_STEPS, MAX_OUTPUT_BYTES,
+    Algorithm, InterfaceArgError, InterfaceChoice, RunConfig, SystemSource, MAX_FMU_STEPS,
+    MAX_OUTPUT_BYTES,
 };
 pub use diagnostic::{Diagnostic, DiagnosticSink, Severity};
 pub use result::{
     ComponentInterface, EndedBy, EpisodeResult, FailedEpisode, MeEpisodeStats, RunResult,
 };
-pub use schedule::{auto_interval, Schedule};
+pub use schedule::{auto_interval, Schedule, ScheduleError};
 pub use setup::check_params;
 
 use crate::error::{Error, Result};

@@ -1,7 +1,19 @@
 //! Communication points: `t_n = t0 + n·h`, the last step ending exactly on the stop time, and
 //! fmpy's default step where nothing gives one.
 
-use crate::error::Result;
+/// Why times do not make a [`Schedule`].
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum ScheduleError {
+    #[error("start time {t0}, step {h} and stop time {stop} must be finite")]
+    NotFinite { t0: f64, h: f64, stop: f64 },
+    #[error("step size {0} must be positive")]
+    Step(f64),
+    #[error("stop time {stop} must be after the start time {t0}")]
+    StopBeforeStart { t0: f64, stop: f64 },
+    /// More than 10^15 steps (the count, not rounded).
+    #[error("{0} steps are too many")]
+    TooMany(f64),
+}
 
 /// Communication points `t_n = t0 + n·h`; the last step ends exactly at `stop` (shorter when
 /// `stop − t0` is not a multiple of `h`).
@@ -17,19 +29,15 @@ impl Schedule {
     /// Relative tolerance under which `t0 + n·h` counts as landing on `stop`.
     const EPS: f64 = 1e-9;
 
-    pub fn new(t0: f64, h: f64, stop: f64) -> Result<Self, String> {
+    pub fn new(t0: f64, h: f64, stop: f64) -> Result<Self, ScheduleError> {
         if !(t0.is_finite() && h.is_finite() && stop.is_finite()) {
-            return Err(format!(
-                "start time {t0}, step {h} and stop time {stop} must be finite"
-            ));
+            return Err(ScheduleError::NotFinite { t0, h, stop });
         }
         if h <= 0.0 {
-            return Err(format!("step size {h} must be positive"));
+            return Err(ScheduleError::Step(h));
         }
         if stop - t0 <= Self::EPS * h {
-            return Err(format!(
-                "stop time {stop} must be after the start time {t0}"
-            ));
+            return Err(ScheduleError::StopBeforeStart { t0, stop });
         }
         let r = (stop - t0) / h;
         let mut n = r.floor();
@@ -37,7 +45,7 @@ impl Schedule {
             n += 1.0;
         }
         if n > 1e15 {
-            return Err(format!("{r} steps are too many"));
+            return Err(ScheduleError::TooMany(r));
         }
         let tn = t0 + n * h;
         let steps = if n >= 1.0 && (stop - tn).abs() <= Self::EPS * h {

@@ -176,7 +176,7 @@ pub(super) fn prepare(cfg: &RunConfig) -> Result<Setup> {
     overrides.extend_from_slice(&cfg.params);
     let mut plan = system::bind(&loaded.description, &loaded.origin, fmus, &overrides)?;
     if let Some(order) = &cfg.order {
-        plan.set_order(order).map_err(Error::Config)?;
+        plan.set_order(order)?;
     }
     if cfg.algorithm == Algorithm::GaussSeidel {
         if let Some(cycle) = &plan.algebraic_loop {
@@ -253,7 +253,7 @@ pub(super) fn prepare(cfg: &RunConfig) -> Result<Setup> {
             cfg.diagnostics.report(Diagnostic::Default(n.clone()));
         }
     }
-    let schedule = Schedule::new(t0, h, stop).map_err(Error::Config)?;
+    let schedule = Schedule::new(t0, h, stop)?;
     let interfaces = choose_interfaces(&plan, &cfg.interface)?;
     let solver = SolverConfig {
         method: cfg.solver.unwrap_or_default(),
@@ -261,7 +261,7 @@ pub(super) fn prepare(cfg: &RunConfig) -> Result<Setup> {
         atol: cfg.atol,
         step: cfg.solver_step.unwrap_or(h.min((stop - t0) / 1000.0)),
     };
-    solver.validate().map_err(Error::Config)?;
+    solver.validate()?;
     let any_me = interfaces.contains(&Interface::ModelExchange);
     if !any_me {
         for (flag, given) in [
@@ -343,25 +343,25 @@ fn choose_interfaces(plan: &Plan, choice: &InterfaceChoice) -> Result<Vec<Interf
             .find(|(n, _)| *n == c.name)
             .map(|(_, i)| *i);
         let i = match (own, choice.all) {
-            (Some(i), _) => c.fmu.choose_interface(Some(i)).map_err(Error::Config)?,
+            (Some(i), _) => c.fmu.choose_interface(Some(i))?,
             // `me` for all: the components that have it
             (None, Some(Interface::ModelExchange)) => {
                 match c.fmu.choose_interface(Some(Interface::ModelExchange)) {
                     Ok(i) => i,
                     Err(why) => {
                         first_refusal.get_or_insert(why);
-                        c.fmu.choose_interface(None).map_err(Error::Config)?
+                        c.fmu.choose_interface(None)?
                     }
                 }
             }
-            (None, all) => c.fmu.choose_interface(all).map_err(Error::Config)?,
+            (None, all) => c.fmu.choose_interface(all)?,
         };
         out.push(i);
     }
     if choice.all == Some(Interface::ModelExchange) && !out.contains(&Interface::ModelExchange) {
         return Err(Error::Config(format!(
             "--interface me: no component can run as Model Exchange ({})",
-            first_refusal.unwrap_or_default()
+            first_refusal.map(|e| e.to_string()).unwrap_or_default()
         )));
     }
     Ok(out)

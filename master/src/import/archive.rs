@@ -13,37 +13,67 @@ use super::ImportError;
 /// Rejected: absolute names (`/x`, `C:\x`, `\\server`), any `..` component, backslashes (the FMI
 /// standard requires forward slashes), and empty or NUL-containing names. `.` components are
 /// dropped.
-pub fn checked_entry_path(name: &str) -> Result<PathBuf, String> {
+pub fn checked_entry_path(name: &str) -> Result<PathBuf, EntryNameError> {
+    let bad = |kind| EntryNameError {
+        name: name.to_owned(),
+        kind,
+    };
     if name.is_empty() {
-        return Err("empty entry name".into());
+        return Err(bad(EntryNameProblem::Empty));
     }
     if name.contains('\0') {
-        return Err(format!("entry name {name:?} contains a NUL byte"));
+        return Err(bad(EntryNameProblem::Nul));
     }
     if name.contains('\\') {
-        return Err(format!("entry name {name:?} contains a backslash"));
+        return Err(bad(EntryNameProblem::Backslash));
     }
     let bytes = name.as_bytes();
     if name.starts_with('/') || (bytes.len() >= 2 && bytes[1] == b':') {
-        return Err(format!("entry name {name:?} is an absolute path"));
+        return Err(bad(EntryNameProblem::Absolute));
     }
     let mut out = PathBuf::new();
     for comp in Path::new(name).components() {
         match comp {
             Component::Normal(c) => out.push(c),
             Component::CurDir => {}
-            Component::ParentDir => {
-                return Err(format!("entry name {name:?} leaves the archive (`..`)"));
-            }
+            Component::ParentDir => return Err(bad(EntryNameProblem::LeavesArchive)),
             Component::RootDir | Component::Prefix(_) => {
-                return Err(format!("entry name {name:?} is an absolute path"));
+                return Err(bad(EntryNameProblem::Absolute));
             }
         }
     }
     if out.as_os_str().is_empty() {
-        return Err(format!("entry name {name:?} names no file"));
+        return Err(bad(EntryNameProblem::NoFile));
     }
     Ok(out)
+}
+
+/// An archive entry name that is not extracted (see [`checked_entry_path`]).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{}", match .kind {
+    EntryNameProblem::Empty => "empty entry name".to_owned(),
+    EntryNameProblem::Nul => format!("entry name {:?} contains a NUL byte", .name),
+    EntryNameProblem::Backslash => format!("entry name {:?} contains a backslash", .name),
+    EntryNameProblem::Absolute => format!("entry name {:?} is an absolute path", .name),
+    EntryNameProblem::LeavesArchive => format!("entry name {:?} leaves the archive (`..`)", .name),
+    EntryNameProblem::NoFile => format!("entry name {:?} names no file", .name),
+})]
+pub struct EntryNameError {
+    pub name: String,
+    pub kind: EntryNameProblem,
+}
+
+/// What is wrong with an entry name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EntryNameProblem {
+    Empty,
+    Nul,
+    Backslash,
+    Absolute,
+    /// A `..` component.
+    LeavesArchive,
+    /// Only `.` components.
+    NoFile,
 }
 
 /// Most entries an archive may have.
@@ -94,7 +124,7 @@ fn extract_within(
     for i in 0..zip.len() {
         let mut entry = zip.by_index(i).map_err(|e| bad(e.to_string()))?;
         let name = entry.name().to_owned();
-        let rel = checked_entry_path(&name).map_err(bad)?;
+        let rel = checked_entry_path(&name).map_err(|e| bad(e.to_string()))?;
         if entry.is_symlink() {
             return Err(bad(format!("entry {name:?} is a symbolic link")));
         }

@@ -2,6 +2,16 @@
 
 use std::path::PathBuf;
 
+/// Why an opened FMU cannot run with the interface asked for
+/// ([`super::Fmu::choose_interface`]).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum InterfaceError {
+    #[error("{}: cannot use Model Exchange: {why}", path.display())]
+    NoModelExchange { path: PathBuf, why: String },
+    #[error("{}: the FMU has no <CoSimulation> interface (it has Model Exchange)", path.display())]
+    NoCoSimulation { path: PathBuf },
+}
+
 /// Errors while opening an FMU archive and loading its binary.
 #[derive(Debug, thiserror::Error)]
 pub enum ImportError {

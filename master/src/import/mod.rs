@@ -23,7 +23,7 @@ use fmi2::types::*;
 use tempfile::TempDir;
 
 use crate::integrator::SolverConfig;
-pub use error::ImportError;
+pub use error::{ImportError, InterfaceError};
 use library::LoadError;
 pub use library::{CsFunctions, Functions, Library, MeFunctions};
 pub use logger::Verbosity;
@@ -262,16 +262,20 @@ impl Fmu {
 
     /// The interface a component uses: `wanted`, or Co-Simulation when the FMU has it, else
     /// Model Exchange. An error says why the wanted one cannot be used.
-    pub fn choose_interface(&self, wanted: Option<Interface>) -> Result<Interface, String> {
-        let name = self.path.display();
+    pub fn choose_interface(&self, wanted: Option<Interface>) -> Result<Interface, InterfaceError> {
         match wanted {
             Some(Interface::ModelExchange) => match &self.me_unavailable {
                 None => Ok(Interface::ModelExchange),
-                Some(why) => Err(format!("{name}: cannot use Model Exchange: {why}")),
+                Some(why) => Err(InterfaceError::NoModelExchange {
+                    path: self.path.clone(),
+                    why: why.clone(),
+                }),
             },
-            Some(Interface::CoSimulation) if !self.has_interface(Interface::CoSimulation) => Err(
-                format!("{name}: the FMU has no <CoSimulation> interface (it has Model Exchange)"),
-            ),
+            Some(Interface::CoSimulation) if !self.has_interface(Interface::CoSimulation) => {
+                Err(InterfaceError::NoCoSimulation {
+                    path: self.path.clone(),
+                })
+            }
             Some(i) => Ok(i),
             None if self.has_interface(Interface::CoSimulation) => Ok(Interface::CoSimulation),
             None => Ok(Interface::ModelExchange),

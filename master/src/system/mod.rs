@@ -152,17 +152,19 @@ pub struct ParamOverride {
     pub value: String,
 }
 
+/// A `--param` that is not `component.variable=value`.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("--param {0:?}: expected component.variable=value")]
+pub struct ParamSyntaxError(pub String);
+
 impl std::str::FromStr for ParamOverride {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        let (lhs, value) = s
-            .split_once('=')
-            .ok_or_else(|| format!("--param {s:?}: expected component.variable=value"))?;
-        let (component, variable) = lhs
-            .split_once('.')
-            .ok_or_else(|| format!("--param {s:?}: expected component.variable=value"))?;
+    type Err = ParamSyntaxError;
+    fn from_str(s: &str) -> Result<Self, ParamSyntaxError> {
+        let bad = || ParamSyntaxError(s.to_owned());
+        let (lhs, value) = s.split_once('=').ok_or_else(bad)?;
+        let (component, variable) = lhs.split_once('.').ok_or_else(bad)?;
         if component.is_empty() || variable.is_empty() {
-            return Err(format!("--param {s:?}: expected component.variable=value"));
+            return Err(bad());
         }
         Ok(Self {
             component: component.to_owned(),
@@ -170,6 +172,18 @@ impl std::str::FromStr for ParamOverride {
             value: value.to_owned(),
         })
     }
+}
+
+/// Why names are not a Gauss-Seidel order of a [`Plan`] (`--order`).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum OrderError {
+    #[error("--order: unknown component {0:?}")]
+    Unknown(String),
+    #[error("--order: {0:?} is named twice")]
+    Twice(String),
+    /// The components not named, comma-separated.
+    #[error("--order must name every component; missing {0}")]
+    Missing(String),
 }
 
 /// One component of a bound system.
@@ -209,14 +223,14 @@ impl Plan {
     }
 
     /// Replaces the derived Gauss-Seidel order by `names`, which must name every component once.
-    pub fn set_order(&mut self, names: &[String]) -> Result<(), String> {
+    pub fn set_order(&mut self, names: &[String]) -> Result<(), OrderError> {
         let mut order = Vec::with_capacity(names.len());
         for n in names {
             let i = self
                 .component_index(n)
-                .ok_or_else(|| format!("--order: unknown component {n:?}"))?;
+                .ok_or_else(|| OrderError::Unknown(n.clone()))?;
             if order.contains(&i) {
-                return Err(format!("--order: {n:?} is named twice"));
+                return Err(OrderError::Twice(n.clone()));
             }
             order.push(i);
         }
@@ -225,10 +239,7 @@ impl Plan {
                 .filter(|i| !order.contains(i))
                 .map(|i| self.components[i].name.as_str())
                 .collect();
-            return Err(format!(
-                "--order must name every component; missing {}",
-                missing.join(", ")
-            ));
+            return Err(OrderError::Missing(missing.join(", ")));
         }
         self.delayed = delayed_connections(&order, &self.connections);
         self.order = order;
@@ -397,9 +408,9 @@ pub fn bind(
         let ci = comp_index(&o.component, &context)?;
         let vi = lookup(ci, &o.variable, &context)?;
         let ty = fmus[ci].model_description().variables[vi].ty;
-        let value = Value::parse(ty, &o.value).map_err(|what| SystemError::TypeMismatch {
+        let value = Value::parse(ty, &o.value).map_err(|e| SystemError::TypeMismatch {
             context: context.clone(),
-            what,
+            what: e.to_string(),
         })?;
         check_settable(ci, vi, &value, &context)?;
         set_param(&mut params[ci], vi, value);

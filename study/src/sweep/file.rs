@@ -148,7 +148,8 @@ impl Episode {
             .params
             .iter()
             .map(|p| p.parse())
-            .collect::<Result<_, _>>()?;
+            .collect::<Result<_, uris::system::ParamSyntaxError>>()
+            .map_err(|e| e.to_string())?;
         preset::with_preset(Some(&self.preset), &user)
     }
 
@@ -316,9 +317,9 @@ impl Sweep {
             Ok(())
         };
         for p in &raw.params {
-            let o: ParamOverride = p
-                .parse()
-                .map_err(|e: String| format!("`params`: {}", e.trim_start_matches("--param ")))?;
+            let o: ParamOverride = p.parse().map_err(|e: uris::system::ParamSyntaxError| {
+                format!("`params`: {}", e.to_string().trim_start_matches("--param "))
+            })?;
             claim(&format!("{}.{}", o.component, o.variable), "`params`")?;
         }
         let texts = |name: &str, v: &[Scalar], by: &str| -> Result<Vec<String>, String> {
