@@ -599,6 +599,7 @@ fn run_config(a: RunArgs) -> uris::Result<(RunConfig, Option<fmus::Unpacked>)> {
             VerbosityArg::Info => Verbosity::Info,
         },
         diagnostics: uris_study::stderr_diagnostics(),
+        fmu_log: None,
         progress: true,
         summary_window: a.window,
         progress_bar: None,

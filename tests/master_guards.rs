@@ -229,3 +229,32 @@ fn warnings_and_notes_reach_the_callers_sink() {
     // the notes are in the result (and summary.json) as before
     assert!(r.warnings.iter().any(|w| w.contains("running to 1 s")));
 }
+
+/// The FMU log messages the verbosity shows go to the caller's sink instead of stderr.
+#[test]
+fn fmu_log_messages_reach_the_callers_sink() {
+    use std::sync::{Arc, Mutex};
+    use uris::import::{FmuLogSink, Verbosity};
+    use uris::{RunConfig, SystemSource};
+
+    let d = scratch("fmu-log");
+    let fmu = demo_fmu_with(d.path(), "logs", &model_description(None));
+    let seen = Arc::new(Mutex::new(Vec::new()));
+    let sink = {
+        let seen = Arc::clone(&seen);
+        FmuLogSink::new(move |m| seen.lock().unwrap().push(m.clone()))
+    };
+    let cfg = RunConfig {
+        verbosity: Verbosity::Info,
+        fmu_log: Some(sink),
+        ..RunConfig::new(SystemSource::Path(fmu))
+    };
+    uris::run_system(&cfg).unwrap();
+    let seen = seen.lock().unwrap();
+    assert!(
+        seen.iter().any(|m| m.category == "logAll"
+            && m.message
+                .starts_with("instantiated with resources at file:///")),
+        "{seen:?}"
+    );
+}

@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use super::DiagnosticSink;
 use crate::error::{Error, Result};
-use crate::import::{Interface, Verbosity};
+use crate::import::{FmuLogSink, Interface, Verbosity};
 use crate::integrator::{Method, SolverConfig};
 use crate::section::{StartValues, SummarySection};
 use crate::system::{BuiltinSystem, ParamOverride};
@@ -72,6 +72,9 @@ pub struct RunConfig {
     pub verbosity: Verbosity,
     /// Where the run's warnings and notes go ([`super::Diagnostic`]); the default drops them.
     pub diagnostics: DiagnosticSink,
+    /// Where the FMUs' log messages that `verbosity` shows go; `None`: stderr as
+    /// `[instance] level category: message` (see [`crate::import::logger`]).
+    pub fmu_log: Option<FmuLogSink>,
     /// Show a progress bar (only if stderr is a terminal).
     pub progress: bool,
     /// Also summarize the last this many steps of each episode (Boolean outputs: share true;
@@ -174,6 +177,7 @@ impl RunConfig {
             log_fmi_calls: false,
             verbosity: Verbosity::Warning,
             diagnostics: DiagnosticSink::default(),
+            fmu_log: None,
             progress: false,
             summary_window: None,
             progress_bar: None,

@@ -93,7 +93,10 @@ impl fmt::Display for Diagnostic {
 /// Where a run's diagnostics go: a function called with each as it happens, from the thread
 /// that found it (episodes run on worker threads). The default drops them.
 #[derive(Clone, Default)]
-pub struct DiagnosticSink(Option<Arc<dyn Fn(&Diagnostic) + Send + Sync>>);
+pub struct DiagnosticSink(Option<Arc<ReportFn>>);
+
+/// What a [`DiagnosticSink`] calls.
+type ReportFn = dyn Fn(&Diagnostic) + Send + Sync;
 
 impl DiagnosticSink {
     /// A sink calling `f` with every diagnostic.

@@ -15,7 +15,9 @@ use super::{
     Algorithm, Diagnostic, DiagnosticSink, EndedBy, EpisodeResult, MeEpisodeStats, Schedule,
 };
 use crate::error::{Error, Result};
-use crate::import::{ErrorStatus, FmiError, Instance, InstanceOptions, Status, Verbosity};
+use crate::import::{
+    ErrorStatus, FmiError, FmuLogSink, Instance, InstanceOptions, Status, Verbosity,
+};
 use crate::input::BoundInputs;
 use crate::integrator::SolverConfig;
 use crate::record::{CsvWriter, Probe, SummaryAccumulator};
@@ -198,6 +200,8 @@ pub(super) struct Engine<'a> {
     pub verbosity: Verbosity,
     /// Where the non-finite warnings go.
     pub diagnostics: DiagnosticSink,
+    /// Where the FMUs' log messages go (`None`: stderr).
+    pub fmu_log: Option<FmuLogSink>,
     /// Inputs fed from `--input`.
     pub file_inputs: Option<&'a BoundInputs>,
 }
@@ -329,6 +333,7 @@ impl Engine<'_> {
                     .clone()
                     .map(|w| Box::new(w) as Box<dyn Write + Send>),
                 model_exchange: self.solvers[ci],
+                log_sink: self.fmu_log.clone(),
             };
             match c.fmu.instantiate(&c.name, options) {
                 Ok(i) => insts.push(i),

@@ -90,6 +90,7 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
         log_fmi_calls: cfg.log_fmi_calls,
         verbosity: cfg.verbosity,
         diagnostics: cfg.diagnostics.clone(),
+        fmu_log: cfg.fmu_log.clone(),
         file_inputs: file_inputs.as_ref(),
     };
     let (episodes, failures) = runner::run_episodes(&engine, cfg);

@@ -1,10 +1,13 @@
-//! The FMU logger: the C shim formats printf-style messages; the sink shows them on stderr as
-//! `[instance] level category: message`, filtered by [`Verbosity`], and keeps the last error
-//! message so that a failing call can be reported with the FMU's own explanation.
+//! The FMU logger: the C shim formats printf-style messages; the sink keeps the last error
+//! message so that a failing call can be reported with the FMU's own explanation, and hands
+//! the messages [`Verbosity`] lets through to the instance's [`FmuLogSink`]
+//! ([`super::InstanceOptions::log_sink`], [`crate::RunConfig::fmu_log`]), or, when it has none,
+//! shows them on stderr as `[instance] level category: message` (the default printer, what
+//! `uris run` shows).
 
 use std::ffi::CStr;
 use std::os::raw::{c_char, c_int, c_void};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 use fmi2::types::{fmi2ComponentEnvironment, fmi2Status, fmi2String};
 
@@ -20,6 +23,37 @@ pub enum Verbosity {
     Warning,
     /// Everything, and debug logging is switched on in the FMU.
     Info,
+}
+
+/// One message an FMU logged, formatted by the C shim.
+#[derive(Clone, Debug)]
+pub struct FmuMessage {
+    /// The instance name the FMU passed (the component's when it passed none).
+    pub instance: String,
+    pub status: fmi2Status,
+    pub category: String,
+    /// The message, trailing whitespace removed.
+    pub message: String,
+}
+
+/// Where the FMU log messages an instance's [`Verbosity`] shows go instead of stderr: a
+/// function called on the thread of the FMI call that logged.
+#[derive(Clone)]
+pub struct FmuLogSink(Arc<LogFn>);
+
+/// What an [`FmuLogSink`] calls.
+type LogFn = dyn Fn(&FmuMessage) + Send + Sync;
+
+impl FmuLogSink {
+    pub fn new(f: impl Fn(&FmuMessage) + Send + Sync + 'static) -> Self {
+        Self(Arc::new(f))
+    }
+}
+
+impl std::fmt::Debug for FmuLogSink {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("FmuLogSink(..)")
+    }
 }
 
 extern "C" {
@@ -40,6 +74,8 @@ pub(crate) struct LogEnv {
     pub(crate) instance: String,
     pub(crate) verbosity: Verbosity,
     pub(crate) last_error: Mutex<Option<String>>,
+    /// The shown messages go here; `None`: stderr.
+    pub(crate) sink: Option<FmuLogSink>,
     /// When set, messages are kept here instead of shown (the isolation worker sends them to
     /// the master): `(status, category, message)`.
     pub(crate) collected: Option<Mutex<Vec<(i32, String, String)>>>,
@@ -54,6 +90,7 @@ impl LogEnv {
             instance: instance.to_owned(),
             verbosity,
             last_error: Mutex::new(None),
+            sink: None,
             collected: None,
         }))
     }
@@ -64,6 +101,7 @@ impl LogEnv {
             instance: instance.to_owned(),
             verbosity: Verbosity::Info,
             last_error: Mutex::new(None),
+            sink: None,
             collected: Some(Mutex::new(Vec::new())),
         }))
     }
@@ -155,7 +193,15 @@ pub(crate) unsafe extern "C" fn uris_log_sink(
                 fmi2Status::fmi2Error => "error",
                 fmi2Status::fmi2Fatal => "fatal",
             };
-            eprintln!("[{instance}] {label} {category}: {}", message.trim_end());
+            match &env.sink {
+                Some(sink) => (sink.0)(&FmuMessage {
+                    instance: instance.into_owned(),
+                    status,
+                    category: category.into_owned(),
+                    message: message.trim_end().to_owned(),
+                }),
+                None => eprintln!("[{instance}] {label} {category}: {}", message.trim_end()),
+            }
         }
     });
 }

@@ -26,8 +26,8 @@ use crate::integrator::SolverConfig;
 pub use error::{ImportError, InterfaceError};
 use library::LoadError;
 pub use library::{CsFunctions, Functions, Library, MeFunctions};
-pub use logger::Verbosity;
 use logger::{uris_fmi2_logger, LogEnv};
+pub use logger::{FmuLogSink, FmuMessage, Verbosity};
 pub use model_description::{CoSimulation, ModelDescription, ScalarVariable};
 
 /// A non-error status of an FMI call.
@@ -124,6 +124,8 @@ pub struct InstanceOptions {
     /// `Some`: instantiate as Model Exchange, integrated by the master with this solver
     /// behind the same `do_step` (see [`me`]); `None`: Co-Simulation.
     pub model_exchange: Option<SolverConfig>,
+    /// Where the FMU's log messages that `verbosity` shows go; `None`: stderr (see [`logger`]).
+    pub log_sink: Option<FmuLogSink>,
 }
 
 impl Fmu {
@@ -337,7 +339,8 @@ impl Fmu {
             CString::new(self.md.guid.as_str()).map_err(|_| fail("GUID contains NUL".into()))?;
         let uri = uri::file_uri(&self.dir.path().join("resources"));
         let c_uri = CString::new(uri).map_err(|_| fail("resource path contains NUL".into()))?;
-        let log = LogEnv::new(name, options.verbosity);
+        let mut log = LogEnv::new(name, options.verbosity);
+        log.sink = options.log_sink;
         let env = std::ptr::from_ref::<LogEnv>(&log)
             .cast_mut()
             .cast::<std::os::raw::c_void>();
