@@ -1,27 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription
-  fmiVersion="2.0"
-  modelName="uris_controller"
-  guid="{37fff167-51ec-f0fc-feca-9ed2aebafc0d}"
-  description="URIS AUV control architecture: obstacle avoidance, target following and target recovery behaviors, hybrid coordination, Q(lambda) learning"
-  author="URIS co-simulation project"
-  version="0.1.0"
-  generationTool="uris fmi2"
-  variableNamingConvention="flat">
-
-  <CoSimulation
-    modelIdentifier="uris_controller"
-    needsExecutionTool="false"
-    canHandleVariableCommunicationStepSize="true"
-    canInterpolateInputs="false"
-    maxOutputDerivativeOrder="0"
-    canRunAsynchronuously="false"
-    canBeInstantiatedOnlyOncePerProcess="false"
-    canNotUseMemoryManagementFunctions="true"
-    canGetAndSetFMUstate="true"
-    canSerializeFMUstate="true"
-    providesDirectionalDerivative="false"/>
-
+<fmiModelDescription fmiVersion="2.0" modelName="uris_controller" guid="{37fff167-51ec-f0fc-feca-9ed2aebafc0d}" description="URIS AUV control architecture: obstacle avoidance, target following and target recovery behaviors, hybrid coordination, Q(lambda) learning" author="URIS co-simulation project" version="0.1.0" generationTool="uris fmi2" variableNamingConvention="flat">
+  <CoSimulation modelIdentifier="uris_controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
       <BaseUnit m="1"/>
@@ -33,466 +12,350 @@
       <BaseUnit rad="1" factor="0.017453292519943295"/>
     </Unit>
   </UnitDefinitions>
-
   <LogCategories>
     <Category name="logTables" description="Loading and saving of Q-table files"/>
     <Category name="logStatusWarning" description="Warnings of the FMI interface"/>
     <Category name="logStatusError" description="Errors of the FMI interface (always sent)"/>
   </LogCategories>
-
   <DefaultExperiment startTime="0" stopTime="100000" stepSize="1"/>
-
   <ModelVariables>
-    <!-- 1 -->
     <ScalarVariable name="sonar_0" valueReference="0" description="Sonar range at bearing 0° (prow); 6 m = no echo" causality="input" variability="continuous">
       <Real unit="m" start="6"/>
     </ScalarVariable>
-    <!-- 2 -->
     <ScalarVariable name="sonar_40" valueReference="1" description="Sonar range at bearing +40° (starboard); 6 m = no echo" causality="input" variability="continuous">
       <Real unit="m" start="6"/>
     </ScalarVariable>
-    <!-- 3 -->
     <ScalarVariable name="sonar_m40" valueReference="2" description="Sonar range at bearing −40° (port); 6 m = no echo" causality="input" variability="continuous">
       <Real unit="m" start="6"/>
     </ScalarVariable>
-    <!-- 4 -->
     <ScalarVariable name="sonar_90" valueReference="3" description="Sonar range at bearing +90° (starboard); 6 m = no echo" causality="input" variability="continuous">
       <Real unit="m" start="6"/>
     </ScalarVariable>
-    <!-- 5 -->
     <ScalarVariable name="sonar_m90" valueReference="4" description="Sonar range at bearing −90° (port); 6 m = no echo" causality="input" variability="continuous">
       <Real unit="m" start="6"/>
     </ScalarVariable>
-    <!-- 6 -->
     <ScalarVariable name="sonar_180" valueReference="5" description="Sonar range at bearing 180° (stern); 6 m = no echo" causality="input" variability="continuous">
       <Real unit="m" start="6"/>
     </ScalarVariable>
-    <!-- 7 -->
     <ScalarVariable name="sonar_down" valueReference="6" description="Downward sonar range; 6 m = no echo" causality="input" variability="continuous">
       <Real unit="m" start="6"/>
     </ScalarVariable>
-    <!-- 8 -->
     <ScalarVariable name="target_visible" valueReference="7" description="The tracking board sees the target" causality="input" variability="discrete">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- 9 -->
     <ScalarVariable name="target_x" valueReference="8" description="Target X in the body frame (+ ahead)" causality="input" variability="continuous">
       <Real unit="m" start="0"/>
     </ScalarVariable>
-    <!-- 10 -->
     <ScalarVariable name="target_y" valueReference="9" description="Target Y in the body frame (+ starboard)" causality="input" variability="continuous">
       <Real unit="m" start="0"/>
     </ScalarVariable>
-    <!-- 11 -->
     <ScalarVariable name="target_z" valueReference="10" description="Target Z in the body frame (+ down)" causality="input" variability="continuous">
       <Real unit="m" start="0"/>
     </ScalarVariable>
-    <!-- 12 -->
     <ScalarVariable name="u_setpoint" valueReference="100" description="Normalized surge set-point in [−1, 1] for the coming interval" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 13 -->
     <ScalarVariable name="w_setpoint" valueReference="101" description="Normalized heave set-point in [−1, 1] (+ down) for the coming interval" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 14 -->
     <ScalarVariable name="r_setpoint" valueReference="102" description="Normalized yaw-rate set-point in [−1, 1] (+ to starboard) for the coming interval" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 15 -->
     <ScalarVariable name="act_oa_h" valueReference="103" description="Activation of obstacle avoidance, horizontal plane" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 16 -->
     <ScalarVariable name="act_oa_v" valueReference="104" description="Activation of obstacle avoidance, vertical plane" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 17 -->
     <ScalarVariable name="act_tf_h" valueReference="105" description="Activation of target following, horizontal plane" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 18 -->
     <ScalarVariable name="act_tf_v" valueReference="106" description="Activation of target following, vertical plane" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 19 -->
     <ScalarVariable name="act_tr_h" valueReference="107" description="Activation of target recovery, horizontal plane" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 20 -->
     <ScalarVariable name="act_tr_v" valueReference="108" description="Activation of target recovery, vertical plane" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 21 -->
     <ScalarVariable name="cl_oa_h" valueReference="109" description="Control level of obstacle avoidance, horizontal plane" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 22 -->
     <ScalarVariable name="cl_oa_v" valueReference="110" description="Control level of obstacle avoidance, vertical plane" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 23 -->
     <ScalarVariable name="cl_tf_h" valueReference="111" description="Control level of target following, horizontal plane" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 24 -->
     <ScalarVariable name="cl_tf_v" valueReference="112" description="Control level of target following, vertical plane" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 25 -->
     <ScalarVariable name="cl_tr_h" valueReference="113" description="Control level of target recovery, horizontal plane" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 26 -->
     <ScalarVariable name="cl_tr_v" valueReference="114" description="Control level of target recovery, vertical plane" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 27 -->
     <ScalarVariable name="oa_h_reward" valueReference="115" description="Obstacle avoidance (h): reward at this step" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 28 -->
     <ScalarVariable name="oa_h_avg_reward" valueReference="116" description="Obstacle avoidance (h): average reward of the last 500 active iterations" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 29 -->
     <ScalarVariable name="oa_h_null_q" valueReference="117" description="Obstacle avoidance (h): share 0..1 of Q entries never updated" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 30 -->
     <ScalarVariable name="oa_h_active_share" valueReference="118" description="Obstacle avoidance (h): share 0..1 of iterations active" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 31 -->
     <ScalarVariable name="oa_v_reward" valueReference="119" description="Obstacle avoidance (v): reward at this step" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 32 -->
     <ScalarVariable name="oa_v_avg_reward" valueReference="120" description="Obstacle avoidance (v): average reward of the last 500 active iterations" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 33 -->
     <ScalarVariable name="oa_v_null_q" valueReference="121" description="Obstacle avoidance (v): share 0..1 of Q entries never updated" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 34 -->
     <ScalarVariable name="oa_v_active_share" valueReference="122" description="Obstacle avoidance (v): share 0..1 of iterations active" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 35 -->
     <ScalarVariable name="tf_h_reward" valueReference="123" description="Target following (h): reward at this step" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 36 -->
     <ScalarVariable name="tf_h_avg_reward" valueReference="124" description="Target following (h): average reward of the last 500 active iterations" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 37 -->
     <ScalarVariable name="tf_h_null_q" valueReference="125" description="Target following (h): share 0..1 of Q entries never updated" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 38 -->
     <ScalarVariable name="tf_h_active_share" valueReference="126" description="Target following (h): share 0..1 of iterations active" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 39 -->
     <ScalarVariable name="tf_v_reward" valueReference="127" description="Target following (v): reward at this step" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 40 -->
     <ScalarVariable name="tf_v_avg_reward" valueReference="128" description="Target following (v): average reward of the last 500 active iterations" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 41 -->
     <ScalarVariable name="tf_v_null_q" valueReference="129" description="Target following (v): share 0..1 of Q entries never updated" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 42 -->
     <ScalarVariable name="tf_v_active_share" valueReference="130" description="Target following (v): share 0..1 of iterations active" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 43 -->
     <ScalarVariable name="act_guard_h" valueReference="131" description="Activation of the safety reflex, horizontal plane (0 while guard_range and guard_side_range are 0)" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 44 -->
     <ScalarVariable name="act_guard_v" valueReference="132" description="Activation of the safety reflex, vertical plane (0 while guard_down_range = 0)" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 45 -->
     <ScalarVariable name="cl_guard_h" valueReference="133" description="Control level of the safety reflex, horizontal plane" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 46 -->
     <ScalarVariable name="cl_guard_v" valueReference="134" description="Control level of the safety reflex, vertical plane" causality="output" variability="discrete">
       <Real/>
     </ScalarVariable>
-    <!-- 47 -->
     <ScalarVariable name="seed" valueReference="200" description="Seed of the controller&apos;s random generator (tie-breaking, ε-greedy)" causality="parameter" variability="fixed">
       <Integer start="0"/>
     </ScalarVariable>
-    <!-- 48 -->
     <ScalarVariable name="learning" valueReference="201" description="Update the Q tables (false freezes them)" causality="parameter" variability="tunable">
       <Boolean start="true"/>
     </ScalarVariable>
-    <!-- 49 -->
     <ScalarVariable name="q_load_file" valueReference="202" description="Q-table file loaded at initialization (&quot;&quot; = start from empty tables)" causality="parameter" variability="fixed">
       <String start=""/>
     </ScalarVariable>
-    <!-- 50 -->
     <ScalarVariable name="q_save_file" valueReference="203" description="Q-table file written at termination (&quot;&quot; = none)" causality="parameter" variability="fixed">
       <String start=""/>
     </ScalarVariable>
-    <!-- 51 -->
     <ScalarVariable name="coordination" valueReference="210" description="Coordinator: 0 hybrid, 1 competitive, 2 cooperative" causality="parameter" variability="fixed">
       <Integer min="0" max="2" start="0"/>
     </ScalarVariable>
-    <!-- 52 -->
     <ScalarVariable name="oa_h_coding" valueReference="211" description="Obstacle avoidance (h) state coding: 0 X of the nearest fore/aft echo (0°, ±40°, 180°) and Y of the nearest lateral one (±40°, ±90°); 1 both of the single nearest echo" causality="parameter" variability="fixed">
       <Integer min="0" max="1" start="0"/>
     </ScalarVariable>
-    <!-- 53 -->
     <ScalarVariable name="epsilon_iterations" valueReference="212" description="Iterations over which ε goes linearly from epsilon to epsilon_end (0 = ε is epsilon throughout)" causality="parameter" variability="fixed">
       <Integer min="0" max="2147483647" start="0"/>
     </ScalarVariable>
-    <!-- 54 -->
     <ScalarVariable name="recovery_search" valueReference="213" description="Target recovery&apos;s search: 0 a whole turn counted in iterations, then advance on circles of alternating direction; 1 spin until the applied yaw-rate set-points have covered a whole turn (changing direction when obstacle avoidance turns the other way), then head for the bearing of the last sighting for a whole turn&apos;s iterations, and sweep again" causality="parameter" variability="fixed">
       <Integer min="0" max="1" start="0"/>
     </ScalarVariable>
-    <!-- 55 -->
     <ScalarVariable name="guard_memory" valueReference="214" description="Safety reflex, astern from memory: iterations an echo is remembered (dead-reckoned in the body frame); when the rest of the hierarchy proposes to go astern, remembered echoes in the lane astern act like stern echoes; 0 = off" causality="parameter" variability="fixed">
       <Integer min="0" max="1000" start="0"/>
     </ScalarVariable>
-    <!-- 56 -->
     <ScalarVariable name="dominance_k" valueReference="300" description="Dominance exponent k of the hybrid nodes" causality="parameter" variability="fixed">
       <Real min="0" start="2"/>
     </ScalarVariable>
-    <!-- 57 -->
     <ScalarVariable name="epsilon" valueReference="301" description="Probability of a random action (ε-greedy) at the first iteration" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0"/>
     </ScalarVariable>
-    <!-- 58 -->
     <ScalarVariable name="epsilon_end" valueReference="302" description="ε after epsilon_iterations iterations (linear schedule from epsilon); unused when epsilon_iterations = 0" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0"/>
     </ScalarVariable>
-    <!-- 59 -->
     <ScalarVariable name="trace_cutoff" valueReference="303" description="Eligibility traces at or below this are dropped (&lt; 1)" causality="parameter" variability="fixed">
       <Real min="0" start="0.0001"/>
     </ScalarVariable>
-    <!-- 60 -->
     <ScalarVariable name="guard_range" valueReference="304" description="Safety reflex (preprogrammed, above obstacle avoidance): full astern (ahead) when the prow (stern) sonar&apos;s echo is nearer than this; 0 = off" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="0"/>
     </ScalarVariable>
-    <!-- 61 -->
     <ScalarVariable name="guard_span" valueReference="305" description="Safety reflex, horizontal: its activation rises from 0 at guard_range to 1 at guard_range − guard_span" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="0.5"/>
     </ScalarVariable>
-    <!-- 62 -->
     <ScalarVariable name="guard_side_range" valueReference="306" description="Safety reflex, sides: stop and turn away when the nearest echo to port (−40°, −90°) or starboard (+40°, +90°) is nearer than this; 0 = off" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="0"/>
     </ScalarVariable>
-    <!-- 63 -->
     <ScalarVariable name="guard_side_span" valueReference="307" description="Safety reflex, sides: its activation rises from 0 at guard_side_range to 1 at guard_side_range − guard_side_span" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="0.2"/>
     </ScalarVariable>
-    <!-- 64 -->
     <ScalarVariable name="guard_down_range" valueReference="308" description="Safety reflex, vertical: full up when the down sonar reads less than this; 0 = off" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="0"/>
     </ScalarVariable>
-    <!-- 65 -->
     <ScalarVariable name="guard_down_span" valueReference="309" description="Safety reflex, vertical: its activation rises from 0 at guard_down_range to 1 at guard_down_range − guard_down_span" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="0.5"/>
     </ScalarVariable>
-    <!-- 66 -->
     <ScalarVariable name="oa_h_lambda" valueReference="310" description="Obstacle avoidance (h): trace decay λ" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.8"/>
     </ScalarVariable>
-    <!-- 67 -->
     <ScalarVariable name="oa_h_gamma" valueReference="311" description="Obstacle avoidance (h): discount γ" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.7"/>
     </ScalarVariable>
-    <!-- 68 -->
     <ScalarVariable name="oa_h_alpha" valueReference="312" description="Obstacle avoidance (h): learning rate α (scaled by the control level)" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.2"/>
     </ScalarVariable>
-    <!-- 69 -->
     <ScalarVariable name="oa_v_lambda" valueReference="313" description="Obstacle avoidance (v): trace decay λ" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.8"/>
     </ScalarVariable>
-    <!-- 70 -->
     <ScalarVariable name="oa_v_gamma" valueReference="314" description="Obstacle avoidance (v): discount γ" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.7"/>
     </ScalarVariable>
-    <!-- 71 -->
     <ScalarVariable name="oa_v_alpha" valueReference="315" description="Obstacle avoidance (v): learning rate α (scaled by the control level)" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.2"/>
     </ScalarVariable>
-    <!-- 72 -->
     <ScalarVariable name="tf_h_lambda" valueReference="316" description="Target following (h): trace decay λ" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.4"/>
     </ScalarVariable>
-    <!-- 73 -->
     <ScalarVariable name="tf_h_gamma" valueReference="317" description="Target following (h): discount γ" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.3"/>
     </ScalarVariable>
-    <!-- 74 -->
     <ScalarVariable name="tf_h_alpha" valueReference="318" description="Target following (h): learning rate α (scaled by the control level)" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.1"/>
     </ScalarVariable>
-    <!-- 75 -->
     <ScalarVariable name="tf_v_lambda" valueReference="319" description="Target following (v): trace decay λ" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.4"/>
     </ScalarVariable>
-    <!-- 76 -->
     <ScalarVariable name="tf_v_gamma" valueReference="320" description="Target following (v): discount γ" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.3"/>
     </ScalarVariable>
-    <!-- 77 -->
     <ScalarVariable name="tf_v_alpha" valueReference="321" description="Target following (v): learning rate α (scaled by the control level)" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.1"/>
     </ScalarVariable>
-    <!-- 78 -->
     <ScalarVariable name="oa_h_act_range" valueReference="322" description="Obstacle avoidance (h): activation range: activation = clamp((range − d) / span, 0, 1)" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="6"/>
     </ScalarVariable>
-    <!-- 79 -->
     <ScalarVariable name="oa_h_act_span" valueReference="323" description="Obstacle avoidance (h): activation span: the activation reaches 1 at range − span" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="3"/>
     </ScalarVariable>
-    <!-- 80 -->
     <ScalarVariable name="oa_h_critic_far" valueReference="324" description="Obstacle avoidance (h): reward 0 beyond this distance" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="4"/>
     </ScalarVariable>
-    <!-- 81 -->
     <ScalarVariable name="oa_h_critic_near" valueReference="325" description="Obstacle avoidance (h): reward −1 beyond this distance (up to critic_far), −3 within it" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="2.5"/>
     </ScalarVariable>
-    <!-- 82 -->
     <ScalarVariable name="oa_h_echo_range" valueReference="326" description="Obstacle avoidance (h): sonar readings at or beyond this range are no echo" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="6"/>
     </ScalarVariable>
-    <!-- 83 -->
     <ScalarVariable name="oa_v_act_range" valueReference="327" description="Obstacle avoidance (v): activation range: activation = clamp((range − Z) / span, 0, 1)" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="6"/>
     </ScalarVariable>
-    <!-- 84 -->
     <ScalarVariable name="oa_v_act_span" valueReference="328" description="Obstacle avoidance (v): activation span: the activation reaches 1 at range − span" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="3"/>
     </ScalarVariable>
-    <!-- 85 -->
     <ScalarVariable name="oa_v_critic_far" valueReference="329" description="Obstacle avoidance (v): reward 0 beyond this distance" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="4"/>
     </ScalarVariable>
-    <!-- 86 -->
     <ScalarVariable name="oa_v_critic_near" valueReference="330" description="Obstacle avoidance (v): reward −1 beyond this distance (up to critic_far), −3 within it" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="2.5"/>
     </ScalarVariable>
-    <!-- 87 -->
     <ScalarVariable name="oa_v_echo_range" valueReference="331" description="Obstacle avoidance (v): sonar readings at or beyond this range are no echo" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="6"/>
     </ScalarVariable>
-    <!-- 88 -->
     <ScalarVariable name="tf_h_critic_far" valueReference="332" description="Target following (h): reward −7 beyond this distance" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="9"/>
     </ScalarVariable>
-    <!-- 89 -->
     <ScalarVariable name="tf_h_critic_mid" valueReference="333" description="Target following (h): reward −5 beyond this distance (up to critic_far)" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="5"/>
     </ScalarVariable>
-    <!-- 90 -->
     <ScalarVariable name="tf_h_critic_near" valueReference="334" description="Target following (h): reward −3 beyond this distance (up to critic_mid), 0 within it" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="1"/>
     </ScalarVariable>
-    <!-- 91 -->
     <ScalarVariable name="tf_v_critic_far" valueReference="335" description="Target following (v): reward −7 beyond this distance" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="9"/>
     </ScalarVariable>
-    <!-- 92 -->
     <ScalarVariable name="tf_v_critic_mid" valueReference="336" description="Target following (v): reward −5 beyond this distance (up to critic_far)" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="5"/>
     </ScalarVariable>
-    <!-- 93 -->
     <ScalarVariable name="tf_v_critic_near" valueReference="337" description="Target following (v): reward −3 beyond this distance (up to critic_mid), 0 within it" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="1"/>
     </ScalarVariable>
-    <!-- 94 -->
     <ScalarVariable name="oa_h_x_min" valueReference="338" description="Obstacle avoidance (h), state X: lower end of the binned range (values below fall into the first bin)" causality="parameter" variability="fixed">
       <Real unit="m" start="-6"/>
     </ScalarVariable>
-    <!-- 95 -->
     <ScalarVariable name="oa_h_x_max" valueReference="339" description="Obstacle avoidance (h), state X: upper end of the binned range (values above fall into the last bin)" causality="parameter" variability="fixed">
       <Real unit="m" start="6"/>
     </ScalarVariable>
-    <!-- 96 -->
     <ScalarVariable name="oa_h_y_min" valueReference="340" description="Obstacle avoidance (h), state Y: lower end of the binned range (values below fall into the first bin)" causality="parameter" variability="fixed">
       <Real unit="m" start="-5"/>
     </ScalarVariable>
-    <!-- 97 -->
     <ScalarVariable name="oa_h_y_max" valueReference="341" description="Obstacle avoidance (h), state Y: upper end of the binned range (values above fall into the last bin)" causality="parameter" variability="fixed">
       <Real unit="m" start="5"/>
     </ScalarVariable>
-    <!-- 98 -->
     <ScalarVariable name="oa_v_z_min" valueReference="342" description="Obstacle avoidance (v), state Z: lower end of the binned range (values below fall into the first bin)" causality="parameter" variability="fixed">
       <Real unit="m" start="0"/>
     </ScalarVariable>
-    <!-- 99 -->
     <ScalarVariable name="oa_v_z_max" valueReference="343" description="Obstacle avoidance (v), state Z: upper end of the binned range (values above fall into the last bin)" causality="parameter" variability="fixed">
       <Real unit="m" start="6"/>
     </ScalarVariable>
-    <!-- 100 -->
     <ScalarVariable name="tf_h_x_min" valueReference="344" description="Target following (h), state X: lower end of the binned range (values below fall into the first bin)" causality="parameter" variability="fixed">
       <Real unit="m" start="0"/>
     </ScalarVariable>
-    <!-- 101 -->
     <ScalarVariable name="tf_h_x_max" valueReference="345" description="Target following (h), state X: upper end of the binned range (values above fall into the last bin)" causality="parameter" variability="fixed">
       <Real unit="m" start="20"/>
     </ScalarVariable>
-    <!-- 102 -->
     <ScalarVariable name="tf_h_yaw_min" valueReference="346" description="Target following (h), state yaw: lower end of the binned range (values below fall into the first bin)" causality="parameter" variability="fixed">
       <Real unit="deg" start="-30"/>
     </ScalarVariable>
-    <!-- 103 -->
     <ScalarVariable name="tf_h_yaw_max" valueReference="347" description="Target following (h), state yaw: upper end of the binned range (values above fall into the last bin)" causality="parameter" variability="fixed">
       <Real unit="deg" start="30"/>
     </ScalarVariable>
-    <!-- 104 -->
     <ScalarVariable name="tf_v_pitch_min" valueReference="348" description="Target following (v), state pitch: lower end of the binned range (values below fall into the first bin)" causality="parameter" variability="fixed">
       <Real unit="deg" start="-22.5"/>
     </ScalarVariable>
-    <!-- 105 -->
     <ScalarVariable name="tf_v_pitch_max" valueReference="349" description="Target following (v), state pitch: upper end of the binned range (values above fall into the last bin)" causality="parameter" variability="fixed">
       <Real unit="deg" start="22.5"/>
     </ScalarVariable>
-    <!-- 106 -->
     <ScalarVariable name="recovery_r" valueReference="350" description="Target recovery: normalized yaw-rate magnitude of the spin" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="1"/>
     </ScalarVariable>
-    <!-- 107 -->
     <ScalarVariable name="recovery_w" valueReference="351" description="Target recovery: normalized heave magnitude" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.5"/>
     </ScalarVariable>
-    <!-- 108 -->
     <ScalarVariable name="recovery_w_distance" valueReference="352" description="Target recovery: vertical distance per iteration at heave set-point 1; it heaves for ceil(|Z| / (recovery_w * recovery_w_distance)) iterations after a loss, then holds depth" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="0.4"/>
     </ScalarVariable>
-    <!-- 109 -->
     <ScalarVariable name="recovery_r_angle" valueReference="353" description="Target recovery: yaw angle per iteration at yaw-rate set-point 1; a whole turn of the spin takes ceil(2 pi / (recovery_r * recovery_r_angle)) iterations" causality="parameter" variability="fixed">
       <Real unit="rad" min="0" start="0.5"/>
     </ScalarVariable>
-    <!-- 110 -->
     <ScalarVariable name="recovery_u" valueReference="354" description="Target recovery: normalized surge set-point after a whole turn without a sighting (search phase)" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="0.5"/>
     </ScalarVariable>
-    <!-- 111 -->
     <ScalarVariable name="guard_memory_width" valueReference="355" description="Safety reflex, astern from memory: half-width of the lane astern in which a remembered echo counts as a stern echo at its distance astern" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="0.5"/>
     </ScalarVariable>
-    <!-- 112 -->
     <ScalarVariable name="guard_memory_step" valueReference="356" description="Safety reflex, astern from memory: distance the vehicle goes ahead in one iteration at surge set-point 1 (the dead reckoning that moves the remembered echoes; the yaw is recovery_r_angle per iteration at yaw-rate set-point 1)" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="0.4"/>
     </ScalarVariable>
   </ModelVariables>
-
   <ModelStructure>
     <Outputs>
       <Unknown index="12"/>
@@ -569,5 +432,4 @@
       <Unknown index="46"/>
     </InitialUnknowns>
   </ModelStructure>
-
 </fmiModelDescription>

@@ -6,8 +6,12 @@
 //! crates deny `unsafe_code`; only the items [`export_fmu!`] generates are allowed it.
 //!
 //! - [`model`]: the contract a model implements ([`Model`], [`ModelInfo`], [`Variable`]).
-//! - [`xml`]: [`xml::model_description`], [`xml::guid`] and [`validate`], all computed from the
-//!   [`ModelInfo`]; a face crate's test compares the generated text with the committed file.
+//! - [`model_description`]: the `modelDescription.xml` document as serde types
+//!   ([`model_description::FmiModelDescription`]), written and read with quick-xml; the one
+//!   model of the file for the exporter here and for importers.
+//! - [`xml`]: [`xml::model_description`] (the document of a [`ModelInfo`], serialized),
+//!   [`xml::guid`] and [`validate`], all computed from the [`ModelInfo`]; a face crate's test
+//!   compares the generated text with the committed file.
 //! - [`export`] and [`export_fmu!`]: all FMI 2.0 functions (common, Co-Simulation, Model
 //!   Exchange) for one `Model` type, with the call-sequence state machine of the standard, the
 //!   argument checks, FMU state get/set/serialize, and panics contained as `fmi2Fatal`.
@@ -26,6 +30,7 @@ pub mod export;
 pub mod functions;
 pub mod logger;
 pub mod model;
+pub mod model_description;
 pub(crate) mod schema;
 pub mod state;
 pub mod types;

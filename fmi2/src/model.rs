@@ -19,22 +19,26 @@ pub enum VarType {
     String,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// `Default` is the standard's default, `local`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Causality {
     Parameter,
     CalculatedParameter,
     Input,
     Output,
+    #[default]
     Local,
     Independent,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// `Default` is the standard's default, `continuous`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Variability {
     Constant,
     Fixed,
     Tunable,
     Discrete,
+    #[default]
     Continuous,
 }
 
@@ -46,9 +50,10 @@ pub enum Initial {
 }
 
 /// The standard's spelling of each enumeration value (`modelDescription.xml` attribute values and
-/// element names), in both directions.
+/// element names), in both directions; serde writes and reads that spelling (`what` names the
+/// attribute in the message for an unknown value).
 macro_rules! fmi_names {
-    ($ty:ident { $($v:ident => $s:literal),* $(,)? }) => {
+    ($ty:ident $what:literal { $($v:ident => $s:literal),* $(,)? }) => {
         impl $ty {
             /// Every value, in the standard's order.
             pub const ALL: &'static [Self] = &[$(Self::$v),*];
@@ -68,11 +73,31 @@ macro_rules! fmi_names {
                 }
             }
         }
+
+        impl serde::Serialize for $ty {
+            fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                s.serialize_str(self.name())
+            }
+        }
+
+        impl<'de> serde::Deserialize<'de> for $ty {
+            fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                let s = String::deserialize(d)?;
+                Self::from_name(&s).ok_or_else(|| {
+                    let known: Vec<&str> = Self::ALL.iter().map(|v| v.name()).collect();
+                    serde::de::Error::custom(format!(
+                        "unknown {} {s:?} (one of {})",
+                        $what,
+                        known.join(", ")
+                    ))
+                })
+            }
+        }
     };
 }
 
-fmi_names!(VarType { Real => "Real", Integer => "Integer", Boolean => "Boolean", String => "String" });
-fmi_names!(Causality {
+fmi_names!(VarType "type" { Real => "Real", Integer => "Integer", Boolean => "Boolean", String => "String" });
+fmi_names!(Causality "causality" {
     Parameter => "parameter",
     CalculatedParameter => "calculatedParameter",
     Input => "input",
@@ -80,14 +105,14 @@ fmi_names!(Causality {
     Local => "local",
     Independent => "independent",
 });
-fmi_names!(Variability {
+fmi_names!(Variability "variability" {
     Constant => "constant",
     Fixed => "fixed",
     Tunable => "tunable",
     Discrete => "discrete",
     Continuous => "continuous",
 });
-fmi_names!(Initial { Exact => "exact", Approx => "approx", Calculated => "calculated" });
+fmi_names!(Initial "initial" { Exact => "exact", Approx => "approx", Calculated => "calculated" });
 
 /// Start value; its kind must match the variable's [`VarType`].
 #[derive(Clone, Copy, Debug, PartialEq)]

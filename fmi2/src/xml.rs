@@ -1,10 +1,12 @@
-//! `modelDescription.xml` generated from a [`ModelInfo`], the interface GUID, and [`validate`],
-//! which checks that a declaration is legal FMI 2.0 before anything is generated from it.
+//! `modelDescription.xml` generated from a [`ModelInfo`] (through the document model of
+//! [`crate::model_description`]), the interface GUID, and [`validate`], which checks that a
+//! declaration is legal FMI 2.0 before anything is generated from it.
 
 use std::collections::{HashMap, HashSet};
-use std::fmt::Write as _;
 
-use crate::model::{Causality, Initial, ModelInfo, Start, VarType, Variable};
+use crate::model::{Causality, Initial, ModelInfo, Start, Unit, VarType, Variable};
+use crate::model_description as md;
+pub use crate::model_description::real;
 use crate::schema::{effective_initial, initial_allowed, initial_rule};
 
 /// The tool name written into `generationTool`.
@@ -32,203 +34,190 @@ pub fn log_categories(info: &ModelInfo) -> Vec<(&'static str, &'static str)> {
     all
 }
 
-/// The complete `modelDescription.xml` text for `info`.
+/// The complete `modelDescription.xml` text for `info`: [`description_of`] serialized.
 #[must_use]
 pub fn model_description(info: &ModelInfo) -> String {
-    let mut x = String::with_capacity(256 + 400 * info.variables.len());
-    x.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    x.push_str("<fmiModelDescription\n  fmiVersion=\"2.0\"");
-    attr_nl(&mut x, "modelName", info.model_name);
-    attr_nl(&mut x, "guid", &guid(info));
-    if !info.description.is_empty() {
-        attr_nl(&mut x, "description", info.description);
-    }
-    if !info.author.is_empty() {
-        attr_nl(&mut x, "author", info.author);
-    }
-    if !info.version.is_empty() {
-        attr_nl(&mut x, "version", info.version);
-    }
-    attr_nl(&mut x, "generationTool", GENERATION_TOOL);
-    attr_nl(&mut x, "variableNamingConvention", "flat");
-    if let Some(me) = info.model_exchange {
-        attr_nl(
-            &mut x,
-            "numberOfEventIndicators",
-            &me.number_of_event_indicators.to_string(),
-        );
-    }
-    x.push_str(">\n\n");
+    description_of(info).to_xml()
+}
 
-    if info.model_exchange.is_some() {
-        x.push_str("  <ModelExchange");
-        attr_nl4(&mut x, "modelIdentifier", info.model_identifier);
-        for (name, value) in [
-            ("needsExecutionTool", "false"),
-            ("completedIntegratorStepNotNeeded", "false"),
-            ("canBeInstantiatedOnlyOncePerProcess", "false"),
-            ("canNotUseMemoryManagementFunctions", "true"),
-            ("canGetAndSetFMUstate", "true"),
-            ("canSerializeFMUstate", "true"),
-            ("providesDirectionalDerivative", "false"),
-        ] {
-            attr_nl4(&mut x, name, value);
-        }
-        x.push_str("/>\n\n");
-    }
-
-    x.push_str("  <CoSimulation");
-    attr_nl4(&mut x, "modelIdentifier", info.model_identifier);
-    let variable_step = if info.can_handle_variable_communication_step_size {
-        "true"
-    } else {
-        "false"
-    };
-    for (name, value) in [
-        ("needsExecutionTool", "false"),
-        ("canHandleVariableCommunicationStepSize", variable_step),
-        ("canInterpolateInputs", "false"),
-        ("maxOutputDerivativeOrder", "0"),
-        ("canRunAsynchronuously", "false"),
-        ("canBeInstantiatedOnlyOncePerProcess", "false"),
-        ("canNotUseMemoryManagementFunctions", "true"),
-        ("canGetAndSetFMUstate", "true"),
-        ("canSerializeFMUstate", "true"),
-        ("providesDirectionalDerivative", "false"),
-    ] {
-        attr_nl4(&mut x, name, value);
-    }
-    x.push_str("/>\n\n");
-
-    if !info.units.is_empty() {
-        x.push_str("  <UnitDefinitions>\n");
-        for u in info.units {
-            x.push_str("    <Unit");
-            attr(&mut x, "name", u.name);
-            x.push_str(">\n      <BaseUnit");
-            for (name, exp) in [
-                ("kg", u.kg),
-                ("m", u.m),
-                ("s", u.s),
-                ("A", u.a),
-                ("K", u.k),
-                ("mol", u.mol),
-                ("cd", u.cd),
-                ("rad", u.rad),
-            ] {
-                if exp != 0 {
-                    attr(&mut x, name, &exp.to_string());
-                }
-            }
-            // `factor` 0 is how `Unit::default()` spells "not given": the default 1 applies.
-            if u.factor != 0.0 && u.factor != 1.0 {
-                attr(&mut x, "factor", &real(u.factor));
-            }
-            if u.offset != 0.0 {
-                attr(&mut x, "offset", &real(u.offset));
-            }
-            x.push_str("/>\n    </Unit>\n");
-        }
-        x.push_str("  </UnitDefinitions>\n\n");
-    }
-
-    x.push_str("  <LogCategories>\n");
-    for (name, description) in log_categories(info) {
-        x.push_str("    <Category");
-        attr(&mut x, "name", name);
-        if !description.is_empty() {
-            attr(&mut x, "description", description);
-        }
-        x.push_str("/>\n");
-    }
-    x.push_str("  </LogCategories>\n\n");
-
-    let de = &info.default_experiment;
-    x.push_str("  <DefaultExperiment");
-    attr(&mut x, "startTime", &real(de.start_time));
-    attr(&mut x, "stopTime", &real(de.stop_time));
-    if let Some(tol) = de.tolerance {
-        attr(&mut x, "tolerance", &real(tol));
-    }
-    attr(&mut x, "stepSize", &real(de.step_size));
-    x.push_str("/>\n\n");
-
+/// The modelDescription of `info` as the document model: the GUID of [`guid`], the capabilities
+/// the glue implements, the units, the model's and the glue's log categories, the default
+/// experiment, one scalar variable per [`Variable`] (in declaration order, so a variable's
+/// 1-based index is its position) and the lists of [`ModelStructure::of`].
+#[must_use]
+pub fn description_of(info: &ModelInfo) -> md::FmiModelDescription {
     let index = real_index_by_vr(info);
-    x.push_str("  <ModelVariables>\n");
-    for (i, v) in info.variables.iter().enumerate() {
-        let _ = writeln!(x, "    <!-- {} -->", i + 1);
-        x.push_str("    <ScalarVariable");
-        attr(&mut x, "name", v.name);
-        attr(&mut x, "valueReference", &v.vr.to_string());
-        if !v.description.is_empty() {
-            attr(&mut x, "description", v.description);
-        }
-        attr(&mut x, "causality", v.causality.name());
-        attr(&mut x, "variability", v.variability.name());
-        if let Some(initial) = v.initial {
-            attr(&mut x, "initial", initial.name());
-        }
-        x.push_str(">\n      <");
-        x.push_str(v.ty.name());
-        match v.ty {
-            VarType::Real => {
-                if let Some(unit) = v.unit {
-                    attr(&mut x, "unit", unit);
-                }
-                if let Some(min) = v.min {
-                    attr(&mut x, "min", &real(min));
-                }
-                if let Some(max) = v.max {
-                    attr(&mut x, "max", &real(max));
-                }
-                if let Some(nominal) = v.nominal {
-                    attr(&mut x, "nominal", &real(nominal));
-                }
-                if let Some(of) = v.derivative_of {
-                    if let Some(&idx) = index.get(&of) {
-                        attr(&mut x, "derivative", &idx.to_string());
-                    }
-                }
-            }
-            VarType::Integer => {
-                if let Some(min) = v.min {
-                    attr(&mut x, "min", &integer(min));
-                }
-                if let Some(max) = v.max {
-                    attr(&mut x, "max", &integer(max));
-                }
-            }
-            VarType::Boolean | VarType::String => {}
-        }
-        match v.start {
-            Start::None => {}
-            Start::Real(s) => attr(&mut x, "start", &real(s)),
-            Start::Integer(s) => attr(&mut x, "start", &s.to_string()),
-            Start::Boolean(s) => attr(&mut x, "start", if s { "true" } else { "false" }),
-            Start::String(s) => attr(&mut x, "start", s),
-        }
-        x.push_str("/>\n    </ScalarVariable>\n");
-    }
-    x.push_str("  </ModelVariables>\n\n");
-
+    let unknowns = |list: &[usize]| md::Unknowns {
+        unknowns: list
+            .iter()
+            .map(|&i| md::Unknown {
+                index: Some(i),
+                ..md::Unknown::default()
+            })
+            .collect(),
+    };
     let structure = ModelStructure::of(info);
-    x.push_str("  <ModelStructure>\n");
-    for (element, list) in [
-        ("Outputs", &structure.outputs),
-        ("Derivatives", &structure.derivatives),
-        ("InitialUnknowns", &structure.initial_unknowns),
-    ] {
-        if list.is_empty() {
-            continue;
-        }
-        let _ = writeln!(x, "    <{element}>");
-        for idx in list {
-            let _ = writeln!(x, "      <Unknown index=\"{idx}\"/>");
-        }
-        let _ = writeln!(x, "    </{element}>");
+    let de = &info.default_experiment;
+    md::FmiModelDescription {
+        fmi_version: "2.0".into(),
+        model_name: text(info.model_name),
+        guid: guid(info),
+        description: text(info.description),
+        author: text(info.author),
+        version: text(info.version),
+        generation_tool: GENERATION_TOOL.into(),
+        variable_naming_convention: Some("flat".into()),
+        number_of_event_indicators: info.model_exchange.map(|me| me.number_of_event_indicators),
+        model_exchange: info.model_exchange.map(|_| md::ModelExchange {
+            model_identifier: text(info.model_identifier),
+            needs_execution_tool: false,
+            completed_integrator_step_not_needed: false,
+            can_be_instantiated_only_once_per_process: false,
+            can_not_use_memory_management_functions: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            provides_directional_derivative: false,
+        }),
+        co_simulation: Some(md::CoSimulation {
+            model_identifier: text(info.model_identifier),
+            needs_execution_tool: false,
+            can_handle_variable_communication_step_size: info
+                .can_handle_variable_communication_step_size,
+            can_interpolate_inputs: false,
+            max_output_derivative_order: 0,
+            can_run_asynchronuously: false,
+            can_be_instantiated_only_once_per_process: false,
+            can_not_use_memory_management_functions: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            provides_directional_derivative: false,
+        }),
+        unit_definitions: (!info.units.is_empty()).then(|| md::UnitDefinitions {
+            units: info.units.iter().map(unit).collect(),
+        }),
+        log_categories: Some(md::LogCategories {
+            categories: log_categories(info)
+                .into_iter()
+                .map(|(name, description)| md::Category {
+                    name: text(name),
+                    description: text(description),
+                })
+                .collect(),
+        }),
+        default_experiment: Some(md::DefaultExperiment {
+            start_time: Some(de.start_time),
+            stop_time: Some(de.stop_time),
+            tolerance: de.tolerance,
+            step_size: Some(de.step_size),
+        }),
+        model_variables: md::ModelVariables {
+            variables: info
+                .variables
+                .iter()
+                .map(|v| scalar_variable(v, &index))
+                .collect(),
+        },
+        model_structure: md::ModelStructure {
+            outputs: unknowns(&structure.outputs),
+            derivatives: unknowns(&structure.derivatives),
+            initial_unknowns: unknowns(&structure.initial_unknowns),
+        },
+        ..md::FmiModelDescription::default()
     }
-    x.push_str("  </ModelStructure>\n\n</fmiModelDescription>\n");
-    x
+}
+
+fn unit(u: &Unit) -> md::Unit {
+    md::Unit {
+        name: text(u.name),
+        base_unit: Some(md::BaseUnit {
+            kg: u.kg,
+            m: u.m,
+            s: u.s,
+            a: u.a,
+            k: u.k,
+            mol: u.mol,
+            cd: u.cd,
+            rad: u.rad,
+            // `factor` 0 is how `Unit::default()` spells "not given": the default 1 applies.
+            factor: if u.factor == 0.0 { 1.0 } else { u.factor },
+            offset: u.offset,
+        }),
+    }
+}
+
+/// The scalar variable of `v`; `index` is the 1-based index of each Real by value reference
+/// (for `derivative`). A start value of another kind than the type (which [`validate`] refuses)
+/// is not written.
+fn scalar_variable(v: &Variable, index: &HashMap<u32, usize>) -> md::ScalarVariable {
+    let mut sv = md::ScalarVariable {
+        name: text(v.name),
+        value_reference: Some(v.vr),
+        description: text(v.description),
+        causality: v.causality,
+        variability: v.variability,
+        initial: v.initial,
+        ..md::ScalarVariable::default()
+    };
+    // Integer bounds are declared as f64; `validate` checks they are integers in range.
+    let integer = |b: Option<f64>| b.map(|b| b as i32);
+    match v.ty {
+        VarType::Real => {
+            sv.real = Some(md::RealType {
+                unit: v.unit.map(text),
+                min: v.min,
+                max: v.max,
+                nominal: v.nominal,
+                derivative: v.derivative_of.and_then(|of| index.get(&of).copied()),
+                start: match v.start {
+                    Start::Real(s) => Some(s),
+                    _ => None,
+                },
+                ..md::RealType::default()
+            });
+        }
+        VarType::Integer => {
+            sv.integer = Some(md::IntegerType {
+                min: integer(v.min),
+                max: integer(v.max),
+                start: match v.start {
+                    Start::Integer(s) => Some(s),
+                    _ => None,
+                },
+                ..md::IntegerType::default()
+            });
+        }
+        VarType::Boolean => {
+            sv.boolean = Some(md::BooleanType {
+                start: match v.start {
+                    Start::Boolean(s) => Some(s),
+                    _ => None,
+                },
+                ..md::BooleanType::default()
+            });
+        }
+        VarType::String => {
+            sv.string = Some(md::StringType {
+                start: match v.start {
+                    Start::String(s) => Some(text(s)),
+                    _ => None,
+                },
+                ..md::StringType::default()
+            });
+        }
+    }
+    sv
+}
+
+/// `s` without the characters XML 1.0 cannot carry (C0 controls other than tab, line feed and
+/// carriage return; U+FFFE, U+FFFF). The serializer escapes `& < > " '`.
+fn text(s: &str) -> String {
+    s.chars()
+        .filter(|&c| {
+            !(((c as u32) < 0x20 && !matches!(c, '\t' | '\n' | '\r'))
+                || c == '\u{FFFE}'
+                || c == '\u{FFFF}')
+        })
+        .collect()
 }
 
 /// The 1-based indices of `<ModelStructure>`, each list in ascending order.
@@ -566,67 +555,6 @@ fn real_index_by_vr(info: &ModelInfo) -> HashMap<u32, usize> {
         .collect()
 }
 
-/// An f64 as `xs:double`: Rust's shortest round-trip form, with the schema's spelling of the
-/// special values.
-#[must_use]
-pub fn real(v: f64) -> String {
-    if v.is_nan() {
-        "NaN".into()
-    } else if v == f64::INFINITY {
-        "INF".into()
-    } else if v == f64::NEG_INFINITY {
-        "-INF".into()
-    } else {
-        format!("{v}")
-    }
-}
-
-fn integer(v: f64) -> String {
-    format!("{}", v as i64)
-}
-
-fn attr(x: &mut String, name: &str, value: &str) {
-    x.push(' ');
-    attr_bare(x, name, value);
-}
-
-fn attr_bare(x: &mut String, name: &str, value: &str) {
-    x.push_str(name);
-    x.push_str("=\"");
-    escape_into(x, value);
-    x.push('"');
-}
-
-/// An attribute on its own line, indented for the root element.
-fn attr_nl(x: &mut String, name: &str, value: &str) {
-    x.push_str("\n  ");
-    attr_bare(x, name, value);
-}
-
-/// An attribute on its own line, indented for a child of the root.
-fn attr_nl4(x: &mut String, name: &str, value: &str) {
-    x.push_str("\n    ");
-    attr_bare(x, name, value);
-}
-
-/// Escapes text for a double-quoted attribute; characters XML 1.0 cannot carry are dropped.
-pub(crate) fn escape_into(x: &mut String, s: &str) {
-    for c in s.chars() {
-        match c {
-            '&' => x.push_str("&amp;"),
-            '<' => x.push_str("&lt;"),
-            '>' => x.push_str("&gt;"),
-            '"' => x.push_str("&quot;"),
-            '\'' => x.push_str("&apos;"),
-            '\n' => x.push_str("&#10;"),
-            '\r' => x.push_str("&#13;"),
-            '\t' => x.push_str("&#9;"),
-            c if (c as u32) < 0x20 || c == '\u{FFFE}' || c == '\u{FFFF}' => {}
-            c => x.push(c),
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -650,9 +578,26 @@ mod tests {
     }
 
     #[test]
-    fn escaping() {
-        let mut s = String::new();
-        escape_into(&mut s, "a<b & \"c\" 'd'\n\u{1}");
-        assert_eq!(s, "a&lt;b &amp; &quot;c&quot; &apos;d&apos;&#10;");
+    fn attributes_are_escaped_and_unwritable_characters_dropped() {
+        assert_eq!(text("a\u{1}b\tc\u{FFFF}"), "ab\tc");
+        let sv = md::ScalarVariable {
+            name: text("a<b & \"c\" 'd'\u{1}"),
+            value_reference: Some(0),
+            string: Some(md::StringType::default()),
+            ..md::ScalarVariable::default()
+        };
+        let xml = md::FmiModelDescription {
+            model_variables: md::ModelVariables {
+                variables: vec![sv.clone()],
+            },
+            ..md::FmiModelDescription::default()
+        }
+        .to_xml();
+        assert!(
+            xml.contains(r#"name="a&lt;b &amp; &quot;c&quot; &apos;d&apos;""#),
+            "{xml}"
+        );
+        let back = md::FmiModelDescription::from_xml(&xml).unwrap();
+        assert_eq!(back.model_variables.variables, [sv]);
     }
 }

@@ -5,7 +5,8 @@ mod common;
 use std::collections::HashMap;
 
 use common::INFO;
-use fmi2::xml::{guid, model_description, ModelStructure};
+use fmi2::model_description::FmiModelDescription;
+use fmi2::xml::{description_of, guid, model_description, ModelStructure};
 use fmi2::{Causality, Initial, ModelInfo, Start, Variability, Variable};
 use quick_xml::events::Event;
 use quick_xml::Reader;
@@ -180,6 +181,27 @@ fn model_description_is_well_formed_and_complete() {
     // parameter); x is a state with initial exact and so not an initial unknown.
     assert_eq!(idx("InitialUnknowns"), [4, 6, 9, 10]);
     assert_eq!(ModelStructure::of(&INFO).initial_unknowns, [4, 6, 9, 10]);
+}
+
+#[test]
+fn the_document_reads_back_as_written() {
+    for info in [&INFO, &common::CS_ONLY_INFO] {
+        let doc = description_of(info);
+        let xml = model_description(info);
+        assert_eq!(xml, doc.to_xml());
+        assert!(
+            xml.starts_with("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription ")
+        );
+        assert_eq!(FmiModelDescription::from_xml(&xml).unwrap(), doc);
+    }
+    // pi's start: every bit of the f64 survives the text
+    let doc = FmiModelDescription::from_xml(&model_description(&INFO)).unwrap();
+    let pi = &doc.model_variables.variables[10];
+    assert_eq!(pi.name, "pi");
+    assert_eq!(
+        pi.real.as_ref().unwrap().start.unwrap().to_bits(),
+        std::f64::consts::PI.to_bits()
+    );
 }
 
 #[test]

@@ -1,6 +1,7 @@
-//! The attribute reader shared by the modelDescription reader ([`crate::import`]) and the SSP
-//! reader ([`crate::system`]): an element's attributes by local name (so any namespace prefix
-//! works), unescaped, and the typed reads with the messages both report.
+//! The attribute reader of the event-based SSP reader ([`crate::system`], `.ssd` and `.ssv`): an
+//! element's attributes by local name (so any namespace prefix works), unescaped, and the typed
+//! reads with their messages. (The modelDescription is read with serde into
+//! [`fmi2::model_description`].)
 
 use std::collections::HashMap;
 
@@ -40,14 +41,4 @@ pub(crate) fn f64_attr(a: &Attrs, key: &str, what: &str) -> Result<Option<f64>, 
                 .map_err(|_| format!("{what}: {key}={s:?} is not a number"))
         })
         .transpose()
-}
-
-/// An `xs:boolean` attribute (`true`/`1`, `false`/`0`); `false` when absent.
-pub(crate) fn bool_attr(a: &Attrs, key: &str, what: &str) -> Result<bool, String> {
-    match a.get(key).map(String::as_str) {
-        None => Ok(false),
-        Some("true" | "1") => Ok(true),
-        Some("false" | "0") => Ok(false),
-        Some(other) => Err(format!("{what}: {key}={other:?} is not a boolean")),
-    }
 }

@@ -1,18 +1,20 @@
-//! `modelDescription.xml` of FMI 2.0, parsed with quick-xml into typed structs.
+//! `modelDescription.xml` of FMI 2.0, read into the importer's structs.
 //!
-//! Only what an importer needs is kept: header attributes, the Co-Simulation capabilities, log
-//! categories, the default experiment, the scalar variables and the output dependencies of
-//! `<ModelStructure>`. Enumeration variables are read as Integer (FMI 2.0 accesses them with the
-//! Integer functions).
+//! The document is deserialized into the one model of the file that the exporter writes too,
+//! [`fmi2::model_description::FmiModelDescription`] (quick-xml with serde; unknown elements and
+//! attributes skipped, absent optional attributes defaulted per the standard), and then checked
+//! and converted here: required attributes present, `fmiVersion` 2.0, unique names, indices in
+//! range. Only what an importer needs is kept: header attributes, the Co-Simulation
+//! capabilities, log categories, the default experiment, the scalar variables and the output
+//! dependencies and derivatives of `<ModelStructure>`. Enumeration variables are read as Integer
+//! (FMI 2.0 accesses them with the Integer functions).
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
+use fmi2::model_description::{self as md, FmiModelDescription, TypeElement};
 use fmi2::{Causality, Initial, VarType, Variability};
-use quick_xml::events::Event;
-use quick_xml::Reader;
 
 use crate::value::Value;
-use crate::xml_attrs::{attrs, bool_attr, f64_attr, Attrs};
 
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct CoSimulation {
@@ -112,300 +114,191 @@ impl ModelDescription {
     }
 }
 
-fn causality(s: Option<&str>, what: &str) -> Result<Causality, String> {
-    let s = s.unwrap_or("local");
-    Causality::from_name(s).ok_or_else(|| format!("{what}: unknown causality {s:?}"))
-}
-
-fn variability(s: Option<&str>, what: &str) -> Result<Variability, String> {
-    let s = s.unwrap_or("continuous");
-    Variability::from_name(s).ok_or_else(|| format!("{what}: unknown variability {s:?}"))
-}
-
-fn initial(s: Option<&str>, what: &str) -> Result<Option<Initial>, String> {
-    s.map(|s| Initial::from_name(s).ok_or_else(|| format!("{what}: unknown initial {s:?}")))
-        .transpose()
-}
-
-struct PendingVar {
-    attrs: Attrs,
-    ty: Option<(VarType, bool, Attrs)>,
-    line: usize,
-}
-
-fn finish_var(p: PendingVar) -> Result<ScalarVariable, String> {
-    let name = p
-        .attrs
-        .get("name")
-        .cloned()
-        .ok_or_else(|| format!("ScalarVariable #{} has no name", p.line))?;
-    let what = format!("variable {name:?}");
-    let vr = p
-        .attrs
-        .get("valueReference")
-        .ok_or_else(|| format!("{what} has no valueReference"))?;
-    let value_reference = vr
-        .trim()
-        .parse::<u32>()
-        .map_err(|_| format!("{what}: valueReference {vr:?} is not an unsigned integer"))?;
-    let (ty, is_enumeration, type_attrs) = p.ty.ok_or_else(|| {
-        format!("{what} has no type element (Real, Integer, Boolean, String, Enumeration)")
-    })?;
-    let start = match type_attrs.get("start") {
-        None => None,
-        Some(s) => Some(Value::parse(ty, s).map_err(|e| format!("{what}: start {e}"))?),
-    };
-    Ok(ScalarVariable {
-        value_reference,
-        description: p.attrs.get("description").cloned().unwrap_or_default(),
-        causality: causality(p.attrs.get("causality").map(String::as_str), &what)?,
-        variability: variability(p.attrs.get("variability").map(String::as_str), &what)?,
-        initial: initial(p.attrs.get("initial").map(String::as_str), &what)?,
-        ty,
-        is_enumeration,
-        start,
-        unit: type_attrs.get("unit").cloned(),
-        name,
+/// The importer's view of a document read into the shared model: required attributes present,
+/// indices in range and 0-based, start values typed, Enumeration read as Integer.
+fn from_document(doc: FmiModelDescription) -> Result<ModelDescription, String> {
+    if doc.fmi_version.trim() != "2.0" {
+        return Err(if doc.fmi_version.is_empty() {
+            "fmiModelDescription has no fmiVersion (only \"2.0\" is supported)".into()
+        } else {
+            format!(
+                "fmiVersion is {:?}, only \"2.0\" is supported",
+                doc.fmi_version
+            )
+        });
+    }
+    if doc.guid.is_empty() {
+        return Err("fmiModelDescription has no guid".into());
+    }
+    let co_simulation = doc.co_simulation.map(co_simulation).transpose()?;
+    // An interface element without an identifier names no binary: Model Exchange is then not
+    // offered (as the importer always read it), Co-Simulation is an error.
+    let model_exchange = doc
+        .model_exchange
+        .map(|me| me.model_identifier)
+        .filter(|id| !id.is_empty());
+    let variables = doc
+        .model_variables
+        .variables
+        .into_iter()
+        .enumerate()
+        .map(|(i, sv)| scalar_variable(i + 1, sv))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut seen = HashSet::new();
+    if let Some(v) = variables.iter().find(|v| !seen.insert(v.name.as_str())) {
+        return Err(format!("variable name {:?} is declared twice", v.name));
+    }
+    let n = variables.len();
+    let structure = doc.model_structure;
+    let outputs = structure
+        .outputs
+        .unknowns
+        .into_iter()
+        .map(|u| {
+            let what = "ModelStructure/Outputs";
+            Ok(OutputDependency {
+                variable: unknown_index(u.index, n, what)?,
+                dependencies: u
+                    .dependencies
+                    .map(|d| {
+                        d.into_iter()
+                            .map(|i| index(i, n, what))
+                            .collect::<Result<Vec<_>, _>>()
+                    })
+                    .transpose()?,
+            })
+        })
+        .collect::<Result<Vec<_>, String>>()?;
+    let derivatives = structure
+        .derivatives
+        .unknowns
+        .into_iter()
+        .map(|u| unknown_index(u.index, n, "ModelStructure/Derivatives"))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(ModelDescription {
+        fmi_version: doc.fmi_version,
+        model_name: doc.model_name,
+        guid: doc.guid,
+        description: doc.description,
+        generation_tool: doc.generation_tool,
+        co_simulation,
+        model_exchange,
+        log_categories: doc
+            .log_categories
+            .map(|c| c.categories)
+            .unwrap_or_default()
+            .into_iter()
+            .map(|c| LogCategory {
+                name: c.name,
+                description: c.description,
+            })
+            .collect(),
+        default_experiment: doc.default_experiment.map(|d| DefaultExperiment {
+            start_time: d.start_time,
+            stop_time: d.stop_time,
+            tolerance: d.tolerance,
+            step_size: d.step_size,
+        }),
+        variables,
+        outputs,
+        number_of_event_indicators: doc.number_of_event_indicators.unwrap_or(0),
+        derivatives,
     })
 }
 
-fn parse_indices(s: &str, n: usize, what: &str) -> Result<Vec<usize>, String> {
-    s.split_whitespace()
-        .map(|t| {
-            let i: usize = t
-                .parse()
-                .map_err(|_| format!("{what}: index {t:?} is not a number"))?;
-            if i == 0 || i > n {
-                return Err(format!("{what}: index {i} is out of range 1..={n}"));
-            }
-            Ok(i - 1)
-        })
-        .collect()
+fn co_simulation(cs: md::CoSimulation) -> Result<CoSimulation, String> {
+    if cs.model_identifier.is_empty() {
+        return Err("CoSimulation has no modelIdentifier".into());
+    }
+    Ok(CoSimulation {
+        model_identifier: cs.model_identifier,
+        needs_execution_tool: cs.needs_execution_tool,
+        can_handle_variable_communication_step_size: cs.can_handle_variable_communication_step_size,
+        can_interpolate_inputs: cs.can_interpolate_inputs,
+        max_output_derivative_order: cs.max_output_derivative_order,
+        can_run_asynchronuously: cs.can_run_asynchronuously,
+        can_be_instantiated_only_once_per_process: cs.can_be_instantiated_only_once_per_process,
+        can_not_use_memory_management_functions: cs.can_not_use_memory_management_functions,
+        can_get_and_set_fmu_state: cs.can_get_and_set_fmu_state,
+        can_serialize_fmu_state: cs.can_serialize_fmu_state,
+        provides_directional_derivative: cs.provides_directional_derivative,
+    })
+}
+
+/// The `position`-th (1-based) scalar variable.
+fn scalar_variable(position: usize, sv: md::ScalarVariable) -> Result<ScalarVariable, String> {
+    if sv.name.is_empty() {
+        return Err(format!("ScalarVariable #{position} has no name"));
+    }
+    let what = format!("variable {:?}", sv.name);
+    let value_reference = sv
+        .value_reference
+        .ok_or_else(|| format!("{what} has no valueReference"))?;
+    let (ty, is_enumeration, start, unit) = match sv.type_elements()[..] {
+        [] => {
+            return Err(format!(
+                "{what} has no type element (Real, Integer, Boolean, String, Enumeration)"
+            ))
+        }
+        [TypeElement::Real(r)] => (
+            VarType::Real,
+            false,
+            r.start.map(Value::Real),
+            r.unit.clone(),
+        ),
+        [TypeElement::Integer(i)] => (VarType::Integer, false, i.start.map(Value::Integer), None),
+        [TypeElement::Boolean(b)] => (VarType::Boolean, false, b.start.map(Value::Boolean), None),
+        [TypeElement::String(s)] => (
+            VarType::String,
+            false,
+            s.start.clone().map(Value::String),
+            None,
+        ),
+        [TypeElement::Enumeration(e)] => {
+            (VarType::Integer, true, e.start.map(Value::Integer), None)
+        }
+        [..] => {
+            let names: Vec<&str> = sv.type_elements().iter().map(TypeElement::name).collect();
+            return Err(format!(
+                "{what} has {} type elements ({}), one is allowed",
+                names.len(),
+                names.join(", ")
+            ));
+        }
+    };
+    Ok(ScalarVariable {
+        name: sv.name,
+        value_reference,
+        description: sv.description,
+        causality: sv.causality,
+        variability: sv.variability,
+        initial: sv.initial,
+        ty,
+        is_enumeration,
+        start,
+        unit,
+    })
+}
+
+/// A 1-based index of `<ModelStructure>` as a 0-based variable index.
+fn index(i: usize, n: usize, what: &str) -> Result<usize, String> {
+    if i == 0 || i > n {
+        return Err(format!("{what}: index {i} is out of range 1..={n}"));
+    }
+    Ok(i - 1)
+}
+
+fn unknown_index(i: Option<usize>, n: usize, what: &str) -> Result<usize, String> {
+    index(
+        i.ok_or_else(|| format!("{what}/Unknown has no index"))?,
+        n,
+        what,
+    )
 }
 
 fn parse(xml: &str) -> Result<ModelDescription, String> {
-    let mut reader = Reader::from_str(xml.strip_prefix('\u{feff}').unwrap_or(xml));
-    reader.config_mut().trim_text(true);
-    let mut stack: Vec<String> = Vec::new();
-    let mut root_seen = false;
-    let mut md = ModelDescription {
-        fmi_version: String::new(),
-        model_name: String::new(),
-        guid: String::new(),
-        description: String::new(),
-        generation_tool: String::new(),
-        co_simulation: None,
-        model_exchange: None,
-        log_categories: Vec::new(),
-        default_experiment: None,
-        variables: Vec::new(),
-        outputs: Vec::new(),
-        number_of_event_indicators: 0,
-        derivatives: Vec::new(),
-    };
-    let mut raw_derivatives: Vec<String> = Vec::new();
-    let mut pending: Option<PendingVar> = None;
-    let mut raw_outputs: Vec<(String, Option<String>)> = Vec::new();
-    let mut count = 0usize;
-
-    loop {
-        let event = reader
-            .read_event()
-            .map_err(|e| format!("malformed XML at byte {}: {e}", reader.error_position()))?;
-        let (e, empty) = match &event {
-            Event::Start(e) => (e, false),
-            Event::Empty(e) => (e, true),
-            Event::End(_) => {
-                let name = stack.pop().unwrap_or_default();
-                if name == "ScalarVariable" {
-                    if let Some(p) = pending.take() {
-                        md.variables.push(finish_var(p)?);
-                    }
-                }
-                continue;
-            }
-            Event::Eof => break,
-            _ => continue,
-        };
-        let name = String::from_utf8_lossy(e.local_name().as_ref()).into_owned();
-        let a = attrs(e)?;
-        let parent = stack.last().map(String::as_str);
-        match (parent, name.as_str()) {
-            (None, "fmiModelDescription") => {
-                root_seen = true;
-                md.fmi_version = a.get("fmiVersion").cloned().unwrap_or_default();
-                md.model_name = a.get("modelName").cloned().unwrap_or_default();
-                md.guid = a.get("guid").cloned().unwrap_or_default();
-                md.description = a.get("description").cloned().unwrap_or_default();
-                md.generation_tool = a.get("generationTool").cloned().unwrap_or_default();
-                if let Some(n) = a.get("numberOfEventIndicators") {
-                    md.number_of_event_indicators = n
-                        .trim()
-                        .parse()
-                        .map_err(|_| format!("bad numberOfEventIndicators {n:?}"))?;
-                }
-            }
-            (None, other) => {
-                return Err(format!(
-                    "root element is <{other}>, expected <fmiModelDescription>"
-                ));
-            }
-            (Some("fmiModelDescription"), "CoSimulation") => {
-                let w = "CoSimulation";
-                md.co_simulation = Some(CoSimulation {
-                    model_identifier: a
-                        .get("modelIdentifier")
-                        .cloned()
-                        .ok_or("CoSimulation has no modelIdentifier")?,
-                    needs_execution_tool: bool_attr(&a, "needsExecutionTool", w)?,
-                    can_handle_variable_communication_step_size: bool_attr(
-                        &a,
-                        "canHandleVariableCommunicationStepSize",
-                        w,
-                    )?,
-                    can_interpolate_inputs: bool_attr(&a, "canInterpolateInputs", w)?,
-                    max_output_derivative_order: a
-                        .get("maxOutputDerivativeOrder")
-                        .map(|s| {
-                            s.trim()
-                                .parse()
-                                .map_err(|_| format!("{w}: bad maxOutputDerivativeOrder {s:?}"))
-                        })
-                        .transpose()?
-                        .unwrap_or(0),
-                    can_run_asynchronuously: bool_attr(&a, "canRunAsynchronuously", w)?,
-                    can_be_instantiated_only_once_per_process: bool_attr(
-                        &a,
-                        "canBeInstantiatedOnlyOncePerProcess",
-                        w,
-                    )?,
-                    can_not_use_memory_management_functions: bool_attr(
-                        &a,
-                        "canNotUseMemoryManagementFunctions",
-                        w,
-                    )?,
-                    can_get_and_set_fmu_state: bool_attr(&a, "canGetAndSetFMUstate", w)?,
-                    can_serialize_fmu_state: bool_attr(&a, "canSerializeFMUstate", w)?,
-                    provides_directional_derivative: bool_attr(
-                        &a,
-                        "providesDirectionalDerivative",
-                        w,
-                    )?,
-                });
-            }
-            (Some("fmiModelDescription"), "ModelExchange") => {
-                md.model_exchange = a.get("modelIdentifier").cloned();
-            }
-            (Some("fmiModelDescription"), "DefaultExperiment") => {
-                let w = "DefaultExperiment";
-                md.default_experiment = Some(DefaultExperiment {
-                    start_time: f64_attr(&a, "startTime", w)?,
-                    stop_time: f64_attr(&a, "stopTime", w)?,
-                    tolerance: f64_attr(&a, "tolerance", w)?,
-                    step_size: f64_attr(&a, "stepSize", w)?,
-                });
-            }
-            (Some("LogCategories"), "Category") => md.log_categories.push(LogCategory {
-                name: a.get("name").cloned().unwrap_or_default(),
-                description: a.get("description").cloned().unwrap_or_default(),
-            }),
-            (Some("ModelVariables"), "ScalarVariable") => {
-                count += 1;
-                let p = PendingVar {
-                    attrs: a,
-                    ty: None,
-                    line: count,
-                };
-                if empty {
-                    md.variables.push(finish_var(p)?);
-                } else {
-                    pending = Some(p);
-                }
-            }
-            (
-                Some("ScalarVariable"),
-                t @ ("Real" | "Integer" | "Boolean" | "String" | "Enumeration"),
-            ) => {
-                let (ty, en) = match t {
-                    "Real" => (VarType::Real, false),
-                    "Integer" => (VarType::Integer, false),
-                    "Boolean" => (VarType::Boolean, false),
-                    "String" => (VarType::String, false),
-                    _ => (VarType::Integer, true),
-                };
-                if let Some(p) = pending.as_mut() {
-                    if p.ty.is_some() {
-                        return Err(format!("ScalarVariable #{} has two type elements", p.line));
-                    }
-                    p.ty = Some((ty, en, a));
-                }
-            }
-            (Some("Outputs"), "Unknown") if stack.iter().any(|s| s == "ModelStructure") => {
-                let index = a
-                    .get("index")
-                    .cloned()
-                    .ok_or("Outputs/Unknown has no index")?;
-                raw_outputs.push((index, a.get("dependencies").cloned()));
-            }
-            (Some("Derivatives"), "Unknown") if stack.iter().any(|s| s == "ModelStructure") => {
-                raw_derivatives.push(
-                    a.get("index")
-                        .cloned()
-                        .ok_or("Derivatives/Unknown has no index")?,
-                );
-            }
-            _ => {}
-        }
-        if !empty {
-            stack.push(name);
-        }
-    }
-    if !root_seen {
-        return Err("no <fmiModelDescription> element".into());
-    }
-    if !stack.is_empty() {
-        return Err(format!(
-            "unexpected end of document inside <{}>",
-            stack.join("><")
-        ));
-    }
-    if md.fmi_version.trim() != "2.0" {
-        return Err(format!(
-            "fmiVersion is {:?}, only \"2.0\" is supported",
-            md.fmi_version
-        ));
-    }
-    if md.guid.is_empty() {
-        return Err("fmiModelDescription has no guid".into());
-    }
-    let mut seen: HashMap<&str, ()> = HashMap::new();
-    for v in &md.variables {
-        if seen.insert(v.name.as_str(), ()).is_some() {
-            return Err(format!("variable name {:?} is declared twice", v.name));
-        }
-    }
-    let n = md.variables.len();
-    for (index, deps) in raw_outputs {
-        let what = "ModelStructure/Outputs";
-        let variable = parse_indices(&index, n, what)?
-            .first()
-            .copied()
-            .ok_or_else(|| format!("{what}: empty index"))?;
-        let dependencies = deps.map(|d| parse_indices(&d, n, what)).transpose()?;
-        md.outputs.push(OutputDependency {
-            variable,
-            dependencies,
-        });
-    }
-    for index in raw_derivatives {
-        let what = "ModelStructure/Derivatives";
-        let variable = parse_indices(&index, n, what)?
-            .first()
-            .copied()
-            .ok_or_else(|| format!("{what}: empty index"))?;
-        md.derivatives.push(variable);
-    }
-    Ok(md)
+    let doc = FmiModelDescription::from_xml(xml).map_err(|e| e.to_string())?;
+    from_document(doc)
 }
 
 #[cfg(test)]
@@ -506,6 +399,335 @@ mod tests {
         check_err(
             "<fmiModelDescription fmiVersion=\"2.0\" guid=\"x\"><ModelVariables><ScalarVariable name=\"a\" valueReference=\"1\"><Real start=\"abc\"/></ScalarVariable></ModelVariables></fmiModelDescription>",
             "not a Real",
+        );
+    }
+
+    mod round_trip {
+        use fmi2::{
+            Causality as C, DefaultExperiment, Initial, ModelExchangeInfo, ModelInfo, Start, Unit,
+            VarType as T, Variability as V, Variable,
+        };
+
+        pub(super) static VARIABLES: &[Variable] = &[
+            Variable {
+                unit: Some("m"),
+                min: Some(0.0),
+                max: Some(10.0),
+                ..Variable::new(
+                    "length",
+                    0,
+                    T::Real,
+                    C::Parameter,
+                    V::Fixed,
+                    Start::Real(0.1),
+                    "",
+                )
+            },
+            Variable::new(
+                "u",
+                1,
+                T::Real,
+                C::Input,
+                V::Continuous,
+                Start::Real(-2.5e-7),
+                "in",
+            ),
+            Variable::new(
+                "y",
+                2,
+                T::Real,
+                C::Output,
+                V::Continuous,
+                Start::None,
+                "out",
+            ),
+            Variable {
+                initial: Some(Initial::Exact),
+                ..Variable::new(
+                    "x",
+                    3,
+                    T::Real,
+                    C::Local,
+                    V::Continuous,
+                    Start::Real(1.0),
+                    "",
+                )
+            },
+            Variable {
+                derivative_of: Some(3),
+                ..Variable::new(
+                    "der(x)",
+                    4,
+                    T::Real,
+                    C::Local,
+                    V::Continuous,
+                    Start::None,
+                    "",
+                )
+            },
+            Variable {
+                min: Some(-3.0),
+                max: Some(3.0),
+                ..Variable::new(
+                    "level",
+                    0,
+                    T::Integer,
+                    C::Parameter,
+                    V::Tunable,
+                    Start::Integer(-1),
+                    "",
+                )
+            },
+            Variable::new(
+                "on",
+                0,
+                T::Boolean,
+                C::Output,
+                V::Discrete,
+                Start::None,
+                "a <flag> & 'more'",
+            ),
+            Variable::new(
+                "file",
+                0,
+                T::String,
+                C::Parameter,
+                V::Fixed,
+                Start::String("a \"b\".txt"),
+                "",
+            ),
+        ];
+
+        pub(super) static INFO: ModelInfo = ModelInfo {
+            model_name: "round trip",
+            model_identifier: "round_trip",
+            description: "written by fmi2, read by the importer",
+            author: "",
+            version: "3",
+            variables: VARIABLES,
+            units: &[Unit {
+                m: 1,
+                ..Unit::new("m")
+            }],
+            log_categories: &[("logModel", "the model's messages")],
+            default_experiment: DefaultExperiment {
+                start_time: 1.0,
+                stop_time: 11.0,
+                step_size: 0.25,
+                tolerance: Some(1e-7),
+            },
+            can_handle_variable_communication_step_size: false,
+            model_exchange: Some(ModelExchangeInfo {
+                number_of_event_indicators: 2,
+            }),
+        };
+    }
+
+    #[test]
+    fn reads_back_what_fmi2_writes() {
+        use round_trip::INFO;
+        fmi2::validate(&INFO).unwrap();
+        let md = ModelDescription::parse(&fmi2::xml::model_description(&INFO)).unwrap();
+        assert_eq!(md.fmi_version, "2.0");
+        assert_eq!(md.model_name, INFO.model_name);
+        assert_eq!(md.guid, fmi2::xml::guid(&INFO));
+        assert_eq!(md.description, INFO.description);
+        assert_eq!(md.generation_tool, fmi2::xml::GENERATION_TOOL);
+        let cs = md.co_simulation.as_ref().unwrap();
+        assert_eq!(
+            *cs,
+            CoSimulation {
+                model_identifier: "round_trip".into(),
+                can_not_use_memory_management_functions: true,
+                can_get_and_set_fmu_state: true,
+                can_serialize_fmu_state: true,
+                ..CoSimulation::default()
+            }
+        );
+        assert_eq!(md.model_exchange.as_deref(), Some("round_trip"));
+        assert_eq!(md.number_of_event_indicators, 2);
+        let cats: Vec<(&str, &str)> = md
+            .log_categories
+            .iter()
+            .map(|c| (c.name.as_str(), c.description.as_str()))
+            .collect();
+        assert_eq!(cats, fmi2::xml::log_categories(&INFO));
+        assert_eq!(
+            md.default_experiment,
+            Some(DefaultExperiment {
+                start_time: Some(1.0),
+                stop_time: Some(11.0),
+                tolerance: Some(1e-7),
+                step_size: Some(0.25),
+            })
+        );
+        assert_eq!(md.variables.len(), INFO.variables.len());
+        for (read, v) in md.variables.iter().zip(INFO.variables) {
+            let start = match v.start {
+                fmi2::Start::None => None,
+                fmi2::Start::Real(x) => Some(Value::Real(x)),
+                fmi2::Start::Integer(x) => Some(Value::Integer(x)),
+                fmi2::Start::Boolean(x) => Some(Value::Boolean(x)),
+                fmi2::Start::String(x) => Some(Value::String(x.into())),
+            };
+            let expected = ScalarVariable {
+                name: v.name.into(),
+                value_reference: v.vr,
+                description: v.description.into(),
+                causality: v.causality,
+                variability: v.variability,
+                initial: v.initial,
+                ty: v.ty,
+                is_enumeration: false,
+                start,
+                unit: v.unit.map(String::from),
+            };
+            assert_eq!(*read, expected);
+        }
+        let structure = fmi2::xml::ModelStructure::of(&INFO);
+        let outputs: Vec<usize> = md.outputs.iter().map(|o| o.variable + 1).collect();
+        assert_eq!(outputs, structure.outputs);
+        assert!(md.outputs.iter().all(|o| o.dependencies.is_none()));
+        assert_eq!(md.derivatives, [4], "der(x), 0-based");
+    }
+
+    /// Reference-FMUs' style with what other tools add: `TypeDefinitions` and `declaredType`s,
+    /// vendor annotations, `Annotations` in a variable, FMI 2.0.x and vendor attributes, a
+    /// namespace prefix, interleaved unknown elements.
+    const FOREIGN: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" fmiVersion="2.0"
+  modelName="Feedthrough" guid="{8c4e810f-3df3-4a00-8276-176fa3c9f000}" generationTool="Reference FMUs (v0.0.39)"
+  variableNamingConvention="structured" numberOfEventIndicators="0" xsi:noNamespaceSchemaLocation="x.xsd">
+  <ModelExchange modelIdentifier="Feedthrough" canGetAndSetFMUstate="true">
+    <SourceFiles><File name="model.c"/></SourceFiles>
+  </ModelExchange>
+  <CoSimulation modelIdentifier="Feedthrough" canHandleVariableCommunicationStepSize="true"
+    canGetAndSetFMUstate="true" canSerializeFMUstate="true" canReturnEarly="true"/>
+  <UnitDefinitions><Unit name="m"><BaseUnit m="1"/><DisplayUnit name="mm" factor="1000"/></Unit></UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="Length"><Real unit="m" quantity="Length"/></SimpleType>
+    <SimpleType name="Option"><Enumeration><Item name="Option 1" value="1"/><Item name="Option 2" value="2"/></Enumeration></SimpleType>
+  </TypeDefinitions>
+  <LogCategories><Category name="logEvents" description="Log events"/><Category name="logStatusError"/></LogCategories>
+  <DefaultExperiment stopTime="2"/>
+  <VendorAnnotations><Tool name="T"><Deep><Deeper a="1">text</Deeper></Deep></Tool></VendorAnnotations>
+  <ModelVariables>
+    <ScalarVariable name="time" valueReference="0" causality="independent" variability="continuous"><Real/></ScalarVariable>
+    <ScalarVariable name="Float64_continuous_input" valueReference="7" causality="input" canHandleMultipleSetPerTimeInstant="true">
+      <Real declaredType="Length" start="0" unbounded="false"/>
+      <Annotations><Tool name="T"><x/></Tool></Annotations>
+    </ScalarVariable>
+    <vendor:Extra xmlns:vendor="urn:v"/>
+    <ScalarVariable name="Float64_continuous_output" valueReference="8" causality="output" initial="calculated"><Real declaredType="Length"/></ScalarVariable>
+    <ScalarVariable name="Enumeration_input" valueReference="33" causality="input" variability="discrete"><Enumeration declaredType="Option" start="1"/></ScalarVariable>
+    <ScalarVariable name="Boolean_input" valueReference="29" causality="input" variability="discrete"><Boolean start="false"/></ScalarVariable>
+    <ScalarVariable name="String_parameter" valueReference="31" causality="parameter" variability="fixed"><String start="Set me!"/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs><Unknown index="3" dependencies="2" dependenciesKind="dependent"/></Outputs>
+    <InitialUnknowns><Unknown index="3" dependencies="2"/></InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
+"#;
+
+    #[test]
+    fn lenient_with_other_tools_descriptions() {
+        let md = ModelDescription::parse(FOREIGN).unwrap();
+        assert_eq!(md.model_name, "Feedthrough");
+        assert_eq!(md.model_exchange.as_deref(), Some("Feedthrough"));
+        let cs = md.co_simulation.as_ref().unwrap();
+        assert!(cs.can_handle_variable_communication_step_size && cs.can_serialize_fmu_state);
+        assert!(!cs.needs_execution_tool, "absent flags are false");
+        assert_eq!(md.default_experiment.unwrap().stop_time, Some(2.0));
+        assert_eq!(md.default_experiment.unwrap().step_size, None);
+        let names: Vec<&str> = md.variables.iter().map(|v| v.name.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "time",
+                "Float64_continuous_input",
+                "Float64_continuous_output",
+                "Enumeration_input",
+                "Boolean_input",
+                "String_parameter"
+            ]
+        );
+        let input = md.variable("Float64_continuous_input").unwrap();
+        assert_eq!(
+            (input.causality, input.variability, input.start.clone()),
+            (
+                Causality::Input,
+                Variability::Continuous,
+                Some(Value::Real(0.0))
+            )
+        );
+        assert_eq!(
+            input.unit, None,
+            "the declared type's unit is not inherited"
+        );
+        let e = md.variable("Enumeration_input").unwrap();
+        assert!(e.is_enumeration && e.ty == VarType::Integer);
+        assert_eq!(e.start, Some(Value::Integer(1)));
+        assert_eq!(
+            md.variable("Boolean_input").unwrap().start,
+            Some(Value::Boolean(false))
+        );
+        assert_eq!(
+            md.variable("String_parameter").unwrap().start,
+            Some(Value::String("Set me!".into()))
+        );
+        assert_eq!(
+            md.outputs,
+            [OutputDependency {
+                variable: 2,
+                dependencies: Some(vec![1])
+            }]
+        );
+        assert!(md.derivatives.is_empty());
+    }
+
+    #[test]
+    fn missing_required_attributes_are_named() {
+        let doc = |vars: &str| {
+            format!("<fmiModelDescription fmiVersion=\"2.0\" guid=\"g\"><ModelVariables><ScalarVariable name=\"a\" valueReference=\"0\"><Real/></ScalarVariable>{vars}</ModelVariables></fmiModelDescription>")
+        };
+        check_err(
+            &doc(r#"<ScalarVariable name="b"><Integer/></ScalarVariable>"#),
+            "variable \"b\" has no valueReference",
+        );
+        check_err(
+            &doc(r#"<ScalarVariable valueReference="1"><Integer/></ScalarVariable>"#),
+            "ScalarVariable #2 has no name",
+        );
+        check_err(
+            &doc(
+                r#"<ScalarVariable name="b" valueReference="1"><Integer/><Boolean/></ScalarVariable>"#,
+            ),
+            "variable \"b\" has 2 type elements (Integer, Boolean)",
+        );
+        check_err(
+            &doc(r#"<ScalarVariable name="a" valueReference="1"><Integer/></ScalarVariable>"#),
+            "variable name \"a\" is declared twice",
+        );
+        check_err(
+            "<fmiModelDescription fmiVersion=\"2.0\" guid=\"g\"><ModelStructure><Outputs><Unknown/></Outputs></ModelStructure></fmiModelDescription>",
+            "Outputs/Unknown has no index",
+        );
+        check_err(
+            "<fmiModelDescription fmiVersion=\"2.0\" guid=\"g\"><ModelStructure><Derivatives><Unknown index=\"1\"/></Derivatives></ModelStructure></fmiModelDescription>",
+            "ModelStructure/Derivatives: index 1 is out of range 1..=0",
+        );
+        check_err(
+            "<fmiModelDescription guid=\"g\"/>",
+            "has no fmiVersion (only \"2.0\" is supported)",
+        );
+        check_err(
+            "<fmiModelDescription fmiVersion=\"1.0\" guid=\"g\"/>",
+            "fmiVersion is \"1.0\", only \"2.0\" is supported",
+        );
+        check_err(
+            "<fmiModelDescription fmiVersion=\"2.0\" guid=\"g\"><CoSimulation/></fmiModelDescription>",
+            "CoSimulation has no modelIdentifier",
         );
     }
 }
