@@ -24,7 +24,8 @@ Both are registered with ``max_episode_steps=2000``: the time limit truncates
 Observation
 ===========
 
-A flat ``Box(11,)`` of float64, in this order (`uris_gym.env.OBSERVATION`):
+A flat ``Box(11,)`` of float64, in this order (`uris_gym.env.OBSERVATION`; the names are the
+vehicle's sensors as ``systems/uris.ssd``, or ``$URIS_SSD``, connects them, `uris_gym.interface`):
 
 =====  ==================  ===================================================================
 index  name                bounds
@@ -84,10 +85,20 @@ view, `uris_gym.render`). ``close()`` terminates and frees the FMU instance.
 
 from gymnasium.envs.registration import register
 
-from .env import DEFAULT_WEIGHTS, OBSERVATION, URISEnv
+from .env import DEFAULT_WEIGHTS, URISEnv
 from .pilot import Pilot
 
 __all__ = ["URISEnv", "Pilot", "OBSERVATION", "DEFAULT_WEIGHTS"]
+
+
+def __getattr__(name: str):
+    # OBSERVATION is read from the system description (or the FMU) when first asked for, so that
+    # importing the package needs neither.
+    if name == "OBSERVATION":
+        from . import env
+
+        return env.OBSERVATION
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 #: Episode length (steps) of the registered environments.
 MAX_EPISODE_STEPS = 2000

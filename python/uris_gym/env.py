@@ -10,15 +10,22 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from . import paper
-from .fmu import CAMERA, GROUND_TRUTH, SONARS, VehicleFMU
+from . import interface, paper
+from .fmu import GROUND_TRUTH, VehicleFMU
 
-#: Names of the observation's entries, in order.
-OBSERVATION = SONARS + ("target_visible",) + CAMERA
 #: The default reward weights: the four critics summed, collisions not penalized.
 DEFAULT_WEIGHTS = {"oa_h": 1.0, "oa_v": 1.0, "tf_h": 1.0, "tf_v": 1.0, "collision": 0.0}
 #: Largest FMU seed (the FMU's `seed` is a 32-bit Integer).
 MAX_FMU_SEED = 2**31 - 1
+
+
+def __getattr__(name: str):
+    # `OBSERVATION`, the names of the observation's entries in order (the 7 sonars, the
+    # visibility flag, the camera's X, Y, Z), read from the system description or the default
+    # vehicle FMU when first asked for (an environment's own are `URISEnv.observation_names`).
+    if name == "OBSERVATION":
+        return interface.default().observation
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def _bound(var, attribute: str, derived: float) -> float:
@@ -91,6 +98,8 @@ class URISEnv(gym.Env):
         self.render_scale = float(render_scale)
 
         self.fmu = VehicleFMU(fmu_path, parameters, scenario, "uris_gym", fmi_call_logger)
+        #: Names of the observation's entries, in order (the FMU's interface).
+        self.observation_names = self.fmu.interface.observation
         p = self.fmu.parameter
         self.sonar_max_range = p("sonar_max_range")
 
@@ -103,7 +112,7 @@ class URISEnv(gym.Env):
             (-rng_c * math.sin(fov_v), rng_c * math.sin(fov_v)),
         ]
         low, high = [], []
-        for name, (lo, hi) in zip(OBSERVATION, derived):
+        for name, (lo, hi) in zip(self.observation_names, derived, strict=True):
             var = self.fmu.variables[name]
             low.append(_bound(var, "min", lo))
             high.append(_bound(var, "max", hi))

@@ -1,5 +1,7 @@
 """One instance of `uris_vehicle.fmu`, driven through fmpy's `FMU2Slave`.
 
+The set-points, sonars and camera outputs are the vehicle's interface to the controller as the
+system description connects it (`uris_gym.interface`), checked against the modelDescription.
 The archive is unpacked into a private temporary directory and instantiated once; every episode
 starts with `fmi2Reset` (after the first), the parameters, the seed, `fmi2SetupExperiment` and
 initialization. The step loop calls the functions that `FMU2Slave` loaded from the FMU's shared
@@ -24,16 +26,13 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, fmi2Boolean, fmi2Integer, fmi2Real, fmi2ValueReference
 
-#: The set-point inputs, in the order of the continuous action (u, w, r).
-INPUTS = ("u_setpoint", "w_setpoint", "r_setpoint")
-#: The sonar outputs, in the order of the observation.
-SONARS = ("sonar_0", "sonar_40", "sonar_m40", "sonar_90", "sonar_m90", "sonar_180", "sonar_down")
-#: The camera outputs (body frame, 0 when the target is not visible).
-CAMERA = ("target_x", "target_y", "target_z")
-#: Ground truth read with the sensors in the same `fmi2GetReal` (plan view, `ground_truth()`).
+from .interface import Interface, InterfaceError, interface_of
+
+#: Ground truth read with the sensors in the same `fmi2GetReal` (plan view, `ground_truth()`):
+#: the vehicle's own outputs, not part of its interface to the controller.
 GROUND_TRUTH = ("x", "y", "z", "psi", "target_world_x", "target_world_y", "target_world_z")
-#: Every Real output read per step, in this order.
-REAL_OUTPUTS = SONARS + CAMERA + GROUND_TRUTH
+#: The vehicle's collision counter (an Integer output).
+COLLISIONS = "collisions"
 
 FMI2_WARNING = 1
 ENV_FMU = "URIS_VEHICLE_FMU"
@@ -77,7 +76,8 @@ class VehicleFMU:
     `parameters` maps FMU parameter names to values (any `causality="parameter"` variable except
     `seed`, which `start` takes); `scenario` is the path of a scenario JSON file, or the scenario
     itself as a dict (written to a file in the instance's directory), or None for the FMU's
-    `resources/scenario.json`.
+    `resources/scenario.json`. `ssd` is the system description the interface is read from
+    (default: `uris_gym.interface.find_ssd()`, else the modelDescription alone).
     """
 
     def __init__(
@@ -87,10 +87,19 @@ class VehicleFMU:
         scenario: str | os.PathLike | Mapping | None = None,
         instance_name: str = "uris_gym",
         fmi_call_logger: Callable[[str], None] | None = None,
+        ssd: str | os.PathLike | None = None,
     ) -> None:
         self.path = find_fmu(path)
         self.md = read_model_description(str(self.path))
         self.variables = {v.name: v for v in self.md.modelVariables}
+        #: The set-points, sonars and camera: `uris_gym.interface.Interface`.
+        self.interface: Interface = interface_of(self.md, ssd)
+        for name, ty in [(n, "Real") for n in GROUND_TRUTH] + [(COLLISIONS, "Integer")]:
+            v = self.variables.get(name)
+            if v is None or (v.causality, v.type) != ("output", ty):
+                raise InterfaceError(f"{self.path}: the vehicle FMU has no {ty} output {name!r}")
+        #: Every Real output read per step, in this order: sonars, camera, ground truth.
+        self.real_outputs = self.interface.sonars + self.interface.camera + GROUND_TRUTH
         self.parameters = self._checked_parameters(parameters or {})
         self._slave: FMU2Slave | None = None
         self._dir = extract(str(self.path), unzipdir=tempfile.mkdtemp(prefix="uris_gym_"))
@@ -185,16 +194,19 @@ class VehicleFMU:
                 raise RuntimeError(f"fmpy did not declare the argument types of {n}")
         self._set_real, self._do_step, self._get_real, self._get_bool, self._get_int = fns
         self._c = s.component
-        self._in_vr = (fmi2ValueReference * 3)(*(self._vr(n) for n in INPUTS))
-        self.inputs = (fmi2Real * 3)()
-        self._out_vr = (fmi2ValueReference * len(REAL_OUTPUTS))(*(self._vr(n) for n in REAL_OUTPUTS))
-        #: The Real outputs of the last communication point, in `REAL_OUTPUTS` order.
-        self.reals = (fmi2Real * len(REAL_OUTPUTS))()
-        self._vis_vr = (fmi2ValueReference * 1)(self._vr("target_visible"))
+        setpoints, outputs = self.interface.setpoints, self.real_outputs
+        self._in_vr = (fmi2ValueReference * len(setpoints))(*(self._vr(n) for n in setpoints))
+        #: The set-points applied by the next `step`, in `interface.setpoints` order (u, w, r).
+        self.inputs = (fmi2Real * len(setpoints))()
+        self._n_in = len(setpoints)
+        self._out_vr = (fmi2ValueReference * len(outputs))(*(self._vr(n) for n in outputs))
+        #: The Real outputs of the last communication point, in `real_outputs` order.
+        self.reals = (fmi2Real * len(outputs))()
+        self._vis_vr = (fmi2ValueReference * 1)(self._vr(self.interface.visible))
         self._vis = (fmi2Boolean * 1)()
-        self._col_vr = (fmi2ValueReference * 1)(self._vr("collisions"))
+        self._col_vr = (fmi2ValueReference * 1)(self._vr(COLLISIONS))
         self._col = (fmi2Integer * 1)()
-        self._n_out = len(REAL_OUTPUTS)
+        self._n_out = len(outputs)
 
     @staticmethod
     def _check(function: str, status: int) -> None:
@@ -241,7 +253,7 @@ class VehicleFMU:
         if self._slave is None:
             self._require()
         c = self._c
-        self._check("fmi2SetReal", self._set_real(c, self._in_vr, 3, self.inputs))
+        self._check("fmi2SetReal", self._set_real(c, self._in_vr, self._n_in, self.inputs))
         self._check("fmi2DoStep", self._do_step(c, t, h, 1))
         self._read()
 

@@ -13,11 +13,16 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+from fmpy import read_model_description
 from gymnasium.utils.env_checker import check_env
 
+import systems
+
 import uris_gym
-from uris_gym import paper
-from uris_gym.env import OBSERVATION, URISEnv
+import uris_gym.env
+from uris_gym import interface, paper
+from uris_gym.env import URISEnv
+from uris_gym.fmu import VehicleFMU
 
 REPO = Path(__file__).resolve().parents[2]
 IDS = ("uris_gym/URIS-v0", "uris_gym/URIS-Discrete-v0")
@@ -86,7 +91,8 @@ def test_check_env_passes_without_a_warning(make, env_id):
 def test_spaces_are_the_documented_layout(make):
     env = make()
     space = env.observation_space
-    assert OBSERVATION == (
+    # the layout uris_gym's docstring documents, read from systems/uris.ssd
+    assert env.unwrapped.observation_names == uris_gym.OBSERVATION == uris_gym.env.OBSERVATION == (
         "sonar_0", "sonar_40", "sonar_m40", "sonar_90", "sonar_m90", "sonar_180", "sonar_down",
         "target_visible", "target_x", "target_y", "target_z",
     )  # fmt: skip
@@ -291,6 +297,58 @@ def test_scenario_and_vehicle_parameters_are_passed_in(make, tmp_path):
 def test_bad_parameters_are_errors(vehicle_fmu, parameters, match):
     with pytest.raises(ValueError, match=match):
         URISEnv(fmu_path=vehicle_fmu, parameters=parameters)
+
+
+# ---------------------------------------------------------------- the interface, read
+
+
+def test_interface_is_read_from_the_system_description(vehicle_fmu):
+    md = read_model_description(str(vehicle_fmu))
+    ssd = REPO / "systems" / "uris.ssd"
+    it = interface.from_ssd(ssd, md)
+    assert it == interface.interface_of(md), "the repository's systems/uris.ssd is the default"
+    assert it.setpoints == systems.SETPOINTS
+    assert it.observation == systems.SENSORS, "the observation is the sensors in the .ssd's order"
+    alone = interface.from_model_description(md)
+    assert (alone.setpoints, alone.observation) == (it.setpoints, it.observation), "the FMU alone"
+    assert "uris.ssd" in it.source and "modelDescription" in alone.source
+
+
+def _ssd_with(tmp_path: Path, old: str, new: str) -> Path:
+    text = (REPO / "systems" / "uris.ssd").read_text()
+    assert old in text
+    path = tmp_path / "uris.ssd"
+    path.write_text(text.replace(old, new))
+    return path
+
+
+@pytest.mark.parametrize(
+    "old, new, match",
+    [
+        ('startConnector="sonar_40"', 'startConnector="sonar_41"', r"no variable 'sonar_41'.*uris\.ssd"),
+        ('endConnector="w_setpoint"', 'endConnector="x"', r"'x' is a Real output, expected a Real input"),
+        ('source="uris_vehicle.fmu"', 'source="other.fmu"', "no component has uris_vehicle.fmu as its source"),
+        (
+            '<ssd:Connection startElement="vehicle" startConnector="sonar_down" endElement="controller" '
+            'endConnector="sonar_down"/>',
+            "",
+            r"gives 6 sonars .*expected 7",
+        ),
+    ],
+)
+def test_a_system_description_the_fmu_does_not_match_is_a_clear_error(vehicle_fmu, tmp_path, old, new, match):
+    ssd = _ssd_with(tmp_path, old, new)
+    with pytest.raises(interface.InterfaceError, match=match):
+        VehicleFMU(vehicle_fmu, ssd=ssd)
+
+
+def test_an_fmu_without_a_sensor_is_a_clear_error(vehicle_fmu):
+    md = read_model_description(str(vehicle_fmu))
+    md.modelVariables = [v for v in md.modelVariables if v.name != "target_z"]
+    with pytest.raises(interface.InterfaceError, match=r"no variable 'target_z'"):
+        interface.from_ssd(REPO / "systems" / "uris.ssd", md)
+    with pytest.raises(interface.InterfaceError, match=r"gives 2 camera coordinates"):
+        interface.from_model_description(md)
 
 
 def test_missing_fmu_says_how_to_build_it(tmp_path):

@@ -18,6 +18,8 @@ from fmpy.validation import validate_fmu
 import systems
 
 SETPOINTS = systems.SETPOINTS  # as systems/uris.ssd connects them
+SENSORS = systems.SENSORS
+SONARS = tuple(s for s in SENSORS if s.startswith("sonar_"))
 
 
 def bits(values) -> list:
@@ -52,15 +54,15 @@ def test_fmu_declares_the_agreed_interface(slave_factory, vehicle_fmu):
     v = s.vars
     for name in SETPOINTS:
         assert v[name].causality == "input" and v[name].type == "Real", name
-    outputs = [
-        "sonar_0", "sonar_40", "sonar_m40", "sonar_90", "sonar_m90", "sonar_180", "sonar_down",
-        "target_x", "target_y", "target_z", "x", "y", "z", "psi", "u", "v", "w", "r",
-        "target_world_x", "target_world_y", "target_world_z",
+    # the sensors as systems/uris.ssd connects them: Reals but the visibility flag
+    assert [n for n in SENSORS if v[n].type == "Boolean"] == ["target_visible"]
+    ground_truth = [
+        "x", "y", "z", "psi", "u", "v", "w", "r", "target_world_x", "target_world_y", "target_world_z",
         "thrust_port", "thrust_stbd", "thrust_vert_port", "thrust_vert_stbd",
     ]  # fmt: skip
-    for name in outputs:
+    for name in [n for n in SENSORS if n != "target_visible"] + ground_truth:
         assert v[name].causality == "output" and v[name].type == "Real", name
-    assert v["target_visible"].type == "Boolean" and v["target_visible"].causality == "output"
+    assert v["target_visible"].causality == "output"
     assert v["collisions"].type == "Integer" and v["collisions"].causality == "output"
     for name, ty in (("seed", "Integer"), ("scenario", "String"), ("internal_step", "Real"),
                      ("sensor_period", "Real"), ("sonar_noise_sd", "Real"), ("camera_noise_rel", "Real")):  # fmt: skip
@@ -220,7 +222,7 @@ def test_same_seed_bit_identical_different_seeds_differ(slave_factory, vehicle_f
         names = s.outputs()
     assert runs["a"] == runs["b"]
     # sonars with an echo carry noise; without one they read exactly the 6 m maximum range
-    sonars = [names.index(n) for n in ("sonar_0", "sonar_40", "sonar_m40", "sonar_90", "sonar_m90", "sonar_180", "sonar_down")]
+    sonars = [names.index(n) for n in SONARS]
     echoes = [(k, i) for k in range(60) for i in sonars if struct.unpack("<d", runs["a"][k][i])[0] < 5.9]
     assert len(echoes) >= 60, "too few echoes to see the noise"
     differ = sum(runs["a"][k][i] != runs["c"][k][i] for k, i in echoes)
