@@ -208,14 +208,23 @@ fn scalar_variable(v: &Variable, index: &HashMap<u32, usize>) -> md::ScalarVaria
     sv
 }
 
-/// `s` without the characters XML 1.0 cannot carry (C0 controls other than tab, line feed and
-/// carriage return; U+FFFE, U+FFFF). The serializer escapes `& < > " '`.
+/// `s` as an attribute value every XML parser reads back alike: without the characters XML 1.0
+/// cannot carry (C0 controls other than tab, line feed and carriage return; U+FFFE, U+FFFF), and
+/// with tab, line feed and carriage return as spaces (what a conforming parser makes of them in
+/// an attribute; the serializer writes them as they are). The serializer escapes `& < > " '`.
 fn text(s: &str) -> String {
     s.chars()
         .filter(|&c| {
             !(((c as u32) < 0x20 && !matches!(c, '\t' | '\n' | '\r'))
                 || c == '\u{FFFE}'
                 || c == '\u{FFFF}')
+        })
+        .map(|c| {
+            if matches!(c, '\t' | '\n' | '\r') {
+                ' '
+            } else {
+                c
+            }
         })
         .collect()
 }
@@ -579,7 +588,7 @@ mod tests {
 
     #[test]
     fn attributes_are_escaped_and_unwritable_characters_dropped() {
-        assert_eq!(text("a\u{1}b\tc\u{FFFF}"), "ab\tc");
+        assert_eq!(text("a\u{1}b\tc\u{FFFF}\nd"), "ab c d");
         let sv = md::ScalarVariable {
             name: text("a<b & \"c\" 'd'\u{1}"),
             value_reference: Some(0),
