@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="uris_controller" guid="{37fff167-51ec-f0fc-feca-9ed2aebafc0d}" description="URIS AUV control architecture: obstacle avoidance, target following and target recovery behaviors, hybrid coordination, Q(lambda) learning" author="URIS co-simulation project" version="0.1.0" generationTool="uris fmi2" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="2.0" modelName="uris_controller" guid="{8245b9ea-1ab2-00e0-f424-72fec4ac470a}" description="URIS AUV control architecture: obstacle avoidance, target following and target recovery behaviors, hybrid coordination, Q(lambda) learning" author="URIS co-simulation project" version="0.1.0" generationTool="uris fmi2" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="uris_controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -354,6 +354,12 @@
     </ScalarVariable>
     <ScalarVariable name="guard_memory_step" valueReference="356" description="Safety reflex, astern from memory: distance the vehicle goes ahead in one iteration at surge set-point 1 (the dead reckoning that moves the remembered echoes; the yaw is recovery_r_angle per iteration at yaw-rate set-point 1)" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="0.4"/>
+    </ScalarVariable>
+    <ScalarVariable name="guard_side_astern" valueReference="357" description="Safety reflex, sides: normalized surge astern of the side rule&apos;s response (stop and turn away) while the lane astern is clear; backing while turning away makes the sway of the turn (the Coriolis term) carry the hull away from the obstacle instead of towards it; 0 = stop" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="guard_side_clear" valueReference="358" description="Safety reflex, sides: the lane astern counts as clear for guard_side_astern when the stern sonar and every remembered echo in the lane (guard_memory_width) are farther than this" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="1.5"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -380,7 +380,7 @@ pub struct Controller {
     iteration: u64,
 }
 
-const STATE_MAGIC: &[u8; 8] = b"URISCTL\x04";
+const STATE_MAGIC: &[u8; 8] = b"URISCTL\x05";
 
 impl Controller {
     /// A controller with empty tables. Outputs are 0 until the first step.

@@ -24,6 +24,19 @@
 //!   collisions of whole episodes by a further 19–27 % on four sets of seeds, but met both mission
 //!   goals in 150 of 208 episodes against 159 from 0.6 m, so the `mission` preset keeps 0.6 m.)
 //!
+//!
+//!   **Backing off** (`guard_side_astern` > 0). Sway is not actuated, but a turn with surge makes
+//!   it: the Coriolis term gives the sway an acceleration −u·r (the sphere's surge and sway
+//!   added masses are equal), so a vehicle that still goes ahead while it turns away from an
+//!   obstacle to port (r > 0) drifts to port, towards it, and a sway already built up by the
+//!   turns of target following decays only slowly (measured: most late collisions left on four
+//!   sets of seeds were such "creeping" contacts, at clearance 0.000–0.003 m on a quarter, with
+//!   the side rule in full control and a sway of 0.02–0.11 m/s towards the obstacle). Backing
+//!   while turning away (u < 0, r > 0) reverses that acceleration and carries the hull away. So
+//!   while the lane astern is clear — the stern sonar, and every remembered echo in the lane
+//!   when the memory is on, farther than `guard_side_clear` — the response is
+//!   `(−guard_side_astern, ±1)`; otherwise it stays "stop and turn away".
+//!
 //!   The largest of the four activations wins (ties: ahead first).
 //! - **Vertical plane.** The down sonar `Z` gives `clamp((down_range − Z)/down_span, 0, 1)` and
 //!   the response `w = −1` (full up).
@@ -79,6 +92,12 @@ pub struct Guard {
     /// Astern from memory: distance (m) the vehicle goes ahead in one iteration at surge
     /// set-point 1 (dead reckoning).
     pub memory_step: f64,
+    /// Sides: normalized surge astern of the side rule's response while the lane astern is
+    /// clear; 0 = stop.
+    pub side_astern: f64,
+    /// Sides: the lane astern is clear when the stern sonar and the remembered echoes in it are
+    /// farther than this (m).
+    pub side_clear: f64,
 }
 
 impl Default for Guard {
@@ -94,6 +113,8 @@ impl Default for Guard {
             memory: 0,
             memory_width: 0.5,
             memory_step: 0.4,
+            side_astern: 0.0,
+            side_clear: 1.5,
         }
     }
 }
@@ -255,6 +276,15 @@ impl Guard {
             proximity(self.side_range, self.side_span, d)
         };
         let (a_port, a_stbd) = (side(PORT), side(STARBOARD));
+        // The side rule backs off while the lane astern is clear (the stern sonar, and the
+        // remembered echoes in the lane when the memory is on).
+        let astern_clear = match astern {
+            Some((memory, _)) if self.memory > 0 => memory.astern(self.memory_width),
+            _ => f64::INFINITY,
+        }
+        .min(s.horizontal[AFT])
+            > self.side_clear;
+        let u_side = if astern_clear { -self.side_astern } else { 0.0 };
         let (a_memory, r_memory) = match astern {
             Some((memory, [u, r])) if self.memory > 0 && u < 0.0 => (
                 proximity(self.range, self.span, memory.astern(self.memory_width)),
@@ -264,8 +294,8 @@ impl Guard {
         };
         [
             ([1.0, 0.0], a_aft),
-            ([0.0, 1.0], a_port),
-            ([0.0, -1.0], a_stbd),
+            ([u_side, 1.0], a_port),
+            ([u_side, -1.0], a_stbd),
             ([0.0, r_memory], a_memory),
         ]
         .into_iter()
@@ -369,6 +399,7 @@ mod tests {
             memory: 10,
             memory_width: 0.5,
             memory_step: 0.4,
+            ..Guard::default()
         }
     }
 
@@ -430,6 +461,55 @@ mod tests {
         // With the memory off it is not seen either.
         let off = Guard { memory: 0, ..g };
         assert_eq!(off.horizontal_with(&blind, Some((&m, [-0.9, 0.0]))).1, 0.0);
+    }
+
+    #[test]
+    fn the_side_rule_backs_off_only_into_a_clear_lane() {
+        let g = Guard {
+            side_astern: 0.5,
+            side_clear: 1.5,
+            ..with_memory()
+        };
+        let mut m = EchoMemory::default();
+        // A pillar 0.45 m to port, nothing astern: back off while turning away to starboard.
+        let mut port = Sensors::default();
+        port.horizontal[4] = 0.45;
+        let (v, a) = g.horizontal_with(&port, Some((&m, [0.5, 0.0])));
+        assert_eq!(v, [-0.5, 1.0]);
+        assert!((a - 0.75).abs() < 1e-12);
+        // To starboard: turning to port.
+        let mut stbd = Sensors::default();
+        stbd.horizontal[3] = 0.45;
+        assert_eq!(
+            g.horizontal_with(&stbd, Some((&m, [0.5, 0.0]))).0,
+            [-0.5, -1.0]
+        );
+        // The stern sonar sees something within guard_side_clear: stop and turn away.
+        let mut behind = port;
+        behind.horizontal[AFT] = 1.4;
+        assert_eq!(
+            g.horizontal_with(&behind, Some((&m, [0.5, 0.0]))).0,
+            [0.0, 1.0]
+        );
+        // So does a remembered echo in the lane astern that no beam sees now.
+        let mut seen = Sensors::default();
+        seen.horizontal[AFT] = 1.0;
+        m.observe(&seen, [0.0, 0.0], g.memory, g.memory_step, 0.5);
+        m.observe(&port, [0.0, 0.0], g.memory, g.memory_step, 0.5);
+        assert_eq!(
+            g.horizontal_with(&port, Some((&m, [0.5, 0.0]))).0,
+            [0.0, 1.0]
+        );
+        // Without the memory only the stern sonar is read; off (0) it stops as before.
+        let no_memory = Guard { memory: 0, ..g };
+        assert_eq!(no_memory.horizontal(&port).0, [-0.5, 1.0]);
+        let off = Guard {
+            side_astern: 0.0,
+            ..g
+        };
+        assert_eq!(off.horizontal(&port).0, [0.0, 1.0]);
+        // The rule's activation is the side rule's, whatever the response.
+        assert_eq!(g.horizontal(&port).1, off.horizontal(&port).1);
     }
 
     #[test]

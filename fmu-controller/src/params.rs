@@ -442,9 +442,27 @@ const GUARD_MEMORY: [RealParam; 2] = [
     ),
 ];
 
+/// The side rule's backing off (added after the memory, at the end for the same reason).
+const GUARD_SIDE_ASTERN: [RealParam; 2] = [
+    real!(
+        "guard_side_astern",
+        None,
+        Unit,
+        "Safety reflex, sides: normalized surge astern of the side rule's response (stop and turn away) while the lane astern is clear; backing while turning away makes the sway of the turn (the Coriolis term) carry the hull away from the obstacle instead of towards it; 0 = stop",
+        |c| c.guard.side_astern
+    ),
+    real!(
+        "guard_side_clear",
+        Some("m"),
+        NonNegative,
+        "Safety reflex, sides: the lane astern counts as clear for guard_side_astern when the stern sonar and every remembered echo in the lane (guard_memory_width) are farther than this",
+        |c| c.guard.side_clear
+    ),
+];
+
 /// Every Real parameter of the controller, in a fixed order (the FMU's value references and
 /// the serialized configuration follow it).
-pub static REAL_PARAMS: [RealParam; 57] = flatten(&[
+pub static REAL_PARAMS: [RealParam; 59] = flatten(&[
     &GENERAL,
     &learner_q!(0, "oa_h", "Obstacle avoidance (h)"),
     &learner_q!(1, "oa_v", "Obstacle avoidance (v)"),
@@ -468,6 +486,7 @@ pub static REAL_PARAMS: [RealParam; 57] = flatten(&[
     ),
     &RECOVERY,
     &GUARD_MEMORY,
+    &GUARD_SIDE_ASTERN,
 ]);
 
 /// Every Integer parameter of the controller but `seed` (the face keeps the FMI value).

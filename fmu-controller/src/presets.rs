@@ -95,6 +95,10 @@ const RECOVERY_SEARCH: &[Change] = &[ch("recovery_search", 1.0)];
 /// ([`crate::guard`], astern from memory).
 const GUARD_MEMORY: &[Change] = &[ch("guard_memory", 30.0)];
 
+/// The reflex's side rule backs off at half speed while it turns away, when the lane astern is
+/// clear ([`crate::guard`], backing off).
+const GUARD_SIDE_ASTERN: &[Change] = &[ch("guard_side_astern", 0.5)];
+
 pub const MISSION: Preset = Preset {
     name: "mission",
     description: "the configuration that carries out the mission, found by measurement",
@@ -123,6 +127,11 @@ pub const MISSION: Preset = Preset {
             label: "reflex memory astern",
             reason: "the late collisions left were on the blind stern quarters: target following backed for 3-6 iterations into a pillar that no beam saw then, which the stern or a side beam had seen 4-15 iterations before, until obstacle avoidance or the vehicle's turn took it out of the beams; the reflex remembers the echoes of the last 30 iterations, dead-reckoned from the set-points, and when the rest of the hierarchy proposes to go astern into one of them it stops the astern motion and keeps the turn",
             changes: GUARD_MEMORY,
+        },
+        Step {
+            label: "reflex backs off at a side",
+            reason: "most late collisions left were creeping contacts on a quarter while the reflex's side rule had full control: sway is not actuated, and turning away while still going ahead makes the Coriolis sway carry the hull towards the obstacle; backing at half speed while turning away reverses it, whenever the stern sonar and the remembered echoes show the lane astern clear for 1.5 m",
+            changes: GUARD_SIDE_ASTERN,
         },
     ],
 };
@@ -200,6 +209,7 @@ mod tests {
         );
         assert!(c.recovery_directed);
         assert_eq!(c.guard.memory, 30);
+        assert_eq!((c.guard.side_astern, c.guard.side_clear), (0.5, 1.5));
         assert_eq!(c.epsilon, 0.0);
     }
 
