@@ -481,15 +481,12 @@ mod tests {
         assert!((l.table.q[0] - want).abs() < 1e-15);
     }
 
-    #[allow(clippy::too_many_arguments)]
-    /// Plain one-step Q-learning: Q(x,a) += α c (r + γ max Q(x') − Q(x,a)).
+    /// Plain one-step Q-learning: Q(x,a) += α c (r + γ max Q(x') − Q(x,a)), for the transition
+    /// (x, a, r, x').
     fn q_learning(
         q: &mut [f64],
         na: usize,
-        x0: usize,
-        a0: usize,
-        r: f64,
-        x1: usize,
+        (x0, a0, r, x1): (usize, usize, f64, usize),
         c: f64,
         p: QParams,
     ) {
@@ -518,7 +515,7 @@ mod tests {
             let r = -(rng::below(&mut rng, 4) as f64);
             let c = rng::unit(&mut rng);
             l.update(x0, a0, r, x1, c);
-            q_learning(&mut q, na, x0, a0, r, x1, c, p);
+            q_learning(&mut q, na, (x0, a0, r, x1), c, p);
             assert!(l.traces().len() <= 1);
         }
         for (a, b) in l.table.q.iter().zip(&q) {

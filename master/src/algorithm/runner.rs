@@ -1,13 +1,12 @@
-//! The parallel runner: episodes on worker threads, one progress bar, the first failure
+//! The parallel runner: episodes on worker threads (`crate::pool`), one progress bar, the first failure
 //! cancelling the others (unless FMUs are isolated).
 
 use std::io::IsTerminal;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::engine::{Engine, Progress};
 use super::{Diagnostic, EpisodeResult, RunConfig};
-use crate::error::{Error, Result};
+use crate::error::Error;
 
 /// The completed episodes (by number) and the failed ones (number, error); an episode cancelled
 /// because another failed is in neither.
@@ -24,8 +23,11 @@ pub(super) fn run_episodes(engine: &Engine<'_>, cfg: &RunConfig) -> Outcome {
             .as_ref()
             .is_some_and(|cs| cs.can_be_instantiated_only_once_per_process)
     });
-    let cores = std::thread::available_parallelism().map_or(1, usize::from);
-    let mut jobs = cfg.jobs.unwrap_or(cores).min(cfg.episodes).max(1);
+    let mut jobs = cfg
+        .jobs
+        .unwrap_or_else(crate::pool::cores)
+        .min(cfg.episodes)
+        .max(1);
     if once_per_process && jobs > 1 {
         cfg.diagnostics.report(Diagnostic::OncePerProcess);
         jobs = 1;
@@ -43,39 +45,27 @@ pub(super) fn run_episodes(engine: &Engine<'_>, cfg: &RunConfig) -> Outcome {
         })
     });
 
-    let next = AtomicUsize::new(0);
     let cancel = AtomicBool::new(false);
-    let results: Mutex<Vec<(usize, Result<EpisodeResult>)>> = Mutex::new(Vec::new());
-    std::thread::scope(|s| {
-        for _ in 0..jobs {
-            s.spawn(|| loop {
-                let e = next.fetch_add(1, Ordering::SeqCst);
-                if e >= cfg.episodes || cancel.load(Ordering::Relaxed) {
-                    break;
-                }
-                let r = engine.run_episode(
-                    e,
-                    &Progress {
-                        cancel: &cancel,
-                        bar: progress.as_ref(),
-                    },
-                );
-                // Isolated FMUs cannot take the master down: the other episodes go on.
-                if r.is_err() && !cfg.isolate {
-                    cancel.store(true, Ordering::Relaxed);
-                }
-                if let Ok(mut g) = results.lock() {
-                    g.push((e, r));
-                }
-            });
+    let results = crate::pool::run_indexed(cfg.episodes, jobs, &cancel, &|e| {
+        let r = engine.run_episode(
+            e,
+            &Progress {
+                cancel: &cancel,
+                bar: progress.as_ref(),
+            },
+        );
+        // Isolated FMUs cannot take the master down: the other episodes go on.
+        if r.is_err() && !cfg.isolate {
+            cancel.store(true, Ordering::Relaxed);
         }
+        r
     });
     if let Some(p) = progress.as_ref().filter(|_| own_progress) {
         p.finish_and_clear();
     }
     let mut episodes = Vec::new();
     let mut failures: Vec<(usize, Error)> = Vec::new();
-    for (e, r) in results.into_inner().unwrap_or_default() {
+    for (e, r) in results {
         match r {
             Ok(ep) => episodes.push(ep),
             Err(Error::Cancelled) => {}
