@@ -94,25 +94,29 @@ fn the_vehicle_receives_the_set_points_the_controller_computed_in_the_same_step(
     // Gauss-Seidel, controller first: before the vehicle steps from t_n, its inputs are the
     // controller's outputs after the controller's step from t_n (recorded at t_n+1).
     let mut cfg = config(300, 3);
-    let pairs = [
-        ("u", "u_setpoint"),
-        ("w", "w_setpoint"),
-        ("r", "r_setpoint"),
-    ];
+    // Every connection from the controller to the vehicle, as the system description has them.
+    let system = uris::system::ssd::parse_ssd(uris_study::system::URIS_SYSTEM.ssd, None).unwrap();
+    let pairs: Vec<(String, String)> = system
+        .connections
+        .iter()
+        .filter(|c| c.from.component == "controller" && c.to.component == "vehicle")
+        .map(|c| (c.from.to_string(), c.to.to_string()))
+        .collect();
+    assert_eq!(pairs.len(), 3, "{pairs:?}");
     cfg.variables = Some(
         pairs
             .iter()
-            .flat_map(|(_, v)| [format!("controller.{v}"), format!("vehicle.{v}")])
+            .flat_map(|(from, to)| [from.clone(), to.clone()])
             .collect(),
     );
     let r = uris::run_system(&cfg).unwrap();
     assert_eq!(r.order, ["controller", "vehicle"]);
-    for (_, v) in pairs {
-        let sent = column(&r, &format!("controller.{v}"));
-        let received = column(&r, &format!("vehicle.{v}"));
+    for (from, to) in &pairs {
+        let sent = column(&r, from);
+        let received = column(&r, to);
         assert_eq!(sent.len(), 301);
-        assert_eq!(sent[1..], received[1..], "{v}");
-        assert!(sent[1..].iter().any(|&x| x != 0.0), "{v} never moved");
+        assert_eq!(sent[1..], received[1..], "{from} -> {to}");
+        assert!(sent[1..].iter().any(|&x| x != 0.0), "{from} never moved");
     }
 }
 
