@@ -108,7 +108,7 @@ struct Figures {
     /// Out-of-view iterations in the window after the tenth of their gap, by why the camera
     /// does not see the target (ground truth): behind or outside the horizontal field of view,
     /// outside the vertical one only, beyond the camera's range, behind an obstacle.
-    unseen_why: [u64; 4],
+    unseen_why: [u64; 5],
     log: Vec<String>,
 }
 
@@ -275,8 +275,8 @@ fn why_unseen(vehicle: &Vehicle) -> usize {
     ) {
         3
     } else {
-        // In view by the geometry: seen at the next sample.
-        0
+        // In view by the geometry (the camera's noise or the sample's timing): counted apart.
+        4
     }
 }
 
@@ -402,7 +402,7 @@ fn main() {
                 shares.push(share);
                 late += f.collisions_window;
                 println!(
-                    "seed {seed:3}: in view {share:5.1} %  collisions late {:2} all {:4}  cl_h OA {:.2} TF {:.2} TR {:.2}  cl_v OA {:.2} TF {:.2} TR {:.2}  losses by OA/TF/TR/reflex {:?} at yaw/pitch/far/other {:?} untried {}  out of view in gaps <=10/11-60/>60 {:?} led by reflex/OA/TR {:?} after 10 why h/v/far/occluded {:?}",
+                    "seed {seed:3}: in view {share:5.1} %  collisions late {:2} all {:4}  cl_h OA {:.2} TF {:.2} TR {:.2}  cl_v OA {:.2} TF {:.2} TR {:.2}  losses by OA/TF/TR/reflex {:?} at yaw/pitch/far/other {:?} untried {}  out of view in gaps <=10/11-60/>60 {:?} led by reflex/OA/TR {:?} after 10 why h/v/far/occluded/in-geometry {:?}",
                     f.collisions_window, f.collisions, f.cl_h[0], f.cl_h[1], f.cl_h[2],
                     f.cl_v[0], f.cl_v[1], f.cl_v[2], f.losses, f.loss_where,
                     f.losses_untried, f.gap_iterations, f.unseen_control, f.unseen_why
