@@ -24,7 +24,6 @@
 //!   collisions of whole episodes by a further 19–27 % on four sets of seeds, but met both mission
 //!   goals in 150 of 208 episodes against 159 from 0.6 m, so the `mission` preset keeps 0.6 m.)
 //!
-//!
 //!   **Backing off** (`guard_side_astern` > 0). Sway is not actuated, but a turn with surge makes
 //!   it: the Coriolis term gives the sway an acceleration −u·r (the sphere's surge and sway
 //!   added masses are equal), so a vehicle that still goes ahead while it turns away from an
@@ -276,20 +275,28 @@ impl Guard {
             proximity(self.side_range, self.side_span, d)
         };
         let (a_port, a_stbd) = (side(PORT), side(STARBOARD));
+        // The nearest remembered echo in the lane astern, searched once, and only with the
+        // memory on; with the proposal of the rest of the hierarchy.
+        let remembered = match astern {
+            Some((memory, proposal)) if self.memory > 0 => {
+                Some((memory.astern(self.memory_width), proposal))
+            }
+            _ => None,
+        };
         // The side rule backs off while the lane astern is clear (the stern sonar, and the
         // remembered echoes in the lane when the memory is on).
-        let astern_clear = match astern {
-            Some((memory, _)) if self.memory > 0 => memory.astern(self.memory_width),
-            _ => f64::INFINITY,
-        }
-        .min(s.horizontal[AFT])
-            > self.side_clear;
-        let u_side = if astern_clear { -self.side_astern } else { 0.0 };
-        let (a_memory, r_memory) = match astern {
-            Some((memory, [u, r])) if self.memory > 0 && u < 0.0 => (
-                proximity(self.range, self.span, memory.astern(self.memory_width)),
-                r,
-            ),
+        let u_side = if self.side_astern > 0.0
+            && remembered
+                .map_or(f64::INFINITY, |(d, _)| d)
+                .min(s.horizontal[AFT])
+                > self.side_clear
+        {
+            -self.side_astern
+        } else {
+            0.0
+        };
+        let (a_memory, r_memory) = match remembered {
+            Some((d, [u, r])) if u < 0.0 => (proximity(self.range, self.span, d), r),
             _ => (0.0, 0.0),
         };
         [

@@ -1,5 +1,5 @@
-//! The parallel runner: episodes on worker threads (`crate::pool`), one progress bar, the first failure
-//! cancelling the others (unless FMUs are isolated).
+//! The parallel runner: episodes on worker threads (`crate::pool`), one progress bar, the first
+//! failure cancelling the others (unless FMUs are isolated).
 
 use std::io::IsTerminal;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -72,7 +72,6 @@ pub(super) fn run_episodes(engine: &Engine<'_>, cfg: &RunConfig) -> Outcome {
             Err(err) => failures.push((e + 1, err)),
         }
     }
-    episodes.sort_by_key(|e| e.episode);
-    failures.sort_by_key(|f| f.0);
+    // Both in episode order already: the pool returns the results by index.
     (episodes, failures)
 }

@@ -401,6 +401,14 @@ mod tests {
         }
     }
 
+    /// A synthetic hybrid record for `spec`, as an episode of it would give.
+    fn synthetic_record(spec: &EpisodeSpec) -> super::super::EpisodeRecord {
+        let mut r =
+            episode_record::tests::synthetic(Coordinator::Hybrid, spec.id.index, spec.iterations);
+        r.id = spec.id.clone();
+        r
+    }
+
     #[test]
     fn every_variant_runs_the_same_seeds_and_the_report_names_each_step() {
         let seen = Mutex::new(Vec::new());
@@ -412,13 +420,7 @@ mod tests {
                 .collect();
             p.sort();
             seen.lock().unwrap().push((spec.id.seed, p));
-            let mut r = episode_record::tests::synthetic(
-                Coordinator::Hybrid,
-                spec.id.index,
-                spec.iterations,
-            );
-            r.id = spec.id.clone();
-            Ok(r)
+            Ok(synthetic_record(spec))
         };
         let cfg = config(2);
         let results = run_with(&cfg, &fake).unwrap();
@@ -455,13 +457,7 @@ mod tests {
     #[test]
     fn one_episode_per_variant_shows_no_spread() {
         let fake = |spec: &EpisodeSpec| -> Result<super::super::EpisodeRecord, EpisodeError> {
-            let mut r = episode_record::tests::synthetic(
-                Coordinator::Hybrid,
-                spec.id.index,
-                spec.iterations,
-            );
-            r.id = spec.id.clone();
-            Ok(r)
+            Ok(synthetic_record(spec))
         };
         let cfg = config(1);
         let md = markdown(&cfg, &run_with(&cfg, &fake).unwrap());
@@ -475,13 +471,7 @@ mod tests {
             if spec.params.iter().any(|p| p.variable == "guard_range") {
                 Err(uris::Error::Other("boom".into()).into())
             } else {
-                let mut r = episode_record::tests::synthetic(
-                    Coordinator::Hybrid,
-                    spec.id.index,
-                    spec.iterations,
-                );
-                r.id = spec.id.clone();
-                Ok(r)
+                Ok(synthetic_record(spec))
             }
         };
         let e = run_with(&config(1), &fake).unwrap_err().to_string();
