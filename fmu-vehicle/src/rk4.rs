@@ -1,14 +1,16 @@
 //! Classical fourth-order Runge–Kutta over [`State`], one fixed step.
 //!
 //! [`rk4_step`] is the definition; [`rk4_step_free`] is the Co-Simulation stepper's version of
-//! it, the same arithmetic on the same numbers (bit-identical results, checked by the tests
-//! below) with the drive's constant terms computed once per interval ([`PreparedDrive`]), the
-//! heading's sine and cosine at the step's start handed in (one evaluation serves the contact
-//! resolution of the step before and the first stage of this one), and the position rates ẋ,
-//! ẏ of the four stages computed last: no other rate depends on them or on ψ, so the four
-//! `sin_cos` calls come together at the end instead of between the stages.
+//! it: the same arithmetic on the same numbers for every rate but ẋ and ẏ, with the drive's
+//! constant terms computed once per interval ([`PreparedDrive`]). The heading's sine and
+//! cosine are not evaluated by libm at each stage: the stepper is handed (sin ψ, cos ψ) of the
+//! step's start and rotates that pair by each stage's small heading increment
+//! ([`rotate`], angle addition with the increment's Taylor series), and returns the pair of
+//! the step's end for the next step. Every component but x and y is bit-identical to the
+//! definition; x and y differ by rounding (a few units in the last place of ẋ·h per step,
+//! checked by the tests below), which is what the golden tolerances allow.
 
-use crate::dynamics::{derivatives, derivatives_free, position_rates, Drive, PreparedDrive, State};
+use crate::dynamics::{derivatives, derivatives_free, position_rates_of, Drive, PreparedDrive, State};
 use crate::params::Coefficients;
 
 /// One RK4 step of length `h` with the drive held constant over the step.
@@ -22,14 +24,15 @@ pub fn rk4_step(p: &Coefficients, s: &State, drive: &Drive, h: f64) -> State {
     combine(s, &k1, &k2, &k3, &k4, h)
 }
 
-/// [`rk4_step`] for `d = PreparedDrive::new(p, drive)` and `sin_cos = s.psi.sin_cos()`,
-/// bit for bit. The weighted sum `k1 + 2·k2 + 2·k3 + k4` is accumulated stage by stage (the
-/// same additions in the same order).
+/// [`rk4_step`] for `d = PreparedDrive::new(p, drive)` and `sin_cos` = (sin ψ, cos ψ) of
+/// `s.psi` (to rounding): every component but x and y bit for bit, x and y to rounding.
+/// Returns the new state and (sin ψ, cos ψ) of its heading, rotated from `sin_cos` by the
+/// step's heading increment. The weighted sum `k1 + 2·k2 + 2·k3 + k4` is accumulated stage
+/// by stage (the same additions in the same order).
 ///
 /// No rate depends on ψ except ẋ and ẏ, and the ψ of stage i + 1 is `s.psi + c·r` with the
-/// yaw rate r of stage i: each stage's `sin_cos` is called as soon as its ψ is known, a
-/// stage ahead, so that the processor evaluates it while the stage before it runs (the
-/// stages are a chain of dependent arithmetic that leaves most of its execution units idle).
+/// yaw rate r of stage i: its (sin, cos) is `sin_cos` rotated by `c·r`, a few multiplications
+/// beside the chain of dependent arithmetic that the stages are.
 #[must_use]
 #[inline]
 pub fn rk4_step_free(
@@ -38,33 +41,82 @@ pub fn rk4_step_free(
     d: &PreparedDrive,
     sin_cos: (f64, f64),
     h: f64,
-) -> State {
+) -> (State, (f64, f64)) {
     let half = 0.5 * h;
     // Every rate but ẋ, ẏ (0 in `k`); the stages' x and y are never read. ψ̇ = r, so the
-    // stage i + 1 has ψ = s.psi + c·(r of stage i).
-    let sc2 = (s.psi + half * s.r).sin_cos();
+    // stage i + 1 has ψ = ψ₀ + δᵢ₊₁ with δᵢ₊₁ = c·(r of stage i). Its position rates are
+    // those of the body velocity turned by δ in the frame of ψ₀: (a, b) below, summed with
+    // the RK4 weights, and the sum turned by ψ₀ once.
+    let turned = |st: &State, delta: f64| {
+        let (sd, omc) = sin_one_minus_cos(delta);
+        (
+            st.u - (st.u * omc + st.v * sd),
+            st.v + (st.u * sd - st.v * omc),
+        )
+    };
     let k = derivatives_free(p, d, s);
     let mut sum = k;
+    let (mut a, mut b) = (s.u, s.v);
     let s2 = s.add_scaled(half, &k);
-    let sc3 = (s.psi + half * s2.r).sin_cos();
     let k = derivatives_free(p, d, &s2);
     sum = sum.zip(&k, |a, b| a + 2.0 * b);
+    let (a2, b2) = turned(&s2, half * s.r);
     let s3 = s.add_scaled(half, &k);
-    let sc4 = (s.psi + h * s3.r).sin_cos();
     let k = derivatives_free(p, d, &s3);
     sum = sum.zip(&k, |a, b| a + 2.0 * b);
+    let (a3, b3) = turned(&s3, half * s2.r);
     let s4 = s.add_scaled(h, &k);
     let k = derivatives_free(p, d, &s4);
     sum = sum.zip(&k, |a, b| a + b);
+    let (a4, b4) = turned(&s4, h * s3.r);
+    a += 2.0 * a2 + 2.0 * a3 + a4;
+    b += 2.0 * b2 + 2.0 * b3 + b4;
     let h6 = h / 6.0;
     let mut out = s.zip(&sum, |a, b| a + h6 * b);
-    let (x1, y1) = position_rates(s, sin_cos);
-    let (x2, y2) = position_rates(&s2, sc2);
-    let (x3, y3) = position_rates(&s3, sc3);
-    let (x4, y4) = position_rates(&s4, sc4);
-    out.x = weigh(s.x, x1, x2, x3, x4, h);
-    out.y = weigh(s.y, y1, y2, y3, y4, h);
-    out
+    let (dx, dy) = position_rates_of(a, b, sin_cos);
+    out.x = s.x + h6 * dx;
+    out.y = s.y + h6 * dy;
+    // The increment actually applied: `out.psi − s.psi` is exact (Sterbenz) whenever the two
+    // are within a factor of two, and otherwise the rotation falls back to libm.
+    let end = rotate(sin_cos, out.psi - s.psi);
+    (out, end)
+}
+
+/// Largest heading increment (rad) that [`rotate`] takes by its series; beyond it, libm.
+/// For |δ| ≤ 1/32 the first omitted terms, δ⁸/8! and δ⁹/9!, are below 2.4e-17 and 8e-20.
+pub const ROTATE_SERIES_MAX: f64 = 1.0 / 32.0;
+
+/// (sin δ, 1 − cos δ): by their Taylor series for |δ| ≤ [`ROTATE_SERIES_MAX`] (an RK4 stage
+/// at 0.01 s turns by at most a few thousandths of a radian), by libm otherwise. 1 − cos δ is
+/// kept apart from 1 to keep its low bits.
+#[must_use]
+#[inline(always)]
+pub fn sin_one_minus_cos(delta: f64) -> (f64, f64) {
+    if delta.abs() <= ROTATE_SERIES_MAX {
+        // sin δ = δ(1 − δ²/6 + δ⁴/120 − δ⁶/5040), 1 − cos δ = δ²(1/2 − δ²/24 + δ⁴/720), in
+        // Horner form.
+        let d2 = delta * delta;
+        let sd = delta + delta * d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0)));
+        let omc = d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0)));
+        (sd, omc)
+    } else {
+        let (sd, cd) = delta.sin_cos();
+        (sd, 1.0 - cd)
+    }
+}
+
+/// (sin(ψ + δ), cos(ψ + δ)) from `(sin ψ, cos ψ)` by angle addition (with
+/// [`sin_one_minus_cos`] of a small δ).
+#[must_use]
+#[inline(always)]
+pub fn rotate((sin, cos): (f64, f64), delta: f64) -> (f64, f64) {
+    if delta.abs() <= ROTATE_SERIES_MAX {
+        let (sd, omc) = sin_one_minus_cos(delta);
+        (sin + (cos * sd - sin * omc), cos - (sin * sd + cos * omc))
+    } else {
+        let (sd, cd) = delta.sin_cos();
+        (sin * cd + cos * sd, cos * cd - sin * sd)
+    }
 }
 
 /// `a + h/6·(b1 + 2·b2 + 2·b3 + b4)`.
@@ -173,24 +225,91 @@ mod tests {
         variants.iter().map(Coefficients::new).collect()
     }
 
+    /// Every component but x and y bit for bit; x and y within a few units in the last place
+    /// of the step's displacement; the returned heading pair within 4e-16 of libm's.
     #[test]
-    fn the_stepper_equals_the_definition_bit_for_bit() {
+    fn the_stepper_equals_the_definition_to_rounding() {
         let mut g = Gen(7);
+        let mut worst: f64 = 0.0;
         for c in parameter_sets() {
             for _ in 0..20_000 {
                 let s = random_state(&mut g);
                 let drive = random_drive(&mut g);
                 let h = [0.01, 0.003, 0.1, 1e-6, 0.5][(g.next() % 5) as usize];
                 let want = rk4_step(&c, &s, &drive, h);
-                let got =
+                let (got, (sin, cos)) =
                     rk4_step_free(&c, &s, &PreparedDrive::new(&c, &drive), s.psi.sin_cos(), h);
-                assert_eq!(
-                    bits(&got),
-                    bits(&want),
-                    "state {s:?}, drive {drive:?}, h {h}"
+                let (mut a, mut b) = (bits(&got), bits(&want));
+                (a[0], a[1], b[0], b[1]) = (0, 0, 0, 0);
+                assert_eq!(a, b, "state {s:?}, drive {drive:?}, h {h}");
+                // The displacement's scale: the step's own, and h·(|u| + |v|) at its start
+                // (the stages' velocities differ). The definition rounds each stage's ψ + δ
+                // to the ulp of ψ, which turns its ẋ, ẏ by up to ulp(ψ)/2: at ψ = 300 rad
+                // that is the larger error, and the definition's own.
+                let moved = (want.x - s.x).abs() + (want.y - s.y).abs();
+                let scale = moved + h * (s.u.abs() + s.v.abs());
+                let psi_rounding = scale * s.psi.abs() * f64::EPSILON;
+                for (x, y) in [(got.x, want.x), (got.y, want.y)] {
+                    let ulps = (scale + x.abs()) * f64::EPSILON;
+                    let err = ((x - y).abs() - psi_rounding).max(0.0) / ulps;
+                    worst = worst.max((x - y).abs() / ulps);
+                    assert!(err <= 8.0, "{x} against {y}: {err} ulps, state {s:?}, h {h}");
+                }
+                let (ws, wc) = got.psi.sin_cos();
+                assert!(
+                    (sin - ws).abs() <= 4e-16 && (cos - wc).abs() <= 4e-16,
+                    "({sin}, {cos}) against ({ws}, {wc}) at ψ {}",
+                    got.psi
                 );
             }
         }
+        assert!(worst > 0.0, "the comparison saw no rounding at all");
+    }
+
+    #[test]
+    fn rotation_is_sin_cos_of_the_sum() {
+        let mut g = Gen(3);
+        for _ in 0..200_000 {
+            let psi = g.in_range(-50.0, 50.0);
+            let delta = match g.next() % 3 {
+                0 => g.in_range(-ROTATE_SERIES_MAX, ROTATE_SERIES_MAX),
+                1 => g.in_range(-1e-3, 1e-3),
+                _ => g.in_range(-4.0, 4.0),
+            };
+            let (s, c) = rotate(psi.sin_cos(), delta);
+            // ψ + δ rounds by up to ulp(ψ)/2: that much is the reference's own error.
+            let (ws, wc) = (psi + delta).sin_cos();
+            let tol = 3e-16 + 0.5 * (psi + delta).abs() * f64::EPSILON;
+            assert!(
+                (s - ws).abs() <= tol && (c - wc).abs() <= tol,
+                "ψ {psi}, δ {delta}: ({s}, {c}) against ({ws}, {wc})"
+            );
+        }
+    }
+
+    /// The pair carried across the sub-steps of an interval (as `Vehicle::integrate` does
+    /// between its re-syncs every 256) stays on the heading: turning at 1 rad/s.
+    #[test]
+    fn a_carried_heading_pair_does_not_drift() {
+        let c = Coefficients::new(&VehicleParams::default());
+        let drive = PreparedDrive::new(
+            &c,
+            &Drive::Setpoints(Setpoints {
+                u: 0.8,
+                w: 0.0,
+                r: 1.0,
+            }),
+        );
+        let mut s = State::default();
+        let mut sc = s.psi.sin_cos();
+        let mut worst: f64 = 0.0;
+        for _ in 0..10_000 {
+            (s, sc) = rk4_step_free(&c, &s, &drive, sc, 0.01);
+            let (ws, wc) = s.psi.sin_cos();
+            worst = worst.max((sc.0 - ws).abs()).max((sc.1 - wc).abs());
+        }
+        assert!(s.psi > 20.0, "the vehicle turned {} rad", s.psi);
+        assert!(worst < 1e-13, "drift {worst:e} over 10,000 sub-steps");
     }
 
     #[test]

@@ -1,5 +1,6 @@
 //! The vehicle simulator: state, parameters, scenario, time, sensors and contacts.
 
+use std::cell::Cell;
 use std::sync::Arc;
 
 use crate::control::Setpoints;
@@ -159,6 +160,8 @@ pub struct Vehicle {
     pub(crate) state: State,
     pub(crate) t0: f64,
     pub(crate) time: f64,
+    /// (elapsed time, target position) of the last [`Vehicle::target_position`].
+    target_cache: Cell<(f64, V3)>,
     pub(crate) drive: Drive,
     pub(crate) rng: NoiseRng,
     pub(crate) sensors: SensorReadings,
@@ -206,6 +209,7 @@ impl Vehicle {
             state,
             t0,
             time: t0,
+            target_cache: Cell::new((f64::NAN, V3::zeros())),
             drive: Drive::Setpoints(Setpoints::default()),
             sensors: SensorReadings {
                 sonar: [0.0; sensors::N_SONARS],
@@ -219,7 +223,7 @@ impl Vehicle {
             bands: [Band::Inside; 4],
         };
         // Start outside every surface; touching at the start is not a collision.
-        v.resolve_contacts();
+        v.resolve_contacts(v.state.psi.sin_cos());
         v.collisions = 0;
         v.sample_sensors(0.0);
         v.next_sample = 1;
@@ -276,7 +280,16 @@ impl Vehicle {
     /// The target's world position at the current time.
     #[must_use]
     pub fn target_position(&self) -> V3 {
-        self.scenario.target.position_at(self.time - self.t0)
+        // An importer reads the three coordinates one by one: the path is evaluated once per
+        // time (the cache is keyed by the elapsed time, which every change of time changes).
+        let elapsed = self.time - self.t0;
+        let (at, pos) = self.target_cache.get();
+        if at.to_bits() == elapsed.to_bits() {
+            return pos;
+        }
+        let pos = self.scenario.target.position_at(elapsed);
+        self.target_cache.set((elapsed, pos));
+        pos
     }
 
     #[must_use]
@@ -439,8 +452,10 @@ impl Vehicle {
         let n = ((len / self.config.internal_step).round() as u64).max(1);
         let c = self.coefficients;
         let drive = PreparedDrive::new(&c, &self.drive);
-        // (sin ψ, cos ψ) of the current state when the contact resolution computed it.
-        let mut sin_cos = None;
+        // (sin ψ, cos ψ) of the current state: by libm at the interval's start and every
+        // `RESYNC` sub-steps, carried from sub-step to sub-step by rotation in between.
+        const RESYNC: u64 = 256;
+        let mut sin_cos = self.state.psi.sin_cos();
         let mut ta = a;
         for i in 1..=n {
             let tb = if i == n {
@@ -448,9 +463,14 @@ impl Vehicle {
             } else {
                 a + i as f64 * len / n as f64
             };
-            let sc = sin_cos.unwrap_or_else(|| self.state.psi.sin_cos());
-            self.state = flush_subnormals(rk4_step_free(&c, &self.state, &drive, sc, tb - ta));
-            sin_cos = self.resolve_contacts();
+            let (next, sc) = rk4_step_free(&c, &self.state, &drive, sin_cos, tb - ta);
+            self.state = flush_subnormals(next);
+            sin_cos = if i % RESYNC == 0 {
+                self.state.psi.sin_cos()
+            } else {
+                sc
+            };
+            self.resolve_contacts(sin_cos);
             ta = tb;
         }
     }
@@ -471,9 +491,9 @@ impl Vehicle {
 
     /// Keeps the sphere inside the pool and outside every obstacle: a penetrating sphere is
     /// moved back along the surface normal and loses its inward velocity component. Obstacles
-    /// are resolved first, the pool faces last, so the pool is never left. Returns
-    /// `(sin ψ, cos ψ)` when a contact needed them (ψ is not changed here).
-    fn resolve_contacts(&mut self) -> Option<(f64, f64)> {
+    /// are resolved first, the pool faces last, so the pool is never left. `sin_cos` is
+    /// (sin ψ, cos ψ) of the current heading, which is not changed here.
+    fn resolve_contacts(&mut self, (sin, cos): (f64, f64)) {
         let r = self.config.params.radius;
         let release = r + CONTACT_RELEASE;
         let sc = &*self.scenario;
@@ -494,23 +514,17 @@ impl Vehicle {
             && sc.obstacles.iter().all(|ob| ob.far_from(&pos, release))
         {
             self.contacts = 0;
-            return None;
+            return;
         }
-        let psi = s.psi;
-        // (world velocity, sin ψ, cos ψ), computed at the first penetration.
-        let mut vel: Option<(V3, f64, f64)> = None;
+        // The world velocity, computed at the first penetration.
+        let mut vel: Option<V3> = None;
         let mut touching = 0u64;
         let contacts = self.contacts;
         let mut touch = |bit: u64, dist: f64, normal: V3, pos: &mut V3| {
             let bit = 1u64 << bit;
             if dist < r {
-                let (v, _, _) = vel.get_or_insert_with(|| {
-                    let (sin, cos) = psi.sin_cos();
-                    (
-                        V3::new(s.u * cos - s.v * sin, s.u * sin + s.v * cos, s.w),
-                        sin,
-                        cos,
-                    )
+                let v = vel.get_or_insert_with(|| {
+                    V3::new(s.u * cos - s.v * sin, s.u * sin + s.v * cos, s.w)
                 });
                 *pos += normal * (r - dist);
                 let vn = v.dot(&normal);
@@ -537,14 +551,13 @@ impl Vehicle {
         touch(5, hi.z - pos.z, V3::new(0.0, 0.0, -1.0), &mut pos);
         self.collisions += (touching & !self.contacts & !NOT_COLLISIONS).count_ones();
         self.contacts = touching;
-        let (v, sin, cos) = vel?;
+        let Some(v) = vel else { return };
         s.x = pos.x;
         s.y = pos.y;
         s.z = pos.z;
         s.u = v.x * cos + v.y * sin;
         s.v = -v.x * sin + v.y * cos;
         s.w = v.z;
-        Some((sin, cos))
     }
 }
 
@@ -667,7 +680,7 @@ mod tests {
             v.collisions = 5;
             let mut want = v.clone();
             resolve_contacts_reference(&mut want);
-            let sin_cos = v.resolve_contacts();
+            v.resolve_contacts(s.psi.sin_cos());
             assert_eq!(
                 v.state.to_array().map(f64::to_bits),
                 want.state.to_array().map(f64::to_bits),
@@ -678,9 +691,6 @@ mod tests {
                 (want.contacts, want.collisions),
                 "{s:?}"
             );
-            if let Some(sc) = sin_cos {
-                assert_eq!(sc, v.state.psi.sin_cos());
-            }
             if v.contacts == 0 {
                 free += 1
             } else {

@@ -56,7 +56,7 @@ impl VariableIndex {
     }
 
     /// Index of the variable of type `ty` with reference `vr`; the error names the problem.
-    #[inline]
+    #[inline(always)]
     pub fn find<M: Model>(&self, ty: VarType, vr: ValueReference) -> Result<usize, String> {
         match self.dense[ty as usize].get(vr as usize) {
             Some(&i) if i != 0 => Ok(i as usize - 1),
@@ -64,6 +64,8 @@ impl VariableIndex {
         }
     }
 
+    #[cold]
+    #[inline(never)]
     fn search<M: Model>(&self, ty: VarType, vr: ValueReference) -> Result<usize, String> {
         match self
             .by_ref
