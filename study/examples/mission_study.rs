@@ -109,6 +109,8 @@ struct Figures {
     /// does not see the target (ground truth): behind or outside the horizontal field of view,
     /// outside the vertical one only, beyond the camera's range, behind an obstacle.
     unseen_why: [u64; 5],
+    /// The same iterations by [`why_unseen_facing`]: far, vertical, occluded, only the heading.
+    unseen_facing: [u64; 4],
     log: Vec<String>,
 }
 
@@ -156,6 +158,7 @@ fn episode(a: &Args, seed: i32) -> Result<Figures, String> {
                 gap += 1;
                 if gap > 10 {
                     f.unseen_why[why_unseen(&vehicle)] += 1;
+                    f.unseen_facing[why_unseen_facing(&vehicle)] += 1;
                 }
                 if a.gap_trace.is_some() && gap <= 200 {
                     let p = vehicle.state();
@@ -277,6 +280,28 @@ fn why_unseen(vehicle: &Vehicle) -> usize {
     } else {
         // In view by the geometry (the camera's noise or the sample's timing): counted apart.
         4
+    }
+}
+
+/// Why the camera would not see the target even if the vehicle faced it (ground truth): beyond
+/// its range (0), above or below its vertical field of view (1), behind an obstacle (2); 3: it
+/// would, so only the heading keeps it out of view.
+fn why_unseen_facing(vehicle: &Vehicle) -> usize {
+    use fmu_vehicle::geometry::{segment_blocked, V3};
+    let s = vehicle.state();
+    let p = &vehicle.config().params;
+    let pos = V3::new(s.x, s.y, s.z);
+    let target = vehicle.target_position();
+    let rel = target - pos;
+    let level = rel.x.hypot(rel.y);
+    if rel.norm() > p.camera_range {
+        0
+    } else if rel.z.atan2(level).abs() > p.camera_fov_v {
+        1
+    } else if segment_blocked(&vehicle.scenario().obstacles, &pos, &target) {
+        2
+    } else {
+        3
     }
 }
 
@@ -402,10 +427,11 @@ fn main() {
                 shares.push(share);
                 late += f.collisions_window;
                 println!(
-                    "seed {seed:3}: in view {share:5.1} %  collisions late {:2} all {:4}  cl_h OA {:.2} TF {:.2} TR {:.2}  cl_v OA {:.2} TF {:.2} TR {:.2}  losses by OA/TF/TR/reflex {:?} at yaw/pitch/far/other {:?} untried {}  out of view in gaps <=10/11-60/>60 {:?} led by reflex/OA/TR {:?} after 10 why h/v/far/occluded/in-geometry {:?}",
+                    "seed {seed:3}: in view {share:5.1} %  collisions late {:2} all {:4}  cl_h OA {:.2} TF {:.2} TR {:.2}  cl_v OA {:.2} TF {:.2} TR {:.2}  losses by OA/TF/TR/reflex {:?} at yaw/pitch/far/other {:?} untried {}  out of view in gaps <=10/11-60/>60 {:?} led by reflex/OA/TR {:?} after 10 why h/v/far/occluded/in-geometry {:?} if facing far/v/occluded/seeable {:?}",
                     f.collisions_window, f.collisions, f.cl_h[0], f.cl_h[1], f.cl_h[2],
                     f.cl_v[0], f.cl_v[1], f.cl_v[2], f.losses, f.loss_where,
-                    f.losses_untried, f.gap_iterations, f.unseen_control, f.unseen_why
+                    f.losses_untried, f.gap_iterations, f.unseen_control, f.unseen_why,
+                    f.unseen_facing
                 );
                 for l in &f.log {
                     println!("{l}");
@@ -431,6 +457,21 @@ fn main() {
             count(&in_view),
             count(&|f| in_view(f) && f.collisions_window == 0),
             results.len()
+        );
+        let mut facing = [0u64; 4];
+        for f in results.iter().filter_map(|(_, r)| r.as_ref().ok()) {
+            for (t, v) in facing.iter_mut().zip(f.unseen_facing) {
+                *t += v;
+            }
+        }
+        let all = facing.iter().sum::<u64>().max(1) as f64;
+        println!(
+            "out of view after the tenth iteration of a gap, if it faced the target: far {:.1} %, outside the vertical field {:.1} %, occluded {:.1} %, seeable {:.1} % (of {} iterations)",
+            100.0 * facing[0] as f64 / all,
+            100.0 * facing[1] as f64 / all,
+            100.0 * facing[2] as f64 / all,
+            100.0 * facing[3] as f64 / all,
+            all
         );
     }
 }
