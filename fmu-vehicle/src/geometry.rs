@@ -190,14 +190,33 @@ impl Obstacle {
     #[must_use]
     #[inline]
     pub fn far_from(&self, p: &V3, margin: f64) -> bool {
-        let (lo, hi) = match self {
+        let (lo, hi) = self.bounds();
+        (0..3).any(|i| p[i] < lo[i] - margin || p[i] > hi[i] + margin)
+    }
+
+    /// How far `p` may move (in every coordinate at most this much) before [`Obstacle::far_from`]
+    /// of `margin` can turn false: the largest gap between `p` and the bounding box grown by
+    /// `margin` along one axis; ≤ 0 when `far_from` is false.
+    #[must_use]
+    #[inline]
+    pub fn far_slack(&self, p: &V3, margin: f64) -> f64 {
+        let (lo, hi) = self.bounds();
+        (0..3)
+            .map(|i| (lo[i] - margin - p[i]).max(p[i] - (hi[i] + margin)))
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// The obstacle's axis-aligned bounding box (min, max).
+    #[must_use]
+    #[inline]
+    fn bounds(&self) -> (V3, V3) {
+        match self {
             Obstacle::Box(b) => (b.min, b.max),
             Obstacle::Cylinder(c) => (
                 V3::new(c.cx - c.radius, c.cy - c.radius, c.z_min),
                 V3::new(c.cx + c.radius, c.cy + c.radius, c.z_max),
             ),
-        };
-        (0..3).any(|i| p[i] < lo[i] - margin || p[i] > hi[i] + margin)
+        }
     }
 
     #[must_use]

@@ -445,6 +445,12 @@ impl Vehicle {
 
     /// RK4 sub-steps over the elapsed-time interval (a, b].
     fn integrate(&mut self, a: f64, b: f64) {
+        self.integrate_with(a, b, true);
+    }
+
+    /// [`Vehicle::integrate`]; `skip`: skip the contact check while the clearance lasts (the
+    /// tests compare with `false`, a check after every sub-step).
+    fn integrate_with(&mut self, a: f64, b: f64, skip: bool) {
         let len = b - a;
         if len <= 1e-12 * b.abs().max(1.0) {
             return;
@@ -456,6 +462,10 @@ impl Vehicle {
         // `RESYNC` sub-steps, carried from sub-step to sub-step by rotation in between.
         const RESYNC: u64 = 256;
         let mut sin_cos = self.state.psi.sin_cos();
+        // Clearance: how far the sphere may still move (in each coordinate, summed over the
+        // sub-steps since the contact check last found it free of every surface) before that
+        // check could find anything; until then the check is skipped, with the same outcome.
+        let mut clearance = f64::NEG_INFINITY;
         let mut ta = a;
         for i in 1..=n {
             let tb = if i == n {
@@ -463,14 +473,22 @@ impl Vehicle {
             } else {
                 a + i as f64 * len / n as f64
             };
-            let (next, sc) = rk4_step_free(&c, &self.state, &drive, sin_cos, tb - ta);
+            let before = self.state;
+            let (next, sc) = rk4_step_free(&c, &before, &drive, sin_cos, tb - ta);
             self.state = flush_subnormals(next);
             sin_cos = if i % RESYNC == 0 {
                 self.state.psi.sin_cos()
             } else {
                 sc
             };
-            self.resolve_contacts(sin_cos);
+            let s = &self.state;
+            clearance -= (s.x - before.x)
+                .abs()
+                .max((s.y - before.y).abs())
+                .max((s.z - before.z).abs());
+            if clearance <= 0.0 || !skip {
+                clearance = self.resolve_contacts(sin_cos);
+            }
             ta = tb;
         }
     }
@@ -493,7 +511,11 @@ impl Vehicle {
     /// moved back along the surface normal and loses its inward velocity component. Obstacles
     /// are resolved first, the pool faces last, so the pool is never left. `sin_cos` is
     /// (sin ψ, cos ψ) of the current heading, which is not changed here.
-    fn resolve_contacts(&mut self, (sin, cos): (f64, f64)) {
+    ///
+    /// Returns the clearance: when the sphere is free of every surface, how far it may move
+    /// (at most that much in each coordinate) before the broad phase could find one within
+    /// reach, less a margin for rounding; else −∞ (check again after the next sub-step).
+    fn resolve_contacts(&mut self, (sin, cos): (f64, f64)) -> f64 {
         let r = self.config.params.radius;
         let release = r + CONTACT_RELEASE;
         let sc = &*self.scenario;
@@ -514,7 +536,14 @@ impl Vehicle {
             && sc.obstacles.iter().all(|ob| ob.far_from(&pos, release))
         {
             self.contacts = 0;
-            return;
+            let faces_slack = faces.iter().fold(f64::INFINITY, |m, &d| m.min(d - release));
+            let slack = sc
+                .obstacles
+                .iter()
+                .fold(faces_slack, |m, ob| m.min(ob.far_slack(&pos, release)));
+            // The broad phase's comparisons after a move of δ ≤ slack − margin are the same:
+            // the margin covers the rounding of the distances and of the summed moves.
+            return slack - CLEARANCE_MARGIN;
         }
         // The world velocity, computed at the first penetration.
         let mut vel: Option<V3> = None;
@@ -551,15 +580,22 @@ impl Vehicle {
         touch(5, hi.z - pos.z, V3::new(0.0, 0.0, -1.0), &mut pos);
         self.collisions += (touching & !self.contacts & !NOT_COLLISIONS).count_ones();
         self.contacts = touching;
-        let Some(v) = vel else { return };
+        let Some(v) = vel else {
+            return f64::NEG_INFINITY;
+        };
         s.x = pos.x;
         s.y = pos.y;
         s.z = pos.z;
         s.u = v.x * cos + v.y * sin;
         s.v = -v.x * sin + v.y * cos;
         s.w = v.z;
+        f64::NEG_INFINITY
     }
 }
+
+/// Margin (m) of the contact check's clearance for the rounding of its distances and moves
+/// (which are below 1e-13 m in a pool of tens of metres).
+const CLEARANCE_MARGIN: f64 = 1e-9;
 
 /// A velocity or thrust lag decaying to rest shrinks geometrically and would settle on a subnormal
 /// number (for x ← k·x with k > ½ the last ulps are a fixed point), where x86 arithmetic is up to
@@ -701,5 +737,42 @@ mod tests {
             touched > 20_000 && free > 20_000,
             "touched {touched}, free {free}"
         );
+    }
+
+    /// Skipping the contact check while the clearance lasts changes nothing: a drive that
+    /// runs into walls, the surface, the bottom and past the obstacles, stepped with and
+    /// without the skipping, bit for bit.
+    #[test]
+    fn skipping_checks_within_the_clearance_changes_nothing() {
+        let mut fast =
+            Vehicle::new(VehicleConfig::default(), Scenario::default_shared(), 0.0).unwrap();
+        let mut every = fast.clone();
+        let mut contacts = 0;
+        for k in 0..4000u32 {
+            let t = f64::from(k);
+            let sp = Setpoints {
+                u: (t * 0.013).sin() + 0.3,
+                w: 0.8 * (t * 0.007).cos(),
+                r: 0.5 * (t * 0.021).sin(),
+            };
+            for v in [&mut fast, &mut every] {
+                v.set_setpoints(sp);
+            }
+            fast.step(t, 1.0).unwrap();
+            // `step` with a check after every sub-step: the same intervals by hand.
+            let (start, stop) = (t - every.t0, t + 1.0 - every.t0);
+            every.integrate_with(start, stop, false);
+            every.time = t + 1.0;
+            every.sample_sensors(stop);
+            every.next_sample += 1;
+            assert_eq!(
+                fast.state.to_array().map(f64::to_bits),
+                every.state.to_array().map(f64::to_bits),
+                "step {k}"
+            );
+            assert_eq!((fast.contacts, fast.collisions), (every.contacts, every.collisions));
+            contacts += u32::from(fast.contacts != 0);
+        }
+        assert!(contacts > 100, "the drive touched something in {contacts} steps only");
     }
 }
