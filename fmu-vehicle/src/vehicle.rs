@@ -475,7 +475,7 @@ impl Vehicle {
             };
             let before = self.state;
             let (next, sc) = rk4_step_free(&c, &before, &drive, sin_cos, tb - ta);
-            self.state = flush_subnormals(next);
+            self.state = next;
             sin_cos = if i % RESYNC == 0 {
                 self.state.psi.sin_cos()
             } else {
@@ -491,6 +491,7 @@ impl Vehicle {
             }
             ta = tb;
         }
+        self.state = flush_subnormals(self.state);
     }
 
     /// Samples the sensors at `elapsed` seconds after the start.
@@ -600,7 +601,9 @@ const CLEARANCE_MARGIN: f64 = 1e-9;
 /// A velocity or thrust lag decaying to rest shrinks geometrically and would settle on a subnormal
 /// number (for x ← k·x with k > ½ the last ulps are a fixed point), where x86 arithmetic is up to
 /// 100 times slower: an idle vehicle made whole episodes 10 times slower. Subnormal components
-/// (|x| < 2.2e-308) are set to 0; nothing larger changes.
+/// (|x| < 2.2e-308) are set to 0; nothing larger changes. Done once per interval of sub-steps
+/// (at most a sensor period): a component that decays into the subnormals in an interval is
+/// slow for the rest of it, and 0 after it.
 #[inline]
 fn flush_subnormals(s: State) -> State {
     // `is_subnormal` without its classification: 0 < |x| < f64::MIN_POSITIVE (false for NaN).
