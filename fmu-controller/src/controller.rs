@@ -440,6 +440,12 @@ impl Controller {
         &self.outputs
     }
 
+    /// Target recovery and its memory of the last sighting (for diagnostics).
+    #[must_use]
+    pub fn recovery(&self) -> &Recovery {
+        &self.recovery
+    }
+
     #[must_use]
     pub fn learners(&self) -> &[Learner; 4] {
         &self.learners

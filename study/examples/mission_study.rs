@@ -164,9 +164,16 @@ fn episode(a: &Args, seed: i32) -> Result<Figures, String> {
                     let p = vehicle.state();
                     let t = vehicle.target_position();
                     gap_log.push(format!(
-                        "  gap {gap} it {k}: at ({:.2}, {:.2}, {:.2}) ψ {:.0}° u {:.2}, target ({:.1}, {:.1}, {:.1}) why {}, sonars {:?} down {:.2}, set-points u {:.2} w {:.2} r {:.2}, reflex/OA/TF/TR act h {:.2} {:?} cl h {:.2} {:?}",
+                        "  gap {gap} it {k}: at ({:.2}, {:.2}, {:.2}) ψ {:.0}° u {:.2}, target ({:.1}, {:.1}, {:.1}) why {} facing {} search {}, sonars {:?} down {:.2}, set-points u {:.2} w {:.2} r {:.2}, reflex/OA/TF/TR act h {:.2} {:?} cl h {:.2} {:?}",
                         p.x, p.y, p.z, p.psi.to_degrees().rem_euclid(360.0), p.u, t.x, t.y, t.z,
                         why_unseen(&vehicle),
+                        why_unseen_facing(&vehicle),
+                        controller.recovery().directed.map_or_else(String::new, |d| format!(
+                            "{} for {} turned {:.0}° span {:.0}° bearing {:.0}° spin {}",
+                            if d.going { "go" } else { "sweep" }, d.phase_for,
+                            d.turned.to_degrees(), (d.sweep_hi - d.sweep_lo).to_degrees(),
+                            d.bearing.to_degrees(), d.spin
+                        )),
                         sensors.horizontal.map(|v| (v * 100.0).round() / 100.0),
                         sensors.down, out.u, out.w, out.r,
                         out.guard_act[0], out.act_h.map(|v| (v * 100.0).round() / 100.0),
