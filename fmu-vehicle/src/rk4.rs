@@ -10,7 +10,9 @@
 //! definition; x and y differ by rounding (a few units in the last place of ẋ·h per step,
 //! checked by the tests below), which is what the golden tolerances allow.
 
-use crate::dynamics::{derivatives, derivatives_free, position_rates_of, Drive, PreparedDrive, State};
+use crate::dynamics::{
+    derivatives, derivatives_free, position_rates_of, Drive, PreparedDrive, State,
+};
 use crate::params::Coefficients;
 
 /// One RK4 step of length `h` with the drive held constant over the step.
@@ -93,16 +95,21 @@ pub const ROTATE_SERIES_MAX: f64 = 1.0 / 32.0;
 #[inline(always)]
 pub fn sin_one_minus_cos(delta: f64) -> (f64, f64) {
     if delta.abs() <= ROTATE_SERIES_MAX {
-        // sin δ = δ(1 − δ²/6 + δ⁴/120 − δ⁶/5040), 1 − cos δ = δ²(1/2 − δ²/24 + δ⁴/720), in
-        // Horner form.
-        let d2 = delta * delta;
-        let sd = delta + delta * d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0)));
-        let omc = d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0)));
-        (sd, omc)
+        series(delta)
     } else {
         let (sd, cd) = delta.sin_cos();
         (sd, 1.0 - cd)
     }
+}
+
+/// (sin δ, 1 − cos δ) by their Taylor series, for |δ| ≤ [`ROTATE_SERIES_MAX`]:
+/// δ(1 − δ²/6 + δ⁴/120 − δ⁶/5040) and δ²(1/2 − δ²/24 + δ⁴/720), in Horner form.
+#[inline(always)]
+fn series(delta: f64) -> (f64, f64) {
+    let d2 = delta * delta;
+    let sd = delta + delta * d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0)));
+    let omc = d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0)));
+    (sd, omc)
 }
 
 /// (sin(ψ + δ), cos(ψ + δ)) from `(sin ψ, cos ψ)` by angle addition (with
@@ -111,7 +118,7 @@ pub fn sin_one_minus_cos(delta: f64) -> (f64, f64) {
 #[inline(always)]
 pub fn rotate((sin, cos): (f64, f64), delta: f64) -> (f64, f64) {
     if delta.abs() <= ROTATE_SERIES_MAX {
-        let (sd, omc) = sin_one_minus_cos(delta);
+        let (sd, omc) = series(delta);
         (sin + (cos * sd - sin * omc), cos - (sin * sd + cos * omc))
     } else {
         let (sd, cd) = delta.sin_cos();
@@ -253,7 +260,10 @@ mod tests {
                     let ulps = (scale + x.abs()) * f64::EPSILON;
                     let err = ((x - y).abs() - psi_rounding).max(0.0) / ulps;
                     worst = worst.max((x - y).abs() / ulps);
-                    assert!(err <= 8.0, "{x} against {y}: {err} ulps, state {s:?}, h {h}");
+                    assert!(
+                        err <= 8.0,
+                        "{x} against {y}: {err} ulps, state {s:?}, h {h}"
+                    );
                 }
                 let (ws, wc) = got.psi.sin_cos();
                 assert!(

@@ -280,9 +280,13 @@ impl Vehicle {
     /// The target's world position at the current time.
     #[must_use]
     pub fn target_position(&self) -> V3 {
-        // An importer reads the three coordinates one by one: the path is evaluated once per
-        // time (the cache is keyed by the elapsed time, which every change of time changes).
-        let elapsed = self.time - self.t0;
+        self.target_at(self.time - self.t0)
+    }
+
+    /// The target's position `elapsed` seconds after the start. The sensor sample at the end
+    /// of a step and an importer's reads of the three coordinates ask for the same time: the
+    /// path is evaluated once per time (the cache is keyed by the elapsed time).
+    fn target_at(&self, elapsed: f64) -> V3 {
         let (at, pos) = self.target_cache.get();
         if at.to_bits() == elapsed.to_bits() {
             return pos;
@@ -497,7 +501,7 @@ impl Vehicle {
     /// Samples the sensors at `elapsed` seconds after the start.
     pub(crate) fn sample_sensors(&mut self, elapsed: f64) {
         let pos = V3::new(self.state.x, self.state.y, self.state.z);
-        let target = self.scenario.target.position_at(elapsed);
+        let target = self.target_at(elapsed);
         self.sensors = sensors::sample(
             &self.config.params,
             &self.scenario,
@@ -581,15 +585,14 @@ impl Vehicle {
         touch(5, hi.z - pos.z, V3::new(0.0, 0.0, -1.0), &mut pos);
         self.collisions += (touching & !self.contacts & !NOT_COLLISIONS).count_ones();
         self.contacts = touching;
-        let Some(v) = vel else {
-            return f64::NEG_INFINITY;
-        };
-        s.x = pos.x;
-        s.y = pos.y;
-        s.z = pos.z;
-        s.u = v.x * cos + v.y * sin;
-        s.v = -v.x * sin + v.y * cos;
-        s.w = v.z;
+        if let Some(v) = vel {
+            s.x = pos.x;
+            s.y = pos.y;
+            s.z = pos.z;
+            s.u = v.x * cos + v.y * sin;
+            s.v = -v.x * sin + v.y * cos;
+            s.w = v.z;
+        }
         f64::NEG_INFINITY
     }
 }
@@ -773,9 +776,15 @@ mod tests {
                 every.state.to_array().map(f64::to_bits),
                 "step {k}"
             );
-            assert_eq!((fast.contacts, fast.collisions), (every.contacts, every.collisions));
+            assert_eq!(
+                (fast.contacts, fast.collisions),
+                (every.contacts, every.collisions)
+            );
             contacts += u32::from(fast.contacts != 0);
         }
-        assert!(contacts > 100, "the drive touched something in {contacts} steps only");
+        assert!(
+            contacts > 100,
+            "the drive touched something in {contacts} steps only"
+        );
     }
 }
