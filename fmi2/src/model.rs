@@ -404,6 +404,16 @@ pub trait Model: Clone + Send + Sized + 'static {
     fn new(env: &Environment, log: &dyn Logger) -> ModelResult<Self>;
 
     fn get_real(&self, vr: ValueReference) -> f64;
+    /// The values of the Real variables `vrs` into `out` (of the same length), as `get_real`
+    /// of each would give them. The glue has checked every reference: each is a Real variable
+    /// of the model. One `fmi2GetReal` is one call of this, so a model whose values are cheaper
+    /// to read together (one borrow of its state, one table built for the whole list)
+    /// overrides it; the default asks `get_real` for each.
+    fn get_reals(&self, vrs: &[ValueReference], out: &mut [f64]) {
+        for (&r, o) in vrs.iter().zip(out.iter_mut()) {
+            *o = self.get_real(r);
+        }
+    }
     fn get_integer(&self, vr: ValueReference) -> i32;
     fn get_boolean(&self, vr: ValueReference) -> bool;
     fn get_string(&self, vr: ValueReference) -> String;

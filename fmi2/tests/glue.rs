@@ -733,6 +733,50 @@ fn set_is_all_or_nothing() {
     assert_eq!(f.get_real(U), 0.0, "u was not set because y could not be");
 }
 
+/// The glue keeps the last reference list each getter and setter found valid: a kept list
+/// does not make a different one valid, nor one valid in a state valid in another.
+#[test]
+fn kept_reference_lists_do_not_pass_other_lists() {
+    let f = Fmu::ready();
+    let mut vals = [0.0; 3];
+    for _ in 0..2 {
+        let vrs = [Y, X, U];
+        unsafe { assert_eq!(fmi2GetReal(f.c, vrs.as_ptr(), 3, vals.as_mut_ptr()), OK) };
+    }
+    let other = [Y, X, 4711];
+    unsafe {
+        assert_eq!(
+            fmi2GetReal(f.c, other.as_ptr(), 3, vals.as_mut_ptr()),
+            ERROR
+        )
+    };
+    assert!(f
+        .messages()
+        .iter()
+        .any(|m| m.contains("unknown value reference 4711")));
+
+    // The same list, set before initialization and after it.
+    let f = Fmu::new(CS);
+    assert_eq!(f.set_real(TAU, 2.0), OK);
+    f.init();
+    assert_eq!(f.set_real(TAU, 2.0), ERROR);
+    assert!(f.messages().iter().any(|m| m.contains(
+        "(vr 0, causality parameter, variability fixed) cannot be set in state StepComplete"
+    )));
+
+    // A list that differs from the kept one in its last reference only.
+    let f = Fmu::ready();
+    let (ok, bad, vals) = ([U, K], [U, Y], [1.0, 3.0]);
+    for _ in 0..2 {
+        unsafe { assert_eq!(fmi2SetReal(f.c, ok.as_ptr(), 2, vals.as_ptr()), OK) };
+    }
+    unsafe { assert_eq!(fmi2SetReal(f.c, bad.as_ptr(), 2, vals.as_ptr()), ERROR) };
+    assert!(f
+        .messages()
+        .iter()
+        .any(|m| m.contains("variable y (vr 3, causality output")));
+}
+
 /// Steps `n` times from `t` with input `u` and returns the outputs after each step.
 fn run(f: &Fmu, t: f64, n: usize, u: f64) -> Vec<u64> {
     assert_eq!(f.set_real(U, u), OK);

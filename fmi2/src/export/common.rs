@@ -8,7 +8,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use super::fmu_state::Snapshot;
 use super::guard::{c_str, finite, guard, panic_message, slice_in, InsideFmu};
-use super::instance::{GlueState, Instance, VariableIndex};
+use super::instance::{CheckedRefs, GlueState, Instance, VariableIndex};
 use super::phase::{allowed, EntryPoint, Phase};
 use crate::logger::FmiLogger;
 use crate::model::{Environment, Model};
@@ -128,6 +128,7 @@ pub unsafe fn instantiate<M: Model>(
             variables: VariableIndex::new::<M>(),
             glue: GlueState::INITIAL,
             strings: Vec::new(),
+            checked: CheckedRefs::default(),
             live_states: HashSet::new(),
         });
         Box::into_raw(inst).cast::<c_void>()

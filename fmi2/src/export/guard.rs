@@ -27,45 +27,47 @@ pub(crate) unsafe fn guard<M: Model>(
     // (the importer's obligation); nothing else holds a reference into it during the call.
     let phase = unsafe { (*inst).glue.phase };
     let _inside = InsideFmu::enter();
-    let result = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: as above.
-        let inst = unsafe { &mut *inst };
-        if phase == Phase::Fatal {
-            inst.log.error(&format!(
-                "{}: the instance had a fatal error; only fmi2FreeInstance is allowed.",
-                func.name
-            ));
-            return fmi2Status::fmi2Error;
-        }
-        if phase.bit() & func.mask == 0 {
-            inst.log
-                .error(&format!("{}: Illegal call sequence.", func.name));
-            inst.glue.phase = Phase::Error;
-            return fmi2Status::fmi2Error;
-        }
-        let iface_ok = match func.interface {
-            Interface::Both => true,
-            Interface::CoSimulation => !inst.env.model_exchange,
-            Interface::ModelExchange => inst.env.model_exchange,
-        };
-        if !iface_ok {
-            let kind = if inst.env.model_exchange {
-                "Model Exchange"
-            } else {
-                "Co-Simulation"
+    let result = {
+        catch_unwind(AssertUnwindSafe(|| {
+            // SAFETY: as above.
+            let inst = unsafe { &mut *inst };
+            if phase == Phase::Fatal {
+                inst.log.error(&format!(
+                    "{}: the instance had a fatal error; only fmi2FreeInstance is allowed.",
+                    func.name
+                ));
+                return fmi2Status::fmi2Error;
+            }
+            if phase.bit() & func.mask == 0 {
+                inst.log
+                    .error(&format!("{}: Illegal call sequence.", func.name));
+                inst.glue.phase = Phase::Error;
+                return fmi2Status::fmi2Error;
+            }
+            let iface_ok = match func.interface {
+                Interface::Both => true,
+                Interface::CoSimulation => !inst.env.model_exchange,
+                Interface::ModelExchange => inst.env.model_exchange,
             };
-            inst.log.error(&format!(
-                "{}: not available in an instance for {kind}.",
-                func.name
-            ));
-            inst.glue.phase = Phase::Error;
-            return fmi2Status::fmi2Error;
-        }
-        match body(inst) {
-            Ok(status) => status,
-            Err(e) => fail(inst, func, &e),
-        }
-    }));
+            if !iface_ok {
+                let kind = if inst.env.model_exchange {
+                    "Model Exchange"
+                } else {
+                    "Co-Simulation"
+                };
+                inst.log.error(&format!(
+                    "{}: not available in an instance for {kind}.",
+                    func.name
+                ));
+                inst.glue.phase = Phase::Error;
+                return fmi2Status::fmi2Error;
+            }
+            match body(inst) {
+                Ok(status) => status,
+                Err(e) => fail(inst, func, &e),
+            }
+        }))
+    };
     match result {
         Ok(status) => status,
         Err(payload) => {
@@ -119,18 +121,30 @@ pub(crate) fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
     } else {
         "(no message)".to_string()
     };
-    match LAST_PANIC_AT.with(RefCell::take) {
-        Some(at) => format!("{text} (at {at})"),
-        None => text,
+    // A location recorded in an older call (a panic the model caught itself) is not this one's.
+    let serial = CALLS.with(Cell::get).serial;
+    match PANIC_AT.with(RefCell::take) {
+        Some((at_serial, at)) if at_serial == serial => format!("{text} (at {at})"),
+        _ => text,
     }
 }
 
+/// The FMI calls of this library on one thread.
+#[derive(Clone, Copy)]
+struct Calls {
+    /// How many are running (calls can nest only through the importer's logger callback).
+    depth: u32,
+    /// Counts the calls entered: tells a panic of this call from an older one.
+    serial: u32,
+}
+
 thread_local! {
-    /// How many FMI calls of this library are running on this thread (calls can nest only
-    /// through the importer's logger callback).
-    static FMI_DEPTH: Cell<u32> = const { Cell::new(0) };
-    /// Where the last panic inside an FMI call happened, for the log message.
-    static LAST_PANIC_AT: RefCell<Option<String>> = const { RefCell::new(None) };
+    /// A `Cell` of plain data, without a destructor: in a shared library every thread-local
+    /// look-up is a call into the dynamic linker, and one of this kind costs nothing more.
+    static CALLS: Cell<Calls> = const { Cell::new(Calls { depth: 0, serial: 0 }) };
+    /// Where the last panic inside an FMI call happened (with the call's serial), for the
+    /// log message.
+    static PANIC_AT: RefCell<Option<(u32, String)>> = const { RefCell::new(None) };
 }
 
 /// Marks the current thread as inside an FMI call for its lifetime. While inside, a panic is
@@ -145,25 +159,37 @@ impl InsideFmu {
         HOOK.call_once(|| {
             let previous = std::panic::take_hook();
             std::panic::set_hook(Box::new(move |info| {
-                if FMI_DEPTH.with(Cell::get) > 0 {
+                let calls = CALLS.with(Cell::get);
+                if calls.depth > 0 {
                     let at = info
                         .location()
                         .map_or_else(String::new, |l| format!("{}:{}", l.file(), l.line()));
-                    LAST_PANIC_AT.with(|p| *p.borrow_mut() = Some(at));
+                    PANIC_AT.with(|p| *p.borrow_mut() = Some((calls.serial, at)));
                 } else {
                     previous(info);
                 }
             }));
         });
-        FMI_DEPTH.with(|d| d.set(d.get() + 1));
-        LAST_PANIC_AT.with(|p| p.borrow_mut().take());
+        CALLS.with(|c| {
+            let Calls { depth, serial } = c.get();
+            c.set(Calls {
+                depth: depth + 1,
+                serial: serial.wrapping_add(1),
+            });
+        });
         Self
     }
 }
 
 impl Drop for InsideFmu {
     fn drop(&mut self) {
-        FMI_DEPTH.with(|d| d.set(d.get().saturating_sub(1)));
+        CALLS.with(|c| {
+            let calls = c.get();
+            c.set(Calls {
+                depth: calls.depth.saturating_sub(1),
+                ..calls
+            });
+        });
     }
 }
 

@@ -97,6 +97,24 @@ pub struct Instance<M: Model> {
     /// pointer not in here is refused without being read, so a freed or foreign state is an
     /// error rather than a read of freed memory.
     pub(crate) live_states: HashSet<usize>,
+    /// The reference lists last found valid, per getter and setter type.
+    pub(crate) checked: CheckedRefs,
+}
+
+/// The last list of value references each `fmi2Get*` and `fmi2Set*` found valid, per type
+/// (`VarType as usize`); a setter's with the state it was checked in, since what may be set
+/// depends on it. A master passes the same lists at every step: comparing a list with the last
+/// one is cheaper than looking each reference up again. The variables of an instance never
+/// change, so a list once valid for a getter stays valid; a different list is checked in full.
+#[derive(Default)]
+pub(crate) struct CheckedRefs {
+    pub get: [Vec<ValueReference>; 4],
+    pub set: [(Option<Phase>, Vec<ValueReference>); 4],
+}
+
+impl CheckedRefs {
+    /// Lists longer than this are checked at every call rather than kept.
+    pub const MAX_KEPT: usize = 4096;
 }
 
 /// The glue's part of an FMU state.

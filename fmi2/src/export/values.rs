@@ -4,9 +4,10 @@
 use std::ffi::CString;
 
 use super::guard::{c_str, guard, slice_in, slice_out};
-use super::instance::Instance;
+use super::instance::{CheckedRefs, Instance};
 use super::phase::{allowed, EntryPoint, Phase};
 use crate::model::{Model, ValueReference, VarType};
+use crate::schema::Settable;
 use crate::types::*;
 
 pub unsafe fn get_real<M: Model>(
@@ -24,10 +25,8 @@ pub unsafe fn get_real<M: Model>(
             &mut |inst| {
                 let refs = slice_in(vr, nvr, "vr[]")?;
                 let out = slice_out(value, nvr, "value[]")?;
-                for (r, o) in refs.iter().zip(out.iter_mut()) {
-                    inst.variables.find::<M>(VarType::Real, *r)?;
-                    *o = inst.model.get_real(*r);
-                }
+                check_get(inst, VarType::Real, refs)?;
+                inst.model.get_reals(refs, out);
                 Ok(fmi2Status::fmi2OK)
             },
         )
@@ -49,8 +48,8 @@ pub unsafe fn get_integer<M: Model>(
             &mut |inst| {
                 let refs = slice_in(vr, nvr, "vr[]")?;
                 let out = slice_out(value, nvr, "value[]")?;
+                check_get(inst, VarType::Integer, refs)?;
                 for (r, o) in refs.iter().zip(out.iter_mut()) {
-                    inst.variables.find::<M>(VarType::Integer, *r)?;
                     *o = inst.model.get_integer(*r);
                 }
                 Ok(fmi2Status::fmi2OK)
@@ -74,8 +73,8 @@ pub unsafe fn get_boolean<M: Model>(
             &mut |inst| {
                 let refs = slice_in(vr, nvr, "vr[]")?;
                 let out = slice_out(value, nvr, "value[]")?;
+                check_get(inst, VarType::Boolean, refs)?;
                 for (r, o) in refs.iter().zip(out.iter_mut()) {
-                    inst.variables.find::<M>(VarType::Boolean, *r)?;
                     *o = if inst.model.get_boolean(*r) {
                         fmi2True
                     } else {
@@ -103,9 +102,7 @@ pub unsafe fn get_string<M: Model>(
             &mut |inst| {
                 let refs = slice_in(vr, nvr, "vr[]")?;
                 let out = slice_out(value, nvr, "value[]")?;
-                for r in refs {
-                    inst.variables.find::<M>(VarType::String, *r)?;
-                }
+                check_get(inst, VarType::String, refs)?;
                 inst.strings.clear();
                 for (r, o) in refs.iter().zip(out.iter_mut()) {
                     let s = inst.model.get_string(*r);
@@ -121,29 +118,72 @@ pub unsafe fn get_string<M: Model>(
     }
 }
 
-/// Checks that variable `vr` of type `ty` exists and may be set in the current state.
-fn check_set<M: Model>(inst: &Instance<M>, ty: VarType, vr: ValueReference) -> Result<(), String> {
-    let idx = inst.variables.find::<M>(ty, vr)?;
-    let s = inst.variables.settable[idx];
-    let allowed = match inst.glue.phase {
-        Phase::Instantiated => s.instantiated,
-        Phase::InitializationMode => s.initialization,
-        Phase::StepComplete | Phase::EventMode => s.initialized,
-        Phase::ContinuousTimeMode => s.continuous_time,
-        _ => false,
-    };
-    if allowed {
-        Ok(())
-    } else {
-        let v = &M::info().variables[idx];
-        Err(format!(
-            "variable {} (vr {vr}, causality {}, variability {}) cannot be set in state {:?}",
-            v.name,
-            v.causality.name(),
-            v.variability.name(),
-            inst.glue.phase
-        ))
+/// Checks that every reference of `refs` is a variable of type `ty`, before any value is
+/// read; the first that is not is the error. The last valid list is kept (`CheckedRefs`).
+fn check_get<M: Model>(
+    inst: &mut Instance<M>,
+    ty: VarType,
+    refs: &[ValueReference],
+) -> Result<(), String> {
+    let kept = &mut inst.checked.get[ty as usize];
+    if kept.as_slice() == refs {
+        return Ok(());
     }
+    for &r in refs {
+        inst.variables.find::<M>(ty, r)?;
+    }
+    if refs.len() <= CheckedRefs::MAX_KEPT {
+        kept.clear();
+        kept.extend_from_slice(refs);
+    }
+    Ok(())
+}
+
+/// Checks that every reference of `refs` is a variable of type `ty` that may be set in the
+/// current state, before any value is set; the first that is not is the error. The last valid
+/// list is kept with its state (`CheckedRefs`).
+fn check_set<M: Model>(
+    inst: &mut Instance<M>,
+    ty: VarType,
+    refs: &[ValueReference],
+) -> Result<(), String> {
+    let phase = inst.glue.phase;
+    let (kept_phase, kept) = &mut inst.checked.set[ty as usize];
+    if *kept_phase == Some(phase) && kept.as_slice() == refs {
+        return Ok(());
+    }
+    // Which of the permissions applies is the same for the whole list.
+    let permitted: fn(&Settable) -> bool = match phase {
+        Phase::Instantiated => |s| s.instantiated,
+        Phase::InitializationMode => |s| s.initialization,
+        Phase::StepComplete | Phase::EventMode => |s| s.initialized,
+        Phase::ContinuousTimeMode => |s| s.continuous_time,
+        _ => |_| false,
+    };
+    for &vr in refs {
+        let idx = inst.variables.find::<M>(ty, vr)?;
+        if !permitted(&inst.variables.settable[idx]) {
+            return Err(not_settable::<M>(idx, vr, phase));
+        }
+    }
+    if refs.len() <= CheckedRefs::MAX_KEPT {
+        *kept_phase = Some(phase);
+        kept.clear();
+        kept.extend_from_slice(refs);
+    }
+    Ok(())
+}
+
+#[cold]
+#[inline(never)]
+fn not_settable<M: Model>(idx: usize, vr: ValueReference, phase: Phase) -> String {
+    let v = &M::info().variables[idx];
+    format!(
+        "variable {} (vr {vr}, causality {}, variability {}) cannot be set in state {phase:?}",
+        v.name,
+        v.causality.name(),
+        v.variability.name(),
+    )
 }
 
 pub unsafe fn set_real<M: Model>(
@@ -161,8 +201,8 @@ pub unsafe fn set_real<M: Model>(
             &mut |inst| {
                 let refs = slice_in(vr, nvr, "vr[]")?;
                 let vals = slice_in(value, nvr, "value[]")?;
+                check_set(inst, VarType::Real, refs)?;
                 for (&r, &v) in refs.iter().zip(vals) {
-                    check_set(inst, VarType::Real, r)?;
                     if !v.is_finite() {
                         return Err(format!("value {v} for vr {r} is not finite").into());
                     }
@@ -191,9 +231,7 @@ pub unsafe fn set_integer<M: Model>(
             &mut |inst| {
                 let refs = slice_in(vr, nvr, "vr[]")?;
                 let vals = slice_in(value, nvr, "value[]")?;
-                for &r in refs {
-                    check_set(inst, VarType::Integer, r)?;
-                }
+                check_set(inst, VarType::Integer, refs)?;
                 for (&r, &v) in refs.iter().zip(vals) {
                     inst.model.set_integer(r, v)?;
                 }
@@ -218,9 +256,7 @@ pub unsafe fn set_boolean<M: Model>(
             &mut |inst| {
                 let refs = slice_in(vr, nvr, "vr[]")?;
                 let vals = slice_in(value, nvr, "value[]")?;
-                for &r in refs {
-                    check_set(inst, VarType::Boolean, r)?;
-                }
+                check_set(inst, VarType::Boolean, refs)?;
                 for (&r, &v) in refs.iter().zip(vals) {
                     inst.model.set_boolean(r, v != fmi2False)?;
                 }
@@ -245,8 +281,8 @@ pub unsafe fn set_string<M: Model>(
             &mut |inst| {
                 let refs = slice_in(vr, nvr, "vr[]")?;
                 let vals = slice_in(value, nvr, "value[]")?;
-                for (i, (&r, &p)) in refs.iter().zip(vals).enumerate() {
-                    check_set(inst, VarType::String, r)?;
+                check_set(inst, VarType::String, refs)?;
+                for (i, &p) in vals.iter().enumerate() {
                     c_str(p, &format!("value[{i}]"))?;
                 }
                 for (i, (&r, &p)) in refs.iter().zip(vals).enumerate() {

@@ -18,7 +18,7 @@ use fmi2::{
     Causality as C, DefaultExperiment, Environment, LogLevel, Logger, Model, ModelInfo,
     ModelResult, Start, Unit, ValueReference, VarType, Variability as V, Variable,
 };
-use fmu_controller::controller::{OA, TF, TR};
+use fmu_controller::controller::{Outputs, OA, TF, TR};
 use fmu_controller::{params, Config, Controller, Sensors};
 
 /// Value references. Inputs 0–10, outputs 100–134, parameters 200–203, 210– (Integer
@@ -495,6 +495,39 @@ impl ControllerFmu {
     }
 }
 
+/// The last Real output, `cl_guard_v`: the outputs are `vr::U ..= OUTPUT_LAST`.
+const OUTPUT_LAST: ValueReference = vr::GUARD + 3;
+
+/// The Real outputs in value-reference order, `vr::U` first.
+fn output_values(o: &Outputs) -> [f64; (OUTPUT_LAST - vr::U + 1) as usize] {
+    const ACT: usize = (vr::ACT - vr::U) as usize;
+    const CL: usize = (vr::CL - vr::U) as usize;
+    const STATS: usize = (vr::STATS - vr::U) as usize;
+    const GUARD: usize = (vr::GUARD - vr::U) as usize;
+    let mut t = [0.0; (OUTPUT_LAST - vr::U + 1) as usize];
+    t[..3].copy_from_slice(&[o.u, o.w, o.r]);
+    // Per behavior (OA, TF, TR): horizontal, then vertical.
+    for (b, k) in [OA, TF, TR].into_iter().enumerate() {
+        t[ACT + 2 * b..ACT + 2 * b + 2].copy_from_slice(&[o.act_h[k], o.act_v[k]]);
+        t[CL + 2 * b..CL + 2 * b + 2].copy_from_slice(&[o.cl_h[k], o.cl_v[k]]);
+    }
+    for (i, l) in o.learners.iter().enumerate() {
+        t[STATS + 4 * i..STATS + 4 * i + 4].copy_from_slice(&[
+            l.reward,
+            l.avg_reward,
+            l.null_q,
+            l.active_share,
+        ]);
+    }
+    t[GUARD..GUARD + 4].copy_from_slice(&[
+        o.guard_act[0],
+        o.guard_act[1],
+        o.guard_cl[0],
+        o.guard_cl[1],
+    ]);
+    t
+}
+
 /// A getter was asked for a variable the glue found declared but this face does not map: a bug
 /// of the face (a variable added to the list without its arm), never a silent default or another
 /// variable's value. The glue turns the panic into `fmi2Fatal` with this message in the log.
@@ -526,47 +559,28 @@ impl Model for ControllerFmu {
     }
 
     fn get_real(&self, r: ValueReference) -> f64 {
-        let o = self.controller.outputs();
-        let c = &self.config;
+        const SONAR_H_LAST: ValueReference = vr::SONAR_H + 5;
+        const TARGET_LAST: ValueReference = vr::TARGET_X + 2;
         match r {
-            _ if (vr::SONAR_H..vr::SONAR_H + 6).contains(&r) => {
-                self.sensors.horizontal[(r - vr::SONAR_H) as usize]
-            }
+            vr::SONAR_H..=SONAR_H_LAST => self.sensors.horizontal[(r - vr::SONAR_H) as usize],
             vr::SONAR_DOWN => self.sensors.down,
-            _ if (vr::TARGET_X..vr::TARGET_X + 3).contains(&r) => {
-                self.sensors.target[(r - vr::TARGET_X) as usize]
-            }
-            vr::U => o.u,
-            vr::W => o.w,
-            vr::R => o.r,
-            _ if (vr::ACT..vr::ACT + 6).contains(&r) => {
-                let (b, plane) = (((r - vr::ACT) / 2) as usize, (r - vr::ACT) % 2);
-                if plane == 0 {
-                    o.act_h[[OA, TF, TR][b]]
-                } else {
-                    o.act_v[[OA, TF, TR][b]]
-                }
-            }
-            _ if (vr::CL..vr::CL + 6).contains(&r) => {
-                let (b, plane) = (((r - vr::CL) / 2) as usize, (r - vr::CL) % 2);
-                if plane == 0 {
-                    o.cl_h[[OA, TF, TR][b]]
-                } else {
-                    o.cl_v[[OA, TF, TR][b]]
-                }
-            }
-            _ if (vr::GUARD..vr::GUARD + 4).contains(&r) => {
-                let k = (r - vr::GUARD) as usize;
-                [o.guard_act, o.guard_cl][k / 2][k % 2]
-            }
-            _ if (vr::STATS..vr::STATS + 16).contains(&r) => {
-                let l = &o.learners[((r - vr::STATS) / 4) as usize];
-                [l.reward, l.avg_reward, l.null_q, l.active_share][((r - vr::STATS) % 4) as usize]
-            }
+            vr::TARGET_X..=TARGET_LAST => self.sensors.target[(r - vr::TARGET_X) as usize],
+            vr::U..=OUTPUT_LAST => output_values(self.controller.outputs())[(r - vr::U) as usize],
             _ => match entry(&params::REAL_PARAMS, vr::REAL_PARAMS, r) {
-                Some(p) => (p.get)(c),
+                Some(p) => (p.get)(&self.config),
                 None => unmapped(r, VarType::Real),
             },
+        }
+    }
+
+    /// The outputs from one table of them all (a master reads them all at every step).
+    fn get_reals(&self, vrs: &[ValueReference], out: &mut [f64]) {
+        let table = output_values(self.controller.outputs());
+        for (&r, o) in vrs.iter().zip(out.iter_mut()) {
+            *o = match table.get(r.wrapping_sub(vr::U) as usize) {
+                Some(&v) => v,
+                None => self.get_real(r),
+            };
         }
     }
 

@@ -13,7 +13,7 @@ use uris_controller::{
     fmi2SerializeFMUstate, fmi2SerializedFMUstateSize, fmi2SetBoolean, fmi2SetFMUstate,
     fmi2SetInteger, fmi2SetReal, fmi2SetString, fmi2SetupExperiment, fmi2Terminate,
 };
-use uris_controller::{vr, ControllerFmu};
+use uris_controller::{vr, ControllerFmu, VARIABLES};
 
 const OK: fmi2Status = fmi2Status::fmi2OK;
 const SENSORS: [fmi2ValueReference; 10] = [0, 1, 2, 3, 4, 5, 6, 8, 9, 10];
@@ -432,4 +432,40 @@ fn a_state_taken_while_parameters_are_out_of_order_restores() {
         fmi2Status::fmi2Error,
         "the ordering is checked at initialization"
     );
+}
+
+/// The controller answers a list from one table of its outputs (`get_reals`) and a single
+/// reference by itself (`get_real`): every Real variable, read both ways after some learning,
+/// bit for bit.
+#[test]
+fn one_read_of_every_real_equals_the_reads_of_each() {
+    let f = Fmu::new("reads");
+    assert_eq!(f.init(), OK);
+    for k in 0..300 {
+        f.step(k);
+    }
+    let reals: Vec<_> = VARIABLES
+        .iter()
+        .filter(|v| v.ty == fmi2::VarType::Real)
+        .map(|v| v.vr)
+        .collect();
+    let mut all = vec![f64::NAN; reals.len()];
+    assert_eq!(
+        unsafe { fmi2GetReal(f.0, reals.as_ptr(), reals.len(), all.as_mut_ptr()) },
+        OK
+    );
+    assert!(all.iter().all(|v| v.is_finite()));
+    // Backwards and twice each, so that no list is the one the glue kept.
+    for (&r, &a) in reals.iter().zip(&all).rev() {
+        let mut one = [f64::NAN; 2];
+        assert_eq!(
+            unsafe { fmi2GetReal(f.0, [r, r].as_ptr(), 2, one.as_mut_ptr()) },
+            OK
+        );
+        assert_eq!(
+            [one[0].to_bits(), one[1].to_bits()],
+            [a.to_bits(); 2],
+            "vr {r}"
+        );
+    }
 }

@@ -491,40 +491,44 @@ impl VehicleFmu {
         }
     }
 
+    /// The Real outputs in value-reference order, `vr::SONAR_0 ..= OUTPUT_LAST`.
+    fn output_values(v: &Vehicle) -> [f64; N_OUTPUTS] {
+        let (s, sensors, target) = (v.state(), v.sensors(), v.target_position());
+        let mut t = [0.0; N_OUTPUTS];
+        let mut at = |first: ValueReference, values: &[f64]| {
+            let i = (first - vr::SONAR_0) as usize;
+            t[i..i + values.len()].copy_from_slice(values);
+        };
+        at(vr::SONAR_0, &sensors.sonar);
+        at(vr::TARGET_X, &sensors.target_body);
+        at(vr::X, &[s.x, s.y, s.z, s.psi, s.u, s.v, s.w, s.r]);
+        at(vr::TARGET_WORLD_X, &[target.x, target.y, target.z]);
+        at(vr::THRUST, &s.thrust);
+        t
+    }
+
+    /// A Real output or local of the vehicle (`r` below the parameters, not a set-point).
     fn real_output(v: &Vehicle, r: ValueReference) -> f64 {
+        const INTEG_LAST: ValueReference = vr::INTEG + 2;
+        const DISP_LAST: ValueReference = vr::DISP + 2;
+        const DER_LAST: ValueReference = vr::DER + N_STATES as u32 - 1;
         let s = v.state();
-        let sensors = v.sensors();
         match r {
-            _ if (vr::SONAR_0..vr::SONAR_0 + N_SONARS as u32).contains(&r) => {
-                sensors.sonar[(r - vr::SONAR_0) as usize]
-            }
-            vr::TARGET_X => sensors.target_body[0],
-            vr::TARGET_Y => sensors.target_body[1],
-            vr::TARGET_Z => sensors.target_body[2],
-            vr::X => s.x,
-            vr::Y => s.y,
-            vr::Z => s.z,
-            vr::PSI => s.psi,
-            vr::U => s.u,
-            vr::V => s.v,
-            vr::W => s.w,
-            vr::R => s.r,
-            vr::TARGET_WORLD_X => v.target_position().x,
-            vr::TARGET_WORLD_Y => v.target_position().y,
-            vr::TARGET_WORLD_Z => v.target_position().z,
-            _ if (vr::THRUST..vr::THRUST + 4).contains(&r) => s.thrust[(r - vr::THRUST) as usize],
-            _ if (vr::INTEG..vr::INTEG + 3).contains(&r) => s.integ[(r - vr::INTEG) as usize],
-            _ if (vr::DISP..vr::DISP + 3).contains(&r) => {
+            vr::SONAR_0..=OUTPUT_LAST => Self::output_values(v)[(r - vr::SONAR_0) as usize],
+            vr::INTEG..=INTEG_LAST => s.integ[(r - vr::INTEG) as usize],
+            vr::DISP..=DISP_LAST => {
                 let start = v.scenario().start_position;
                 [s.x - start.x, s.y - start.y, s.z - start.z][(r - vr::DISP) as usize]
             }
-            _ if (vr::DER..vr::DER + N_STATES as u32).contains(&r) => {
-                v.me_derivatives().to_array()[(r - vr::DER) as usize]
-            }
+            vr::DER..=DER_LAST => v.me_derivatives().to_array()[(r - vr::DER) as usize],
             _ => 0.0,
         }
     }
 }
+
+/// The last Real output, `thrust_vert_stbd`: the outputs are `vr::SONAR_0 ..= OUTPUT_LAST`.
+const OUTPUT_LAST: ValueReference = vr::THRUST + 3;
+const N_OUTPUTS: usize = (OUTPUT_LAST - vr::SONAR_0 + 1) as usize;
 
 const SNAPSHOT_VERSION: u32 = 3;
 
@@ -593,6 +597,24 @@ impl Model for VehicleFmu {
                     self.with_vehicle(|v| Self::real_output(v, r), 0.0)
                 }
             }
+        }
+    }
+
+    /// The outputs from one table of them all (a master reads them all at every step).
+    fn get_reals(&self, vrs: &[ValueReference], out: &mut [f64]) {
+        let index = |r: ValueReference| r.wrapping_sub(vr::SONAR_0) as usize;
+        // Only a list with an output builds the vehicle before initialization, as `get_real`.
+        let table = if vrs.iter().any(|&r| index(r) < N_OUTPUTS) {
+            self.with_vehicle(|v| Some(Self::output_values(v)), None)
+        } else {
+            None
+        };
+        for (&r, o) in vrs.iter().zip(out.iter_mut()) {
+            let i = index(r);
+            *o = match table.as_ref().and_then(|t| t.get(i)) {
+                Some(&v) => v,
+                None => self.get_real(r),
+            };
         }
     }
 

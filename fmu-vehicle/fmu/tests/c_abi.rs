@@ -351,3 +351,50 @@ fn getters_before_initialization_build_the_vehicle_once_per_parameter_change() {
     assert_eq!(f.position()[0], 0.0);
     assert_eq!(unsafe { fmi2ExitInitializationMode(f.0) }, ERROR);
 }
+
+/// Every Real variable read one by one, and then all of them in one call, bit for bit.
+fn every_real_one_by_one_and_at_once(f: &Fmu, when: &str) {
+    let reals: Vec<_> = VARIABLES
+        .iter()
+        .filter(|v| v.ty == fmi2::VarType::Real)
+        .map(|v| v.vr)
+        .collect();
+    let mut all = vec![f64::NAN; reals.len()];
+    assert_eq!(
+        unsafe { fmi2GetReal(f.0, reals.as_ptr(), reals.len(), all.as_mut_ptr()) },
+        OK
+    );
+    // Backwards and twice each, so that no list is the one the glue kept.
+    for (&r, &a) in reals.iter().zip(&all).rev() {
+        let mut one = [f64::NAN; 2];
+        assert_eq!(
+            unsafe { fmi2GetReal(f.0, [r, r].as_ptr(), 2, one.as_mut_ptr()) },
+            OK
+        );
+        assert_eq!(one[0].to_bits(), a.to_bits(), "{when}: vr {r}");
+        assert_eq!(one[1].to_bits(), a.to_bits(), "{when}: vr {r}");
+    }
+}
+
+/// The vehicle answers a list from one table of its outputs (`get_reals`) and a single
+/// reference by itself (`get_real`): both give the same values, before initialization (the
+/// provisional vehicle), after steps, and in Model Exchange (where `der_*` are evaluated).
+#[test]
+fn one_read_of_every_real_equals_the_reads_of_each() {
+    let f = Fmu::new(false);
+    assert_eq!(f.set_real(vr::U_SETPOINT, 0.4), OK);
+    f.setup(0.0);
+    assert_eq!(unsafe { fmi2EnterInitializationMode(f.0) }, OK);
+    every_real_one_by_one_and_at_once(&f, "initialization");
+    assert_eq!(unsafe { fmi2ExitInitializationMode(f.0) }, OK);
+    assert_eq!(f.set_real(vr::R_SETPOINT, -0.3), OK);
+    for k in 0..20 {
+        assert_eq!(f.step(f64::from(k), 1.0), OK);
+    }
+    every_real_one_by_one_and_at_once(&f, "after 20 steps");
+
+    let f = Fmu::new(true);
+    assert_eq!(f.set_real(vr::W_SETPOINT, 0.5), OK);
+    assert_eq!(f.init(0.0), OK);
+    every_real_one_by_one_and_at_once(&f, "Model Exchange, event mode");
+}
