@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="uris_controller" guid="{8245b9ea-1ab2-00e0-f424-72fec4ac470a}" description="URIS AUV control architecture: obstacle avoidance, target following and target recovery behaviors, hybrid coordination, Q(lambda) learning" author="URIS co-simulation project" version="0.1.0" generationTool="uris fmi2" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="2.0" modelName="uris_controller" guid="{d3e811cb-6937-9b45-84db-a77d364acb67}" description="URIS AUV control architecture: obstacle avoidance, target following and target recovery behaviors, hybrid coordination, Q(lambda) learning" author="URIS co-simulation project" version="0.1.0" generationTool="uris fmi2" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="uris_controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -184,6 +184,9 @@
     <ScalarVariable name="guard_memory" valueReference="214" description="Safety reflex, astern from memory: iterations an echo is remembered (dead-reckoned in the body frame); when the rest of the hierarchy proposes to go astern, remembered echoes in the lane astern act like stern echoes; 0 = off" causality="parameter" variability="fixed">
       <Integer min="0" max="1000" start="0"/>
     </ScalarVariable>
+    <ScalarVariable name="alpha_iterations" valueReference="215" description="Iterations over which every learner&apos;s α goes linearly from its value to α·alpha_end (0 = constant α, the paper&apos;s)" causality="parameter" variability="fixed">
+      <Integer min="0" max="2147483647" start="0"/>
+    </ScalarVariable>
     <ScalarVariable name="dominance_k" valueReference="300" description="Dominance exponent k of the hybrid nodes" causality="parameter" variability="fixed">
       <Real min="0" start="2"/>
     </ScalarVariable>
@@ -360,6 +363,9 @@
     </ScalarVariable>
     <ScalarVariable name="guard_side_clear" valueReference="358" description="Safety reflex, sides: the lane astern counts as clear for guard_side_astern when the stern sonar and every remembered echo in the lane (guard_memory_width) are farther than this" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="1.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="alpha_end" valueReference="359" description="Learning-rate factor at the end of the schedule: every learner&apos;s α goes linearly from its value (oa_h_alpha …) to α·alpha_end over the first alpha_iterations iterations and stays there; unused when alpha_iterations = 0" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

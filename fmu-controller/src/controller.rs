@@ -56,6 +56,12 @@ pub struct Config {
     pub epsilon_end: f64,
     /// Length of the ε schedule in iterations; 0: ε is `epsilon` throughout.
     pub epsilon_iterations: u64,
+    /// Learning-rate factor at the end of the α schedule, in [0, 1]: every learner's α goes
+    /// linearly from its value to α·`alpha_end` over the first `alpha_iterations` iterations
+    /// and stays there.
+    pub alpha_end: f64,
+    /// Length of the α schedule in iterations; 0: every α is constant (the paper's).
+    pub alpha_iterations: u64,
     /// Eligibility traces at or below this are dropped, in [0, 1).
     pub trace_cutoff: f64,
     /// λ, γ, α of the learners, in [`PAPER`] order.
@@ -101,6 +107,8 @@ impl Default for Config {
             epsilon: 0.0,
             epsilon_end: 0.0,
             epsilon_iterations: 0,
+            alpha_end: 1.0,
+            alpha_iterations: 0,
             trace_cutoff: 1e-4,
             learners: [
                 QParams::OBSTACLE_AVOIDANCE,
@@ -196,6 +204,20 @@ impl Config {
         }
     }
 
+    /// The factor of every learner's α at iteration `k` (0-based) of the schedule: 1 without
+    /// a schedule.
+    #[must_use]
+    pub fn alpha_factor_at(&self, k: u64) -> f64 {
+        if self.alpha_iterations == 0 {
+            1.0
+        } else if k >= self.alpha_iterations {
+            self.alpha_end
+        } else {
+            let f = k as f64 / self.alpha_iterations as f64;
+            1.0 + (self.alpha_end - 1.0) * f
+        }
+    }
+
     /// Check every value against its domain, and the orderings: critic thresholds decrease,
     /// binned ranges are not empty.
     pub fn validate(&self) -> Result<(), ConfigError> {
@@ -206,6 +228,13 @@ impl Config {
     /// Every value in its domain (what a setter checks; the orderings between values are
     /// checked at initialization, since a user sets them one at a time).
     pub fn validate_values(&self) -> Result<(), ConfigError> {
+        if i32::try_from(self.alpha_iterations).is_err() {
+            return Err(ConfigError {
+                name: "alpha_iterations".into(),
+                value: self.alpha_iterations as f64,
+                range: "[0, 2147483647]",
+            });
+        }
         if i32::try_from(self.epsilon_iterations).is_err() {
             return Err(ConfigError {
                 name: "epsilon_iterations".into(),
@@ -366,6 +395,15 @@ pub struct Learner {
     pending: Option<Pending>,
 }
 
+impl Learner {
+    /// The state and action index the learner chose at the last step (for diagnostics);
+    /// `None` before the first step.
+    #[must_use]
+    pub fn chosen(&self) -> Option<(usize, usize)> {
+        self.pending.as_ref().map(|p| (p.state, p.action))
+    }
+}
+
 /// The URIS controller.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Controller {
@@ -487,9 +525,12 @@ impl Controller {
         let mut activation = [0.0; 4];
         let mut next = [(0, 0); 4];
         let epsilon = cfg.epsilon_at(self.iteration);
+        let alpha_factor = cfg.alpha_factor_at(self.iteration);
         self.iteration += 1;
         for (i, l) in self.learners.iter_mut().enumerate() {
             let def = &cfg.defs[i];
+            // The update below (of the previous action) uses this iteration's α.
+            l.q.params.alpha = cfg.learners[i].alpha * alpha_factor;
             let obs = def.observe(s);
             l.stats.last_reward = obs.reward;
             if let Some(p) = l.pending.take() {
@@ -930,6 +971,56 @@ pub(crate) mod tests {
         for k in 600..700 {
             assert_eq!(a.step(&sensors_at(k)), late.step(&sensors_at(k)));
         }
+    }
+
+    #[test]
+    fn alpha_schedule_scales_every_learning_rate_and_survives_the_state() {
+        let cfg = Config {
+            alpha_end: 0.1,
+            alpha_iterations: 1000,
+            ..Config::default()
+        };
+        assert_eq!(cfg.alpha_factor_at(0), 1.0);
+        assert!((cfg.alpha_factor_at(500) - 0.55).abs() < 1e-15);
+        assert_eq!(cfg.alpha_factor_at(1000), 0.1);
+        assert_eq!(cfg.alpha_factor_at(u64::MAX), 0.1);
+        assert_eq!(Config::default().alpha_factor_at(123_456), 1.0);
+        // A schedule that reaches its end at the first update equals halved learning rates:
+        // the update of iteration k (of the action chosen at k − 1) uses the factor of k.
+        let mut scheduled = Controller::new(Config {
+            alpha_end: 0.5,
+            alpha_iterations: 1,
+            ..Config::default()
+        })
+        .unwrap();
+        let mut halved_cfg = Config::default();
+        for l in &mut halved_cfg.learners {
+            l.alpha *= 0.5;
+        }
+        let mut halved = Controller::new(halved_cfg).unwrap();
+        let mut constant = Controller::new(Config::default()).unwrap();
+        let mut differs = false;
+        for k in 0..400 {
+            let s = sensors_at(k);
+            let out = scheduled.step(&s);
+            assert_eq!(out, halved.step(&s), "iteration {k}");
+            differs |= out != constant.step(&s);
+        }
+        assert!(
+            differs,
+            "the halved rates changed nothing: the test shows nothing"
+        );
+        assert_eq!(scheduled.tables(), halved.tables());
+        // Restored mid-schedule, a controller continues exactly as the original.
+        let mut a = Controller::new(cfg).unwrap();
+        for k in 0..300 {
+            a.step(&sensors_at(k));
+        }
+        let mut b = Controller::from_bytes(&a.to_bytes()).unwrap();
+        for k in 300..1300 {
+            assert_eq!(a.step(&sensors_at(k)), b.step(&sensors_at(k)));
+        }
+        assert_eq!(a.tables(), b.tables());
     }
 
     #[test]

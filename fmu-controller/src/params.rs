@@ -460,9 +460,19 @@ const GUARD_SIDE_ASTERN: [RealParam; 2] = [
     ),
 ];
 
+/// The learning-rate schedule (added after the reflex's side rule, at the end for the same
+/// reason).
+const ALPHA_SCHEDULE: [RealParam; 1] = [real!(
+    "alpha_end",
+    None,
+    Unit,
+    "Learning-rate factor at the end of the schedule: every learner's α goes linearly from its value (oa_h_alpha …) to α·alpha_end over the first alpha_iterations iterations and stays there; unused when alpha_iterations = 0",
+    |c| c.alpha_end
+)];
+
 /// Every Real parameter of the controller, in a fixed order (the FMU's value references and
 /// the serialized configuration follow it).
-pub static REAL_PARAMS: [RealParam; 59] = flatten(&[
+pub static REAL_PARAMS: [RealParam; 60] = flatten(&[
     &GENERAL,
     &learner_q!(0, "oa_h", "Obstacle avoidance (h)"),
     &learner_q!(1, "oa_v", "Obstacle avoidance (v)"),
@@ -487,10 +497,11 @@ pub static REAL_PARAMS: [RealParam; 59] = flatten(&[
     &RECOVERY,
     &GUARD_MEMORY,
     &GUARD_SIDE_ASTERN,
+    &ALPHA_SCHEDULE,
 ]);
 
 /// Every Integer parameter of the controller but `seed` (the face keeps the FMI value).
-pub static INT_PARAMS: [IntParam; 5] = [
+pub static INT_PARAMS: [IntParam; 6] = [
     IntParam {
         name: "coordination",
         min: 0,
@@ -568,6 +579,21 @@ pub static INT_PARAMS: [IntParam; 5] = [
                     max: crate::guard::MAX_MEMORY,
                     value: v,
                 })?;
+            Ok(())
+        },
+    },
+    IntParam {
+        name: "alpha_iterations",
+        min: 0,
+        max: i32::MAX,
+        description: "Iterations over which every learner's α goes linearly from its value to α·alpha_end (0 = constant α, the paper's)",
+        get: |c| i32::try_from(c.alpha_iterations).unwrap_or(i32::MAX),
+        set: |c, v| {
+            c.alpha_iterations = u64::try_from(v).map_err(|_| ParamError::Code {
+                name: "alpha_iterations",
+                expected: "≥ 0",
+                value: v,
+            })?;
             Ok(())
         },
     },
