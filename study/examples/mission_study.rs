@@ -4,14 +4,18 @@
 //!
 //! ```text
 //! cargo run --release --example mission_study -- [--iterations N] [--seeds A-B] [--window W]
-//!     [--preset paper|mission] [--coordination 0|1|2] [--verbose] [name=value ...]
+//!     [--preset paper|mission] [--coordination 0|1|2] [--verbose] [--trace N]
+//!     [--gap-trace N] [--detail] [name=value ...]
 //! ```
 //!
 //! Each `name=value` sets a controller parameter (as `--param controller.name=value` would) on
 //! top of the preset. For every seed it prints the share of iterations with the target in view
 //! and the collisions in the last `W` iterations (default 10,000) and over the whole episode,
 //! and each behavior's mean control level in the window; `--verbose` also lists the late
-//! collisions with what the controller was doing. The episodes run on one thread per core.
+//! collisions with what the controller was doing, `--gap-trace N` every gap out of view longer
+//! than N iterations, and `--detail` the share in view per block of 10,000 iterations (how
+//! much it moves late in an episode), target following's first losses at the edge of the image
+//! and its table's edge rows. The episodes run on one thread per core.
 
 use std::sync::{Arc, Mutex};
 
@@ -30,6 +34,9 @@ struct Args {
     trace: usize,
     /// Gaps out of view longer than this are listed iteration by iteration (`--gap-trace N`).
     gap_trace: Option<u64>,
+    /// `--detail`: the share in view per block of 10,000 iterations, TF-h's first losses at
+    /// the edge of the image, and its table's edge rows at the end.
+    detail: bool,
 }
 
 fn parse() -> Result<Args, String> {
@@ -43,6 +50,7 @@ fn parse() -> Result<Args, String> {
         verbose: false,
         trace: 6,
         gap_trace: None,
+        detail: false,
     };
     let mut it = std::env::args().skip(1);
     while let Some(arg) = it.next() {
@@ -65,6 +73,7 @@ fn parse() -> Result<Args, String> {
                 a.coordination = Some(value()?.parse().map_err(|e| format!("{e}"))?);
             }
             "--verbose" => a.verbose = true,
+            "--detail" => a.detail = true,
             "--gap-trace" => a.gap_trace = Some(value()?.parse().map_err(|e| format!("{e}"))?),
             "--trace" => {
                 a.trace = value()?.parse().map_err(|e| format!("{e}"))?;
@@ -112,6 +121,26 @@ struct Figures {
     /// The same iterations by [`why_unseen_facing`]: far, vertical, occluded, only the heading.
     unseen_facing: [u64; 4],
     log: Vec<String>,
+    /// Losses at yaw led by TF-h, by the applied yaw-rate set-point ([`turn_class`]).
+    yaw_loss_turn: [u32; 4],
+    /// The same by TF-h's own yaw-rate action.
+    yaw_loss_tf_turn: [u32; 4],
+    /// Iterations in view per block of 10,000.
+    blocks: Vec<u32>,
+}
+
+/// A yaw-rate set-point times the sign of the target's bearing: away (< −0.1), none, weak
+/// (≤ 0.6) or strong towards it.
+fn turn_class(toward: f64) -> usize {
+    if toward < -0.1 {
+        0
+    } else if toward <= 0.1 {
+        1
+    } else if toward <= 0.6 {
+        2
+    } else {
+        3
+    }
 }
 
 fn episode(a: &Args, seed: i32) -> Result<Figures, String> {
@@ -223,6 +252,29 @@ fn episode(a: &Args, seed: i32) -> Result<Figures, String> {
                 3
             };
             f.loss_where[w] += 1;
+            if best == 1 && w == 0 {
+                let tf_r = controller.learners()[2]
+                    .chosen()
+                    .map_or(0.0, |(_, a)| tf_def.action(a).r);
+                f.yaw_loss_tf_turn[turn_class(tf_r * yaw.signum())] += 1;
+                if a.detail && f.log.len() < 60 {
+                    let (st, act) = controller.learners()[2].chosen().unwrap_or((0, 0));
+                    let row = controller.tables()[2].row(tf_state);
+                    let best = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                    f.log.push(format!(
+                        "  TF yaw loss it {k}: target ({x:.2}, {y:.2}) yaw {yaw:.1}° state {tf_state} (chosen in {st}) action {act} u {:.2} r {tf_r:+.2} Q {:.2} best {best:.2}, applied r {:+.2} cl_h {:?}",
+                        tf_def.action(act).u, row[act], out.r, out.cl_h.map(|v| (v * 100.0).round() / 100.0)
+                    ));
+                }
+                f.yaw_loss_turn[turn_class(out.r * yaw.signum())] += 1;
+            }
+        }
+        if sensors.target_visible {
+            let b = (k / 10_000) as usize;
+            if f.blocks.len() <= b {
+                f.blocks.resize(b + 1, 0);
+            }
+            f.blocks[b] += 1;
         }
         if k >= start {
             f.visible_window += u64::from(sensors.target_visible);
@@ -253,6 +305,39 @@ fn episode(a: &Args, seed: i32) -> Result<Figures, String> {
                     f.log.push("  --".into());
                 }
             }
+        }
+    }
+    if a.detail {
+        // TF-h's table at the end: per X bin, for the two edge yaw bins on each side, the
+        // greedy yaw rate toward (+) or away (−) from the target and the best Q each way.
+        let t = controller.tables()[2];
+        let (nx, ny) = (tf_def.vars[0].bins.n, tf_def.vars[1].bins.n);
+        for xb in 0..nx {
+            let mut line = format!("  TF X bin {xb:2}:");
+            for yb in [0, 1, ny - 2, ny - 1] {
+                let row = t.row(xb * ny + yb);
+                let side = if yb < ny / 2 { -1.0 } else { 1.0 };
+                let (mut best_to, mut best_away, mut best, mut best_r) =
+                    (f64::NEG_INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY, 0.0);
+                let mut untried = 0;
+                for (a_i, &q) in row.iter().enumerate() {
+                    let r = tf_def.action(a_i).r * side;
+                    if !t.updated[(xb * ny + yb) * t.n_actions + a_i] {
+                        untried += 1;
+                    }
+                    if r > 0.1 {
+                        best_to = best_to.max(q)
+                    } else if r < -0.1 {
+                        best_away = best_away.max(q)
+                    }
+                    if q > best {
+                        best = q;
+                        best_r = r;
+                    }
+                }
+                line.push_str(&format!(" | y{yb:2} greedy r {best_r:+.2} Q to {best_to:6.1} away {best_away:6.1} untried {untried:2}"));
+            }
+            f.log.push(line);
         }
     }
     if gap > 0 {
@@ -434,12 +519,20 @@ fn main() {
                 shares.push(share);
                 late += f.collisions_window;
                 println!(
-                    "seed {seed:3}: in view {share:5.1} %  collisions late {:2} all {:4}  cl_h OA {:.2} TF {:.2} TR {:.2}  cl_v OA {:.2} TF {:.2} TR {:.2}  losses by OA/TF/TR/reflex {:?} at yaw/pitch/far/other {:?} untried {}  out of view in gaps <=10/11-60/>60 {:?} led by reflex/OA/TR {:?} after 10 why h/v/far/occluded/in-geometry {:?} if facing far/v/occluded/seeable {:?}",
+                    "seed {seed:3}: in view {share:5.1} %  collisions late {:2} all {:4}  cl_h OA {:.2} TF {:.2} TR {:.2}  cl_v OA {:.2} TF {:.2} TR {:.2}  losses by OA/TF/TR/reflex {:?} at yaw/pitch/far/other {:?} untried {}  out of view in gaps <=10/11-60/>60 {:?} led by reflex/OA/TR {:?} after 10 why h/v/far/occluded/in-geometry {:?} if facing far/v/occluded/seeable {:?} yaw-loss turn away/none/weak/strong {:?} TF's own {:?}",
                     f.collisions_window, f.collisions, f.cl_h[0], f.cl_h[1], f.cl_h[2],
                     f.cl_v[0], f.cl_v[1], f.cl_v[2], f.losses, f.loss_where,
                     f.losses_untried, f.gap_iterations, f.unseen_control, f.unseen_why,
-                    f.unseen_facing
+                    f.unseen_facing, f.yaw_loss_turn, f.yaw_loss_tf_turn
                 );
+                if a.detail {
+                    let b: Vec<String> = f
+                        .blocks
+                        .iter()
+                        .map(|&v| format!("{:.0}", f64::from(v) / 100.0))
+                        .collect();
+                    println!("  blocks {}", b.join(" "));
+                }
                 for l in &f.log {
                     println!("{l}");
                 }
