@@ -445,16 +445,18 @@ enum Cmd {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Pack, then run the URIS mission through the packed FMUs: one episode of 300,000 s with
-    /// the `mission` preset, learning from empty tables; the summary shows the last 10,000 s
+    /// Pack, then run the URIS mission through the packed FMUs: one episode of 100,000 s (the
+    /// paper's) with the `mission` preset, learning from empty tables; the summary shows the
+    /// last 10,000 s
     Mission {
         #[arg(long, short, default_value = "results/mission")]
         output: PathBuf,
         #[arg(long, default_value_t = 1)]
         seed: i32,
-        /// Episode length in s (one iteration per second); the learned behaviors carry out the
-        /// mission after about 300,000 (100,000 is the paper's episode)
-        #[arg(long, default_value_t = 300_000.0)]
+        /// Episode length in s (one iteration per second), the paper's 100,000; the `mission`
+        /// preset's learning-rate schedule ends at 80,000 (for a longer episode set
+        /// `--param controller.alpha_iterations` to about 0.8 of it)
+        #[arg(long, default_value_t = 100_000.0)]
         stop_time: f64,
         /// Length of the summary's final window in s
         #[arg(long, default_value_t = 10_000)]

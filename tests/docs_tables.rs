@@ -1,7 +1,7 @@
 //! The README's result tables are the committed reports' own rows, not copies that drift: every
 //! row of Table 3 and of the mission table in "Reproducing the paper" is a line of
 //! `docs/experiment/table3.md`, and every row of the ablation in "The mission" is a line of
-//! `docs/experiment/mission/ablation_300k.md`.
+//! `docs/experiment/mission/ablation_100k.md`.
 
 use std::path::Path;
 
@@ -55,7 +55,7 @@ fn readme_tables_are_the_committed_reports_rows() {
     assert!(ablation.len() >= 5, "{ablation:?}");
     check(
         &ablation,
-        &read("docs/experiment/mission/ablation_300k.md"),
-        "docs/experiment/mission/ablation_300k.md",
+        &read("docs/experiment/mission/ablation_100k.md"),
+        "docs/experiment/mission/ablation_100k.md",
     );
 }

@@ -99,9 +99,10 @@ const GUARD_MEMORY: &[Change] = &[ch("guard_memory", 30.0)];
 /// clear ([`crate::guard`], backing off).
 const GUARD_SIDE_ASTERN: &[Change] = &[ch("guard_side_astern", 0.5)];
 
-/// Every learner's α decays linearly to a tenth of its value over the first 250,000
-/// iterations (then stays there): the learning-rate schedule of [`crate::controller::Config`].
-const ALPHA_DECAY: &[Change] = &[ch("alpha_end", 0.1), ch("alpha_iterations", 250_000.0)];
+/// Every learner's α decays linearly to a tenth of its value over the first 80,000 iterations
+/// (then stays there): the learning-rate schedule of [`crate::controller::Config`], for the
+/// paper's episode of 100,000 iterations (a longer episode wants a longer schedule).
+const ALPHA_DECAY: &[Change] = &[ch("alpha_end", 0.1), ch("alpha_iterations", 80_000.0)];
 
 pub const MISSION: Preset = Preset {
     name: "mission",
@@ -139,7 +140,7 @@ pub const MISSION: Preset = Preset {
         },
         Step {
             label: "learning rate decays",
-            reason: "with a constant alpha the tables never settle: late in an episode the share of iterations with the target in view moved by 5-10 points from one block of 10,000 to the next, as greedy choices between actions whose Q values differed by less than their fluctuation changed, and whether an episode's last 10,000 iterations met the goal was largely a draw; every learner's alpha decays linearly to a tenth over the first 250,000 iterations, so the tables average over more experience and the greedy policy holds",
+            reason: "with a constant alpha the tables never settle: late in an episode the share of iterations with the target in view moved by 5-10 points from one block of 10,000 to the next, as greedy choices between actions whose Q values differed by less than their fluctuation changed, and whether an episode's last 10,000 iterations met the goal was largely a draw; every learner's alpha decays linearly to a tenth over the first 80,000 iterations of the 100,000-iteration episode, so the tables average over more experience and the greedy policy holds",
             changes: ALPHA_DECAY,
         },
     ],
@@ -219,7 +220,7 @@ mod tests {
         assert!(c.recovery_directed);
         assert_eq!(c.guard.memory, 30);
         assert_eq!((c.guard.side_astern, c.guard.side_clear), (0.5, 1.5));
-        assert_eq!((c.alpha_end, c.alpha_iterations), (0.1, 250_000));
+        assert_eq!((c.alpha_end, c.alpha_iterations), (0.1, 80_000));
         assert_eq!(c.epsilon, 0.0);
     }
 
