@@ -128,6 +128,18 @@ impl Default for Config {
     }
 }
 
+/// A schedule that goes linearly from `start` at iteration 0 to `end` at iteration `length`
+/// and stays there; `start` throughout when `length` is 0.
+fn linear_schedule(start: f64, end: f64, length: u64, k: u64) -> f64 {
+    if length == 0 {
+        start
+    } else if k >= length {
+        end
+    } else {
+        start + (end - start) * (k as f64 / length as f64)
+    }
+}
+
 /// A configuration value outside its range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("parameter {name} = {value} is outside {range}")]
@@ -194,28 +206,14 @@ impl Config {
     /// ε at iteration `k` (0-based) of the schedule.
     #[must_use]
     pub fn epsilon_at(&self, k: u64) -> f64 {
-        if self.epsilon_iterations == 0 {
-            self.epsilon
-        } else if k >= self.epsilon_iterations {
-            self.epsilon_end
-        } else {
-            let f = k as f64 / self.epsilon_iterations as f64;
-            self.epsilon + (self.epsilon_end - self.epsilon) * f
-        }
+        linear_schedule(self.epsilon, self.epsilon_end, self.epsilon_iterations, k)
     }
 
     /// The factor of every learner's α at iteration `k` (0-based) of the schedule: 1 without
     /// a schedule.
     #[must_use]
     pub fn alpha_factor_at(&self, k: u64) -> f64 {
-        if self.alpha_iterations == 0 {
-            1.0
-        } else if k >= self.alpha_iterations {
-            self.alpha_end
-        } else {
-            let f = k as f64 / self.alpha_iterations as f64;
-            1.0 + (self.alpha_end - 1.0) * f
-        }
+        linear_schedule(1.0, self.alpha_end, self.alpha_iterations, k)
     }
 
     /// Check every value against its domain, and the orderings: critic thresholds decrease,
@@ -228,19 +226,17 @@ impl Config {
     /// Every value in its domain (what a setter checks; the orderings between values are
     /// checked at initialization, since a user sets them one at a time).
     pub fn validate_values(&self) -> Result<(), ConfigError> {
-        if i32::try_from(self.alpha_iterations).is_err() {
-            return Err(ConfigError {
-                name: "alpha_iterations".into(),
-                value: self.alpha_iterations as f64,
-                range: "[0, 2147483647]",
-            });
-        }
-        if i32::try_from(self.epsilon_iterations).is_err() {
-            return Err(ConfigError {
-                name: "epsilon_iterations".into(),
-                value: self.epsilon_iterations as f64,
-                range: "[0, 2147483647]",
-            });
+        for (name, n) in [
+            ("alpha_iterations", self.alpha_iterations),
+            ("epsilon_iterations", self.epsilon_iterations),
+        ] {
+            if i32::try_from(n).is_err() {
+                return Err(ConfigError {
+                    name: name.into(),
+                    value: n as f64,
+                    range: "[0, 2147483647]",
+                });
+            }
         }
         for p in &REAL_PARAMS {
             let v = (p.get)(self);

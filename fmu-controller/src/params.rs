@@ -500,6 +500,15 @@ pub static REAL_PARAMS: [RealParam; 60] = flatten(&[
     &ALPHA_SCHEDULE,
 ]);
 
+/// The length of a schedule (`epsilon_iterations`, `alpha_iterations`): a count ≥ 0.
+fn iterations(name: &'static str, v: i32) -> Result<u64, ParamError> {
+    u64::try_from(v).map_err(|_| ParamError::Code {
+        name,
+        expected: "≥ 0",
+        value: v,
+    })
+}
+
 /// Every Integer parameter of the controller but `seed` (the face keeps the FMI value).
 pub static INT_PARAMS: [IntParam; 6] = [
     IntParam {
@@ -534,12 +543,7 @@ pub static INT_PARAMS: [IntParam; 6] = [
         description: "Iterations over which ε goes linearly from epsilon to epsilon_end (0 = ε is epsilon throughout)",
         get: |c| i32::try_from(c.epsilon_iterations).unwrap_or(i32::MAX),
         set: |c, v| {
-            c.epsilon_iterations =
-                u64::try_from(v).map_err(|_| ParamError::Code {
-                    name: "epsilon_iterations",
-                    expected: "≥ 0",
-                    value: v,
-                })?;
+            c.epsilon_iterations = iterations("epsilon_iterations", v)?;
             Ok(())
         },
     },
@@ -589,11 +593,7 @@ pub static INT_PARAMS: [IntParam; 6] = [
         description: "Iterations over which every learner's α goes linearly from its value to α·alpha_end (0 = constant α, the paper's)",
         get: |c| i32::try_from(c.alpha_iterations).unwrap_or(i32::MAX),
         set: |c, v| {
-            c.alpha_iterations = u64::try_from(v).map_err(|_| ParamError::Code {
-                name: "alpha_iterations",
-                expected: "≥ 0",
-                value: v,
-            })?;
+            c.alpha_iterations = iterations("alpha_iterations", v)?;
             Ok(())
         },
     },

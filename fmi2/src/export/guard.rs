@@ -27,47 +27,45 @@ pub(crate) unsafe fn guard<M: Model>(
     // (the importer's obligation); nothing else holds a reference into it during the call.
     let phase = unsafe { (*inst).glue.phase };
     let _inside = InsideFmu::enter();
-    let result = {
-        catch_unwind(AssertUnwindSafe(|| {
-            // SAFETY: as above.
-            let inst = unsafe { &mut *inst };
-            if phase == Phase::Fatal {
-                inst.log.error(&format!(
-                    "{}: the instance had a fatal error; only fmi2FreeInstance is allowed.",
-                    func.name
-                ));
-                return fmi2Status::fmi2Error;
-            }
-            if phase.bit() & func.mask == 0 {
-                inst.log
-                    .error(&format!("{}: Illegal call sequence.", func.name));
-                inst.glue.phase = Phase::Error;
-                return fmi2Status::fmi2Error;
-            }
-            let iface_ok = match func.interface {
-                Interface::Both => true,
-                Interface::CoSimulation => !inst.env.model_exchange,
-                Interface::ModelExchange => inst.env.model_exchange,
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: as above.
+        let inst = unsafe { &mut *inst };
+        if phase == Phase::Fatal {
+            inst.log.error(&format!(
+                "{}: the instance had a fatal error; only fmi2FreeInstance is allowed.",
+                func.name
+            ));
+            return fmi2Status::fmi2Error;
+        }
+        if phase.bit() & func.mask == 0 {
+            inst.log
+                .error(&format!("{}: Illegal call sequence.", func.name));
+            inst.glue.phase = Phase::Error;
+            return fmi2Status::fmi2Error;
+        }
+        let iface_ok = match func.interface {
+            Interface::Both => true,
+            Interface::CoSimulation => !inst.env.model_exchange,
+            Interface::ModelExchange => inst.env.model_exchange,
+        };
+        if !iface_ok {
+            let kind = if inst.env.model_exchange {
+                "Model Exchange"
+            } else {
+                "Co-Simulation"
             };
-            if !iface_ok {
-                let kind = if inst.env.model_exchange {
-                    "Model Exchange"
-                } else {
-                    "Co-Simulation"
-                };
-                inst.log.error(&format!(
-                    "{}: not available in an instance for {kind}.",
-                    func.name
-                ));
-                inst.glue.phase = Phase::Error;
-                return fmi2Status::fmi2Error;
-            }
-            match body(inst) {
-                Ok(status) => status,
-                Err(e) => fail(inst, func, &e),
-            }
-        }))
-    };
+            inst.log.error(&format!(
+                "{}: not available in an instance for {kind}.",
+                func.name
+            ));
+            inst.glue.phase = Phase::Error;
+            return fmi2Status::fmi2Error;
+        }
+        match body(inst) {
+            Ok(status) => status,
+            Err(e) => fail(inst, func, &e),
+        }
+    }));
     match result {
         Ok(status) => status,
         Err(payload) => {
