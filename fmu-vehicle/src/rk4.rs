@@ -49,13 +49,7 @@ pub fn rk4_step_free(
     // stage i + 1 has ψ = ψ₀ + δᵢ₊₁ with δᵢ₊₁ = c·(r of stage i). Its position rates are
     // those of the body velocity turned by δ in the frame of ψ₀: (a, b) below, summed with
     // the RK4 weights, and the sum turned by ψ₀ once.
-    let turned = |st: &State, delta: f64| {
-        let (sd, omc) = sin_one_minus_cos(delta);
-        (
-            st.u - (st.u * omc + st.v * sd),
-            st.v + (st.u * sd - st.v * omc),
-        )
-    };
+    let turned = |st: &State, delta: f64| turn_body(st.u, st.v, delta);
     let k = derivatives_free(p, d, s);
     let mut sum = k;
     let (mut a, mut b) = (s.u, s.v);
@@ -83,6 +77,28 @@ pub fn rk4_step_free(
     let end = rotate(sin_cos, out.psi - s.psi);
     (out, end)
 }
+
+/// The body velocity (u, v) of a stage whose heading is δ beyond the step's, in the frame of
+/// the step's heading.
+#[must_use]
+#[inline(always)]
+pub fn turn_body(u: f64, v: f64, delta: f64) -> (f64, f64) {
+    if delta.abs() < NEGLIGIBLE_TURN && delta != 0.0 {
+        // The same numbers without the products of 1 − cos δ (see `NEGLIGIBLE_TURN`).
+        return (u - v * delta, v + u * delta);
+    }
+    let (sd, omc) = sin_one_minus_cos(delta);
+    (u - (u * omc + v * sd), v + (u * sd - v * omc))
+}
+
+/// Below this heading increment (2⁻²⁰⁰ rad), and above 0, a turn by δ is computed without the terms of
+/// 1 − cos δ, bit for bit the same numbers: sin δ is δ, and a product with 1 − cos δ (< 2⁻⁴⁰¹)
+/// is below half an ulp of the sum it enters whenever the other factors are normal numbers
+/// (tested). It spares the series products that would fall into the subnormal range, where
+/// x86 arithmetic is up to a hundred times slower: a yaw rate decaying towards 0 (a vehicle
+/// pinned in a corner with both horizontal thrusters saturated has no yaw authority) made
+/// whole seconds ten times slower.
+pub const NEGLIGIBLE_TURN: f64 = f64::from_bits((1023 - 200) << 52);
 
 /// Largest heading increment (rad) that [`rotate`] takes by its series; beyond it, libm.
 /// For |δ| ≤ 1/32 the first omitted terms, δ⁸/8! and δ⁹/9!, are below 2.4e-17 and 8e-20.
@@ -117,7 +133,9 @@ fn series(delta: f64) -> (f64, f64) {
 #[must_use]
 #[inline(always)]
 pub fn rotate((sin, cos): (f64, f64), delta: f64) -> (f64, f64) {
-    if delta.abs() <= ROTATE_SERIES_MAX {
+    if delta.abs() < NEGLIGIBLE_TURN && delta != 0.0 {
+        (sin + cos * delta, cos - sin * delta)
+    } else if delta.abs() <= ROTATE_SERIES_MAX {
         let (sd, omc) = series(delta);
         (sin + (cos * sd - sin * omc), cos - (sin * sd + cos * omc))
     } else {
@@ -274,6 +292,49 @@ mod tests {
             }
         }
         assert!(worst > 0.0, "the comparison saw no rounding at all");
+    }
+
+    /// A normal number of random sign with a magnitude log-uniform in [2^lo, 2^hi), or 0.
+    fn log_uniform(g: &mut Gen, lo: i32, hi: i32) -> f64 {
+        if g.next().is_multiple_of(16) {
+            return 0.0;
+        }
+        let e = (lo + (g.next() % (hi - lo) as u64) as i32 + 1023) as u64;
+        f64::from_bits((g.next() & (1 << 63 | ((1 << 52) - 1))) | e << 52)
+    }
+
+    /// Below `NEGLIGIBLE_TURN` the turns skip the terms of 1 − cos δ and give the series'
+    /// numbers bit for bit, for body velocities that `Vehicle` leaves (0 or at least
+    /// `NEGLIGIBLE_VELOCITY`, here up to 16 m/s) and headings of every size.
+    #[test]
+    fn negligible_turns_are_the_series_bit_for_bit() {
+        let mut g = Gen(11);
+        for _ in 0..400_000 {
+            let delta = log_uniform(&mut g, -1022, -200);
+            assert!(delta.abs() < NEGLIGIBLE_TURN);
+            let (sd, omc) = series(delta);
+            let (u, v) = (log_uniform(&mut g, -480, 4), log_uniform(&mut g, -480, 4));
+            let want = (u - (u * omc + v * sd), v + (u * sd - v * omc));
+            let got = turn_body(u, v, delta);
+            assert_eq!(
+                (got.0.to_bits(), got.1.to_bits()),
+                (want.0.to_bits(), want.1.to_bits()),
+                "u {u:e}, v {v:e}, δ {delta:e}"
+            );
+            let psi = match g.next() % 4 {
+                0 => std::f64::consts::FRAC_PI_2 * (g.next() % 8) as f64,
+                1 => log_uniform(&mut g, -60, -1),
+                _ => g.in_range(-50.0, 50.0),
+            };
+            let (sin, cos) = psi.sin_cos();
+            let want = (sin + (cos * sd - sin * omc), cos - (sin * sd + cos * omc));
+            let got = rotate((sin, cos), delta);
+            assert_eq!(
+                (got.0.to_bits(), got.1.to_bits()),
+                (want.0.to_bits(), want.1.to_bits()),
+                "ψ {psi:e}, δ {delta:e}"
+            );
+        }
     }
 
     #[test]

@@ -479,7 +479,7 @@ impl Vehicle {
             };
             let before = self.state;
             let (next, sc) = rk4_step_free(&c, &before, &drive, sin_cos, tb - ta);
-            self.state = next;
+            self.state = settle_velocities(next);
             sin_cos = if i % RESYNC == 0 {
                 self.state.psi.sin_cos()
             } else {
@@ -600,6 +600,26 @@ impl Vehicle {
 /// Margin (m) of the contact check's clearance for the rounding of its distances and moves
 /// (which are below 1e-13 m in a pool of tens of metres).
 const CLEARANCE_MARGIN: f64 = 1e-9;
+
+/// Velocities (m/s, rad/s) below 2⁻⁴⁸⁰ (3.2e-145) are set to 0 after every sub-step. A
+/// velocity with nothing to sustain it decays geometrically (sway while running straight, the
+/// yaw rate of a vehicle pinned in a corner with both horizontal thrusters saturated), and
+/// once it is below about 1e-154 its square in the damping is subnormal, where x86 arithmetic
+/// is up to a hundred times slower, for every sub-step until [`flush_subnormals`] at the end
+/// of the interval (which may be long) and again in the next. Above the threshold, every
+/// product of two velocities and a coefficient of the model is a normal number. Nothing
+/// physical is lost: 1e-145 m/s is a metre in 10¹³⁷ years. The sign of the zero is kept.
+pub const NEGLIGIBLE_VELOCITY: f64 = f64::from_bits((1023 - 480) << 52);
+
+#[inline(always)]
+fn settle_velocities(mut s: State) -> State {
+    for v in [&mut s.u, &mut s.v, &mut s.w, &mut s.r] {
+        if v.abs() < NEGLIGIBLE_VELOCITY {
+            *v = 0.0f64.copysign(*v);
+        }
+    }
+    s
+}
 
 /// A velocity or thrust lag decaying to rest shrinks geometrically and would settle on a subnormal
 /// number (for x ← k·x with k > ½ the last ulps are a fixed point), where x86 arithmetic is up to
@@ -747,6 +767,39 @@ mod tests {
 
     /// Skipping the contact check while the clearance lasts changes nothing: a drive that
     /// runs into walls, the surface, the bottom and past the obstacles, stepped with and
+    /// The manoeuvre of `bench_vehicle` pins the vehicle in corners of the pool with both
+    /// horizontal thrusters saturated astern, where the yaw rate decays geometrically: it
+    /// passed 1e-100 rad/s and went on down towards the subnormal numbers, and those seconds
+    /// ran ten times slower. Every velocity is now 0 or at least `NEGLIGIBLE_VELOCITY` after
+    /// every step, and the yaw rate settles on 0.
+    #[test]
+    fn decaying_velocities_settle_on_zero() {
+        let mut v =
+            Vehicle::new(VehicleConfig::default(), Scenario::default_shared(), 0.0).unwrap();
+        let mut settled = 0;
+        for k in 0..1200u32 {
+            let t = f64::from(k);
+            v.set_setpoints(Setpoints {
+                u: (t * 0.013).sin(),
+                w: 0.3 * (t * 0.007).cos(),
+                r: 0.5 * (t * 0.021).sin(),
+            });
+            v.step(t, 1.0).unwrap();
+            let s = v.state;
+            for (name, x) in [("u", s.u), ("v", s.v), ("w", s.w), ("r", s.r)] {
+                assert!(
+                    x == 0.0 || x.abs() >= NEGLIGIBLE_VELOCITY,
+                    "step {k}: {name} = {x:e}"
+                );
+            }
+            settled += u32::from(s.r == 0.0 && (t * 0.021).sin().abs() > 0.1);
+        }
+        assert!(
+            settled > 0,
+            "the yaw rate never settled against a yaw set-point"
+        );
+    }
+
     /// without the skipping, bit for bit.
     #[test]
     fn skipping_checks_within_the_clearance_changes_nothing() {

@@ -31,8 +31,8 @@ pub fn default_out_dir() -> PathBuf {
         .join("fmu")
 }
 
-/// Writes `<out>/<id>.fmu` for both FMUs (each through a temporary file of this process renamed
-/// into place, so processes writing the same directory at once leave whole archives; an
+/// Writes `<out>/<id>.fmu` for both FMUs (each through a temporary file of its own renamed into
+/// place, so processes and threads writing the same directory at once leave whole archives; an
 /// archive already there with the same bytes is left as it is); returns the paths.
 pub fn write(out: &Path) -> Result<Vec<PathBuf>> {
     fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
@@ -49,7 +49,10 @@ pub fn write(out: &Path) -> Result<Vec<PathBuf>> {
             written.push(dest);
             continue;
         }
-        let tmp = out.join(format!(".{id}.fmu.{}.partial", std::process::id()));
+        // One name per process and call: threads of one process write at once too.
+        static CALLS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+        let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let tmp = out.join(format!(".{id}.fmu.{}.{call}.partial", std::process::id()));
         fs::write(&tmp, bytes).map_err(|e| Error::io(&tmp, e))?;
         fs::rename(&tmp, &dest).map_err(|e| Error::io(&dest, e))?;
         written.push(dest);
@@ -110,6 +113,29 @@ mod tests {
         for (id, _) in FMUS {
             let fmu = uris::import::Fmu::open(fmus.dir().join(format!("{id}.fmu"))).unwrap();
             assert_eq!(fmu.model_description().model_name, id);
+        }
+    }
+
+    /// Test threads of one process write the same directory at once (`tests/csv_support`):
+    /// every write succeeds and leaves whole archives. With one temporary name per process,
+    /// a thread's rename found its file already renamed by another.
+    #[test]
+    fn threads_writing_one_directory_at_once_all_succeed() {
+        let dir = tempfile::tempdir().unwrap();
+        for _ in 0..3 {
+            let _ = fs::remove_dir_all(dir.path().join("fmus"));
+            std::thread::scope(|s| {
+                let writers: Vec<_> = (0..8)
+                    .map(|_| s.spawn(|| write(&dir.path().join("fmus"))))
+                    .collect();
+                for w in writers {
+                    w.join().unwrap().unwrap();
+                }
+            });
+            for (id, bytes) in FMUS {
+                let path = dir.path().join("fmus").join(format!("{id}.fmu"));
+                assert!(fs::read(path).unwrap() == *bytes, "{id}.fmu");
+            }
         }
     }
 }
