@@ -554,16 +554,32 @@ impl Vehicle {
         let mut vel: Option<V3> = None;
         let mut touching = 0u64;
         let contacts = self.contacts;
-        let mut touch = |bit: u64, dist: f64, normal: V3, pos: &mut V3| {
+        // `axis`: the normal is that axis of the world frame, ±1 there and +0 elsewhere. Then
+        // the inward speed `v·n` is `v[a]·n[a]` (the same number when it is not 0, and at 0
+        // nothing changes either way), and `v − n (v·n)` is exactly +0 at `a` and `v + 0`
+        // elsewhere (`v − (−0)`, which turns −0 into +0): the same numbers as the general
+        // formula without its products on the dependency chain.
+        let mut touch = |bit: u64, dist: f64, normal: V3, axis: Option<usize>, pos: &mut V3| {
             let bit = 1u64 << bit;
             if dist < r {
                 let v = vel.get_or_insert_with(|| {
                     V3::new(s.u * cos - s.v * sin, s.u * sin + s.v * cos, s.w)
                 });
                 *pos += normal * (r - dist);
-                let vn = v.dot(&normal);
-                if vn < 0.0 {
-                    *v -= normal * vn;
+                match axis {
+                    Some(a) => {
+                        if v[a] * normal[a] < 0.0 {
+                            for i in 0..3 {
+                                v[i] = if i == a { 0.0 } else { v[i] + 0.0 };
+                            }
+                        }
+                    }
+                    None => {
+                        let vn = v.dot(&normal);
+                        if vn < 0.0 {
+                            *v -= normal * vn;
+                        }
+                    }
                 }
                 touching |= bit;
             } else if dist < release {
@@ -574,15 +590,15 @@ impl Vehicle {
         for (j, ob) in sc.obstacles.iter().enumerate() {
             if !ob.far_from(&pos, release) {
                 let sd = ob.surface_distance(&pos);
-                touch(6 + j as u64, sd.distance, sd.normal, &mut pos);
+                touch(6 + j as u64, sd.distance, sd.normal, None, &mut pos);
             }
         }
-        touch(0, pos.x - lo.x, V3::new(1.0, 0.0, 0.0), &mut pos);
-        touch(1, hi.x - pos.x, V3::new(-1.0, 0.0, 0.0), &mut pos);
-        touch(2, pos.y - lo.y, V3::new(0.0, 1.0, 0.0), &mut pos);
-        touch(3, hi.y - pos.y, V3::new(0.0, -1.0, 0.0), &mut pos);
-        touch(4, pos.z - lo.z, V3::new(0.0, 0.0, 1.0), &mut pos);
-        touch(5, hi.z - pos.z, V3::new(0.0, 0.0, -1.0), &mut pos);
+        touch(0, pos.x - lo.x, V3::new(1.0, 0.0, 0.0), Some(0), &mut pos);
+        touch(1, hi.x - pos.x, V3::new(-1.0, 0.0, 0.0), Some(0), &mut pos);
+        touch(2, pos.y - lo.y, V3::new(0.0, 1.0, 0.0), Some(1), &mut pos);
+        touch(3, hi.y - pos.y, V3::new(0.0, -1.0, 0.0), Some(1), &mut pos);
+        touch(4, pos.z - lo.z, V3::new(0.0, 0.0, 1.0), Some(2), &mut pos);
+        touch(5, hi.z - pos.z, V3::new(0.0, 0.0, -1.0), Some(2), &mut pos);
         self.collisions += (touching & !self.contacts & !NOT_COLLISIONS).count_ones();
         self.contacts = touching;
         if let Some(v) = vel {
