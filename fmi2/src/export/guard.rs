@@ -149,7 +149,12 @@ thread_local! {
 /// not reported by the default panic hook (which would print it and a backtrace on the
 /// importer's stderr): the hook records its location and the guard sends the message to the
 /// FMI logger only. Panics outside FMI calls go to the hook that was installed before.
-pub(crate) struct InsideFmu;
+pub(crate) struct InsideFmu {
+    /// This thread's `CALLS`, looked up once per call: the guard drops it on the thread that
+    /// made it (a raw pointer keeps it `!Send`), and a thread-local without a destructor
+    /// lives as long as its thread.
+    calls: *const Cell<Calls>,
+}
 
 impl InsideFmu {
     pub fn enter() -> Self {
@@ -168,25 +173,27 @@ impl InsideFmu {
                 }
             }));
         });
-        CALLS.with(|c| {
+        let calls = CALLS.with(|c| {
             let Calls { depth, serial } = c.get();
             c.set(Calls {
                 depth: depth + 1,
                 serial: serial.wrapping_add(1),
             });
+            std::ptr::from_ref(c)
         });
-        Self
+        Self { calls }
     }
 }
 
 impl Drop for InsideFmu {
     fn drop(&mut self) {
-        CALLS.with(|c| {
-            let calls = c.get();
-            c.set(Calls {
-                depth: calls.depth.saturating_sub(1),
-                ..calls
-            });
+        // SAFETY: `calls` points to this thread's `CALLS` (see the field), alive while the
+        // thread is, and only read and written through `Cell` on this thread.
+        let c = unsafe { &*self.calls };
+        let calls = c.get();
+        c.set(Calls {
+            depth: calls.depth.saturating_sub(1),
+            ..calls
         });
     }
 }

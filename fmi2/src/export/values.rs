@@ -202,8 +202,9 @@ pub unsafe fn set_real<M: Model>(
                 let refs = slice_in(vr, nvr, "vr[]")?;
                 let vals = slice_in(value, nvr, "value[]")?;
                 check_set(inst, VarType::Real, refs)?;
-                for (&r, &v) in refs.iter().zip(vals) {
-                    if !v.is_finite() {
+                // One vectorized test of the whole list; the search only for the message.
+                if vals.iter().fold(false, |any, v| any | !v.is_finite()) {
+                    if let Some((r, v)) = refs.iter().zip(vals).find(|(_, v)| !v.is_finite()) {
                         return Err(format!("value {v} for vr {r} is not finite").into());
                     }
                 }

@@ -104,7 +104,8 @@ impl Sample {
         inst.get_real(&self.real_vrs, &mut self.real)?;
         inst.get_integer(&self.int_vrs, &mut self.int)?;
         inst.get_boolean(&self.bool_vrs, &mut self.bools)?;
-        if self.warn.is_some() && self.real.iter().any(|v| !v.is_finite()) {
+        // Without an early exit, so that the check is vectorized (one test per value).
+        if self.warn.is_some() && self.real.iter().fold(false, |any, v| any | !v.is_finite()) {
             self.report_non_finite(inst.time());
         }
         Ok(())
