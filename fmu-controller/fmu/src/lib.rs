@@ -610,6 +610,7 @@ impl Model for ControllerFmu {
         }
     }
 
+    #[inline]
     fn set_real(&mut self, r: ValueReference, v: f64) -> ModelResult {
         let c = &mut self.config;
         match r {

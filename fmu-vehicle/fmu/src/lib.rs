@@ -642,6 +642,7 @@ impl Model for VehicleFmu {
         }
     }
 
+    #[inline]
     fn set_real(&mut self, r: ValueReference, value: f64) -> ModelResult {
         self.parameters_changed();
         match r {
