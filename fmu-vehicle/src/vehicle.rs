@@ -751,6 +751,16 @@ mod tests {
             s.u = unit() - 0.5;
             s.v = 0.4 * (unit() - 0.5);
             s.w = unit() - 0.5;
+            // Zeros of both signs now and then: the velocity update's signed zeros.
+            if k % 4 == 0 {
+                for c in [&mut s.u, &mut s.v, &mut s.w] {
+                    match (unit() * 3.0) as u32 {
+                        0 => *c = 0.0,
+                        1 => *c = -0.0,
+                        _ => {}
+                    }
+                }
+            }
             let contacts =
                 (unit() * 512.0) as u64 & ((1u64 << (6 + v.scenario.obstacles.len())) - 1);
             v.state = s;
