@@ -46,25 +46,49 @@ pub fn sonar_direction(i: usize, psi: f64) -> V3 {
 /// The nearest echo among the rays wins.
 #[must_use]
 pub fn sonar_range(p: &VehicleParams, scenario: &Scenario, pos: &V3, psi: f64, i: usize) -> f64 {
-    let d = sonar_direction(i, psi);
-    let cast = |dir: &V3| cast_ray(&scenario.pool, &scenario.obstacles, pos, dir);
-    let mut range = cast(&d);
-    if p.sonar_half_angle > 0.0 {
-        let (s, c) = p.sonar_half_angle.sin_cos();
-        if i == SONAR_DOWN {
-            let e1 = V3::new(psi.cos(), psi.sin(), 0.0);
-            let e2 = V3::new(-psi.sin(), psi.cos(), 0.0);
-            for e in [e1, -e1, e2, -e2] {
-                range = range.min(cast(&(d * c + e * s)));
-            }
-        } else {
-            let side = V3::new(-d.y, d.x, 0.0);
-            for e in [side, -side] {
-                range = range.min(cast(&(d * c + e * s)));
-            }
+    Beams::new(p, psi).range(p, scenario, pos, i)
+}
+
+/// What the sonars of one sample share, computed once per sample instead of once per sonar:
+/// the heading with its sine and cosine, and the sine and cosine of the beams' half-angle.
+struct Beams {
+    psi: f64,
+    heading: (f64, f64),
+    half: (f64, f64),
+}
+
+impl Beams {
+    fn new(p: &VehicleParams, psi: f64) -> Self {
+        Self {
+            psi,
+            heading: (psi.sin(), psi.cos()),
+            half: p.sonar_half_angle.sin_cos(),
         }
     }
-    range.min(p.sonar_max_range)
+
+    /// [`sonar_range`] of sonar `i`.
+    fn range(&self, p: &VehicleParams, scenario: &Scenario, pos: &V3, i: usize) -> f64 {
+        let d = sonar_direction(i, self.psi);
+        let cast = |dir: &V3| cast_ray(&scenario.pool, &scenario.obstacles, pos, dir);
+        let mut range = cast(&d);
+        if p.sonar_half_angle > 0.0 {
+            let (s, c) = self.half;
+            if i == SONAR_DOWN {
+                let (sin, cos) = self.heading;
+                let e1 = V3::new(cos, sin, 0.0);
+                let e2 = V3::new(-sin, cos, 0.0);
+                for e in [e1, -e1, e2, -e2] {
+                    range = range.min(cast(&(d * c + e * s)));
+                }
+            } else {
+                let side = V3::new(-d.y, d.x, 0.0);
+                for e in [side, -side] {
+                    range = range.min(cast(&(d * c + e * s)));
+                }
+            }
+        }
+        range.min(p.sonar_max_range)
+    }
 }
 
 /// Target position in the body frame if the camera sees it (no noise): within range, inside the
@@ -77,8 +101,18 @@ pub fn camera_view(
     psi: f64,
     target: &V3,
 ) -> Option<V3> {
+    camera_view_at(p, scenario, pos, (psi.sin(), psi.cos()), target)
+}
+
+/// [`camera_view`] with (sin ψ, cos ψ) of the heading given.
+fn camera_view_at(
+    p: &VehicleParams,
+    scenario: &Scenario,
+    pos: &V3,
+    (s, c): (f64, f64),
+    target: &V3,
+) -> Option<V3> {
     let rel = target - pos;
-    let (s, c) = psi.sin_cos();
     let body = V3::new(c * rel.x + s * rel.y, -s * rel.x + c * rel.y, rel.z);
     let dist = body.norm();
     if body.x <= 0.0 || dist > p.camera_range {
@@ -104,9 +138,10 @@ pub fn sample(
     target: &V3,
     rng: &mut NoiseRng,
 ) -> SensorReadings {
+    let beams = Beams::new(p, psi);
     let mut sonar = [0.0; N_SONARS];
     for (i, reading) in sonar.iter_mut().enumerate() {
-        let exact = sonar_range(p, scenario, pos, psi, i);
+        let exact = beams.range(p, scenario, pos, i);
         let n = rng.normal();
         *reading = if exact >= p.sonar_max_range {
             p.sonar_max_range
@@ -115,7 +150,7 @@ pub fn sample(
         };
     }
     let noise = [rng.normal(), rng.normal(), rng.normal()];
-    match camera_view(p, scenario, pos, psi, target) {
+    match camera_view_at(p, scenario, pos, beams.heading, target) {
         Some(b) => {
             let sd = p.camera_noise_rel * b.norm();
             SensorReadings {
