@@ -394,6 +394,41 @@ pub struct EventUpdate {
     pub next_event_time: Option<f64>,
 }
 
+/// The values of `vrs` into `out` for a model that keeps some of its Reals in one table:
+/// `table[i]` is the value of reference `first + i`, and `other` answers any reference outside
+/// it. A list that is one run of consecutive references inside the table (what a master that
+/// reads every output passes, in the order of the model description) is one copy.
+#[inline]
+pub fn reals_from_table(
+    table: &[f64],
+    first: ValueReference,
+    vrs: &[ValueReference],
+    out: &mut [f64],
+    other: impl Fn(ValueReference) -> f64,
+) {
+    let index = |r: ValueReference| r.wrapping_sub(first) as usize;
+    if let Some(&r0) = vrs.first() {
+        let start = index(r0);
+        let run = table.get(start..start.saturating_add(vrs.len()));
+        if let Some(run) = run {
+            let consecutive = vrs
+                .iter()
+                .zip(r0..)
+                .fold(true, |all, (&r, want)| all & (r == want));
+            if consecutive && out.len() == run.len() {
+                out.copy_from_slice(run);
+                return;
+            }
+        }
+    }
+    for (&r, o) in vrs.iter().zip(out.iter_mut()) {
+        *o = match table.get(index(r)) {
+            Some(&v) => v,
+            None => other(r),
+        };
+    }
+}
+
 /// A model the glue can export. `Clone` is used for `fmi2GetFMUstate`.
 ///
 /// Call order guaranteed by the glue: `new` → `set_*` of start values → `enter_initialization`
@@ -455,5 +490,45 @@ pub trait Model: Clone + Send + Sized + 'static {
     /// Called at every `fmi2CompletedIntegratorStep`; return `true` to request event mode.
     fn completed_integrator_step(&mut self) -> bool {
         false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::reals_from_table;
+
+    /// A run inside the table is one copy; every other list is answered value by value, from
+    /// the table or from `other`, with the same numbers.
+    #[test]
+    fn reals_from_a_table_by_run_and_by_value() {
+        let table: Vec<f64> = (0..10).map(|i| f64::from(i) + 0.5).collect();
+        let other = |r: u32| -f64::from(r);
+        let read = |vrs: &[u32]| {
+            let mut out = vec![f64::NAN; vrs.len()];
+            reals_from_table(&table, 100, vrs, &mut out, other);
+            out
+        };
+        let want = |vrs: &[u32]| -> Vec<f64> {
+            vrs.iter()
+                .map(|&r| match r.checked_sub(100) {
+                    Some(i) if i < 10 => f64::from(i) + 0.5,
+                    _ => -f64::from(r),
+                })
+                .collect()
+        };
+        let lists: [&[u32]; 9] = [
+            &[],
+            &[100, 101, 102, 103, 104, 105, 106, 107, 108, 109],
+            &[103, 104, 105],
+            &[108, 109, 110],
+            &[103, 105, 104],
+            &[105, 105],
+            &[7, 8],
+            &[99, 100],
+            &[u32::MAX, 0],
+        ];
+        for vrs in lists {
+            assert_eq!(read(vrs), want(vrs), "{vrs:?}");
+        }
     }
 }

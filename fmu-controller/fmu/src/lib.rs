@@ -576,12 +576,7 @@ impl Model for ControllerFmu {
     /// The outputs from one table of them all (a master reads them all at every step).
     fn get_reals(&self, vrs: &[ValueReference], out: &mut [f64]) {
         let table = output_values(self.controller.outputs());
-        for (&r, o) in vrs.iter().zip(out.iter_mut()) {
-            *o = match table.get(r.wrapping_sub(vr::U) as usize) {
-                Some(&v) => v,
-                None => self.get_real(r),
-            };
-        }
+        fmi2::reals_from_table(&table, vr::U, vrs, out, |r| self.get_real(r));
     }
 
     fn get_integer(&self, r: ValueReference) -> i32 {

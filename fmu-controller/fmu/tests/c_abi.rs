@@ -455,6 +455,21 @@ fn one_read_of_every_real_equals_the_reads_of_each() {
         OK
     );
     assert!(all.iter().all(|v| v.is_finite()));
+    // The outputs alone, in the order of the model description (one run: one copy).
+    let outputs: Vec<_> = VARIABLES
+        .iter()
+        .filter(|v| v.ty == fmi2::VarType::Real && v.causality == fmi2::Causality::Output)
+        .map(|v| v.vr)
+        .collect();
+    let mut out = vec![f64::NAN; outputs.len()];
+    assert_eq!(
+        unsafe { fmi2GetReal(f.0, outputs.as_ptr(), outputs.len(), out.as_mut_ptr()) },
+        OK
+    );
+    for (r, o) in outputs.iter().zip(&out) {
+        let i = reals.iter().position(|x| x == r).unwrap();
+        assert_eq!(o.to_bits(), all[i].to_bits(), "output vr {r}");
+    }
     // Backwards and twice each, so that no list is the one the glue kept.
     for (&r, &a) in reals.iter().zip(&all).rev() {
         let mut one = [f64::NAN; 2];

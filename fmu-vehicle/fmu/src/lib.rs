@@ -609,13 +609,8 @@ impl Model for VehicleFmu {
         } else {
             None
         };
-        for (&r, o) in vrs.iter().zip(out.iter_mut()) {
-            let i = index(r);
-            *o = match table.as_ref().and_then(|t| t.get(i)) {
-                Some(&v) => v,
-                None => self.get_real(r),
-            };
-        }
+        let table = table.as_ref().map_or(&[][..], |t| &t[..]);
+        fmi2::reals_from_table(table, vr::SONAR_0, vrs, out, |r| self.get_real(r));
     }
 
     fn get_integer(&self, r: ValueReference) -> i32 {

@@ -364,6 +364,21 @@ fn every_real_one_by_one_and_at_once(f: &Fmu, when: &str) {
         unsafe { fmi2GetReal(f.0, reals.as_ptr(), reals.len(), all.as_mut_ptr()) },
         OK
     );
+    // The outputs alone, in the order of the model description (one run: one copy).
+    let outputs: Vec<_> = VARIABLES
+        .iter()
+        .filter(|v| v.ty == fmi2::VarType::Real && v.causality == fmi2::Causality::Output)
+        .map(|v| v.vr)
+        .collect();
+    let mut out = vec![f64::NAN; outputs.len()];
+    assert_eq!(
+        unsafe { fmi2GetReal(f.0, outputs.as_ptr(), outputs.len(), out.as_mut_ptr()) },
+        OK
+    );
+    for (r, o) in outputs.iter().zip(&out) {
+        let i = reals.iter().position(|x| x == r).unwrap();
+        assert_eq!(o.to_bits(), all[i].to_bits(), "{when}: output vr {r}");
+    }
     // Backwards and twice each, so that no list is the one the glue kept.
     for (&r, &a) in reals.iter().zip(&all).rev() {
         let mut one = [f64::NAN; 2];
