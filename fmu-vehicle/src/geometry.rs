@@ -206,6 +206,18 @@ impl Obstacle {
             .fold(f64::NEG_INFINITY, f64::max)
     }
 
+    /// The square of the distance from `p` to the obstacle's bounding box (0 inside it): no
+    /// point of the obstacle is nearer.
+    #[must_use]
+    #[inline]
+    pub fn bounds_distance_squared(&self, p: &V3) -> f64 {
+        let (lo, hi) = self.bounds();
+        (0..3)
+            .map(|i| (lo[i] - p[i]).max(p[i] - hi[i]).max(0.0))
+            .map(|g| g * g)
+            .sum()
+    }
+
     /// The obstacle's axis-aligned bounding box (min, max).
     #[must_use]
     #[inline]
@@ -240,8 +252,18 @@ impl Obstacle {
 /// a pool face (walls, bottom, water surface) or an obstacle.
 #[must_use]
 pub fn cast_ray(pool: &Aabb, obstacles: &[Obstacle], o: &V3, d: &V3) -> f64 {
+    cast_ray_among(pool, obstacles, u64::MAX, o, d)
+}
+
+/// [`cast_ray`] against the obstacles `j` with bit `j` of `among` set (and every obstacle from
+/// the 64th on).
+#[must_use]
+pub fn cast_ray_among(pool: &Aabb, obstacles: &[Obstacle], among: u64, o: &V3, d: &V3) -> f64 {
     let mut t = pool.ray_exit(o, d);
-    for ob in obstacles {
+    for (j, ob) in obstacles.iter().enumerate() {
+        if j < 64 && among & (1 << j) == 0 {
+            continue;
+        }
         if let Some(h) = ob.ray_hit(o, d) {
             t = t.min(h);
         }
