@@ -82,13 +82,20 @@ pub fn in_process_with(
 pub fn run(fmu_dir: &Path, steps: u64, episodes: usize, repeat: usize) -> Result<String> {
     let mut out = String::new();
     let mut t_one = f64::INFINITY;
+    // The episode alone (instantiation to fmi2FreeInstance) of the fastest FMI run: the rest
+    // of `t_one` is opening the archives (unpacking and loading the libraries).
+    let mut t_episode = f64::INFINITY;
     let mut t_lib = f64::INFINITY;
     let mut fmi_end = Vec::new();
     let mut end = [f64::NAN; 3];
     for _ in 0..repeat.max(1) {
         let t = Instant::now();
         let one = run_system(&fmi_config(fmu_dir, steps, 1))?;
-        t_one = t_one.min(t.elapsed().as_secs_f64());
+        let total = t.elapsed().as_secs_f64();
+        if total < t_one {
+            t_one = total;
+            t_episode = one.episodes[0].wall_seconds;
+        }
         fmi_end = one.episodes[0]
             .series
             .iter()
@@ -108,8 +115,10 @@ pub fn run(fmu_dir: &Path, steps: u64, episodes: usize, repeat: usize) -> Result
     );
     let _ = writeln!(
         out,
-        "FMI path overhead: {:+.1} %",
-        100.0 * (t_one / t_lib - 1.0)
+        "FMI path overhead: {:+.1} % ({:+.1} % without opening the archives, {:.1} ms)",
+        100.0 * (t_one / t_lib - 1.0),
+        100.0 * (t_episode / t_lib - 1.0),
+        1e3 * (t_one - t_episode)
     );
     let same = fmi_end.len() == 3
         && fmi_end
