@@ -120,11 +120,15 @@ fn pack(root: &Path, release: &Path, id: &str, crate_dir: &str, out: &Path) -> R
     let file = fs::File::create(&tmp).map_err(|e| format!("{}: {e}", tmp.display()))?;
     let mut zip = zip::ZipWriter::new(file);
     add_file(&mut zip, &md, "modelDescription.xml", opts)?;
+    // The library stored, not deflated: every run unpacks it (inflating 1 MB took most of
+    // the 10 ms of opening the two archives), and the archive is read far more often than it
+    // is copied.
     add_file(
         &mut zip,
         &so,
         &format!("binaries/linux64/{id}.so"),
-        opts.unix_permissions(0o755),
+        opts.compression_method(zip::CompressionMethod::Stored)
+            .unix_permissions(0o755),
     )?;
     let resources = root.join(crate_dir).join("resources");
     if resources.is_dir() {
