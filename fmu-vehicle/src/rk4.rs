@@ -91,10 +91,10 @@ pub fn turn_body(u: f64, v: f64, delta: f64) -> (f64, f64) {
     (u - (u * omc + v * sd), v + (u * sd - v * omc))
 }
 
-/// Below this heading increment (2⁻²⁰⁰ rad), and above 0, a turn by δ is computed without the terms of
-/// 1 − cos δ, bit for bit the same numbers: sin δ is δ, and a product with 1 − cos δ (< 2⁻⁴⁰¹)
-/// is below half an ulp of the sum it enters whenever the other factors are normal numbers
-/// (tested). It spares the series products that would fall into the subnormal range, where
+/// Below this heading increment (2⁻²⁰⁰ rad), and above 0, a turn by δ is computed without the
+/// terms of 1 − cos δ, bit for bit the same numbers: sin δ is δ, and a product with 1 − cos δ
+/// (< 2⁻⁴⁰¹) is below half an ulp of the sum it enters whenever the other factors are normal
+/// numbers (tested). It spares the series products that would fall into the subnormal range, where
 /// x86 arithmetic is up to a hundred times slower: a yaw rate decaying towards 0 (a vehicle
 /// pinned in a corner with both horizontal thrusters saturated has no yaw authority) made
 /// whole seconds ten times slower.

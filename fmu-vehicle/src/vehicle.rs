@@ -791,8 +791,6 @@ mod tests {
         );
     }
 
-    /// Skipping the contact check while the clearance lasts changes nothing: a drive that
-    /// runs into walls, the surface, the bottom and past the obstacles, stepped with and
     /// The manoeuvre of `bench_vehicle` pins the vehicle in corners of the pool with both
     /// horizontal thrusters saturated astern, where the yaw rate decays geometrically: it
     /// passed 1e-100 rad/s and went on down towards the subnormal numbers, and those seconds
@@ -826,6 +824,8 @@ mod tests {
         );
     }
 
+    /// Skipping the contact check while the clearance lasts changes nothing: a drive that
+    /// runs into walls, the surface, the bottom and past the obstacles, stepped with and
     /// without the skipping, bit for bit.
     #[test]
     fn skipping_checks_within_the_clearance_changes_nothing() {
