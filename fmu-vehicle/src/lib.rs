@@ -24,6 +24,18 @@ pub mod sensors;
 pub mod thrusters;
 pub mod vehicle;
 
+/// Numbers for the tests' random poses: uniform in [0, 1) from a 64-bit linear congruential
+/// generator started at `seed` (no dependency, the same stream on every platform).
+#[cfg(test)]
+pub(crate) fn test_unit_stream(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
 pub use control::Setpoints;
 pub use dynamics::{derivatives, Drive, State, N_STATES};
 pub use params::{Coefficients, ParamError, VehicleParams};

@@ -250,13 +250,7 @@ mod tests {
                 })
             });
         }
-        let mut seed = 5u64;
-        let mut unit = move || {
-            seed = seed
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut unit = crate::test_unit_stream(5);
         let mut compared = 0;
         for sc in [(*Scenario::default_shared()).clone(), crowded] {
             for k in 0..4000 {

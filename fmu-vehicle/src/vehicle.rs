@@ -732,13 +732,7 @@ mod tests {
                 ),
             });
         }
-        let mut seed = 11u64;
-        let mut unit = move || {
-            seed = seed
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut unit = crate::test_unit_stream(11);
         let (mut touched, mut free) = (0, 0);
         for k in 0..200_000 {
             let (a, b) = boxes[k % boxes.len()];
