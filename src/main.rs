@@ -305,6 +305,157 @@ struct SweepArgs {
     list_episodes: bool,
 }
 
+#[derive(clap::Args)]
+struct WorldArgs {
+    /// The world's seed (a non-negative integer)
+    #[arg(long)]
+    seed: u64,
+    /// Write the JSON here (default: standard output)
+    #[arg(long, short)]
+    output: Option<PathBuf>,
+    /// The default pool's target path scaled to the pool, instead of a random closed loop
+    #[arg(long)]
+    scaled_path: bool,
+    /// A uniform start heading instead of facing the target's start
+    #[arg(long)]
+    random_heading: bool,
+}
+
+fn world(a: WorldArgs) -> uris::Result<()> {
+    use uris_study::worlds::worldgen;
+    let rules = worldgen::WorldRules {
+        random_path: !a.scaled_path,
+        random_heading: a.random_heading,
+        ..worldgen::WorldRules::default()
+    };
+    let text = worldgen::generate(a.seed, &rules).map_err(|e| uris::Error::Config(e.to_string()))?;
+    match a.output {
+        Some(p) => {
+            std::fs::write(&p, text).map_err(|e| uris::Error::io(&p, e))?;
+            sayln!("wrote {}", p.display());
+        }
+        None => say!("{text}"),
+    }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+struct EvaluateArgs {
+    /// Worlds, comma separated: `default` (the default pool), a generated world's seed N, or a
+    /// range A-B of them
+    #[arg(long, default_value = "default")]
+    worlds: String,
+    /// Episode seeds, comma separated N or A-B (each world runs every seed)
+    #[arg(long, default_value = "1-8")]
+    seeds: String,
+    /// Controller preset of the learned system
+    #[arg(long, default_value = "mission")]
+    preset: String,
+    /// A controller parameter `name=value` on top of the preset (repeatable)
+    #[arg(long = "param", value_name = "NAME=VALUE")]
+    params: Vec<String>,
+    /// Iterations (1 s steps) per episode
+    #[arg(long, default_value_t = 100_000)]
+    iterations: u64,
+    /// The goal's final window, and the block length of the learning speed, in iterations
+    #[arg(long, default_value_t = 10_000)]
+    window: u64,
+    /// Leave the fixed pilot out
+    #[arg(long)]
+    no_pilot: bool,
+    /// Worker threads (default: every core)
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Write evaluation.md and evaluation.json here
+    #[arg(long, short)]
+    output: Option<PathBuf>,
+}
+
+fn evaluate(a: EvaluateArgs) -> uris::Result<()> {
+    use uris_study::worlds::{self, EvaluationConfig, Pilot};
+    let config = |m: String| uris::Error::Config(m);
+    let worlds_list = worlds::parse_worlds(&a.worlds).map_err(config)?;
+    let seeds = worlds::parse_seeds(&a.seeds).map_err(config)?;
+    let preset = fmu_controller_preset(&a.preset)?;
+    let mut changes = Vec::new();
+    for p in &a.params {
+        let (k, v) = p
+            .split_once('=')
+            .ok_or_else(|| config(format!("--param '{p}' is not name=value")))?;
+        let v: f64 = match v {
+            "true" => 1.0,
+            "false" => 0.0,
+            v => v.parse().map_err(|_| config(format!("--param {k}: '{v}' is not a number")))?,
+        };
+        changes.push((k.trim().to_string(), v));
+    }
+    if a.iterations == 0 || a.window == 0 || a.window > a.iterations {
+        return Err(config(format!(
+            "--window must be between 1 and --iterations ({}), got {}",
+            a.iterations, a.window
+        )));
+    }
+    if a.jobs == Some(0) {
+        return Err(config("--jobs must be at least 1".into()));
+    }
+    let learned = Pilot::Learned { preset, changes };
+    // every input checked before anything runs: the parameters, the worlds
+    for w in &worlds_list {
+        w.scenario().map_err(config)?;
+    }
+    let cfg = EvaluationConfig {
+        iterations: a.iterations,
+        window: a.window,
+        block: a.window,
+        jobs: a.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from)),
+    };
+    worlds::episode(&learned, worlds_list[0].scenario().map_err(config)?, seeds[0], &EvaluationConfig { iterations: 1, window: 1, block: 1, jobs: 1 })
+        .map_err(|e| config(format!("--param: {e}")))?;
+    let started = std::time::Instant::now();
+    let mut systems = vec![(
+        learned.label(),
+        worlds::run(&learned, &worlds_list, &seeds, &cfg).map_err(uris::Error::Other)?,
+    )];
+    if !a.no_pilot {
+        systems.push((
+            Pilot::Fixed.label(),
+            worlds::run(&Pilot::Fixed, &worlds_list, &seeds, &cfg).map_err(uris::Error::Other)?,
+        ));
+    }
+    let md = worlds::report_markdown(&systems, &cfg, &seeds);
+    say!("{md}");
+    sayln!(
+        "{} episodes in {:.1} s wall",
+        systems.iter().map(|s| s.1.iter().map(|w| w.1.len()).sum::<usize>()).sum::<usize>(),
+        started.elapsed().as_secs_f64()
+    );
+    if let Some(dir) = a.output {
+        std::fs::create_dir_all(&dir).map_err(|e| uris::Error::io(&dir, e))?;
+        let md_path = dir.join("evaluation.md");
+        std::fs::write(&md_path, &md).map_err(|e| uris::Error::io(&md_path, e))?;
+        let json_path = dir.join("evaluation.json");
+        let json = serde_json::json!({
+            "iterations": a.iterations, "window": a.window, "seeds": seeds,
+            "systems": systems.iter().map(|(label, per_world)| serde_json::json!({
+                "label": label,
+                "worlds": per_world.iter().map(|(w, eps)| serde_json::json!({
+                    "world": w.label(), "aggregate": worlds::aggregate(eps), "episodes": eps,
+                })).collect::<Vec<_>>(),
+            })).collect::<Vec<_>>(),
+        });
+        std::fs::write(&json_path, serde_json::to_string_pretty(&json).unwrap_or_default())
+            .map_err(|e| uris::Error::io(&json_path, e))?;
+        sayln!("wrote {} and {}", md_path.display(), json_path.display());
+    }
+    Ok(())
+}
+
+fn fmu_controller_preset(name: &str) -> uris::Result<&'static uris_study::worlds::Preset> {
+    uris_study::worlds::Preset::named(name).ok_or_else(|| {
+        uris::Error::Config(format!("--preset: no preset '{name}' (paper, mission)"))
+    })
+}
+
 fn sweep(a: SweepArgs) -> uris::Result<()> {
     use uris_study::sweep::{self, Backend, SweepConfig};
     let config = |m: String| uris::Error::Config(m);
@@ -482,6 +633,12 @@ enum Cmd {
     /// A study: the episodes of a sweep file (presets, coordinators, seeds, parameter grids) on
     /// local threads or on a Ray cluster, one results table, a summary per parameter point
     Sweep(SweepArgs),
+    /// Write a generated world (pool, pillars, blocks, target path, start) as scenario JSON;
+    /// the vehicle FMU's `scenario` parameter also takes it as world:SEED
+    World(WorldArgs),
+    /// The mission on many worlds and seeds, the fixed pilot beside the learned system: goals
+    /// met (with Wilson intervals), time in view, collisions, each behavior's share of control
+    Evaluate(EvaluateArgs),
     /// One episode of a sweep (its JSON on stdin, as `sweep --list-episodes` prints them): prints
     /// its row as one line of JSON. What the Ray backend runs on the workers
     #[command(hide = true)]
@@ -686,6 +843,8 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
             std::process::exit(code)
         }
         Cmd::Sweep(a) => sweep(a),
+        Cmd::World(a) => world(a),
+        Cmd::Evaluate(a) => evaluate(a),
         Cmd::SweepEpisode { fmu_dir } => {
             let mut text = String::new();
             std::io::Read::read_to_string(&mut std::io::stdin(), &mut text)

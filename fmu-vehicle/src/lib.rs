@@ -23,6 +23,7 @@ pub mod scenario;
 pub mod sensors;
 pub mod thrusters;
 pub mod vehicle;
+pub mod worldgen;
 
 /// Numbers for the tests' random poses: uniform in [0, 1) from a 64-bit linear congruential
 /// generator started at `seed` (no dependency, the same stream on every platform).

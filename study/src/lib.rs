@@ -20,6 +20,7 @@ pub mod pool;
 pub mod sweep;
 pub mod system;
 pub mod wiring;
+pub mod worlds;
 
 pub use coordination::CoordinationParam;
 pub use learners::Learners;

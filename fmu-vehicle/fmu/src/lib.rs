@@ -210,7 +210,7 @@ const HEAD_VARIABLES: &[Variable] = &[
             vr::SCENARIO,
             Causality::Parameter,
             Variability::Fixed,
-            "Scenario JSON file, absolute or relative to the resources directory; empty = resources/scenario.json, else the built-in default",
+            "Scenario JSON file, absolute or relative to the resources directory, or world:SEED for a generated world; empty = resources/scenario.json, else the built-in default",
         )
     },
     Variable {
@@ -451,6 +451,10 @@ impl VehicleFmu {
     }
 
     fn load_scenario(&self) -> Result<(Arc<Scenario>, String), String> {
+        if let Some(seed) = fmu_vehicle::worldgen::world_seed(&self.scenario_param) {
+            let s = fmu_vehicle::worldgen::scenario(seed?).map_err(|e| e.to_string())?;
+            return Ok((Arc::new(s), format!("the generated world {seed:?}", seed = self.scenario_param)));
+        }
         match self.scenario_source() {
             Some(path) => {
                 let s = Scenario::from_file(&path).map_err(|e| e.to_string())?;
