@@ -557,7 +557,8 @@ fn experiment(a: ExperimentArgs) -> uris::Result<()> {
         };
         let t = std::time::Instant::now();
         let results = ablation::run(&ab).map_err(|e| uris::Error::Other(e.to_string()))?;
-        for p in ablation::write(&cfg.output, &ab, &results)
+        let pilot = ablation::pilot_reference(&ab).map_err(uris::Error::Other)?;
+        for p in ablation::write(&cfg.output, &ab, &results, Some(&pilot))
             .map_err(|e| uris::Error::Other(e.to_string()))?
         {
             sayln!("wrote {}", p.display());
@@ -573,6 +574,15 @@ fn experiment(a: ExperimentArgs) -> uris::Result<()> {
                 r.episodes.len()
             );
         }
+        let a = uris_study::worlds::aggregate(&pilot);
+        sayln!(
+            "  {:<40} target in view {:>5.1} % (min {:>5.1} %), late collisions in {} of {} episodes",
+            "fixed pilot (reference)",
+            100.0 * a.mean_in_view,
+            100.0 * a.min_in_view,
+            a.window_collision_episodes,
+            a.episodes
+        );
     }
     sayln!("results in {}", cfg.output.display());
     Ok(())

@@ -93,6 +93,9 @@ pub struct Config {
     /// then advances on alternating circles; true measures the sweep by the applied yaw-rate
     /// set-points and then heads for the last sighting ([`crate::recovery::Directed`]).
     pub recovery_directed: bool,
+    /// With the directed search: iterations of pursuit of the last sighting before the sweep
+    /// ([`crate::recovery::Pursuit`]); 0 (the default): none.
+    pub recovery_pursue: u64,
     /// The safety reflex above obstacle avoidance ([`crate::guard`]); off by default.
     pub guard: Guard,
 }
@@ -123,6 +126,7 @@ impl Default for Config {
             recovery_r_angle: 0.5,
             recovery_u: 0.5,
             recovery_directed: false,
+            recovery_pursue: 0,
             guard: Guard::default(),
         }
     }
@@ -441,7 +445,9 @@ impl Controller {
             config.recovery_u,
         );
         if config.recovery_directed {
-            recovery = recovery.with_directed_search(config.recovery_r_angle);
+            recovery = recovery
+                .with_directed_search(config.recovery_r_angle)
+                .with_pursuit(config.recovery_pursue, config.guard.memory_step);
         }
         let mut c = Self {
             config,
@@ -553,7 +559,7 @@ impl Controller {
 
         // The yaw-rate set-point of the iteration that just ended (the directed search
         // integrates it).
-        self.recovery.observe_applied(s, self.outputs.r);
+        self.recovery.observe_applied(s, [self.outputs.u, self.outputs.r]);
         let tf = activation[TF_H];
         let recovery_activation = 1.0 - tf;
         let rec_h = self.recovery.horizontal();

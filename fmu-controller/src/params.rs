@@ -510,7 +510,7 @@ fn iterations(name: &'static str, v: i32) -> Result<u64, ParamError> {
 }
 
 /// Every Integer parameter of the controller but `seed` (the face keeps the FMI value).
-pub static INT_PARAMS: [IntParam; 6] = [
+pub static INT_PARAMS: [IntParam; 7] = [
     IntParam {
         name: "coordination",
         min: 0,
@@ -594,6 +594,21 @@ pub static INT_PARAMS: [IntParam; 6] = [
         get: |c| i32::try_from(c.alpha_iterations).unwrap_or(i32::MAX),
         set: |c, v| {
             c.alpha_iterations = iterations("alpha_iterations", v)?;
+            Ok(())
+        },
+    },
+    IntParam {
+        name: "recovery_pursue",
+        min: 0,
+        max: 1000,
+        description: "Target recovery, with recovery_search = 1: after a loss, first go to where the target was last seen (dead-reckoned from the set-points, guard_memory_step m per iteration at surge 1, recovery_r_angle rad at yaw rate 1) for at most this many iterations or until within 1.5 m of it, then sweep; 0 = no pursuit",
+        get: |c| i32::try_from(c.recovery_pursue).unwrap_or(i32::MAX),
+        set: |c, v| {
+            c.recovery_pursue = u64::try_from(v).ok().filter(|&n| n <= 1000).ok_or(ParamError::Range {
+                name: "recovery_pursue",
+                max: 1000,
+                value: v,
+            })?;
             Ok(())
         },
     },

@@ -68,6 +68,43 @@ pub struct Directed {
     pub going: bool,
     /// Iterations in the current phase.
     pub phase_for: u64,
+    /// Pursuit ([`Pursuit`]), when on.
+    pub pursuit: Option<Pursuit>,
+}
+
+/// The pursuit before the sweep (`recovery_pursue` > 0): after a loss the vehicle first goes to
+/// where the target was last seen, dead-reckoned from the set-points it was given.
+///
+/// At the moment of the last sighting the line of sight to the target was clear, so the way to
+/// the last seen point is clear too: a target that went behind a pillar is found again by
+/// going round the pillar's side where it was last seen, and one that left the image at its
+/// edge by turning after it. In the frame of the last sighting (vehicle at the origin, heading
+/// 0) the target was at `target`; each iteration moves the vehicle's dead-reckoned `position`
+/// by `u · u_step` m along its heading (`turned` of [`Directed`]). The pursuit steers to the
+/// bearing of `target`, advances with `u = clamp((range − 1)/2, 0, 1)` while that bearing is
+/// within ±45°, and ends when the range is below 1.5 m or after `iterations`: then the sweep.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Pursuit {
+    /// Iterations of pursuit at most (the configuration).
+    pub iterations: u64,
+    /// Distance (m) the vehicle goes ahead in one iteration at surge set-point 1.
+    pub u_step: f64,
+    /// The last sighting in its own frame (m).
+    pub target: [f64; 2],
+    /// The vehicle's dead-reckoned position in that frame (m).
+    pub position: [f64; 2],
+    /// Whether the pursuit is on (it is from the loss until it ends).
+    pub on: bool,
+}
+
+impl Pursuit {
+    /// The last sighting's bearing from the current heading, in (−π, π], and its range.
+    fn bearing_range(&self, turned: f64) -> (f64, f64) {
+        let (dx, dy) = (self.target[0] - self.position[0], self.target[1] - self.position[1]);
+        let b = (dy.atan2(dx) - turned + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+            - std::f64::consts::PI;
+        (b, dx.hypot(dy))
+    }
 }
 
 /// The recovery behavior and its memory of where the target was last seen.
@@ -128,6 +165,23 @@ impl Recovery {
         self
     }
 
+    /// The directed search with a pursuit of at most `iterations` iterations before each sweep
+    /// ([`Pursuit`]); `u_step` is the distance of one iteration at surge set-point 1. No effect
+    /// without the directed search or with `iterations` = 0.
+    #[must_use]
+    pub fn with_pursuit(mut self, iterations: u64, u_step: f64) -> Self {
+        if let Some(d) = &mut self.directed {
+            if iterations > 0 {
+                d.pursuit = Some(Pursuit {
+                    iterations,
+                    u_step,
+                    ..Pursuit::default()
+                });
+            }
+        }
+        self
+    }
+
     /// Iterations of one whole turn at the normalized yaw rate `yaw_rate` when the vehicle turns
     /// `angle_per_iteration` rad per iteration at yaw-rate set-point 1; 0 if it does not turn.
     #[must_use]
@@ -155,13 +209,13 @@ impl Recovery {
     /// Once per iteration, before the responses are read: remember where the target is while
     /// it is visible; while it is not, count down the heave.
     pub fn observe(&mut self, s: &Sensors) {
-        self.observe_applied(s, 0.0);
+        self.observe_applied(s, [0.0, 0.0]);
     }
 
-    /// [`Recovery::observe`], told the yaw-rate set-point `applied_r` the vehicle was given over
-    /// the iteration that just ended (the directed search integrates it; the count-based one
-    /// does not use it).
-    pub fn observe_applied(&mut self, s: &Sensors, applied_r: f64) {
+    /// [`Recovery::observe`], told the surge and yaw-rate set-points `[applied_u, applied_r]`
+    /// the vehicle was given over the iteration that just ended (the directed search integrates
+    /// them; the count-based one does not use them).
+    pub fn observe_applied(&mut self, s: &Sensors, [applied_u, applied_r]: [f64; 2]) {
         if let Some(d) = &mut self.directed {
             if s.target_visible {
                 let [x, y, _] = s.target;
@@ -169,17 +223,41 @@ impl Recovery {
                     r_angle: d.r_angle,
                     bearing: y.atan2(x),
                     spin: if y != 0.0 { y.signum() } else { d.spin },
+                    pursuit: d.pursuit.map(|p| Pursuit {
+                        iterations: p.iterations,
+                        u_step: p.u_step,
+                        target: [x, y],
+                        position: [0.0, 0.0],
+                        on: true,
+                    }),
                     ..Directed::default()
                 };
             } else {
                 // The set-point of the iteration that just ended turned the vehicle after the
                 // last sample, also when that was the last sighting.
                 let was_lost = self.lost_for > 0;
+                let mid = d.turned + 0.5 * applied_r * d.r_angle;
                 d.turned += applied_r * d.r_angle;
                 d.sweep_lo = d.sweep_lo.min(d.turned);
                 d.sweep_hi = d.sweep_hi.max(d.turned);
                 d.phase_for += 1;
-                if d.going {
+                let pursuing = match &mut d.pursuit {
+                    Some(p) if p.on => {
+                        let step = applied_u * p.u_step;
+                        p.position[0] += step * mid.cos();
+                        p.position[1] += step * mid.sin();
+                        if d.phase_for > p.iterations || p.bearing_range(d.turned).1 < 1.5 {
+                            p.on = false;
+                            // the sweep starts here, towards the side of the last sighting
+                            d.phase_for = 0;
+                            (d.sweep_lo, d.sweep_hi) = (d.turned, d.turned);
+                        }
+                        p.on
+                    }
+                    _ => false,
+                };
+                if pursuing {
+                } else if d.going {
                     if d.phase_for >= self.turn {
                         d.going = false;
                         d.phase_for = 0;
@@ -225,6 +303,20 @@ impl Recovery {
     #[must_use]
     pub fn horizontal(&self) -> [f64; 2] {
         if let Some(d) = &self.directed {
+            if let Some(p) = d.pursuit.filter(|p| p.on && self.lost_for > 0) {
+                let (b, range) = p.bearing_range(d.turned);
+                let r = if d.r_angle > 0.0 {
+                    (b / d.r_angle).clamp(-self.yaw_rate, self.yaw_rate)
+                } else {
+                    0.0
+                };
+                let u = if b.abs() < std::f64::consts::FRAC_PI_4 {
+                    (0.5 * (range - 1.0)).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                return [u, r];
+            }
             if !d.going {
                 return [0.0, self.yaw_rate * d.spin];
             }
@@ -279,6 +371,12 @@ impl Recovery {
             }
             e.bool(d.going);
             e.u64(d.phase_for);
+            if let Some(p) = &d.pursuit {
+                for v in [p.target[0], p.target[1], p.position[0], p.position[1]] {
+                    e.f64(v);
+                }
+                e.bool(p.on);
+            }
         }
     }
 
@@ -297,6 +395,11 @@ impl Recovery {
             g.spin = d.f64()?;
             g.going = d.bool()?;
             g.phase_for = d.u64()?;
+            if let Some(p) = &mut g.pursuit {
+                p.target = [d.f64()?, d.f64()?];
+                p.position = [d.f64()?, d.f64()?];
+                p.on = d.bool()?;
+            }
         }
         Ok(())
     }
@@ -414,7 +517,7 @@ mod tests {
         let turn = Recovery::turn_iterations(1.0, 0.5);
         let mut rec = Recovery::new(1.0, 0.5, 0.4, turn, 0.5).with_directed_search(0.5);
         // Last seen 45° to starboard.
-        rec.observe_applied(&seen(5.0, 0.0), 0.0);
+        rec.observe_applied(&seen(5.0, 0.0), [0.0, 0.0]);
         let lost = Sensors::default();
         // The spin goes on, to starboard, until the applied set-points have covered 2π plus one
         // iteration (0.5 rad): 14 iterations at set-point 1 after the one that ended the
@@ -422,7 +525,7 @@ mod tests {
         let mut applied = 0.0;
         let mut spins = 0;
         loop {
-            rec.observe_applied(&lost, applied);
+            rec.observe_applied(&lost, [0.0, applied]);
             let [u, r] = rec.horizontal();
             if u != 0.0 || r != 1.0 {
                 break;
@@ -442,15 +545,15 @@ mod tests {
         assert_eq!(u, 0.5);
         // After `turn` iterations of going it sweeps again.
         for _ in 0..turn {
-            rec.observe_applied(&lost, 0.0);
+            rec.observe_applied(&lost, [0.0, 0.0]);
         }
         assert!(!rec.directed.unwrap().going);
         // A spin that the applied yaw rate opposes changes direction.
         assert_eq!(rec.horizontal(), [0.0, 1.0]);
-        rec.observe_applied(&lost, -1.0);
+        rec.observe_applied(&lost, [0.0, -1.0]);
         assert_eq!(rec.horizontal(), [0.0, -1.0]);
         // A sighting resets the search; the memory round-trips through the state bytes.
-        rec.observe_applied(&seen(-2.0, 0.0), 0.0);
+        rec.observe_applied(&seen(-2.0, 0.0), [0.0, 0.0]);
         assert_eq!(rec.horizontal(), [0.0, -1.0]);
         let mut e = Writer::default();
         rec.encode(&mut e);

@@ -133,8 +133,10 @@ impl Draw {
     }
 }
 
+/// `v` rounded to a multiple of `step` (0.1, 0.01, 1e-4: printed with that many decimals).
 fn round(v: f64, step: f64) -> f64 {
-    (v / step).round() * step
+    let per_unit = (1.0 / step).round();
+    (v * per_unit).round() / per_unit
 }
 
 /// Why rules cannot make a world.

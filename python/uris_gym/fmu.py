@@ -70,6 +70,23 @@ class Parameter:
     description: str | None
 
 
+def generated_world(seed: int) -> str:
+    """The scenario JSON of the generated world `seed`, from `uris world` (the binary named by
+    `$URIS_BIN`, else `target/release/uris`, else `uris` on PATH). Only plots need it: the FMU
+    generates the world itself from `world:SEED`."""
+    import subprocess
+
+    candidates = [os.environ.get("URIS_BIN"), "target/release/uris", shutil.which("uris")]
+    binary = next((c for c in candidates if c and Path(c).is_file()), None)
+    if binary is None:
+        raise FileNotFoundError(
+            "drawing a generated world needs the uris binary: set URIS_BIN or build it "
+            "(cargo build --release)")
+    out = subprocess.run([binary, "world", "--seed", str(seed)], check=True,
+                         capture_output=True, text=True)
+    return out.stdout
+
+
 class VehicleFMU:
     """An instantiated `uris_vehicle.fmu` with fast typed access to the set-points and outputs.
 
@@ -110,6 +127,11 @@ class VehicleFMU:
                 file = Path(self._dir) / "uris_gym_scenario.json"
                 file.write_text(json.dumps(scenario))
                 self.scenario = str(file)
+            elif isinstance(scenario, str) and scenario.startswith("world:"):
+                # a generated world: the FMU makes it from its seed (`uris world --seed N`)
+                if not scenario[len("world:"):].strip().isdigit():
+                    raise ValueError(f"scenario {scenario!r}: a generated world is world:SEED, SEED >= 0")
+                self.scenario = scenario
             else:
                 file = Path(scenario).resolve()
                 if not file.is_file():
@@ -175,7 +197,12 @@ class VehicleFMU:
         )(v.start)
 
     def scenario_path(self) -> Path:
-        """The scenario file this instance reads."""
+        """The scenario file this instance reads (a generated world is written here first)."""
+        if self.scenario and self.scenario.startswith("world:"):
+            file = Path(self._dir) / f"uris_gym_{self.scenario.replace(':', '_')}.json"
+            if not file.is_file():
+                file.write_text(generated_world(int(self.scenario[len("world:"):])))
+            return file
         return Path(self.scenario) if self.scenario else Path(self._dir) / "resources" / "scenario.json"
 
     def scenario_json(self) -> dict:

@@ -37,6 +37,8 @@ struct Args {
     /// `--detail`: the share in view per block of 10,000 iterations, TF-h's first losses at
     /// the edge of the image, and its table's edge rows at the end.
     detail: bool,
+    /// `--world N`: a generated world instead of the default pool.
+    world: Option<u64>,
 }
 
 fn parse() -> Result<Args, String> {
@@ -51,6 +53,7 @@ fn parse() -> Result<Args, String> {
         trace: 6,
         gap_trace: None,
         detail: false,
+        world: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(arg) = it.next() {
@@ -73,6 +76,7 @@ fn parse() -> Result<Args, String> {
                 a.coordination = Some(value()?.parse().map_err(|e| format!("{e}"))?);
             }
             "--verbose" => a.verbose = true,
+            "--world" => a.world = Some(value()?.parse().map_err(|e| format!("{e}"))?),
             "--detail" => a.detail = true,
             "--gap-trace" => a.gap_trace = Some(value()?.parse().map_err(|e| format!("{e}"))?),
             "--trace" => {
@@ -158,8 +162,11 @@ fn episode(a: &Args, seed: i32) -> Result<Figures, String> {
         seed,
         ..VehicleConfig::default()
     };
-    let mut vehicle =
-        Vehicle::new(vc, Scenario::default_shared(), 0.0).map_err(|e| e.to_string())?;
+    let scenario = match a.world {
+        Some(w) => std::sync::Arc::new(fmu_vehicle::worldgen::scenario(w).map_err(|e| e.to_string())?),
+        None => Scenario::default_shared(),
+    };
+    let mut vehicle = Vehicle::new(vc, scenario, 0.0).map_err(|e| e.to_string())?;
     let mut f = Figures::default();
     let mut recent: std::collections::VecDeque<String> = std::collections::VecDeque::new();
     let start = a.iterations.saturating_sub(a.window);

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import struct
@@ -11,6 +12,7 @@ import warnings
 from pathlib import Path
 
 import gymnasium as gym
+
 import numpy as np
 import pytest
 from fmpy import read_model_description
@@ -288,6 +290,31 @@ def test_scenario_and_vehicle_parameters_are_passed_in(make, tmp_path):
     for _ in range(60):
         obs2, *_ = env2.step(np.array([1.0, 0.0, 0.0]))
     assert env2.unwrapped.ground_truth() == truth
+
+
+def test_a_generated_world_is_the_same_as_its_json_file(make, tmp_path):
+    import subprocess
+
+    binary = REPO / os.environ.get("CARGO_TARGET_DIR", "target") / "release" / "uris"
+    text = subprocess.run([str(binary), "world", "--seed", "3"], check=True, capture_output=True, text=True).stdout
+    file = tmp_path / "world3.json"
+    file.write_text(text)
+    runs = []
+    for scenario in ("world:3", str(file)):
+        env = make(scenario=scenario)
+        obs, _ = env.reset(seed=2)
+        seq = [obs]
+        for _ in range(50):
+            obs, *_ = env.step(np.array([0.5, 0.2, 0.0]))
+            seq.append(obs)
+        runs.append((np.array(seq), env.unwrapped.ground_truth()))
+    assert np.array_equal(runs[0][0], runs[1][0]) and runs[0][1] == runs[1][1]
+    start = json.loads(text)["vehicle"]["position"]
+    default = make()
+    default.reset(seed=2)
+    assert default.unwrapped.ground_truth()["x"] != pytest.approx(start[0]), "not the default pool"
+    with pytest.raises(ValueError, match="world:SEED"):
+        make(scenario="world:x")
 
 
 @pytest.mark.parametrize(

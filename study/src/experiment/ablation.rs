@@ -245,7 +245,43 @@ pub fn run(cfg: &AblationConfig) -> Result<Vec<VariantResult>, ExperimentError> 
 
 /// `ablation.md`: the table, the changes of every step and why.
 #[must_use]
-pub fn markdown(cfg: &AblationConfig, results: &[VariantResult]) -> String {
+/// The fixed pilot's episodes on the ablation's scenario and seeds (in-process), the reference
+/// row of the table.
+pub fn pilot_reference(cfg: &AblationConfig) -> Result<Vec<crate::worlds::EpisodeFigures>, String> {
+    let scenario = match &cfg.scenario {
+        Some(p) => std::sync::Arc::new(
+            fmu_vehicle::Scenario::from_file(p).map_err(|e| e.to_string())?,
+        ),
+        None => fmu_vehicle::Scenario::default_shared(),
+    };
+    let w = cfg.metrics.window.min(cfg.iterations) as u64;
+    let ev = crate::worlds::EvaluationConfig {
+        iterations: cfg.iterations as u64,
+        window: w,
+        block: w.max(1),
+        jobs: std::thread::available_parallelism().map_or(1, usize::from),
+    };
+    let seeds: Vec<i32> = (0..cfg.episodes as i32).map(|k| cfg.seed + k).collect();
+    let mut out = Vec::new();
+    for &seed in &seeds {
+        out.push(crate::worlds::episode(&crate::worlds::Pilot::Fixed, scenario.clone(), seed, &ev)?);
+    }
+    Ok(out)
+}
+
+/// Episodes meeting both goals: ≥ 90 % of the window in view and no collision in it.
+fn both_goals(r: &VariantResult) -> usize {
+    r.episodes
+        .iter()
+        .filter(|m| m.last_window.visible_share >= 0.9 && m.last_window.collisions == 0)
+        .count()
+}
+
+pub fn markdown(
+    cfg: &AblationConfig,
+    results: &[VariantResult],
+    pilot: Option<&[crate::worlds::EpisodeFigures]>,
+) -> String {
     let w = cfg.metrics.window.min(cfg.iterations);
     let n = cfg.episodes;
     let mut s = String::new();
@@ -270,14 +306,15 @@ pub fn markdown(cfg: &AblationConfig, results: &[VariantResult]) -> String {
     );
     let _ = writeln!(
         s,
-        "| Variant | Target in view (window) | min | Collisions (window) | Episodes with one | Collisions (episode) | Reflex control h / v |"
+        "| Variant | Both goals (95 % Wilson) | Target in view (window) | min | Collisions (window) | Episodes with one | Collisions (episode) | Reflex control h / v |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
     for r in results {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} of {} | {} | {} / {} |",
+            "| {} | {} | {} | {} | {} | {} of {} | {} | {} / {} |",
             r.variant.label,
+            crate::worlds::rate(both_goals(r), r.episodes.len()),
             fmt_ms(&r.visible_pct, 1, " %"),
             r.visible_pct_min
                 .map_or("n/a".into(), |v| format!("{v:.1} %")),
@@ -287,6 +324,23 @@ pub fn markdown(cfg: &AblationConfig, results: &[VariantResult]) -> String {
             fmt_ms(&r.collisions_total, 1, ""),
             fmt_ms(&r.reflex_pct[0], 1, " %"),
             fmt_ms(&r.reflex_pct[1], 1, " %"),
+        );
+    }
+    if let Some(p) = pilot {
+        let a = crate::worlds::aggregate(p);
+        let v: Vec<f64> = p.iter().map(|e| 100.0 * e.in_view()).collect();
+        let c: Vec<f64> = p.iter().map(|e| f64::from(e.collisions_window)).collect();
+        let t: Vec<f64> = p.iter().map(|e| f64::from(e.collisions)).collect();
+        let _ = writeln!(
+            s,
+            "| fixed pilot (reference: 3 gains, no learning, no obstacle avoidance) | {} | {} | {:.1} % | {} | {} of {} | {} | n/a |",
+            crate::worlds::rate(a.meet_goals, a.episodes),
+            fmt_ms(&stats::mean_sd(&v), 1, " %"),
+            100.0 * a.min_in_view,
+            fmt_ms(&stats::mean_sd(&c), 2, ""),
+            a.window_collision_episodes,
+            a.episodes,
+            fmt_ms(&stats::mean_sd(&t), 1, ""),
         );
     }
     let _ = writeln!(
@@ -355,6 +409,7 @@ pub fn write(
     dir: &Path,
     cfg: &AblationConfig,
     results: &[VariantResult],
+    pilot: Option<&[crate::worlds::EpisodeFigures]>,
 ) -> Result<Vec<PathBuf>, ExperimentError> {
     let io = |p: &Path| {
         let path = p.display().to_string();
@@ -366,7 +421,7 @@ pub fn write(
     std::fs::create_dir_all(dir).map_err(io(dir))?;
     let stem = file_stem(cfg.iterations);
     let md = dir.join(format!("{stem}.md"));
-    std::fs::write(&md, markdown(cfg, results)).map_err(io(&md))?;
+    std::fs::write(&md, markdown(cfg, results, pilot)).map_err(io(&md))?;
     let json = dir.join(format!("{stem}.json"));
     let text = serde_json::to_string_pretty(results).map_err(|e| ExperimentError::Io {
         path: json.display().to_string(),
@@ -442,14 +497,14 @@ mod tests {
         assert_eq!(seen.iter().filter(|(_, p)| p.len() == 1).count(), 2);
         let n_mission = MISSION.changes().count() + 1;
         assert_eq!(seen.iter().filter(|(_, p)| p.len() == n_mission).count(), 2);
-        let md = markdown(&cfg, &results);
+        let md = markdown(&cfg, &results, None);
         for s in MISSION.steps {
             assert!(md.contains(s.label), "{}", s.label);
         }
-        assert!(md.contains("| paper | 75.0 ± 0.0 %"), "{md}");
+        assert!(md.contains("| paper | 0 of 2 (0.0 %, 0.0–65.8 %) | 75.0 ± 0.0 %"), "{md}");
         assert!(md.contains("seeds 3–4"));
         let dir = tempfile::tempdir().unwrap();
-        let files = write(dir.path(), &cfg, &results).unwrap();
+        let files = write(dir.path(), &cfg, &results, None).unwrap();
         assert!(files.iter().all(|f| f.is_file()));
         assert!(dir.path().join("ablation_2k.json").is_file());
     }
@@ -460,7 +515,7 @@ mod tests {
             Ok(synthetic_record(spec))
         };
         let cfg = config(1);
-        let md = markdown(&cfg, &run_with(&cfg, &fake).unwrap());
+        let md = markdown(&cfg, &run_with(&cfg, &fake).unwrap(), None);
         assert!(!md.contains('±'), "{md}");
         assert!(md.contains("1 episode per variant"));
     }

@@ -6,6 +6,7 @@
 //! iterations = 5000                  # communication steps of `step` s per episode
 //! seeds = { first = 1, count = 4 }   # or a list: seeds = [1, 2, 3, 4]
 //! params = ["controller.epsilon=0.05"]   # the same for every episode
+//! worlds = { first = 1, count = 5 }  # generated worlds: an axis over vehicle.scenario = world:N
 //!
 //! [grid]                             # Cartesian product: every key is an axis
 //! "controller.tf_h_gamma" = [0.3, 0.7]
@@ -86,6 +87,8 @@ struct Raw {
     #[serde(default)]
     grid: BTreeMap<String, Vec<Scalar>>,
     zip: Option<Zip>,
+    /// Generated worlds: an axis over `vehicle.scenario` = `world:N` (a list, or first/count).
+    worlds: Option<Seeds>,
 }
 
 /// Why a sweep file was refused: one line, naming the file.
@@ -335,6 +338,22 @@ impl Sweep {
             Ok(t)
         };
         let mut axes = Vec::new();
+        if let Some(w) = &raw.worlds {
+            let seeds: Vec<i64> = match w {
+                Seeds::List(l) => l.clone(),
+                Seeds::Range { first, count } if *count >= 1 && *count <= 100_000 => {
+                    (*first..first.saturating_add(*count)).collect()
+                }
+                Seeds::Range { .. } => return Err("`worlds`: count must be 1 to 100000".into()),
+            };
+            if seeds.is_empty() || seeds.iter().any(|&s| s < 0) {
+                return Err("`worlds`: world seeds are non-negative integers, at least one".into());
+            }
+            let name = "vehicle.scenario";
+            claim(name, "`worlds`")?;
+            let values: Vec<Scalar> = seeds.iter().map(|s| Scalar::Text(format!("world:{s}"))).collect();
+            axes.push(vec![Axis { name: name.into(), values: texts(name, &values, "`worlds`")? }]);
+        }
         for (name, values) in &raw.grid {
             claim(name, "[grid]")?;
             axes.push(vec![Axis {
@@ -500,6 +519,24 @@ mod tests {
 
     fn parse(text: &str) -> Result<Sweep, String> {
         Sweep::parse(text, false)
+    }
+
+    #[test]
+    fn worlds_are_an_axis_over_the_vehicle_scenario() {
+        let s = parse("iterations = 10\nseeds = [1, 2]\nworlds = { first = 4, count = 3 }\n").unwrap();
+        assert_eq!(
+            s.axes,
+            vec![vec![Axis {
+                name: "vehicle.scenario".into(),
+                values: vec!["world:4".into(), "world:5".into(), "world:6".into()],
+            }]]
+        );
+        assert_eq!(s.episodes().len(), 6);
+        let e = parse("iterations = 10\nseeds = [1]\nworlds = [1]\n[grid]\n\"vehicle.scenario\" = [\"a.json\"]\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("vehicle.scenario is set twice"), "{e}");
+        assert!(parse("iterations = 10\nseeds = [1]\nworlds = [-1]\n").is_err());
     }
 
     #[test]
