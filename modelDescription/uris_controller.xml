@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="uris_controller" guid="{d3e811cb-6937-9b45-84db-a77d364acb67}" description="URIS AUV control architecture: obstacle avoidance, target following and target recovery behaviors, hybrid coordination, Q(lambda) learning" author="URIS co-simulation project" version="0.1.0" generationTool="uris fmi2" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="2.0" modelName="uris_controller" guid="{d89a415a-257d-0c7d-8981-917039ac01c0}" description="URIS AUV control architecture: obstacle avoidance, target following and target recovery behaviors, hybrid coordination, Q(lambda) learning" author="URIS co-simulation project" version="0.1.0" generationTool="uris fmi2" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="uris_controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -186,6 +186,9 @@
     </ScalarVariable>
     <ScalarVariable name="alpha_iterations" valueReference="215" description="Iterations over which every learner&apos;s α goes linearly from its value to α·alpha_end (0 = constant α, the paper&apos;s)" causality="parameter" variability="fixed">
       <Integer min="0" max="2147483647" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="recovery_pursue" valueReference="216" description="Target recovery, with recovery_search = 1: after a loss, first go to where the target was last seen (dead-reckoned from the set-points, guard_memory_step m per iteration at surge 1, recovery_r_angle rad at yaw rate 1) for at most this many iterations or until within 1.5 m of it, then sweep; 0 = no pursuit" causality="parameter" variability="fixed">
+      <Integer min="0" max="1000" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="dominance_k" valueReference="300" description="Dominance exponent k of the hybrid nodes" causality="parameter" variability="fixed">
       <Real min="0" start="2"/>

@@ -158,7 +158,7 @@
     <ScalarVariable name="seed" valueReference="100" description="Seed of the sensor noise generator" causality="parameter" variability="fixed">
       <Integer start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="scenario" valueReference="101" description="Scenario JSON file, absolute or relative to the resources directory; empty = resources/scenario.json, else the built-in default" causality="parameter" variability="fixed">
+    <ScalarVariable name="scenario" valueReference="101" description="Scenario JSON file, absolute or relative to the resources directory, or world:SEED for a generated world; empty = resources/scenario.json, else the built-in default" causality="parameter" variability="fixed">
       <String start=""/>
     </ScalarVariable>
     <ScalarVariable name="internal_step" valueReference="110" description="Internal RK4 step (at least 1e-6 s; a step may take at most 1e7 sub-steps and samples)" causality="parameter" variability="fixed">

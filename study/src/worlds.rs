@@ -13,7 +13,7 @@
 //! level is the largest), and the first block of `block` iterations from which every block has
 //! the target in view ≥ 90 % of its iterations (the learning speed).
 
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 use fmu_controller::coordination::{coordinate, Coordination, Response};
 use fmu_controller::recovery::Recovery;
@@ -294,30 +294,15 @@ pub fn run(
     let jobs: Vec<(usize, usize)> = (0..worlds.len())
         .flat_map(|w| (0..seeds.len()).map(move |s| (w, s)))
         .collect();
-    let next = Mutex::new(0usize);
-    let results: Mutex<Vec<Option<Result<EpisodeFigures, String>>>> =
-        Mutex::new(vec![None; jobs.len()]);
-    std::thread::scope(|scope| {
-        for _ in 0..cfg.jobs.max(1) {
-            scope.spawn(|| loop {
-                let i = {
-                    let mut n = next.lock().expect("queue");
-                    let i = *n;
-                    *n += 1;
-                    i
-                };
-                let Some(&(w, s)) = jobs.get(i) else { break };
-                let r = episode(pilot, scenarios[w].clone(), seeds[s], cfg);
-                results.lock().expect("results")[i] = Some(r);
-            });
-        }
+    let results = crate::pool::map(&jobs, cfg.jobs.max(1), &|&(w, s)| {
+        episode(pilot, scenarios[w].clone(), seeds[s], cfg)
     });
-    let mut flat = results.into_inner().expect("results").into_iter();
+    let mut flat = results.into_iter();
     let mut out = Vec::new();
     for &w in worlds {
         let mut eps = Vec::with_capacity(seeds.len());
         for _ in seeds {
-            let r = flat.next().flatten().ok_or("an episode did not run")?;
+            let r = flat.next().ok_or("an episode did not run")?;
             eps.push(r.map_err(|e| format!("{}: {e}", w.label()))?);
         }
         out.push((w, eps));

@@ -29,7 +29,7 @@ use uris::system::ParamOverride;
 /// One configuration of the ablation.
 #[derive(Clone, Debug, Serialize)]
 pub struct Variant {
-    /// Row label, e.g. `paper`, `+ OA zone halved`, `paper + steps 1-2`.
+    /// Row label, e.g. `paper`, `+ OA zone smaller`, `paper + steps 1-2`.
     pub label: String,
     /// `paper`, `alone` or `cumulative`.
     pub kind: &'static str,
@@ -262,11 +262,11 @@ pub fn pilot_reference(cfg: &AblationConfig) -> Result<Vec<crate::worlds::Episod
         jobs: std::thread::available_parallelism().map_or(1, usize::from),
     };
     let seeds: Vec<i32> = (0..cfg.episodes as i32).map(|k| cfg.seed + k).collect();
-    let mut out = Vec::new();
-    for &seed in &seeds {
-        out.push(crate::worlds::episode(&crate::worlds::Pilot::Fixed, scenario.clone(), seed, &ev)?);
-    }
-    Ok(out)
+    crate::pool::map(&seeds, ev.jobs, &|&seed| {
+        crate::worlds::episode(&crate::worlds::Pilot::Fixed, scenario.clone(), seed, &ev)
+    })
+    .into_iter()
+    .collect()
 }
 
 /// Episodes meeting both goals: ≥ 90 % of the window in view and no collision in it.
