@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="uris_controller" guid="{d89a415a-257d-0c7d-8981-917039ac01c0}" description="URIS AUV control architecture: obstacle avoidance, target following and target recovery behaviors, hybrid coordination, Q(lambda) learning" author="URIS co-simulation project" version="0.1.0" generationTool="uris fmi2" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="2.0" modelName="uris_controller" guid="{b5cc3c66-28b3-b740-3be9-cec8e51cd58f}" description="URIS AUV control architecture: obstacle avoidance, target following and target recovery behaviors, hybrid coordination, Q(lambda) learning" author="URIS co-simulation project" version="0.1.0" generationTool="uris fmi2" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="uris_controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -369,6 +369,9 @@
     </ScalarVariable>
     <ScalarVariable name="alpha_end" valueReference="359" description="Learning-rate factor at the end of the schedule: every learner&apos;s α goes linearly from its value (oa_h_alpha …) to α·alpha_end over the first alpha_iterations iterations and stays there; unused when alpha_iterations = 0" causality="parameter" variability="fixed">
       <Real min="0" max="1" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="tf_h_desired_x" valueReference="360" description="Target following (h): the desired body-frame X of the target (Table 2: 4 m); the critic measures the distance of the target from (tf_h_desired_x, 0)" causality="parameter" variability="fixed">
+      <Real unit="m" min="0" start="4"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -213,6 +213,9 @@ pub struct LearnerDef {
     pub activation: Activation,
     /// Sonar percepts: a reading at or beyond this range (m) is no echo.
     pub echo_range: f64,
+    /// Target percepts: the desired position of the target in the body frame (m) that the
+    /// critic measures the distance from; Table 2's [`TARGET_DESIRED`].
+    pub desired: [f64; 3],
 }
 
 /// The result of perceiving the sensors through one learner.
@@ -285,6 +288,7 @@ pub const OA_H: LearnerDef = LearnerDef {
     critic: OA_CRITIC,
     activation: OA_ACTIVATION,
     echo_range: SONAR_MAX_RANGE,
+    desired: TARGET_DESIRED,
 };
 
 /// Obstacle avoidance, vertical (Table 1): 13 states × 7 actions = 91.
@@ -309,6 +313,7 @@ pub const OA_V: LearnerDef = LearnerDef {
     critic: OA_CRITIC,
     activation: OA_ACTIVATION,
     echo_range: SONAR_MAX_RANGE,
+    desired: TARGET_DESIRED,
 };
 
 /// Target following, horizontal (Table 2): 220 states × 45 actions = 9900.
@@ -343,6 +348,7 @@ pub const TF_H: LearnerDef = LearnerDef {
     critic: TF_CRITIC,
     activation: Activation::TargetVisible,
     echo_range: SONAR_MAX_RANGE,
+    desired: TARGET_DESIRED,
 };
 
 /// Target following, vertical (Table 2): 11 states × 11 actions = 121.
@@ -367,6 +373,7 @@ pub const TF_V: LearnerDef = LearnerDef {
     critic: TF_CRITIC,
     activation: Activation::TargetVisible,
     echo_range: SONAR_MAX_RANGE,
+    desired: TARGET_DESIRED,
 };
 
 /// The four learners as the paper defines them, in the order used everywhere (outputs, table
@@ -456,14 +463,14 @@ impl LearnerDef {
                 let [x, y, _] = s.target;
                 (
                     [x, y.atan2(x).to_degrees()],
-                    (x - TARGET_DESIRED[0]).hypot(y - TARGET_DESIRED[1]),
+                    (x - self.desired[0]).hypot(y - self.desired[1]),
                 )
             }
             Percept::TargetVertical => {
                 let [x, _, z] = s.target;
                 (
                     [z.atan2(x).to_degrees(), 0.0],
-                    (z - TARGET_DESIRED[2]).abs(),
+                    (z - self.desired[2]).abs(),
                 )
             }
         };
@@ -713,6 +720,26 @@ mod tests {
         let o = TF_H.observe(&sensors());
         assert_eq!(o.activation, 0.0);
         assert_eq!(TF_V.observe(&sensors()).activation, 0.0);
+    }
+
+    #[test]
+    fn the_desired_range_moves_target_followings_critic_only() {
+        let at = |x: f64| Sensors {
+            target_visible: true,
+            target: [x, 0.0, 0.0],
+            ..sensors()
+        };
+        let mut near = TF_H;
+        near.desired[0] = 2.5;
+        // 4 m: d = 1.5 from 2.5 m (reward -3), 0 from Table 2's 4 m; the state is the same
+        assert_eq!(near.observe(&at(4.0)).reward, -3.0);
+        assert_eq!(TF_H.observe(&at(4.0)).reward, 0.0);
+        assert_eq!(near.observe(&at(2.5)).reward, 0.0);
+        assert_eq!(near.observe(&at(4.0)).state, TF_H.observe(&at(4.0)).state);
+        let mut c = crate::Config::default();
+        crate::params::set(&mut c, "tf_h_desired_x", 2.5).unwrap();
+        assert_eq!(c.defs[2], near);
+        assert!(crate::params::set(&mut c, "tf_h_desired_x", 0.0).is_err());
     }
 
     #[test]

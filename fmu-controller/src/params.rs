@@ -470,9 +470,18 @@ const ALPHA_SCHEDULE: [RealParam; 1] = [real!(
     |c| c.alpha_end
 )];
 
+/// The desired range of the target (added after the learning-rate schedule, at the end).
+const TF_DESIRED: [RealParam; 1] = [real!(
+    "tf_h_desired_x",
+    Some("m"),
+    Positive,
+    "Target following (h): the desired body-frame X of the target (Table 2: 4 m); the critic measures the distance of the target from (tf_h_desired_x, 0)",
+    |c| c.defs[2].desired[0]
+)];
+
 /// Every Real parameter of the controller, in a fixed order (the FMU's value references and
 /// the serialized configuration follow it).
-pub static REAL_PARAMS: [RealParam; 60] = flatten(&[
+pub static REAL_PARAMS: [RealParam; 61] = flatten(&[
     &GENERAL,
     &learner_q!(0, "oa_h", "Obstacle avoidance (h)"),
     &learner_q!(1, "oa_v", "Obstacle avoidance (v)"),
@@ -498,6 +507,7 @@ pub static REAL_PARAMS: [RealParam; 60] = flatten(&[
     &GUARD_MEMORY,
     &GUARD_SIDE_ASTERN,
     &ALPHA_SCHEDULE,
+    &TF_DESIRED,
 ]);
 
 /// The length of a schedule (`epsilon_iterations`, `alpha_iterations`): a count ≥ 0.

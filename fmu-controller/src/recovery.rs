@@ -513,6 +513,40 @@ mod tests {
     }
 
     #[test]
+    fn pursuit_goes_to_the_dead_reckoned_last_sighting_then_sweeps() {
+        let turn = Recovery::turn_iterations(1.0, 0.5);
+        let mut rec = Recovery::new(1.0, 0.5, 0.4, turn, 0.5)
+            .with_directed_search(0.5)
+            .with_pursuit(20, 0.4);
+        rec.observe_applied(&seen(0.0, 0.0), [0.0, 0.0]); // dead ahead at 5 m
+        let lost = Sensors::default();
+        rec.observe_applied(&lost, [0.0, 0.0]);
+        // straight at it, at u = (5 - 1)/2 clamped to 1
+        assert_eq!(rec.horizontal(), [1.0, 0.0]);
+        let mut steps = 0;
+        while rec.directed.unwrap().pursuit.unwrap().on {
+            rec.observe_applied(&lost, rec.horizontal());
+            steps += 1;
+            assert!(steps < 30);
+        }
+        // 0.4 m an iteration at u = 1, slower from 3 m on (u = (range - 1)/2): within 1.5 m of
+        // the point after 12 iterations; then the sweep
+        assert_eq!(steps, 12);
+        assert_eq!(rec.horizontal(), [0.0, 1.0]);
+        // a turn is dead-reckoned: last seen 2 m to starboard at 4 m is 26.6° off the prow
+        let mut rec = Recovery::new(1.0, 0.5, 0.4, turn, 0.5)
+            .with_directed_search(0.5)
+            .with_pursuit(20, 0.4);
+        rec.observe_applied(&Sensors { target_visible: true, target: [4.0, 2.0, 0.0], ..Sensors::default() }, [0.0, 0.0]);
+        rec.observe_applied(&lost, [0.0, 0.0]);
+        let [_, r] = rec.horizontal();
+        assert!((r - 2f64.atan2(4.0) / 0.5).abs() < 1e-12);
+        // without the directed search there is no pursuit
+        let plain = Recovery::new(1.0, 0.5, 0.4, turn, 0.5).with_pursuit(20, 0.4);
+        assert!(plain.directed.is_none());
+    }
+
+    #[test]
     fn directed_search_sweeps_a_whole_turn_then_heads_for_the_last_sighting() {
         let turn = Recovery::turn_iterations(1.0, 0.5);
         let mut rec = Recovery::new(1.0, 0.5, 0.4, turn, 0.5).with_directed_search(0.5);
