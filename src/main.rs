@@ -253,12 +253,12 @@ struct ExperimentArgs {
     /// Controller preset: `paper` (Tables 1-3, the reproduction) or `mission`
     #[arg(long, default_value = "paper")]
     preset: String,
-    /// Then also measure, from `paper` to the `mission` preset, each of its changes alone and
+    /// Then also measure the `mission` preset without each of its steps (leave-one-out) and its steps
     /// cumulatively (hybrid coordinator): ablation_<N>k.md and .json in the output directory
     #[arg(long)]
     ablation: bool,
     /// Episodes per variant of the ablation (seeds --seed, --seed + 1, ...)
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, default_value_t = 40)]
     ablation_episodes: usize,
     /// Iterations per episode of the ablation (default: --iterations)
     #[arg(long)]

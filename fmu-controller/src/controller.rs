@@ -418,7 +418,7 @@ pub struct Controller {
     iteration: u64,
 }
 
-const STATE_MAGIC: &[u8; 8] = b"URISCTL\x05";
+const STATE_MAGIC: &[u8; 8] = b"URISCTL\x06";
 
 impl Controller {
     /// A controller with empty tables. Outputs are 0 until the first step.

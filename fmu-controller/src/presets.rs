@@ -107,6 +107,9 @@ const GUARD_SIDE_ASTERN: &[Change] = &[ch("guard_side_astern", 0.5)];
 /// paper's episode of 100,000 iterations (a longer episode wants a longer schedule).
 const ALPHA_DECAY: &[Change] = &[ch("alpha_end", 0.1), ch("alpha_iterations", 80_000.0)];
 
+/// Target following keeps the target 2.5 m ahead instead of Table 2's 4 m.
+const TF_CLOSER: &[Change] = &[ch("tf_h_desired_x", 2.5)];
+
 pub const MISSION: Preset = Preset {
     name: "mission",
     description: "the configuration that carries out the mission, found by measurement",
@@ -145,6 +148,11 @@ pub const MISSION: Preset = Preset {
             label: "learning rate decays",
             reason: "with a constant alpha the tables never settle: late in an episode the share of iterations with the target in view moved by 5-10 points from one block of 10,000 to the next, as greedy choices between actions whose Q values differed by less than their fluctuation changed, and whether an episode's last 10,000 iterations met the goal was largely a draw; every learner's alpha decays linearly to a tenth over the first 80,000 iterations of the 100,000-iteration episode, so the tables average over more experience and the greedy policy holds",
             changes: ALPHA_DECAY,
+        },
+        Step {
+            label: "TF keeps 2.5 m behind",
+            reason: "4 m behind the target the vehicle cuts inside the turns of the target's path (a follower's pursuit curve is tighter than the path it follows): in pools with a pillar inside a turn it meets the pillar, obstacle avoidance backs it away and the pillar hides the target; 2.5 m keeps the vehicle nearer the target's own path, where the line of sight stays clear",
+            changes: TF_CLOSER,
         },
     ],
 };
@@ -225,6 +233,7 @@ mod tests {
         assert_eq!(c.guard.memory, 30);
         assert_eq!((c.guard.side_astern, c.guard.side_clear), (0.5, 1.5));
         assert_eq!((c.alpha_end, c.alpha_iterations), (0.1, 80_000));
+        assert_eq!(c.defs[2].desired, [2.5, 0.0, 0.0]);
         assert_eq!(c.epsilon, 0.0);
     }
 

@@ -31,7 +31,7 @@ use uris::system::ParamOverride;
 pub struct Variant {
     /// Row label, e.g. `paper`, `+ OA zone smaller`, `paper + steps 1-2`.
     pub label: String,
-    /// `paper`, `alone` or `cumulative`.
+    /// `paper`, `leave-one-out` or `cumulative`.
     pub kind: &'static str,
     /// The controller start values of the variant (on top of the paper's defaults).
     #[serde(serialize_with = "params_as_text")]
@@ -42,8 +42,8 @@ fn params_as_text<S: serde::Serializer>(p: &[ParamOverride], s: S) -> Result<S::
     s.collect_seq(p.iter().map(|p| format!("{}={}", p.variable, p.value)))
 }
 
-/// The variants of `preset`: `paper`, each step alone, then the steps cumulatively (a
-/// cumulative variant equal to an earlier one is left out).
+/// The variants of `preset`: `paper`, the preset without each of its steps (leave-one-out),
+/// then the steps cumulatively, ending at the preset.
 #[must_use]
 pub fn variants(preset: &Preset) -> Vec<Variant> {
     let params = |steps: &[&fmu_controller::presets::Step]| -> Vec<ParamOverride> {
@@ -57,11 +57,18 @@ pub fn variants(preset: &Preset) -> Vec<Variant> {
         kind: "paper",
         params: Vec::new(),
     }];
-    for (i, s) in preset.steps.iter().enumerate() {
+    for i in 0..preset.steps.len() {
+        let others: Vec<_> = preset
+            .steps
+            .iter()
+            .enumerate()
+            .filter(|&(j, _)| j != i)
+            .map(|(_, s)| s)
+            .collect();
         out.push(Variant {
-            label: format!("paper + {}. {}", i + 1, s.label),
-            kind: "alone",
-            params: params(&[s]),
+            label: format!("{} without {}. {}", preset.name, i + 1, preset.steps[i].label),
+            kind: "leave-one-out",
+            params: params(&others),
         });
     }
     for n in 2..=preset.steps.len() {
@@ -523,7 +530,9 @@ mod tests {
     #[test]
     fn a_failing_episode_names_its_variant() {
         let fake = |spec: &EpisodeSpec| -> Result<super::super::EpisodeRecord, EpisodeError> {
-            if spec.params.iter().any(|p| p.variable == "guard_range") {
+            // only the variant without the reflex lacks guard_range but has recovery_search
+            let has = |v: &str| spec.params.iter().any(|p| p.variable == v);
+            if has("recovery_search") && !has("guard_range") {
                 Err(uris::Error::Other("boom".into()).into())
             } else {
                 Ok(synthetic_record(spec))
@@ -534,15 +543,18 @@ mod tests {
     }
 
     #[test]
-    fn variants_are_paper_each_step_alone_then_cumulative_ending_at_the_preset() {
+    fn variants_are_paper_leave_one_out_then_cumulative_ending_at_the_preset() {
         let v = variants(&MISSION);
         let k = MISSION.steps.len();
         assert_eq!(v.len(), 1 + k + (k - 1));
         assert_eq!(v[0].label, "paper");
         assert!(v[0].params.is_empty());
+        let all = preset::params_of(&MISSION).len();
         for (i, s) in MISSION.steps.iter().enumerate() {
-            assert_eq!(v[1 + i].params.len(), s.changes.len());
-            assert_eq!(v[1 + i].kind, "alone");
+            assert_eq!(v[1 + i].params.len(), all - s.changes.len());
+            assert_eq!(v[1 + i].kind, "leave-one-out");
+            let left_out = preset::param(&s.changes[0]);
+            assert!(!v[1 + i].params.contains(&left_out), "{}", v[1 + i].label);
         }
         let last = v.last().unwrap();
         assert_eq!(last.params, preset::params_of(&MISSION));
