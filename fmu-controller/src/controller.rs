@@ -96,6 +96,18 @@ pub struct Config {
     /// With the directed search: iterations of pursuit of the last sighting before the sweep
     /// ([`crate::recovery::Pursuit`]); 0 (the default): none.
     pub recovery_pursue: u64,
+    /// The dead reckoning's yaw authority (the directed search's and the reflex memory's): the
+    /// share of `recovery_r_angle` the vehicle turns in an iteration at surge set-point −1,
+    /// −0.5, 0.5 and 1 (1 at surge 0; linear in between). With the surge thrust the horizontal
+    /// thrusters have less left for the turn: the URIS vehicle turns at yaw-rate set-point 1
+    /// about 0.17, 0.67, 0.88 and 0.44 of its 0.48 rad at rest (`cargo run --example
+    /// yaw_authority` measures it). Default 1, 1, 1, 1: the turn does not depend on the surge.
+    pub yaw_authority: [f64; 4],
+    /// Target following (h) codes the target's bearing one iteration ahead, extrapolated from
+    /// the last two sightings (`tf_h_predict`): the state's X and yaw are those of
+    /// `p + (p − p_prev)` when the target was also seen at the previous iteration (else of p).
+    /// The critic still judges the position seen. Default false (the paper's coding).
+    pub tf_h_predict: bool,
     /// The safety reflex above obstacle avoidance ([`crate::guard`]); off by default.
     pub guard: Guard,
 }
@@ -127,9 +139,26 @@ impl Default for Config {
             recovery_u: 0.5,
             recovery_directed: false,
             recovery_pursue: 0,
+            yaw_authority: [1.0; 4],
+            tf_h_predict: false,
             guard: Guard::default(),
         }
     }
+}
+
+/// The yaw authority at surge set-point `u` (clamped to [−1, 1]): linear through (−1, a[0]),
+/// (−0.5, a[1]), (0, 1), (0.5, a[2]), (1, a[3]).
+#[must_use]
+pub fn yaw_authority_at(a: &[f64; 4], u: f64) -> f64 {
+    let u = u.clamp(-1.0, 1.0);
+    let points = [(-1.0, a[0]), (-0.5, a[1]), (0.0, 1.0), (0.5, a[2]), (1.0, a[3])];
+    for w in points.windows(2) {
+        let ((u0, f0), (u1, f1)) = (w[0], w[1]);
+        if u <= u1 {
+            return f0 + (f1 - f0) * (u - u0) / (u1 - u0);
+        }
+    }
+    a[3]
 }
 
 /// A schedule that goes linearly from `start` at iteration 0 to `end` at iteration `length`
@@ -205,6 +234,13 @@ impl Config {
         c.validate_values()
             .map_err(|e| StateError::Config(e.to_string()))?;
         Ok(c)
+    }
+
+    /// The yaw angle (rad) the dead reckoning credits to an iteration at set-points `(u, r)`:
+    /// `r · recovery_r_angle · authority(u)`, the authority interpolated in [`Config::yaw_authority`].
+    #[must_use]
+    pub fn dead_reckoned_yaw(&self, u: f64, r: f64) -> f64 {
+        r * self.recovery_r_angle * yaw_authority_at(&self.yaw_authority, u)
     }
 
     /// ε at iteration `k` (0-based) of the schedule.
@@ -416,6 +452,8 @@ pub struct Controller {
     outputs: Outputs,
     /// Iterations done (the clock of the ε schedule).
     iteration: u64,
+    /// The target's body-frame position at the previous iteration, if it was seen then.
+    prev_target: Option<[f64; 3]>,
 }
 
 const STATE_MAGIC: &[u8; 8] = b"URISCTL\x06";
@@ -457,6 +495,7 @@ impl Controller {
             rng: rng::seeded(config.seed),
             outputs: Outputs::default(),
             iteration: 0,
+            prev_target: None,
         };
         c.refresh_table_outputs();
         Ok(c)
@@ -533,7 +572,16 @@ impl Controller {
             let def = &cfg.defs[i];
             // The update below (of the previous action) uses this iteration's α.
             l.q.params.alpha = cfg.learners[i].alpha * alpha_factor;
-            let obs = def.observe(s);
+            let mut obs = def.observe(s);
+            if i == TF_H && cfg.tf_h_predict && s.target_visible {
+                if let Some(p) = self.prev_target {
+                    let predicted = Sensors {
+                        target: std::array::from_fn(|k| 2.0 * s.target[k] - p[k]),
+                        ..*s
+                    };
+                    obs.state = def.observe(&predicted).state;
+                }
+            }
             l.stats.last_reward = obs.reward;
             if let Some(p) = l.pending.take() {
                 if p.control > 0.0 {
@@ -559,7 +607,11 @@ impl Controller {
 
         // The yaw-rate set-point of the iteration that just ended (the directed search
         // integrates it).
-        self.recovery.observe_applied(s, [self.outputs.u, self.outputs.r]);
+        self.recovery.observe_applied(
+            s,
+            [self.outputs.u, self.outputs.r],
+            yaw_authority_at(&cfg.yaw_authority, self.outputs.u),
+        );
         let tf = activation[TF_H];
         let recovery_activation = 1.0 - tf;
         let rec_h = self.recovery.horizontal();
@@ -597,7 +649,7 @@ impl Controller {
                 [self.outputs.u, self.outputs.r],
                 cfg.guard.memory,
                 cfg.guard.memory_step,
-                cfg.recovery_r_angle,
+                cfg.dead_reckoned_yaw(self.outputs.u, 1.0),
             );
             // What the rest of the hierarchy proposes: the reflex's astern rule reads it.
             let (proposal, _) = coordinate(cfg.coordination, &horizontal, cfg.dominance_k);
@@ -645,6 +697,7 @@ impl Controller {
                 active_share: l.stats.active_share(),
             };
         }
+        self.prev_target = s.target_visible.then_some(s.target);
         self.outputs = Outputs {
             u: out_h.v[0].clamp(-1.0, 1.0),
             w: out_v.v[0].clamp(-1.0, 1.0),
@@ -688,6 +741,13 @@ impl Controller {
         e.u128(pos);
         e.f64s(&self.outputs.to_vec());
         e.u64(self.iteration);
+        match self.prev_target {
+            Some(t) => {
+                e.bool(true);
+                e.f64s(&t);
+            }
+            None => e.bool(false),
+        }
         e.bytes
     }
 
@@ -726,6 +786,12 @@ impl Controller {
         c.rng = rng::restore(seed, stream, pos);
         c.outputs = Outputs::from_slice(&d.f64s()?)?;
         c.iteration = d.u64()?;
+        c.prev_target = if d.bool()? {
+            let t = d.f64s()?;
+            Some(<[f64; 3]>::try_from(t.as_slice()).map_err(|_| StateError::Corrupt("previous target"))?)
+        } else {
+            None
+        };
         if !d.is_empty() {
             return Err(StateError::Corrupt("trailing bytes"));
         }
@@ -1085,6 +1151,51 @@ pub(crate) mod tests {
             assert_eq!(o, other.step(&sensors_at(k)));
             assert_eq!((o.guard_act, o.guard_cl), ([0.0; 2], [0.0; 2]));
         }
+    }
+
+    #[test]
+    fn yaw_authority_interpolates_and_is_exactly_one_by_default() {
+        let a = [0.2, 0.6, 0.9, 0.4];
+        for (u, want) in [(-2.0, 0.2), (-1.0, 0.2), (-0.75, 0.4), (-0.5, 0.6), (0.0, 1.0), (0.25, 0.95), (0.5, 0.9), (1.0, 0.4), (3.0, 0.4)] {
+            assert!((yaw_authority_at(&a, u) - want).abs() < 1e-12, "{u}");
+        }
+        // the default credits r · recovery_r_angle whatever the surge, bit for bit
+        let c = Config::default();
+        for u in [-1.0, -0.3, 0.0, 0.7, 1.0] {
+            assert_eq!(c.dead_reckoned_yaw(u, 0.8).to_bits(), (0.8 * c.recovery_r_angle).to_bits());
+        }
+        let mut c = Config::default();
+        crate::params::set(&mut c, "yaw_authority_astern", 0.17).unwrap();
+        assert!((c.dead_reckoned_yaw(-1.0, 1.0) - 0.17 * 0.5).abs() < 1e-15);
+        assert!(crate::params::set(&mut c, "yaw_authority_ahead", 1.5).is_err());
+    }
+
+    #[test]
+    fn tf_h_predict_codes_the_extrapolated_target_and_judges_the_seen_one() {
+        let seen = |y: f64| Sensors {
+            target_visible: true,
+            target: [4.0, y, 0.0],
+            ..sensors_at(0)
+        };
+        let mut cfg = Config::default();
+        crate::params::set(&mut cfg, "tf_h_predict", 1.0).unwrap();
+        let mut c = Controller::new(cfg).unwrap();
+        let mut plain = Controller::new(Config::default()).unwrap();
+        // the first sighting has no trend: both code the target seen
+        c.step(&seen(0.0));
+        plain.step(&seen(0.0));
+        assert_eq!(c.learners[TF_H].chosen().unwrap().0, plain.learners[TF_H].chosen().unwrap().0);
+        // moving 1 m to starboard per iteration: coded at y = 2 (yaw 26.6°), seen at y = 1 (14°)
+        c.step(&seen(1.0));
+        plain.step(&seen(1.0));
+        let state = |y: f64| PAPER[TF_H].observe(&seen(y)).state;
+        assert_eq!(c.learners[TF_H].chosen().unwrap().0, state(2.0));
+        assert_eq!(plain.learners[TF_H].chosen().unwrap().0, state(1.0));
+        assert_ne!(state(2.0), state(1.0));
+        assert_eq!(c.outputs().learners[TF_H].reward, plain.outputs().learners[TF_H].reward);
+        // the previous sighting is part of the state
+        let back = Controller::from_bytes(&c.to_bytes()).unwrap();
+        assert_eq!(back, c);
     }
 
     #[test]

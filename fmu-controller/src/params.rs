@@ -479,9 +479,41 @@ const TF_DESIRED: [RealParam; 1] = [real!(
     |c| c.defs[2].desired[0]
 )];
 
+/// The dead reckoning's yaw authority (added after the desired range, at the end).
+const YAW_AUTHORITY: [RealParam; 4] = [
+    real!(
+        "yaw_authority_astern",
+        None,
+        Unit,
+        "Dead reckoning (directed search, reflex memory): share of recovery_r_angle the vehicle turns in an iteration at surge set-point -1 (the surge thrust leaves the thrusters less for the turn); linear between the points at surge -1, -0.5, 0 (1), 0.5, 1",
+        |c| c.yaw_authority[0]
+    ),
+    real!(
+        "yaw_authority_astern_half",
+        None,
+        Unit,
+        "Dead reckoning: share of recovery_r_angle turned in an iteration at surge set-point -0.5",
+        |c| c.yaw_authority[1]
+    ),
+    real!(
+        "yaw_authority_ahead_half",
+        None,
+        Unit,
+        "Dead reckoning: share of recovery_r_angle turned in an iteration at surge set-point 0.5",
+        |c| c.yaw_authority[2]
+    ),
+    real!(
+        "yaw_authority_ahead",
+        None,
+        Unit,
+        "Dead reckoning: share of recovery_r_angle turned in an iteration at surge set-point 1",
+        |c| c.yaw_authority[3]
+    ),
+];
+
 /// Every Real parameter of the controller, in a fixed order (the FMU's value references and
 /// the serialized configuration follow it).
-pub static REAL_PARAMS: [RealParam; 61] = flatten(&[
+pub static REAL_PARAMS: [RealParam; 65] = flatten(&[
     &GENERAL,
     &learner_q!(0, "oa_h", "Obstacle avoidance (h)"),
     &learner_q!(1, "oa_v", "Obstacle avoidance (v)"),
@@ -508,6 +540,7 @@ pub static REAL_PARAMS: [RealParam; 61] = flatten(&[
     &GUARD_SIDE_ASTERN,
     &ALPHA_SCHEDULE,
     &TF_DESIRED,
+    &YAW_AUTHORITY,
 ]);
 
 /// The length of a schedule (`epsilon_iterations`, `alpha_iterations`): a count ≥ 0.
@@ -520,7 +553,7 @@ fn iterations(name: &'static str, v: i32) -> Result<u64, ParamError> {
 }
 
 /// Every Integer parameter of the controller but `seed` (the face keeps the FMI value).
-pub static INT_PARAMS: [IntParam; 7] = [
+pub static INT_PARAMS: [IntParam; 8] = [
     IntParam {
         name: "coordination",
         min: 0,
@@ -604,6 +637,27 @@ pub static INT_PARAMS: [IntParam; 7] = [
         get: |c| i32::try_from(c.alpha_iterations).unwrap_or(i32::MAX),
         set: |c, v| {
             c.alpha_iterations = iterations("alpha_iterations", v)?;
+            Ok(())
+        },
+    },
+    IntParam {
+        name: "tf_h_predict",
+        min: 0,
+        max: 1,
+        description: "Target following (h): 0 codes the target seen (the paper's), 1 the target extrapolated one iteration ahead from the last two sightings, p + (p - p_prev) (the bearing's trend); the critic judges the target seen either way",
+        get: |c| i32::from(c.tf_h_predict),
+        set: |c, v| {
+            c.tf_h_predict = match v {
+                0 => false,
+                1 => true,
+                _ => {
+                    return Err(ParamError::Code {
+                        name: "tf_h_predict",
+                        expected: "0 or 1",
+                        value: v,
+                    })
+                }
+            };
             Ok(())
         },
     },

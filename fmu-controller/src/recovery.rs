@@ -209,13 +209,14 @@ impl Recovery {
     /// Once per iteration, before the responses are read: remember where the target is while
     /// it is visible; while it is not, count down the heave.
     pub fn observe(&mut self, s: &Sensors) {
-        self.observe_applied(s, [0.0, 0.0]);
+        self.observe_applied(s, [0.0, 0.0], 1.0);
     }
 
     /// [`Recovery::observe`], told the surge and yaw-rate set-points `[applied_u, applied_r]`
     /// the vehicle was given over the iteration that just ended (the directed search integrates
-    /// them; the count-based one does not use them).
-    pub fn observe_applied(&mut self, s: &Sensors, [applied_u, applied_r]: [f64; 2]) {
+    /// them; the count-based one does not use them). `authority` is the share of `r_angle` the
+    /// vehicle turned at that surge ([`crate::controller::Config::yaw_authority`]; 1: all).
+    pub fn observe_applied(&mut self, s: &Sensors, [applied_u, applied_r]: [f64; 2], authority: f64) {
         if let Some(d) = &mut self.directed {
             if s.target_visible {
                 let [x, y, _] = s.target;
@@ -236,8 +237,9 @@ impl Recovery {
                 // The set-point of the iteration that just ended turned the vehicle after the
                 // last sample, also when that was the last sighting.
                 let was_lost = self.lost_for > 0;
-                let mid = d.turned + 0.5 * applied_r * d.r_angle;
-                d.turned += applied_r * d.r_angle;
+                let turn = applied_r * d.r_angle * authority;
+                let mid = d.turned + 0.5 * turn;
+                d.turned += turn;
                 d.sweep_lo = d.sweep_lo.min(d.turned);
                 d.sweep_hi = d.sweep_hi.max(d.turned);
                 d.phase_for += 1;
@@ -518,14 +520,14 @@ mod tests {
         let mut rec = Recovery::new(1.0, 0.5, 0.4, turn, 0.5)
             .with_directed_search(0.5)
             .with_pursuit(20, 0.4);
-        rec.observe_applied(&seen(0.0, 0.0), [0.0, 0.0]); // dead ahead at 5 m
+        rec.observe_applied(&seen(0.0, 0.0), [0.0, 0.0], 1.0); // dead ahead at 5 m
         let lost = Sensors::default();
-        rec.observe_applied(&lost, [0.0, 0.0]);
+        rec.observe_applied(&lost, [0.0, 0.0], 1.0);
         // straight at it, at u = (5 - 1)/2 clamped to 1
         assert_eq!(rec.horizontal(), [1.0, 0.0]);
         let mut steps = 0;
         while rec.directed.unwrap().pursuit.unwrap().on {
-            rec.observe_applied(&lost, rec.horizontal());
+            rec.observe_applied(&lost, rec.horizontal(), 1.0);
             steps += 1;
             assert!(steps < 30);
         }
@@ -537,8 +539,8 @@ mod tests {
         let mut rec = Recovery::new(1.0, 0.5, 0.4, turn, 0.5)
             .with_directed_search(0.5)
             .with_pursuit(20, 0.4);
-        rec.observe_applied(&Sensors { target_visible: true, target: [4.0, 2.0, 0.0], ..Sensors::default() }, [0.0, 0.0]);
-        rec.observe_applied(&lost, [0.0, 0.0]);
+        rec.observe_applied(&Sensors { target_visible: true, target: [4.0, 2.0, 0.0], ..Sensors::default() }, [0.0, 0.0], 1.0);
+        rec.observe_applied(&lost, [0.0, 0.0], 1.0);
         let [_, r] = rec.horizontal();
         assert!((r - 2f64.atan2(4.0) / 0.5).abs() < 1e-12);
         // without the directed search there is no pursuit
@@ -551,7 +553,7 @@ mod tests {
         let turn = Recovery::turn_iterations(1.0, 0.5);
         let mut rec = Recovery::new(1.0, 0.5, 0.4, turn, 0.5).with_directed_search(0.5);
         // Last seen 45° to starboard.
-        rec.observe_applied(&seen(5.0, 0.0), [0.0, 0.0]);
+        rec.observe_applied(&seen(5.0, 0.0), [0.0, 0.0], 1.0);
         let lost = Sensors::default();
         // The spin goes on, to starboard, until the applied set-points have covered 2π plus one
         // iteration (0.5 rad): 14 iterations at set-point 1 after the one that ended the
@@ -559,7 +561,7 @@ mod tests {
         let mut applied = 0.0;
         let mut spins = 0;
         loop {
-            rec.observe_applied(&lost, [0.0, applied]);
+            rec.observe_applied(&lost, [0.0, applied], 1.0);
             let [u, r] = rec.horizontal();
             if u != 0.0 || r != 1.0 {
                 break;
@@ -579,15 +581,15 @@ mod tests {
         assert_eq!(u, 0.5);
         // After `turn` iterations of going it sweeps again.
         for _ in 0..turn {
-            rec.observe_applied(&lost, [0.0, 0.0]);
+            rec.observe_applied(&lost, [0.0, 0.0], 1.0);
         }
         assert!(!rec.directed.unwrap().going);
         // A spin that the applied yaw rate opposes changes direction.
         assert_eq!(rec.horizontal(), [0.0, 1.0]);
-        rec.observe_applied(&lost, [0.0, -1.0]);
+        rec.observe_applied(&lost, [0.0, -1.0], 1.0);
         assert_eq!(rec.horizontal(), [0.0, -1.0]);
         // A sighting resets the search; the memory round-trips through the state bytes.
-        rec.observe_applied(&seen(-2.0, 0.0), [0.0, 0.0]);
+        rec.observe_applied(&seen(-2.0, 0.0), [0.0, 0.0], 1.0);
         assert_eq!(rec.horizontal(), [0.0, -1.0]);
         let mut e = Writer::default();
         rec.encode(&mut e);
