@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="uris_controller" guid="{b5cc3c66-28b3-b740-3be9-cec8e51cd58f}" description="URIS AUV control architecture: obstacle avoidance, target following and target recovery behaviors, hybrid coordination, Q(lambda) learning" author="URIS co-simulation project" version="0.1.0" generationTool="uris fmi2" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="2.0" modelName="uris_controller" guid="{d1a273cc-fe59-4841-b250-3005b0b418ff}" description="URIS AUV control architecture: obstacle avoidance, target following and target recovery behaviors, hybrid coordination, Q(lambda) learning" author="URIS co-simulation project" version="0.1.0" generationTool="uris fmi2" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="uris_controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -187,7 +187,10 @@
     <ScalarVariable name="alpha_iterations" valueReference="215" description="Iterations over which every learner&apos;s α goes linearly from its value to α·alpha_end (0 = constant α, the paper&apos;s)" causality="parameter" variability="fixed">
       <Integer min="0" max="2147483647" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="recovery_pursue" valueReference="216" description="Target recovery, with recovery_search = 1: after a loss, first go to where the target was last seen (dead-reckoned from the set-points, guard_memory_step m per iteration at surge 1, recovery_r_angle rad at yaw rate 1) for at most this many iterations or until within 1.5 m of it, then sweep; 0 = no pursuit" causality="parameter" variability="fixed">
+    <ScalarVariable name="tf_h_predict" valueReference="216" description="Target following (h): 0 codes the target seen (the paper&apos;s), 1 the target extrapolated one iteration ahead from the last two sightings, p + (p - p_prev) (the bearing&apos;s trend); the critic judges the target seen either way" causality="parameter" variability="fixed">
+      <Integer min="0" max="1" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="recovery_pursue" valueReference="217" description="Target recovery, with recovery_search = 1: after a loss, first go to where the target was last seen (dead-reckoned from the set-points, guard_memory_step m per iteration at surge 1, recovery_r_angle rad at yaw rate 1) for at most this many iterations or until within 1.5 m of it, then sweep; 0 = no pursuit" causality="parameter" variability="fixed">
       <Integer min="0" max="1000" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="dominance_k" valueReference="300" description="Dominance exponent k of the hybrid nodes" causality="parameter" variability="fixed">
@@ -372,6 +375,30 @@
     </ScalarVariable>
     <ScalarVariable name="tf_h_desired_x" valueReference="360" description="Target following (h): the desired body-frame X of the target (Table 2: 4 m); the critic measures the distance of the target from (tf_h_desired_x, 0)" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="4"/>
+    </ScalarVariable>
+    <ScalarVariable name="yaw_authority_astern" valueReference="361" description="Dead reckoning (directed search, reflex memory): share of recovery_r_angle the vehicle turns in an iteration at surge set-point -1 (the surge thrust leaves the thrusters less for the turn); linear between the points at surge -1, -0.5, 0 (1), 0.5, 1" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="yaw_authority_astern_half" valueReference="362" description="Dead reckoning: share of recovery_r_angle turned in an iteration at surge set-point -0.5" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="yaw_authority_ahead_half" valueReference="363" description="Dead reckoning: share of recovery_r_angle turned in an iteration at surge set-point 0.5" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="yaw_authority_ahead" valueReference="364" description="Dead reckoning: share of recovery_r_angle turned in an iteration at surge set-point 1" causality="parameter" variability="fixed">
+      <Real min="0" max="1" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="oa_h_untried" valueReference="365" description="Obstacle avoidance (h): the value the greedy choice gives an action never tried in the state (0, the paper&apos;s: untried actions first; below the rewards: known acceptable actions first)" causality="parameter" variability="fixed">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="oa_v_untried" valueReference="366" description="Obstacle avoidance (v): the value the greedy choice gives an action never tried in the state" causality="parameter" variability="fixed">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="tf_h_untried" valueReference="367" description="Target following (h): the value the greedy choice gives an action never tried in the state" causality="parameter" variability="fixed">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="tf_v_untried" valueReference="368" description="Target following (v): the value the greedy choice gives an action never tried in the state" causality="parameter" variability="fixed">
+      <Real start="0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -108,6 +108,11 @@ pub struct Config {
     /// `p + (p − p_prev)` when the target was also seen at the previous iteration (else of p).
     /// The critic still judges the position seen. Default false (the paper's coding).
     pub tf_h_predict: bool,
+    /// The value the greedy choice gives an action never tried in a state, per learner in
+    /// [`PAPER`] order (`oa_h_untried`, …). 0 (the paper's tables start at 0 and rewards are
+    /// ≤ 0, so every untried action is tried before any tried one); a value below the rewards
+    /// (e.g. −10) keeps a learner on an action it knows to be acceptable instead.
+    pub untried: [f64; 4],
     /// The safety reflex above obstacle avoidance ([`crate::guard`]); off by default.
     pub guard: Guard,
 }
@@ -141,6 +146,7 @@ impl Default for Config {
             recovery_pursue: 0,
             yaw_authority: [1.0; 4],
             tf_h_predict: false,
+            untried: [0.0; 4],
             guard: Guard::default(),
         }
     }
@@ -599,7 +605,10 @@ impl Controller {
                     l.q.clear_traces();
                 }
             }
-            let a = l.q.table.choose(obs.state, epsilon, &mut self.rng);
+            let a = l
+                .q
+                .table
+                .choose_untried(obs.state, epsilon, cfg.untried[i], &mut self.rng);
             actions[i] = def.action(a);
             activation[i] = obs.activation;
             next[i] = (obs.state, a);

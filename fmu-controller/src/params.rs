@@ -511,9 +511,41 @@ const YAW_AUTHORITY: [RealParam; 4] = [
     ),
 ];
 
+/// The value of untried actions in the greedy choice (added after the yaw authority, at the end).
+const UNTRIED: [RealParam; 4] = [
+    real!(
+        "oa_h_untried",
+        None,
+        Finite,
+        "Obstacle avoidance (h): the value the greedy choice gives an action never tried in the state (0, the paper's: untried actions first; below the rewards: known acceptable actions first)",
+        |c| c.untried[0]
+    ),
+    real!(
+        "oa_v_untried",
+        None,
+        Finite,
+        "Obstacle avoidance (v): the value the greedy choice gives an action never tried in the state",
+        |c| c.untried[1]
+    ),
+    real!(
+        "tf_h_untried",
+        None,
+        Finite,
+        "Target following (h): the value the greedy choice gives an action never tried in the state",
+        |c| c.untried[2]
+    ),
+    real!(
+        "tf_v_untried",
+        None,
+        Finite,
+        "Target following (v): the value the greedy choice gives an action never tried in the state",
+        |c| c.untried[3]
+    ),
+];
+
 /// Every Real parameter of the controller, in a fixed order (the FMU's value references and
 /// the serialized configuration follow it).
-pub static REAL_PARAMS: [RealParam; 65] = flatten(&[
+pub static REAL_PARAMS: [RealParam; 69] = flatten(&[
     &GENERAL,
     &learner_q!(0, "oa_h", "Obstacle avoidance (h)"),
     &learner_q!(1, "oa_v", "Obstacle avoidance (v)"),
@@ -541,6 +573,7 @@ pub static REAL_PARAMS: [RealParam; 65] = flatten(&[
     &ALPHA_SCHEDULE,
     &TF_DESIRED,
     &YAW_AUTHORITY,
+    &UNTRIED,
 ]);
 
 /// The length of a schedule (`epsilon_iterations`, `alpha_iterations`): a count ≥ 0.

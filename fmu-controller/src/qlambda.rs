@@ -211,6 +211,44 @@ impl QTable {
             .map_or(0, |(a, _)| a)
     }
 
+    /// [`QTable::greedy`], with every entry never updated valued at `untried` instead of its 0
+    /// (ties broken alike); `untried` = 0 is [`QTable::greedy`] exactly.
+    pub fn greedy_untried(&self, x: usize, untried: f64, rng: &mut Rng) -> usize {
+        if untried == 0.0 {
+            return self.greedy(x, rng);
+        }
+        let n = self.n_actions;
+        let flags = &self.updated[x * n..(x + 1) * n];
+        let value = |a: usize, v: f64| if flags[a] { v } else { untried };
+        let row = self.row(x);
+        let mut best = f64::NEG_INFINITY;
+        let mut ties = 0;
+        for (a, &v) in row.iter().enumerate() {
+            let v = value(a, v);
+            if v > best {
+                best = v;
+                ties = 1;
+            } else if v == best {
+                ties += 1;
+            }
+        }
+        let pick = if ties > 1 { rng::below(rng, ties) } else { 0 };
+        row.iter()
+            .enumerate()
+            .filter(|&(a, &v)| value(a, v) == best)
+            .nth(pick)
+            .map_or(0, |(a, _)| a)
+    }
+
+    /// ε-greedy with untried entries valued at `untried` ([`QTable::greedy_untried`]).
+    pub fn choose_untried(&self, x: usize, epsilon: f64, untried: f64, rng: &mut Rng) -> usize {
+        if epsilon > 0.0 && rng::unit(rng) < epsilon {
+            rng::below(rng, self.n_actions)
+        } else {
+            self.greedy_untried(x, untried, rng)
+        }
+    }
+
     /// ε-greedy: with probability ε a uniformly random action, else [`QTable::greedy`]. With
     /// ε = 0 no extra number is drawn.
     pub fn choose(&self, x: usize, epsilon: f64, rng: &mut Rng) -> usize {
@@ -610,6 +648,25 @@ mod tests {
         // ε = 1: uniformly random actions, the maximum is not always chosen.
         let picks: Vec<_> = (0..60).map(|_| t.choose(0, 1.0, &mut rng)).collect();
         assert!(picks.contains(&0) && picks.contains(&2));
+    }
+
+    #[test]
+    fn untried_actions_take_the_untried_value_in_the_greedy_choice() {
+        // tried: a0 = -3, a2 = -1; untried a1, a3 (Q 0)
+        let t = QTable::from_parts(1, 4, vec![-3.0, 0.0, -1.0, 0.0], vec![true, false, true, false]).unwrap();
+        let mut rng = rng::seeded(3);
+        // 0: the untried ones win (ties between them at random), as greedy
+        let mut a = rng::seeded(3);
+        for _ in 0..20 {
+            assert_eq!(t.greedy_untried(0, 0.0, &mut rng), t.greedy(0, &mut a));
+        }
+        // -10: the best tried action
+        assert!((0..20).all(|_| t.greedy_untried(0, -10.0, &mut rng) == 2));
+        // -2: untried beat a0 but not a2
+        assert!((0..20).all(|_| t.greedy_untried(0, -2.0, &mut rng) == 2));
+        // -0.5: the untried ones again, both drawn
+        let picks: Vec<_> = (0..40).map(|_| t.greedy_untried(0, -0.5, &mut rng)).collect();
+        assert!(picks.iter().all(|&p| p == 1 || p == 3) && picks.contains(&1) && picks.contains(&3));
     }
 
     /// A deterministic chain 0 – 1 – … – 5: actions 0 = left, 1 = right; reward −1 per step,
