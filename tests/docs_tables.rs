@@ -1,7 +1,8 @@
 //! The README's result tables are the committed reports' own rows, not copies that drift: every
 //! row of Table 3 and of the mission table in "Reproducing the paper" is a line of
-//! `docs/experiment/table3.md`, and every row of the ablation in "The mission" is a line of
-//! `docs/experiment/mission/ablation_100k.md`.
+//! `docs/experiment/table3.md`, every row of the ablation in "The mission" is a line of
+//! `docs/experiment/mission/ablation_100k.md`, and every row of "The mission in other pools" is
+//! a line of one of the held-out evaluations in `docs/experiment/worlds/`.
 
 use std::path::Path;
 
@@ -58,4 +59,13 @@ fn readme_tables_are_the_committed_reports_rows() {
         &read("docs/experiment/mission/ablation_100k.md"),
         "docs/experiment/mission/ablation_100k.md",
     );
+
+    let worlds: Vec<String> = section(&readme, "## The mission in other pools")
+        .into_iter()
+        .filter(|l| l.starts_with("| world:") || l.starts_with("| default pool") || l.starts_with("| **all**"))
+        .collect();
+    assert!(worlds.len() >= 4, "{worlds:?}");
+    let held_out = read("docs/experiment/worlds/held_out_worlds/evaluation.md")
+        + &read("docs/experiment/worlds/held_out_default/evaluation.md");
+    check(&worlds, &held_out, "docs/experiment/worlds/held_out_*/evaluation.md");
 }

@@ -57,19 +57,18 @@ pub const PAPER: Preset = Preset {
     steps: &[],
 };
 
-/// Obstacle avoidance's zone made smaller: horizontally halved (critic 0 beyond 2 m, −1 beyond
-/// 1.25 m, −3 within; activation clamp((2 − d)/0.75, 0, 1)), vertically half again (critic 0
-/// beyond 3 m, −1 beyond 2 m; activation clamp((3 − Z)/1, 0, 1)), so that the learned vertical
-/// avoidance acts above the reflex's backstop of 1.25 m (step 3).
+/// Obstacle avoidance's zone halved in both planes: critic 0 beyond 2 m, −1 beyond 1.25 m, −3
+/// within; activation clamp((2 − d)/0.75, 0, 1). Vertically it lies above the reflex's backstop
+/// of 1.25 m (step 3), so the learned vertical avoidance acts.
 const OA_ZONE: &[Change] = &[
     ch("oa_h_critic_far", 2.0),
     ch("oa_h_critic_near", 1.25),
     ch("oa_h_act_range", 2.0),
     ch("oa_h_act_span", 0.75),
-    ch("oa_v_critic_far", 3.0),
-    ch("oa_v_critic_near", 2.0),
-    ch("oa_v_act_range", 3.0),
-    ch("oa_v_act_span", 1.0),
+    ch("oa_v_critic_far", 2.0),
+    ch("oa_v_critic_near", 1.25),
+    ch("oa_v_act_range", 2.0),
+    ch("oa_v_act_span", 0.75),
 ];
 
 /// Target following looks further ahead: γ 0.7, λ 0.8 in both planes.
@@ -83,7 +82,7 @@ const TF_HORIZON: &[Change] = &[
 /// The safety reflex above obstacle avoidance ([`crate::guard`]): full astern from 1.2 m ahead
 /// (full at 0.8 m); stop and turn away from 0.6 m to a side (full at 0.4 m, `guard_side_span`
 /// 0.2); full up from 1.25 m above what the down sonar sees (full at 0.75 m, `guard_down_span`
-/// 0.5), a backstop below the learned vertical avoidance's 3 m zone (step 1).
+/// 0.5), a backstop below the learned vertical avoidance's 2 m zone (step 1).
 const GUARD: &[Change] = &[
     ch("guard_range", 1.2),
     ch("guard_span", 0.4),
@@ -115,8 +114,8 @@ pub const MISSION: Preset = Preset {
     description: "the configuration that carries out the mission, found by measurement",
     steps: &[
         Step {
-            label: "OA zone smaller",
-            reason: "in the paper's 4-6 m band OA's reward is 0 for every action while its activation reaches 2/3: it takes control where it has nothing to learn and the target is lost; horizontally the zone is halved (2 m), vertically it is 3 m, so that the learned vertical avoidance acts above the reflex's 1.25 m backstop (with the reflex's former 3 m down rule it never acted: 100 % Null Q)",
+            label: "OA zone halved",
+            reason: "in the paper's 4-6 m band OA's reward is 0 for every action while its activation reaches 2/3: it takes control where it has nothing to learn and the target is lost; vertically the halved zone lies above the reflex's 1.25 m backstop, so the learned vertical avoidance acts (with the reflex's former 3 m down rule it never did: 100 % Null Q; a 3 m zone took the vertical plane from target following in pools whose target passes 2 m above the bottom)",
             changes: OA_ZONE,
         },
         Step {
@@ -126,7 +125,7 @@ pub const MISSION: Preset = Preset {
         },
         Step {
             label: "safety reflex",
-            reason: "the learned OA, greedy on Q tables that start at 0, still tries untried actions next to obstacles late in an episode (full ahead with an obstacle 0.7 m dead ahead, a turn towards a wall 0.2 m abeam), and target following backs into what the sonars do not see; the reflex overrides them only where a collision is imminent (vertically below 1.25 m, a backstop under the learned avoidance's 3 m zone)",
+            reason: "the learned OA, greedy on Q tables that start at 0, still tries untried actions next to obstacles late in an episode (full ahead with an obstacle 0.7 m dead ahead, a turn towards a wall 0.2 m abeam), and target following backs into what the sonars do not see; the reflex overrides them only where a collision is imminent (vertically below 1.25 m, a backstop under the learned avoidance's 2 m zone)",
             changes: GUARD,
         },
         Step {
@@ -223,7 +222,7 @@ mod tests {
         }
         // The values the closing note and the ablation describe.
         assert_eq!(c.defs[0].critic.steps(), &[(2.0, 0.0), (1.25, -1.0)]);
-        assert_eq!(c.defs[1].critic.steps(), &[(3.0, 0.0), (2.0, -1.0)]);
+        assert_eq!(c.defs[1].critic.steps(), &[(2.0, 0.0), (1.25, -1.0)]);
         assert_eq!((c.learners[2].gamma, c.learners[3].lambda), (0.7, 0.8));
         assert_eq!(
             (c.guard.range, c.guard.side_range, c.guard.down_range),

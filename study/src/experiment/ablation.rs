@@ -29,7 +29,7 @@ use uris::system::ParamOverride;
 /// One configuration of the ablation.
 #[derive(Clone, Debug, Serialize)]
 pub struct Variant {
-    /// Row label, e.g. `paper`, `+ OA zone smaller`, `paper + steps 1-2`.
+    /// Row label, e.g. `paper`, `+ OA zone halved`, `paper + steps 1-2`.
     pub label: String,
     /// `paper`, `leave-one-out` or `cumulative`.
     pub kind: &'static str,
