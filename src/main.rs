@@ -328,7 +328,8 @@ fn world(a: WorldArgs) -> uris::Result<()> {
         random_heading: a.random_heading,
         ..worldgen::WorldRules::default()
     };
-    let text = worldgen::generate(a.seed, &rules).map_err(|e| uris::Error::Config(e.to_string()))?;
+    let text =
+        worldgen::generate(a.seed, &rules).map_err(|e| uris::Error::Config(e.to_string()))?;
     match a.output {
         Some(p) => {
             std::fs::write(&p, text).map_err(|e| uris::Error::io(&p, e))?;
@@ -385,7 +386,9 @@ fn evaluate(a: EvaluateArgs) -> uris::Result<()> {
         let v: f64 = match v {
             "true" => 1.0,
             "false" => 0.0,
-            v => v.parse().map_err(|_| config(format!("--param {k}: '{v}' is not a number")))?,
+            v => v
+                .parse()
+                .map_err(|_| config(format!("--param {k}: '{v}' is not a number")))?,
         };
         changes.push((k.trim().to_string(), v));
     }
@@ -407,10 +410,22 @@ fn evaluate(a: EvaluateArgs) -> uris::Result<()> {
         iterations: a.iterations,
         window: a.window,
         block: a.window,
-        jobs: a.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from)),
+        jobs: a
+            .jobs
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from)),
     };
-    worlds::episode(&learned, worlds_list[0].scenario().map_err(config)?, seeds[0], &EvaluationConfig { iterations: 1, window: 1, block: 1, jobs: 1 })
-        .map_err(|e| config(format!("--param: {e}")))?;
+    worlds::episode(
+        &learned,
+        worlds_list[0].scenario().map_err(config)?,
+        seeds[0],
+        &EvaluationConfig {
+            iterations: 1,
+            window: 1,
+            block: 1,
+            jobs: 1,
+        },
+    )
+    .map_err(|e| config(format!("--param: {e}")))?;
     let started = std::time::Instant::now();
     let mut systems = vec![(
         learned.label(),
@@ -426,7 +441,10 @@ fn evaluate(a: EvaluateArgs) -> uris::Result<()> {
     say!("{md}");
     sayln!(
         "{} episodes in {:.1} s wall",
-        systems.iter().map(|s| s.1.iter().map(|w| w.1.len()).sum::<usize>()).sum::<usize>(),
+        systems
+            .iter()
+            .map(|s| s.1.iter().map(|w| w.1.len()).sum::<usize>())
+            .sum::<usize>(),
         started.elapsed().as_secs_f64()
     );
     if let Some(dir) = a.output {
@@ -443,8 +461,11 @@ fn evaluate(a: EvaluateArgs) -> uris::Result<()> {
                 })).collect::<Vec<_>>(),
             })).collect::<Vec<_>>(),
         });
-        std::fs::write(&json_path, serde_json::to_string_pretty(&json).unwrap_or_default())
-            .map_err(|e| uris::Error::io(&json_path, e))?;
+        std::fs::write(
+            &json_path,
+            serde_json::to_string_pretty(&json).unwrap_or_default(),
+        )
+        .map_err(|e| uris::Error::io(&json_path, e))?;
         sayln!("wrote {} and {}", md_path.display(), json_path.display());
     }
     Ok(())

@@ -62,10 +62,18 @@ fn readme_tables_are_the_committed_reports_rows() {
 
     let worlds: Vec<String> = section(&readme, "## The mission in other pools")
         .into_iter()
-        .filter(|l| l.starts_with("| world:") || l.starts_with("| default pool") || l.starts_with("| **all**"))
+        .filter(|l| {
+            l.starts_with("| world:")
+                || l.starts_with("| default pool")
+                || l.starts_with("| **all**")
+        })
         .collect();
     assert!(worlds.len() >= 4, "{worlds:?}");
     let held_out = read("docs/experiment/worlds/held_out_worlds/evaluation.md")
         + &read("docs/experiment/worlds/held_out_default/evaluation.md");
-    check(&worlds, &held_out, "docs/experiment/worlds/held_out_*/evaluation.md");
+    check(
+        &worlds,
+        &held_out,
+        "docs/experiment/worlds/held_out_*/evaluation.md",
+    );
 }

@@ -157,7 +157,13 @@ impl Default for Config {
 #[must_use]
 pub fn yaw_authority_at(a: &[f64; 4], u: f64) -> f64 {
     let u = u.clamp(-1.0, 1.0);
-    let points = [(-1.0, a[0]), (-0.5, a[1]), (0.0, 1.0), (0.5, a[2]), (1.0, a[3])];
+    let points = [
+        (-1.0, a[0]),
+        (-0.5, a[1]),
+        (0.0, 1.0),
+        (0.5, a[2]),
+        (1.0, a[3]),
+    ];
     for w in points.windows(2) {
         let ((u0, f0), (u1, f1)) = (w[0], w[1]);
         if u <= u1 {
@@ -605,10 +611,9 @@ impl Controller {
                     l.q.clear_traces();
                 }
             }
-            let a = l
-                .q
-                .table
-                .choose_untried(obs.state, epsilon, cfg.untried[i], &mut self.rng);
+            let a =
+                l.q.table
+                    .choose_untried(obs.state, epsilon, cfg.untried[i], &mut self.rng);
             actions[i] = def.action(a);
             activation[i] = obs.activation;
             next[i] = (obs.state, a);
@@ -797,7 +802,10 @@ impl Controller {
         c.iteration = d.u64()?;
         c.prev_target = if d.bool()? {
             let t = d.f64s()?;
-            Some(<[f64; 3]>::try_from(t.as_slice()).map_err(|_| StateError::Corrupt("previous target"))?)
+            Some(
+                <[f64; 3]>::try_from(t.as_slice())
+                    .map_err(|_| StateError::Corrupt("previous target"))?,
+            )
         } else {
             None
         };
@@ -1165,13 +1173,26 @@ pub(crate) mod tests {
     #[test]
     fn yaw_authority_interpolates_and_is_exactly_one_by_default() {
         let a = [0.2, 0.6, 0.9, 0.4];
-        for (u, want) in [(-2.0, 0.2), (-1.0, 0.2), (-0.75, 0.4), (-0.5, 0.6), (0.0, 1.0), (0.25, 0.95), (0.5, 0.9), (1.0, 0.4), (3.0, 0.4)] {
+        for (u, want) in [
+            (-2.0, 0.2),
+            (-1.0, 0.2),
+            (-0.75, 0.4),
+            (-0.5, 0.6),
+            (0.0, 1.0),
+            (0.25, 0.95),
+            (0.5, 0.9),
+            (1.0, 0.4),
+            (3.0, 0.4),
+        ] {
             assert!((yaw_authority_at(&a, u) - want).abs() < 1e-12, "{u}");
         }
         // the default credits r · recovery_r_angle whatever the surge, bit for bit
         let c = Config::default();
         for u in [-1.0, -0.3, 0.0, 0.7, 1.0] {
-            assert_eq!(c.dead_reckoned_yaw(u, 0.8).to_bits(), (0.8 * c.recovery_r_angle).to_bits());
+            assert_eq!(
+                c.dead_reckoned_yaw(u, 0.8).to_bits(),
+                (0.8 * c.recovery_r_angle).to_bits()
+            );
         }
         let mut c = Config::default();
         crate::params::set(&mut c, "yaw_authority_astern", 0.17).unwrap();
@@ -1193,7 +1214,10 @@ pub(crate) mod tests {
         // the first sighting has no trend: both code the target seen
         c.step(&seen(0.0));
         plain.step(&seen(0.0));
-        assert_eq!(c.learners[TF_H].chosen().unwrap().0, plain.learners[TF_H].chosen().unwrap().0);
+        assert_eq!(
+            c.learners[TF_H].chosen().unwrap().0,
+            plain.learners[TF_H].chosen().unwrap().0
+        );
         // moving 1 m to starboard per iteration: coded at y = 2 (yaw 26.6°), seen at y = 1 (14°)
         c.step(&seen(1.0));
         plain.step(&seen(1.0));
@@ -1201,7 +1225,10 @@ pub(crate) mod tests {
         assert_eq!(c.learners[TF_H].chosen().unwrap().0, state(2.0));
         assert_eq!(plain.learners[TF_H].chosen().unwrap().0, state(1.0));
         assert_ne!(state(2.0), state(1.0));
-        assert_eq!(c.outputs().learners[TF_H].reward, plain.outputs().learners[TF_H].reward);
+        assert_eq!(
+            c.outputs().learners[TF_H].reward,
+            plain.outputs().learners[TF_H].reward
+        );
         // the previous sighting is part of the state
         let back = Controller::from_bytes(&c.to_bytes()).unwrap();
         assert_eq!(back, c);

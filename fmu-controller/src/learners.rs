@@ -468,10 +468,7 @@ impl LearnerDef {
             }
             Percept::TargetVertical => {
                 let [x, _, z] = s.target;
-                (
-                    [z.atan2(x).to_degrees(), 0.0],
-                    (z - self.desired[2]).abs(),
-                )
+                ([z.atan2(x).to_degrees(), 0.0], (z - self.desired[2]).abs())
             }
         };
         let activation = match self.activation {

@@ -192,23 +192,7 @@ impl QTable {
     /// A greedy action in state `x`: argmax_a Q(x, a), ties broken uniformly at random.
     /// The generator is drawn from only when there is a tie.
     pub fn greedy(&self, x: usize, rng: &mut Rng) -> usize {
-        let row = self.row(x);
-        let mut best = f64::NEG_INFINITY;
-        let mut ties = 0;
-        for &v in row {
-            if v > best {
-                best = v;
-                ties = 1;
-            } else if v == best {
-                ties += 1;
-            }
-        }
-        let pick = if ties > 1 { rng::below(rng, ties) } else { 0 };
-        row.iter()
-            .enumerate()
-            .filter(|&(_, &v)| v == best)
-            .nth(pick)
-            .map_or(0, |(a, _)| a)
+        self.greedy_by(x, |_, v| v, rng)
     }
 
     /// [`QTable::greedy`], with every entry never updated valued at `untried` instead of its 0
@@ -219,7 +203,11 @@ impl QTable {
         }
         let n = self.n_actions;
         let flags = &self.updated[x * n..(x + 1) * n];
-        let value = |a: usize, v: f64| if flags[a] { v } else { untried };
+        self.greedy_by(x, |a, v| if flags[a] { v } else { untried }, rng)
+    }
+
+    /// argmax_a value(a, Q(x, a)), ties broken uniformly at random (drawing only on a tie).
+    fn greedy_by(&self, x: usize, value: impl Fn(usize, f64) -> f64, rng: &mut Rng) -> usize {
         let row = self.row(x);
         let mut best = f64::NEG_INFINITY;
         let mut ties = 0;
@@ -653,7 +641,13 @@ mod tests {
     #[test]
     fn untried_actions_take_the_untried_value_in_the_greedy_choice() {
         // tried: a0 = -3, a2 = -1; untried a1, a3 (Q 0)
-        let t = QTable::from_parts(1, 4, vec![-3.0, 0.0, -1.0, 0.0], vec![true, false, true, false]).unwrap();
+        let t = QTable::from_parts(
+            1,
+            4,
+            vec![-3.0, 0.0, -1.0, 0.0],
+            vec![true, false, true, false],
+        )
+        .unwrap();
         let mut rng = rng::seeded(3);
         // 0: the untried ones win (ties between them at random), as greedy
         let mut a = rng::seeded(3);
@@ -665,8 +659,12 @@ mod tests {
         // -2: untried beat a0 but not a2
         assert!((0..20).all(|_| t.greedy_untried(0, -2.0, &mut rng) == 2));
         // -0.5: the untried ones again, both drawn
-        let picks: Vec<_> = (0..40).map(|_| t.greedy_untried(0, -0.5, &mut rng)).collect();
-        assert!(picks.iter().all(|&p| p == 1 || p == 3) && picks.contains(&1) && picks.contains(&3));
+        let picks: Vec<_> = (0..40)
+            .map(|_| t.greedy_untried(0, -0.5, &mut rng))
+            .collect();
+        assert!(
+            picks.iter().all(|&p| p == 1 || p == 3) && picks.contains(&1) && picks.contains(&3)
+        );
     }
 
     /// A deterministic chain 0 – 1 – … – 5: actions 0 = left, 1 = right; reward −1 per step,

@@ -100,7 +100,10 @@ pub struct Pursuit {
 impl Pursuit {
     /// The last sighting's bearing from the current heading, in (−π, π], and its range.
     fn bearing_range(&self, turned: f64) -> (f64, f64) {
-        let (dx, dy) = (self.target[0] - self.position[0], self.target[1] - self.position[1]);
+        let (dx, dy) = (
+            self.target[0] - self.position[0],
+            self.target[1] - self.position[1],
+        );
         let b = (dy.atan2(dx) - turned + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
             - std::f64::consts::PI;
         (b, dx.hypot(dy))
@@ -216,7 +219,12 @@ impl Recovery {
     /// the vehicle was given over the iteration that just ended (the directed search integrates
     /// them; the count-based one does not use them). `authority` is the share of `r_angle` the
     /// vehicle turned at that surge ([`crate::controller::Config::yaw_authority`]; 1: all).
-    pub fn observe_applied(&mut self, s: &Sensors, [applied_u, applied_r]: [f64; 2], authority: f64) {
+    pub fn observe_applied(
+        &mut self,
+        s: &Sensors,
+        [applied_u, applied_r]: [f64; 2],
+        authority: f64,
+    ) {
         if let Some(d) = &mut self.directed {
             if s.target_visible {
                 let [x, y, _] = s.target;
@@ -539,7 +547,15 @@ mod tests {
         let mut rec = Recovery::new(1.0, 0.5, 0.4, turn, 0.5)
             .with_directed_search(0.5)
             .with_pursuit(20, 0.4);
-        rec.observe_applied(&Sensors { target_visible: true, target: [4.0, 2.0, 0.0], ..Sensors::default() }, [0.0, 0.0], 1.0);
+        rec.observe_applied(
+            &Sensors {
+                target_visible: true,
+                target: [4.0, 2.0, 0.0],
+                ..Sensors::default()
+            },
+            [0.0, 0.0],
+            1.0,
+        );
         rec.observe_applied(&lost, [0.0, 0.0], 1.0);
         let [_, r] = rec.horizontal();
         assert!((r - 2f64.atan2(4.0) / 0.5).abs() < 1e-12);

@@ -92,11 +92,11 @@ pub const WORLD_PREFIX: &str = "world:";
 /// `world:` whose seed is not a non-negative integer.
 pub fn world_seed(name: &str) -> Option<Result<u64, String>> {
     let rest = name.strip_prefix(WORLD_PREFIX)?;
-    Some(
-        rest.trim()
-            .parse::<u64>()
-            .map_err(|_| format!("scenario {name:?}: a generated world is world:SEED with SEED a non-negative integer")),
-    )
+    Some(rest.trim().parse::<u64>().map_err(|_| {
+        format!(
+            "scenario {name:?}: a generated world is world:SEED with SEED a non-negative integer"
+        )
+    }))
 }
 
 /// The default pool's waypoints (the path `random_path` = false scales).
@@ -148,18 +148,29 @@ impl WorldRules {
     /// Every range ordered, positive where it must be, the pool deep enough for the path.
     pub fn validate(&self) -> Result<(), RulesError> {
         let e = |m: &str| Err(RulesError(m.to_string()));
-        for (name, (lo, hi)) in [("length", self.length), ("width", self.width), ("depth", self.depth)] {
+        for (name, (lo, hi)) in [
+            ("length", self.length),
+            ("width", self.width),
+            ("depth", self.depth),
+        ] {
             if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
-                return Err(RulesError(format!("{name} range must be finite and ordered")));
+                return Err(RulesError(format!(
+                    "{name} range must be finite and ordered"
+                )));
             }
         }
         if self.depth.0 < 5.0 {
             return e("the pool must be at least 5 m deep (the path lies 2-6 m deep, 2 m above the bottom)");
         }
-        if self.length.0 < 2.0 * self.path_wall_margin + 6.0 || self.width.0 < 2.0 * self.path_wall_margin + 6.0 {
+        if self.length.0 < 2.0 * self.path_wall_margin + 6.0
+            || self.width.0 < 2.0 * self.path_wall_margin + 6.0
+        {
             return e("the pool must be at least 6 m longer and wider than twice path_wall_margin");
         }
-        if self.pillars.0 > self.pillars.1 || self.blocks.0 > self.blocks.1 || self.pillars.1 + self.blocks.1 > 20 {
+        if self.pillars.0 > self.pillars.1
+            || self.blocks.0 > self.blocks.1
+            || self.pillars.1 + self.blocks.1 > 20
+        {
             return e("obstacle counts must be ordered and at most 20 in all");
         }
         if !(self.clear_min > 0.0 && self.clear_min < self.clear_max) {
@@ -244,8 +255,14 @@ pub fn generate(seed: u64, rules: &WorldRules) -> Result<String, RulesError> {
                 .iter()
                 .map(|w| {
                     [
-                        round(m + 1.0 + (w[0] - 4.0) / 22.0 * (pool[0] - 2.0 * m - 2.0), 0.01),
-                        round(m + 1.0 + (w[1] - 6.0) / 11.0 * (pool[1] - 2.0 * m - 2.0), 0.01),
+                        round(
+                            m + 1.0 + (w[0] - 4.0) / 22.0 * (pool[0] - 2.0 * m - 2.0),
+                            0.01,
+                        ),
+                        round(
+                            m + 1.0 + (w[1] - 6.0) / 11.0 * (pool[1] - 2.0 * m - 2.0),
+                            0.01,
+                        ),
                         w[2].min(zmax),
                     ]
                 })
@@ -268,7 +285,9 @@ pub fn generate(seed: u64, rules: &WorldRules) -> Result<String, RulesError> {
         }
     }
     if samples.is_empty() {
-        return Err(RulesError("no target path fits the pool after 100 tries".into()));
+        return Err(RulesError(
+            "no target path fits the pool after 100 tries".into(),
+        ));
     }
     // 6. the start (drawn before the obstacles, which keep clear of it)
     let first = V3::new(waypoints[0][0], waypoints[0][1], waypoints[0][2]);
@@ -276,22 +295,34 @@ pub fn generate(seed: u64, rules: &WorldRules) -> Result<String, RulesError> {
     for _ in 0..1000 {
         let dist = d.range((3.0, 12.0));
         let a = std::f64::consts::TAU * d.unit();
-        let p = V3::new(first.x + dist * a.cos(), first.y + dist * a.sin(), d.range((2.0, 4.0)));
+        let p = V3::new(
+            first.x + dist * a.cos(),
+            first.y + dist * a.sin(),
+            d.range((2.0, 4.0)),
+        );
         if p.x >= 2.0 && p.x <= pool[0] - 2.0 && p.y >= 2.0 && p.y <= pool[1] - 2.0 {
             start = V3::new(round(p.x, 0.01), round(p.y, 0.01), round(p.z, 0.01));
             break;
         }
     }
-    let heading = rules
-        .random_heading
-        .then(|| round(std::f64::consts::TAU * d.unit() - std::f64::consts::PI, 1e-4));
+    let heading = rules.random_heading.then(|| {
+        round(
+            std::f64::consts::TAU * d.unit() - std::f64::consts::PI,
+            1e-4,
+        )
+    });
     // 3-5. the obstacles
     let mut obstacles: Vec<Obstacle> = Vec::new();
     let ok = |o: &Obstacle, obstacles: &[Obstacle]| {
         let near = nearest(o, &samples);
         let (x0, y0, x1, y1) = match o {
             Obstacle::Box(b) => (b.min.x, b.min.y, b.max.x, b.max.y),
-            Obstacle::Cylinder(c) => (c.cx - c.radius, c.cy - c.radius, c.cx + c.radius, c.cy + c.radius),
+            Obstacle::Cylinder(c) => (
+                c.cx - c.radius,
+                c.cy - c.radius,
+                c.cx + c.radius,
+                c.cy + c.radius,
+            ),
         };
         near >= rules.clear_min
             && near <= rules.clear_max
@@ -300,7 +331,9 @@ pub fn generate(seed: u64, rules: &WorldRules) -> Result<String, RulesError> {
             && x1 <= pool[0] - 1.0
             && y1 <= pool[1] - 1.0
             && o.surface_distance(&start).distance >= 2.0
-            && obstacles.iter().all(|b| horizontal_gap(o, b) >= rules.obstacle_gap)
+            && obstacles
+                .iter()
+                .all(|b| horizontal_gap(o, b) >= rules.obstacle_gap)
     };
     let n_pillars = d.count(rules.pillars);
     let n_blocks = d.count(rules.blocks);
@@ -340,7 +373,10 @@ pub fn generate(seed: u64, rules: &WorldRules) -> Result<String, RulesError> {
             if pool[2] - top < 1.0 {
                 continue;
             }
-            let (x0, y0) = (round(p.x + ox - sx / 2.0, 0.01), round(p.y + oy - sy / 2.0, 0.01));
+            let (x0, y0) = (
+                round(p.x + ox - sx / 2.0, 0.01),
+                round(p.y + oy - sy / 2.0, 0.01),
+            );
             let b = Obstacle::Box(Aabb {
                 min: V3::new(x0, y0, top),
                 max: V3::new(round(x0 + sx, 0.01), round(y0 + sy, 0.01), pool[2]),
@@ -391,22 +427,33 @@ mod tests {
     #[test]
     fn generated_worlds_keep_the_rules() {
         for random_path in [true, false] {
-            let r = WorldRules { random_path, ..WorldRules::default() };
+            let r = WorldRules {
+                random_path,
+                ..WorldRules::default()
+            };
             let mut counts = [0usize; 2];
             for seed in 0..300 {
-                let text = generate(seed, &r).unwrap_or_else(|e| panic!("{seed} {random_path}: {e}"));
+                let text =
+                    generate(seed, &r).unwrap_or_else(|e| panic!("{seed} {random_path}: {e}"));
                 let s = Scenario::from_json(&text, "w").unwrap();
                 let size = s.pool.max - s.pool.min;
                 assert!((24.0..=36.0).contains(&size.x) && (16.0..=24.0).contains(&size.y));
                 assert!((7.0..=9.0).contains(&size.z), "{seed}: depth {}", size.z);
                 let samples: Vec<V3> = s.target.samples().collect();
                 for p in &samples {
-                    assert!(p.z >= 1.8 && p.z <= 6.2 && p.z <= size.z - 1.8, "{seed}: path depth {}", p.z);
+                    assert!(
+                        p.z >= 1.8 && p.z <= 6.2 && p.z <= size.z - 1.8,
+                        "{seed}: path depth {}",
+                        p.z
+                    );
                     assert!(p.x >= 2.5 && p.y >= 2.5 && p.x <= size.x - 2.5 && p.y <= size.y - 2.5);
                 }
                 for (i, o) in s.obstacles.iter().enumerate() {
                     let near = nearest(o, &samples);
-                    assert!((1.5..=3.0).contains(&near), "{seed}: obstacle {i} at {near} m from the path");
+                    assert!(
+                        (1.5..=3.0).contains(&near),
+                        "{seed}: obstacle {i} at {near} m from the path"
+                    );
                     assert!(o.surface_distance(&s.start_position).distance >= 2.0);
                     for b in &s.obstacles[i + 1..] {
                         assert!(horizontal_gap(o, b) >= 2.0 - 1e-9);
@@ -415,11 +462,17 @@ mod tests {
                 }
                 let to_target = s.target.position_at(0.0) - s.start_position;
                 let horizontal = (to_target.x.powi(2) + to_target.y.powi(2)).sqrt();
-                assert!((2.9..=12.1).contains(&horizontal), "{seed}: start {horizontal} m away");
+                assert!(
+                    (2.9..=12.1).contains(&horizontal),
+                    "{seed}: start {horizontal} m away"
+                );
                 assert!((to_target.y.atan2(to_target.x) - s.start_heading).abs() < 1e-12);
             }
             // most draws place what they drew: about 2 pillars and 1 block a world
-            assert!(counts[0] > 450 && counts[1] > 200, "{random_path}: placed {counts:?}");
+            assert!(
+                counts[0] > 450 && counts[1] > 200,
+                "{random_path}: placed {counts:?}"
+            );
         }
     }
 
@@ -428,9 +481,19 @@ mod tests {
         assert_eq!(world_seed("world:12"), Some(Ok(12)));
         assert!(world_seed("world:-1").unwrap().is_err());
         assert_eq!(world_seed("pool.json"), None);
-        let bad = WorldRules { clear_min: 3.0, clear_max: 2.0, ..WorldRules::default() };
-        assert!(generate(1, &bad).unwrap_err().to_string().contains("clear_min"));
-        let shallow = WorldRules { depth: (4.0, 5.0), ..WorldRules::default() };
+        let bad = WorldRules {
+            clear_min: 3.0,
+            clear_max: 2.0,
+            ..WorldRules::default()
+        };
+        assert!(generate(1, &bad)
+            .unwrap_err()
+            .to_string()
+            .contains("clear_min"));
+        let shallow = WorldRules {
+            depth: (4.0, 5.0),
+            ..WorldRules::default()
+        };
         assert!(generate(1, &shallow).is_err());
     }
 }

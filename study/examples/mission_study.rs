@@ -163,7 +163,9 @@ fn episode(a: &Args, seed: i32) -> Result<Figures, String> {
         ..VehicleConfig::default()
     };
     let scenario = match a.world {
-        Some(w) => std::sync::Arc::new(fmu_vehicle::worldgen::scenario(w).map_err(|e| e.to_string())?),
+        Some(w) => {
+            std::sync::Arc::new(fmu_vehicle::worldgen::scenario(w).map_err(|e| e.to_string())?)
+        }
         None => Scenario::default_shared(),
     };
     let mut vehicle = Vehicle::new(vc, scenario, 0.0).map_err(|e| e.to_string())?;

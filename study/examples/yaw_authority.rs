@@ -41,7 +41,10 @@ fn main() -> Result<(), String> {
         ("yaw_authority_ahead", 1.0),
     ] {
         let t = turn_per_iteration(u)?;
-        println!("{name} = {:.2}   (surge {u:+.1}: {t:.3} rad per iteration)", t / rest);
+        println!(
+            "{name} = {:.2}   (surge {u:+.1}: {t:.3} rad per iteration)",
+            t / rest
+        );
     }
     Ok(())
 }

@@ -96,12 +96,24 @@ impl FixedPilot {
         let (ph, pv) = pilot_setpoints(s.target);
         self.recovery.observe(s);
         let h = [
-            Response { v: ph, activation: visible },
-            Response { v: self.recovery.horizontal(), activation: 1.0 - visible },
+            Response {
+                v: ph,
+                activation: visible,
+            },
+            Response {
+                v: self.recovery.horizontal(),
+                activation: 1.0 - visible,
+            },
         ];
         let v = [
-            Response { v: [pv], activation: visible },
-            Response { v: [self.recovery.vertical()], activation: 1.0 - visible },
+            Response {
+                v: [pv],
+                activation: visible,
+            },
+            Response {
+                v: [self.recovery.vertical()],
+                activation: 1.0 - visible,
+            },
         ];
         let (out_h, _) = coordinate(Coordination::Hybrid, &h, self.dominance_k);
         let (out_v, _) = coordinate(Coordination::Hybrid, &v, self.dominance_k);
@@ -218,15 +230,24 @@ pub fn episode(
                 params::set(&mut config, k, *v).map_err(|e| e.to_string())?;
             }
             config.validate().map_err(|e| e.to_string())?;
-            Driver::Learned(Box::new(Controller::new(config).map_err(|e| e.to_string())?))
+            Driver::Learned(Box::new(
+                Controller::new(config).map_err(|e| e.to_string())?,
+            ))
         }
         Pilot::Fixed => Driver::Fixed(FixedPilot::new()),
     };
-    let vc = VehicleConfig { seed, ..VehicleConfig::default() };
+    let vc = VehicleConfig {
+        seed,
+        ..VehicleConfig::default()
+    };
     let mut vehicle = Vehicle::new(vc, scenario, 0.0).map_err(|e| e.to_string())?;
     let start = cfg.iterations.saturating_sub(cfg.window);
     let block = cfg.block.max(1);
-    let mut f = EpisodeFigures { seed, window: cfg.iterations - start, ..Default::default() };
+    let mut f = EpisodeFigures {
+        seed,
+        window: cfg.iterations - start,
+        ..Default::default()
+    };
     let mut in_block = 0u64;
     let mut last_bad_block: Option<usize> = None;
     let n_blocks = cfg.iterations.div_ceil(block) as usize;
@@ -289,8 +310,10 @@ pub fn run(
     seeds: &[i32],
     cfg: &EvaluationConfig,
 ) -> Result<Vec<(World, Vec<EpisodeFigures>)>, String> {
-    let scenarios: Vec<Arc<Scenario>> =
-        worlds.iter().map(|w| w.scenario()).collect::<Result<_, _>>()?;
+    let scenarios: Vec<Arc<Scenario>> = worlds
+        .iter()
+        .map(|w| w.scenario())
+        .collect::<Result<_, _>>()?;
     let jobs: Vec<(usize, usize)> = (0..worlds.len())
         .flat_map(|w| (0..seeds.len()).map(move |s| (w, s)))
         .collect();
@@ -357,7 +380,11 @@ pub struct Aggregate {
 pub fn aggregate<'a>(eps: impl IntoIterator<Item = &'a EpisodeFigures>) -> Aggregate {
     let eps: Vec<&EpisodeFigures> = eps.into_iter().collect();
     let n = eps.len();
-    let mut a = Aggregate { episodes: n, min_in_view: f64::INFINITY, ..Default::default() };
+    let mut a = Aggregate {
+        episodes: n,
+        min_in_view: f64::INFINITY,
+        ..Default::default()
+    };
     let mut window_total = 0u64;
     let mut settled: Vec<usize> = Vec::new();
     for e in &eps {
@@ -388,6 +415,29 @@ pub fn aggregate<'a>(eps: impl IntoIterator<Item = &'a EpisodeFigures>) -> Aggre
     a
 }
 
+/// The numbers of a comma-separated list of `N` and `A-B` (at most `most` in one range);
+/// `bad(part)` is the error for a part that is neither.
+fn parse_ranges<T>(
+    text: &str,
+    most: i64,
+    number: impl Fn(&str) -> Option<i64>,
+    make: impl Fn(i64) -> T,
+    bad: impl Fn(&str) -> String,
+) -> Result<Vec<T>, String> {
+    let mut out = Vec::new();
+    for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let (lo, hi) = part.split_once('-').unwrap_or((part, part));
+        let (Some(lo), Some(hi)) = (number(lo.trim()), number(hi.trim())) else {
+            return Err(bad(part));
+        };
+        if hi < lo || hi - lo >= most {
+            return Err(bad(part));
+        }
+        out.extend((lo..=hi).map(&make));
+    }
+    Ok(out)
+}
+
 /// Parses a list of worlds: comma-separated `default`, `N` or `A-B` (generated world seeds).
 pub fn parse_worlds(text: &str) -> Result<Vec<World>, String> {
     let mut out = Vec::new();
@@ -396,14 +446,13 @@ pub fn parse_worlds(text: &str) -> Result<Vec<World>, String> {
             out.push(World::Default);
             continue;
         }
-        let bad = || format!("--worlds: '{part}' is not default, a world seed N or a range A-B");
-        let (lo, hi) = part.split_once('-').unwrap_or((part, part));
-        let lo: u64 = lo.trim().parse().map_err(|_| bad())?;
-        let hi: u64 = hi.trim().parse().map_err(|_| bad())?;
-        if hi < lo || hi - lo >= 100_000 {
-            return Err(bad());
-        }
-        out.extend((lo..=hi).map(World::Generated));
+        out.extend(parse_ranges(
+            part,
+            100_000,
+            |t| t.parse::<u64>().ok().and_then(|v| i64::try_from(v).ok()),
+            |s| World::Generated(s as u64),
+            |p| format!("--worlds: '{p}' is not default, a world seed N or a range A-B"),
+        )?);
     }
     if out.is_empty() {
         return Err("--worlds names no world".into());
@@ -413,17 +462,13 @@ pub fn parse_worlds(text: &str) -> Result<Vec<World>, String> {
 
 /// Parses seeds: comma-separated `N` or `A-B` (episode seeds, ≥ 0).
 pub fn parse_seeds(text: &str) -> Result<Vec<i32>, String> {
-    let mut out = Vec::new();
-    for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
-        let bad = || format!("--seeds: '{part}' is not a seed N or a range A-B of seeds >= 0");
-        let (lo, hi) = part.split_once('-').unwrap_or((part, part));
-        let lo: i32 = lo.trim().parse().map_err(|_| bad())?;
-        let hi: i32 = hi.trim().parse().map_err(|_| bad())?;
-        if lo < 0 || hi < lo || hi - lo >= 1_000_000 {
-            return Err(bad());
-        }
-        out.extend(lo..=hi);
-    }
+    let out = parse_ranges(
+        text,
+        1_000_000,
+        |t| t.parse::<i32>().ok().filter(|&v| v >= 0).map(i64::from),
+        |s| s as i32,
+        |p| format!("--seeds: '{p}' is not a seed N or a range A-B of seeds >= 0"),
+    )?;
     if out.is_empty() {
         return Err("--seeds names no seed".into());
     }
@@ -458,7 +503,11 @@ pub fn report_markdown(systems: &[Evaluated], cfg: &EvaluationConfig, seeds: &[i
     md.push_str("| World | System | Both goals | In view, mean (min) | Episodes with a window collision | Collisions per episode | Control h: reflex / OA / TF / TR | Control v: reflex / OA / TF / TR | Settled (never) |\n|---|---|---|---|---|---|---|---|---|\n");
     let row = |md: &mut String, world: &str, label: &str, a: &Aggregate| {
         let shares = |p: usize| {
-            a.control_share[p].iter().map(|&x| pct(x)).collect::<Vec<_>>().join(" / ")
+            a.control_share[p]
+                .iter()
+                .map(|&x| pct(x))
+                .collect::<Vec<_>>()
+                .join(" / ")
         };
         md.push_str(&format!(
             "| {world} | {label} | {} | {} ({}) | {} | {:.1} | {} | {} | {} ({}) |\n",
@@ -469,7 +518,8 @@ pub fn report_markdown(systems: &[Evaluated], cfg: &EvaluationConfig, seeds: &[i
             a.collisions_per_episode,
             shares(0),
             shares(1),
-            a.median_settled_block.map_or("never".into(), |b| b.to_string()),
+            a.median_settled_block
+                .map_or("never".into(), |b| b.to_string()),
             a.never_settled,
         ));
     };
@@ -497,11 +547,39 @@ mod tests {
     fn wilson_matches_known_values() {
         // 105 of 120: 80.4-92.3 % (the interval the issue quotes as 80-92 %)
         let (lo, hi) = wilson(105, 120);
-        assert!((lo - 0.8042).abs() < 5e-4 && (hi - 0.9232).abs() < 5e-4, "{lo} {hi}");
+        assert!(
+            (lo - 0.8042).abs() < 5e-4 && (hi - 0.9232).abs() < 5e-4,
+            "{lo} {hi}"
+        );
         let (lo, hi) = wilson(0, 10);
         assert!(lo == 0.0 && (hi - 0.2775).abs() < 5e-4);
         let (lo, hi) = wilson(40, 40);
         assert!((lo - 0.9124).abs() < 5e-4 && hi == 1.0, "{lo}");
+    }
+
+    #[test]
+    fn world_and_seed_lists_parse_and_bad_ones_name_the_flag() {
+        assert_eq!(
+            parse_worlds("default, 3-5,9").unwrap(),
+            vec![
+                World::Default,
+                World::Generated(3),
+                World::Generated(4),
+                World::Generated(5),
+                World::Generated(9)
+            ]
+        );
+        assert_eq!(parse_seeds("1-3,7").unwrap(), vec![1, 2, 3, 7]);
+        for bad in ["x", "5-3", "-1", ""] {
+            assert!(
+                parse_worlds(bad).unwrap_err().starts_with("--worlds"),
+                "{bad}"
+            );
+            assert!(
+                parse_seeds(bad).unwrap_err().starts_with("--seeds"),
+                "{bad}"
+            );
+        }
     }
 
     #[test]
@@ -513,7 +591,12 @@ mod tests {
 
     #[test]
     fn pilot_and_learned_episodes_count_what_they_should() {
-        let cfg = EvaluationConfig { iterations: 3000, window: 1000, block: 1000, jobs: 2 };
+        let cfg = EvaluationConfig {
+            iterations: 3000,
+            window: 1000,
+            block: 1000,
+            jobs: 2,
+        };
         let worlds = [World::Default, World::Generated(3)];
         let pilot = run(&Pilot::Fixed, &worlds, &[1, 2], &cfg).unwrap();
         for (_, eps) in &pilot {
@@ -524,7 +607,10 @@ mod tests {
                 assert_eq!(e.control[0][2] + e.control[0][3], 1000);
             }
         }
-        let learned = Pilot::Learned { preset: Preset::named("mission").unwrap(), changes: vec![] };
+        let learned = Pilot::Learned {
+            preset: Preset::named("mission").unwrap(),
+            changes: vec![],
+        };
         let a = run(&learned, &worlds[..1], &[1], &cfg).unwrap();
         let e = &a[0].1[0];
         let total: u64 = e.control[0].iter().sum();

@@ -453,7 +453,10 @@ impl VehicleFmu {
     fn load_scenario(&self) -> Result<(Arc<Scenario>, String), String> {
         if let Some(seed) = fmu_vehicle::worldgen::world_seed(&self.scenario_param) {
             let s = fmu_vehicle::worldgen::scenario(seed?).map_err(|e| e.to_string())?;
-            return Ok((Arc::new(s), format!("the generated world {seed:?}", seed = self.scenario_param)));
+            return Ok((
+                Arc::new(s),
+                format!("the generated world {seed:?}", seed = self.scenario_param),
+            ));
         }
         match self.scenario_source() {
             Some(path) => {

@@ -66,7 +66,12 @@ pub fn variants(preset: &Preset) -> Vec<Variant> {
             .map(|(_, s)| s)
             .collect();
         out.push(Variant {
-            label: format!("{} without {}. {}", preset.name, i + 1, preset.steps[i].label),
+            label: format!(
+                "{} without {}. {}",
+                preset.name,
+                i + 1,
+                preset.steps[i].label
+            ),
             kind: "leave-one-out",
             params: params(&others),
         });
@@ -250,15 +255,13 @@ pub fn run(cfg: &AblationConfig) -> Result<Vec<VariantResult>, ExperimentError> 
     run_with(cfg, &run_episode)
 }
 
-/// `ablation.md`: the table, the changes of every step and why.
-#[must_use]
 /// The fixed pilot's episodes on the ablation's scenario and seeds (in-process), the reference
 /// row of the table.
 pub fn pilot_reference(cfg: &AblationConfig) -> Result<Vec<crate::worlds::EpisodeFigures>, String> {
     let scenario = match &cfg.scenario {
-        Some(p) => std::sync::Arc::new(
-            fmu_vehicle::Scenario::from_file(p).map_err(|e| e.to_string())?,
-        ),
+        Some(p) => {
+            std::sync::Arc::new(fmu_vehicle::Scenario::from_file(p).map_err(|e| e.to_string())?)
+        }
         None => fmu_vehicle::Scenario::default_shared(),
     };
     let w = cfg.metrics.window.min(cfg.iterations) as u64;
@@ -284,6 +287,8 @@ fn both_goals(r: &VariantResult) -> usize {
         .count()
 }
 
+/// `ablation.md`: the table, the changes of every step and why.
+#[must_use]
 pub fn markdown(
     cfg: &AblationConfig,
     results: &[VariantResult],
@@ -508,7 +513,10 @@ mod tests {
         for s in MISSION.steps {
             assert!(md.contains(s.label), "{}", s.label);
         }
-        assert!(md.contains("| paper | 0 of 2 (0.0 %, 0.0–65.8 %) | 75.0 ± 0.0 %"), "{md}");
+        assert!(
+            md.contains("| paper | 0 of 2 (0.0 %, 0.0–65.8 %) | 75.0 ± 0.0 %"),
+            "{md}"
+        );
         assert!(md.contains("seeds 3–4"));
         let dir = tempfile::tempdir().unwrap();
         let files = write(dir.path(), &cfg, &results, None).unwrap();

@@ -351,8 +351,14 @@ impl Sweep {
             }
             let name = "vehicle.scenario";
             claim(name, "`worlds`")?;
-            let values: Vec<Scalar> = seeds.iter().map(|s| Scalar::Text(format!("world:{s}"))).collect();
-            axes.push(vec![Axis { name: name.into(), values: texts(name, &values, "`worlds`")? }]);
+            let values: Vec<Scalar> = seeds
+                .iter()
+                .map(|s| Scalar::Text(format!("world:{s}")))
+                .collect();
+            axes.push(vec![Axis {
+                name: name.into(),
+                values: texts(name, &values, "`worlds`")?,
+            }]);
         }
         for (name, values) in &raw.grid {
             claim(name, "[grid]")?;
@@ -523,7 +529,8 @@ mod tests {
 
     #[test]
     fn worlds_are_an_axis_over_the_vehicle_scenario() {
-        let s = parse("iterations = 10\nseeds = [1, 2]\nworlds = { first = 4, count = 3 }\n").unwrap();
+        let s =
+            parse("iterations = 10\nseeds = [1, 2]\nworlds = { first = 4, count = 3 }\n").unwrap();
         assert_eq!(
             s.axes,
             vec![vec![Axis {
