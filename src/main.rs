@@ -377,7 +377,7 @@ fn evaluate(a: EvaluateArgs) -> uris::Result<()> {
     let config = |m: String| uris::Error::Config(m);
     let worlds_list = worlds::parse_worlds(&a.worlds).map_err(config)?;
     let seeds = worlds::parse_seeds(&a.seeds).map_err(config)?;
-    let preset = fmu_controller_preset(&a.preset)?;
+    let preset = preset::named(&a.preset).map_err(|e| config(format!("--preset: {e}")))?;
     let mut changes = Vec::new();
     for p in &a.params {
         let (k, v) = p
@@ -402,30 +402,16 @@ fn evaluate(a: EvaluateArgs) -> uris::Result<()> {
         return Err(config("--jobs must be at least 1".into()));
     }
     let learned = Pilot::Learned { preset, changes };
-    // every input checked before anything runs: the parameters, the worlds
-    for w in &worlds_list {
-        w.scenario().map_err(config)?;
-    }
+    // the parameters checked before anything runs (`worlds::run` makes every world first)
+    learned
+        .controller(seeds[0])
+        .map_err(|e| config(format!("--param: {e}")))?;
     let cfg = EvaluationConfig {
         iterations: a.iterations,
         window: a.window,
         block: a.window,
-        jobs: a
-            .jobs
-            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from)),
+        jobs: a.jobs.unwrap_or_else(uris_study::pool::cores),
     };
-    worlds::episode(
-        &learned,
-        worlds_list[0].scenario().map_err(config)?,
-        seeds[0],
-        &EvaluationConfig {
-            iterations: 1,
-            window: 1,
-            block: 1,
-            jobs: 1,
-        },
-    )
-    .map_err(|e| config(format!("--param: {e}")))?;
     let started = std::time::Instant::now();
     let mut systems = vec![(
         learned.label(),
@@ -452,15 +438,7 @@ fn evaluate(a: EvaluateArgs) -> uris::Result<()> {
         let md_path = dir.join("evaluation.md");
         std::fs::write(&md_path, &md).map_err(|e| uris::Error::io(&md_path, e))?;
         let json_path = dir.join("evaluation.json");
-        let json = serde_json::json!({
-            "iterations": a.iterations, "window": a.window, "seeds": seeds,
-            "systems": systems.iter().map(|(label, per_world)| serde_json::json!({
-                "label": label,
-                "worlds": per_world.iter().map(|(w, eps)| serde_json::json!({
-                    "world": w.label(), "aggregate": worlds::aggregate(eps), "episodes": eps,
-                })).collect::<Vec<_>>(),
-            })).collect::<Vec<_>>(),
-        });
+        let json = worlds::report_json(&systems, &cfg, &seeds);
         std::fs::write(
             &json_path,
             serde_json::to_string_pretty(&json).unwrap_or_default(),
@@ -469,12 +447,6 @@ fn evaluate(a: EvaluateArgs) -> uris::Result<()> {
         sayln!("wrote {} and {}", md_path.display(), json_path.display());
     }
     Ok(())
-}
-
-fn fmu_controller_preset(name: &str) -> uris::Result<&'static uris_study::worlds::Preset> {
-    uris_study::worlds::Preset::named(name).ok_or_else(|| {
-        uris::Error::Config(format!("--preset: no preset '{name}' (paper, mission)"))
-    })
 }
 
 fn sweep(a: SweepArgs) -> uris::Result<()> {

@@ -23,7 +23,7 @@ use serde::Serialize;
 
 use crate::wiring::{controller_sensors, vehicle_setpoints};
 
-pub use fmu_controller::Preset;
+use fmu_controller::Preset;
 pub use fmu_vehicle::worldgen;
 
 /// Which controller drives the vehicle.
@@ -49,6 +49,22 @@ impl Pilot {
             }
             Pilot::Fixed => "pilot".to_string(),
         }
+    }
+}
+
+impl Pilot {
+    /// The learned system's controller for an episode of `seed` (the preset, the changes, the
+    /// seed; every value checked); `None` for the fixed pilot.
+    pub fn controller(&self, seed: i32) -> Result<Option<Controller>, String> {
+        let Pilot::Learned { preset, changes } = self else {
+            return Ok(None);
+        };
+        let mut config = preset.config().map_err(|e| e.to_string())?;
+        config.seed = u64::try_from(seed).map_err(|_| format!("seed {seed} is negative"))?;
+        for (k, v) in changes {
+            params::set(&mut config, k, *v).map_err(|e| e.to_string())?;
+        }
+        Controller::new(config).map(Some).map_err(|e| e.to_string())
     }
 }
 
@@ -222,19 +238,9 @@ pub fn episode(
         Learned(Box<Controller>),
         Fixed(FixedPilot),
     }
-    let mut driver = match pilot {
-        Pilot::Learned { preset, changes } => {
-            let mut config = preset.config().map_err(|e| e.to_string())?;
-            config.seed = u64::try_from(seed).map_err(|_| format!("seed {seed} is negative"))?;
-            for (k, v) in changes {
-                params::set(&mut config, k, *v).map_err(|e| e.to_string())?;
-            }
-            config.validate().map_err(|e| e.to_string())?;
-            Driver::Learned(Box::new(
-                Controller::new(config).map_err(|e| e.to_string())?,
-            ))
-        }
-        Pilot::Fixed => Driver::Fixed(FixedPilot::new()),
+    let mut driver = match pilot.controller(seed)? {
+        Some(c) => Driver::Learned(Box::new(c)),
+        None => Driver::Fixed(FixedPilot::new()),
     };
     let vc = VehicleConfig {
         seed,
@@ -480,6 +486,25 @@ pub type Evaluated = (String, Vec<(World, Vec<EpisodeFigures>)>);
 
 fn pct(x: f64) -> String {
     format!("{:.1} %", 100.0 * x)
+}
+
+/// The evaluation as JSON: the run's settings, then per system and world the aggregate and
+/// every episode.
+#[must_use]
+pub fn report_json(
+    systems: &[Evaluated],
+    cfg: &EvaluationConfig,
+    seeds: &[i32],
+) -> serde_json::Value {
+    serde_json::json!({
+        "iterations": cfg.iterations, "window": cfg.window, "seeds": seeds,
+        "systems": systems.iter().map(|(label, per_world)| serde_json::json!({
+            "label": label,
+            "worlds": per_world.iter().map(|(w, eps)| serde_json::json!({
+                "world": w.label(), "aggregate": aggregate(eps), "episodes": eps,
+            })).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
+    })
 }
 
 /// The evaluation as Markdown: one row per world and system, then the totals per system.

@@ -269,7 +269,7 @@ pub fn pilot_reference(cfg: &AblationConfig) -> Result<Vec<crate::worlds::Episod
         iterations: cfg.iterations as u64,
         window: w,
         block: w.max(1),
-        jobs: std::thread::available_parallelism().map_or(1, usize::from),
+        jobs: crate::pool::cores(),
     };
     let seeds: Vec<i32> = (0..cfg.episodes as i32).map(|k| cfg.seed + k).collect();
     crate::pool::map(&seeds, ev.jobs, &|&seed| {
