@@ -39,6 +39,8 @@ struct Args {
     detail: bool,
     /// `--world N`: a generated world instead of the default pool.
     world: Option<u64>,
+    /// `--sample FROM,EVERY`: one line every EVERY iterations from FROM.
+    sample: Option<(u64, u64)>,
 }
 
 fn parse() -> Result<Args, String> {
@@ -54,6 +56,7 @@ fn parse() -> Result<Args, String> {
         gap_trace: None,
         detail: false,
         world: None,
+        sample: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(arg) = it.next() {
@@ -78,6 +81,14 @@ fn parse() -> Result<Args, String> {
             "--verbose" => a.verbose = true,
             "--world" => a.world = Some(value()?.parse().map_err(|e| format!("{e}"))?),
             "--detail" => a.detail = true,
+            "--sample" => {
+                let v = value()?;
+                let (f, e) = v.split_once(',').ok_or("--sample FROM,EVERY")?;
+                a.sample = Some((
+                    f.parse().map_err(|e| format!("{e}"))?,
+                    e.parse().map_err(|e| format!("{e}"))?,
+                ));
+            }
             "--gap-trace" => a.gap_trace = Some(value()?.parse().map_err(|e| format!("{e}"))?),
             "--trace" => {
                 a.trace = value()?.parse().map_err(|e| format!("{e}"))?;
@@ -131,6 +142,10 @@ struct Figures {
     yaw_loss_tf_turn: [u32; 4],
     /// Iterations in view per block of 10,000.
     blocks: Vec<u32>,
+    /// Window iterations in view by the target's body X: < 2, 2–4, 4–7, 7–12, ≥ 12 m.
+    x_hist: [u64; 5],
+    /// Window iterations in view by the target's |yaw|: < 10°, 10–20°, ≥ 20°.
+    yaw_hist: [u64; 3],
 }
 
 /// A yaw-rate set-point times the sign of the target's bearing: away (< −0.1), none, weak
@@ -229,6 +244,20 @@ fn episode(a: &Args, seed: i32) -> Result<Figures, String> {
                 f.unseen_control[b] += 1;
             }
         }
+        if let Some((from, every)) = a.sample {
+            if k >= from && (k - from) % every == 0 && f.log.len() < 3000 {
+                let p = vehicle.state();
+                let t = vehicle.target_position();
+                let tfa = controller.learners()[2].chosen().map(|(_, a)| tf_def.action(a));
+                f.log.push(format!(
+                    "  it {k}: visible {} target body ({:.1}, {:.1}, {:.1}) at ({:.1}, {:.1}) vehicle ({:.1}, {:.1}) ψ {:.0}° u {:.2}; out u {:.2} r {:.2} w {:.2} TF's own {:?} cl_h {:?} reflex {:.2}",
+                    sensors.target_visible, sensors.target[0], sensors.target[1], sensors.target[2],
+                    t.x, t.y, p.x, p.y, p.psi.to_degrees().rem_euclid(360.0), p.u, out.u, out.r, out.w,
+                    tfa.map(|v| (v.u, v.r)),
+                    out.cl_h.map(|v| (v * 100.0).round() / 100.0), out.guard_cl[0],
+                ));
+            }
+        }
         vehicle.set_setpoints(uris_study::wiring::vehicle_setpoints(&out));
         let mut hit_line = None;
         let before = vehicle.collisions();
@@ -284,6 +313,14 @@ fn episode(a: &Args, seed: i32) -> Result<Figures, String> {
                 f.blocks.resize(b + 1, 0);
             }
             f.blocks[b] += 1;
+        }
+        if k >= start && sensors.target_visible {
+            let [x, y, _] = sensors.target;
+            f.x_hist[[2.0, 4.0, 7.0, 12.0].iter().filter(|&&b| x >= b).count()] += 1;
+            f.yaw_hist[[10.0, 20.0]
+                .iter()
+                .filter(|&&b| y.atan2(x).to_degrees().abs() >= b)
+                .count()] += 1;
         }
         if k >= start {
             f.visible_window += u64::from(sensors.target_visible);
@@ -528,11 +565,11 @@ fn main() {
                 shares.push(share);
                 late += f.collisions_window;
                 println!(
-                    "seed {seed:3}: in view {share:5.1} %  collisions late {:2} all {:4}  cl_h OA {:.2} TF {:.2} TR {:.2}  cl_v OA {:.2} TF {:.2} TR {:.2}  losses by OA/TF/TR/reflex {:?} at yaw/pitch/far/other {:?} untried {}  out of view in gaps <=10/11-60/>60 {:?} led by reflex/OA/TR {:?} after 10 why h/v/far/occluded/in-geometry {:?} if facing far/v/occluded/seeable {:?} yaw-loss turn away/none/weak/strong {:?} TF's own {:?}",
+                    "seed {seed:3}: in view {share:5.1} %  collisions late {:2} all {:4}  cl_h OA {:.2} TF {:.2} TR {:.2}  cl_v OA {:.2} TF {:.2} TR {:.2}  losses by OA/TF/TR/reflex {:?} at yaw/pitch/far/other {:?} untried {}  out of view in gaps <=10/11-60/>60 {:?} led by reflex/OA/TR {:?} after 10 why h/v/far/occluded/in-geometry {:?} if facing far/v/occluded/seeable {:?} yaw-loss turn away/none/weak/strong {:?} TF's own {:?} X <2/2-4/4-7/7-12/>12 {:?} |yaw| <10/10-20/>20 {:?}",
                     f.collisions_window, f.collisions, f.cl_h[0], f.cl_h[1], f.cl_h[2],
                     f.cl_v[0], f.cl_v[1], f.cl_v[2], f.losses, f.loss_where,
                     f.losses_untried, f.gap_iterations, f.unseen_control, f.unseen_why,
-                    f.unseen_facing, f.yaw_loss_turn, f.yaw_loss_tf_turn
+                    f.unseen_facing, f.yaw_loss_turn, f.yaw_loss_tf_turn, f.x_hist, f.yaw_hist
                 );
                 if a.detail {
                     let b: Vec<String> = f
