@@ -4,8 +4,14 @@
 //!
 //! ```text
 //! cargo run --release --example table3_readings -- [--preset paper|mission]
-//!     [--iterations N] [--window W] [--episodes E]
+//!     [--iterations N] [--window W] [--episodes E] [--quiet]
 //! ```
+//!
+//! Hybrid episodes have seeds 1..=E, competitive ones E+1..=2E. A closing `SUMMARY` line per
+//! coordinator compares them (the paper's central claim): target following's number of
+//! iterations and Null Q, the target in view, and the episodes with the target in view at least
+//! half the window and meeting the mission's goals, each with its 95 % Wilson interval;
+//! `--quiet` prints only those lines.
 //!
 //! Per learner and episode it prints:
 //! - the table: states ever observed (whatever the learner's control level), states with an
@@ -51,6 +57,7 @@ struct Episode {
     visible_oa_full_win: u64,
     tf_cl_win: u64,
     visible_all: u64,
+    collisions_win: u64,
 }
 
 fn episode(preset: &Preset, seed: i32, coordination: i32, n: u64, window: u64) -> Episode {
@@ -76,6 +83,7 @@ fn episode(preset: &Preset, seed: i32, coordination: i32, n: u64, window: u64) -
     let (mut visible_win, mut visible_oa_full_win, mut tf_cl_win, mut visible_all) = (0, 0, 0, 0);
     let start = n.saturating_sub(window);
     let mut prev_cl = [0.0; 4];
+    let mut collisions_win = 0u64;
     for k in 0..n {
         let s = uris_study::wiring::controller_sensors(v.sensors());
         let mut lost = [false; 4];
@@ -129,7 +137,11 @@ fn episode(preset: &Preset, seed: i32, coordination: i32, n: u64, window: u64) -
             tf_cl_win += u64::from(o.cl_h[1] > 0.0);
         }
         v.set_setpoints(uris_study::wiring::vehicle_setpoints(&o));
+        let before = v.collisions();
         v.step(k as f64, 1.0).expect("vehicle step");
+        if k >= start {
+            collisions_win += u64::from(v.collisions() - before);
+        }
     }
     let tables = c.tables();
     for (i, l) in ls.iter_mut().enumerate() {
@@ -137,14 +149,17 @@ fn episode(preset: &Preset, seed: i32, coordination: i32, n: u64, window: u64) -
         l.entries = t.q.len();
         l.never = t.updated.iter().filter(|u| !**u).count();
         l.zero = t.q.iter().filter(|q| **q == 0.0).count();
-        l.zero_written = t
-            .q
-            .iter()
-            .zip(&t.updated)
-            .filter(|(q, u)| **u && **q == 0.0)
-            .count();
+        l.zero_written =
+            t.q.iter()
+                .zip(&t.updated)
+                .filter(|(q, u)| **u && **q == 0.0)
+                .count();
         l.states_updated = (0..t.n_states)
-            .filter(|x| t.updated[x * t.n_actions..(x + 1) * t.n_actions].iter().any(|u| *u))
+            .filter(|x| {
+                t.updated[x * t.n_actions..(x + 1) * t.n_actions]
+                    .iter()
+                    .any(|u| *u)
+            })
             .count();
         l.final_avg = o_avg(&c, i);
     }
@@ -156,6 +171,7 @@ fn episode(preset: &Preset, seed: i32, coordination: i32, n: u64, window: u64) -
         visible_oa_full_win,
         tf_cl_win,
         visible_all,
+        collisions_win,
     }
 }
 
@@ -165,9 +181,14 @@ fn o_avg(c: &Controller, i: usize) -> f64 {
 
 fn main() {
     let mut preset = "paper".to_string();
+    let mut quiet = false;
     let (mut n, mut window, mut episodes) = (100_000u64, 10_000u64, 4i32);
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
+        if a == "--quiet" {
+            quiet = true;
+            continue;
+        }
         let v = it.next().expect("a value");
         match a.as_str() {
             "--preset" => preset = v,
@@ -196,7 +217,7 @@ fn main() {
     let mut results = results.into_inner().unwrap();
     results.sort_by_key(|e| e.seed);
     let pct = |a: u64| 100.0 * a as f64 / n as f64;
-    for e in &results {
+    for e in results.iter().filter(|_| !quiet) {
         println!(
             "== seed {} {} | target in view {:.1} % of the episode; last {window}: in view {}, \
              OA-h fully active while in view {}, TF cl > 0 {}",
@@ -234,9 +255,49 @@ fn main() {
                 mean(l.win_all_reward),
                 l.final_avg,
             );
-            if l.visits.len() <= 13 {
+            if l.visits.len() <= 13 && !quiet {
                 println!("    visits per state: {:?}", l.visits);
             }
         }
+    }
+    // The paper's central claim, hybrid against competitive, over the episodes of each.
+    for c in 0..2 {
+        let of_c: Vec<&Episode> = results.iter().filter(|e| e.coordination == c).collect();
+        let n_c = of_c.len();
+        let ms = |f: &dyn Fn(&Episode) -> f64| {
+            let v: Vec<f64> = of_c.iter().map(|e| f(e)).collect();
+            let m = v.iter().sum::<f64>() / v.len() as f64;
+            let sd = (v.iter().map(|x| (x - m) * (x - m)).sum::<f64>()
+                / (v.len().max(2) - 1) as f64)
+                .sqrt();
+            format!("{m:.1} ± {sd:.1}")
+        };
+        let rate = |k: usize| {
+            let (lo, hi) = uris_study::worlds::wilson(k, n_c);
+            format!(
+                "{k} of {n_c} (95 % Wilson {:.1}–{:.1} %)",
+                100.0 * lo,
+                100.0 * hi
+            )
+        };
+        let goals = of_c
+            .iter()
+            .filter(|e| 10 * e.visible_win >= 9 * window && e.collisions_win == 0)
+            .count();
+        let half = of_c.iter().filter(|e| 2 * e.visible_win >= window).count();
+        println!(
+            "SUMMARY {}: n = {n_c}; TF-h number of iter. {} %, TF-v {} %; TF-h null Q {} %, \
+             TF-v {} %; OA-h number of iter. {} %; target in view (window) {} %; \
+             in view >= 50 % of the window: {}; both goals (>= 90 %, no collision): {}",
+            ["hybrid", "competitive"][c as usize],
+            ms(&|e| pct(e.learners[2].cl)),
+            ms(&|e| pct(e.learners[3].cl)),
+            ms(&|e| 100.0 * e.learners[2].never as f64 / e.learners[2].entries as f64),
+            ms(&|e| 100.0 * e.learners[3].never as f64 / e.learners[3].entries as f64),
+            ms(&|e| pct(e.learners[0].cl)),
+            ms(&|e| 100.0 * e.visible_win as f64 / window as f64),
+            rate(half),
+            rate(goals),
+        );
     }
 }

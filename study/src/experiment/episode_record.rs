@@ -18,7 +18,15 @@ pub struct Learner {
     pub label: &'static str,
     /// Its behavior's control level in its plane (the learner is active when it is > 0).
     pub control_level: &'static str,
+    /// Its behavior's activation in its plane.
+    pub activation: &'static str,
+    /// The control levels of every behavior of its plane (obstacle avoidance, target following,
+    /// target recovery, the safety reflex), its own among them.
+    pub plane: [&'static str; 4],
 }
+
+const PLANE_H: [&str; 4] = ["cl_oa_h", "cl_tf_h", "cl_tr_h", "cl_guard_h"];
+const PLANE_V: [&str; 4] = ["cl_oa_v", "cl_tf_v", "cl_tr_v", "cl_guard_v"];
 
 /// The four learners, in the column order of the paper's Table 3.
 pub const LEARNERS: [Learner; 4] = [
@@ -26,21 +34,29 @@ pub const LEARNERS: [Learner; 4] = [
         prefix: "oa_h",
         label: "OA horiz.",
         control_level: "cl_oa_h",
+        activation: "act_oa_h",
+        plane: PLANE_H,
     },
     Learner {
         prefix: "oa_v",
         label: "OA vert.",
         control_level: "cl_oa_v",
+        activation: "act_oa_v",
+        plane: PLANE_V,
     },
     Learner {
         prefix: "tf_h",
         label: "TF horiz.",
         control_level: "cl_tf_h",
+        activation: "act_tf_h",
+        plane: PLANE_H,
     },
     Learner {
         prefix: "tf_v",
         label: "TF vert.",
         control_level: "cl_tf_v",
+        activation: "act_tf_v",
+        plane: PLANE_V,
     },
 ];
 
@@ -193,6 +209,53 @@ pub struct LearnerIndexes {
     pub iterations_pct: f64,
     /// Active iterations in the convergence window.
     pub active_in_window: usize,
+    /// Another reading of "Number of iter.": the share of the episode's iterations with the
+    /// behavior's activation > 0 (whatever the coordinator gave it), in %.
+    pub iterations_activation_pct: f64,
+    /// Another reading of "Number of iter.": the share of the episode's iterations in which the
+    /// behavior's control level was > 0 and no lower than any other behavior's of its plane
+    /// (the reflex included; a tie counts for each), in %.
+    pub iterations_highest_pct: f64,
+    /// The mean over the episode of the behavior's control level, in % (the share of the
+    /// plane's control it had: "proportional learning", each update weighted by it).
+    pub mean_control_pct: f64,
+    /// Another reading of "average reward at convergence": the end point of the Figure 10–11
+    /// curve, `{p}_avg_reward` at the end (the mean of the learner's last 500 active rewards,
+    /// wherever in the episode they were); `None` if the learner was never active.
+    pub final_avg_reward: Option<f64>,
+}
+
+/// The "Number of iter." readings of one learner from its series: (activation > 0, highest
+/// control level of the plane, mean control level), each in %. `plane` holds the control levels
+/// of every behavior of the plane, `own` the index of the learner's among them.
+#[must_use]
+pub fn activity_readings(activation: &[f64], plane: &[&[f64]], own: usize) -> (f64, f64, f64) {
+    let n = plane
+        .iter()
+        .map(|c| c.len())
+        .chain([activation.len()])
+        .min()
+        .unwrap_or(0);
+    if n == 0 {
+        return (0.0, 0.0, 0.0);
+    }
+    let mut active = 0usize;
+    let mut highest = 0usize;
+    let mut sum = 0.0;
+    for i in 0..n {
+        active += usize::from(activation[i] > 0.0);
+        let mine = plane[own][i];
+        let others = plane
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| *k != own)
+            .map(|(_, c)| c[i])
+            .fold(f64::NEG_INFINITY, f64::max);
+        highest += usize::from(mine > 0.0 && mine >= others);
+        sum += mine;
+    }
+    let pct = |k: usize| 100.0 * k as f64 / n as f64;
+    (pct(active), pct(highest), 100.0 * sum / n as f64)
 }
 
 /// All indexes of one episode.
@@ -264,12 +327,35 @@ pub fn episode_metrics(
                 .copied()
                 .unwrap_or(f64::NAN))
         };
+        // A plane's column the controller does not output (no reflex) is a behavior never in
+        // control.
+        let zeros = vec![0.0; n];
+        let plane: Vec<&[f64]> = l
+            .plane
+            .iter()
+            .map(|c| rec.column(c).map_or(&zeros[..], |v| &v[..n]))
+            .collect();
+        let own = l
+            .plane
+            .iter()
+            .position(|c| *c == l.control_level)
+            .expect("a learner's control level is among its plane's");
+        let (by_activation, highest, mean_control) =
+            activity_readings(&rec.column(l.activation)?[..n], &plane, own);
         learners.push(LearnerIndexes {
             learner: l.prefix,
             avg_reward: stats::convergence_reward(reward, &mask, cfg.window),
             null_q_pct: 100.0 * last(&format!("{}_null_q", l.prefix))?,
             iterations_pct: 100.0 * last(&format!("{}_active_share", l.prefix))?,
             active_in_window: mask[window].iter().filter(|m| **m).count(),
+            iterations_activation_pct: by_activation,
+            iterations_highest_pct: highest,
+            mean_control_pct: mean_control,
+            final_avg_reward: mask
+                .iter()
+                .any(|m| *m)
+                .then(|| last(&format!("{}_avg_reward", l.prefix)))
+                .transpose()?,
         });
     }
     let collisions = &rec.column("collisions")?[..n];
@@ -428,6 +514,17 @@ pub(crate) mod tests {
         assert_eq!(oa.avg_reward, Some(-0.5));
         assert_eq!(oa.null_q_pct, 25.0);
         assert_eq!(oa.iterations_pct, 50.0);
+        // The synthetic activations are 0: OA-h never active by its activation.
+        assert_eq!(oa.iterations_activation_pct, 0.0);
+        // cl_oa_h against cl_tf_h (0.5 but where i % 3 == 0), cl_tr_h and cl_guard_h (0): the
+        // highest in rows 0 (1.0 > 0) and 2, 3 (0.6 > 0.5); the mean 2.2 / 6.
+        assert!((oa.iterations_highest_pct - 50.0).abs() < 1e-12);
+        assert!((oa.mean_control_pct - 100.0 * 2.2 / 6.0).abs() < 1e-12);
+        // The synthetic avg_reward column's last row.
+        assert_eq!(
+            oa.final_avg_reward,
+            Some(rec.column("oa_h_avg_reward").unwrap()[5])
+        );
         assert_eq!(m.total_collisions, 1);
         assert_eq!(m.blocks.len(), 2);
         assert_eq!((m.blocks[0].collisions, m.blocks[1].collisions), (1, 0));
@@ -508,6 +605,33 @@ pub(crate) mod tests {
                 share[n - 1]
             );
         }
+    }
+
+    #[test]
+    fn activity_readings_by_hand() {
+        // Own (index 1) against two others over five rows.
+        let act = [0.0, 0.3, 1.0, 1.0, 0.2];
+        let own = [0.0, 0.3, 0.5, 0.0, 0.2];
+        let a = [1.0, 0.7, 0.5, 1.0, 0.1];
+        let b = [0.0, 0.0, 0.0, 0.0, 0.7];
+        let (by_act, highest, mean) = activity_readings(&act, &[&a, &own, &b], 1);
+        // Activation > 0 in rows 1-4; the highest in row 2 only (a tie, counted); a zero
+        // control level is never the highest, even if every other is 0 too.
+        assert!((by_act - 80.0).abs() < 1e-12);
+        assert!((highest - 20.0).abs() < 1e-12);
+        assert!((mean - 100.0 * 1.0 / 5.0).abs() < 1e-12);
+        let (by_act, highest, mean) = activity_readings(&[0.0; 2], &[&[0.0; 2], &[0.0; 2]], 0);
+        assert_eq!((by_act, highest, mean), (0.0, 0.0, 0.0));
+        assert_eq!(activity_readings(&[], &[&[]], 0), (0.0, 0.0, 0.0));
+    }
+
+    #[test]
+    fn a_learner_never_active_has_no_final_average() {
+        let mut rec = synthetic(Coordinator::Hybrid, 0, 6);
+        rec.columns.insert("cl_tf_v".into(), vec![0.0; 6]);
+        let m = episode_metrics(&rec, &MetricsConfig::default()).unwrap();
+        assert_eq!(m.learners[3].final_avg_reward, None);
+        assert!(m.learners[2].final_avg_reward.is_some());
     }
 
     #[test]

@@ -7,6 +7,7 @@ use serde::Serialize;
 use super::episode_record::{EpisodeMetrics, LEARNERS};
 use super::stats::{mean_sd, MeanSd};
 use crate::coordination::Coordinator;
+use fmu_controller::stats::REWARD_WINDOW;
 
 /// One column of the paper's Table 3 (Carreras, Batlle, Ridao, Pagès). These published values are
 /// the only numbers typed into the experiment; they are printed as the paper's, for comparison.
@@ -49,6 +50,13 @@ pub struct Indexes {
     pub avg_reward: Option<MeanSd>,
     pub null_q_pct: Option<MeanSd>,
     pub iterations_pct: Option<MeanSd>,
+    /// The other readings (see [`Definitions`]): the end of the Figure 10–11 curve, and
+    /// "Number of iter." by activation > 0, by the highest control level and as the mean
+    /// control level.
+    pub final_avg_reward: Option<MeanSd>,
+    pub iterations_activation_pct: Option<MeanSd>,
+    pub iterations_highest_pct: Option<MeanSd>,
+    pub mean_control_pct: Option<MeanSd>,
 }
 
 /// One learner's column: the paper's values and ours for each coordinator run.
@@ -105,6 +113,11 @@ pub struct Definitions {
     pub avg_reward: String,
     pub null_q: String,
     pub iterations: String,
+    /// The other readings of the paper's words, each a row of its own below the paper's.
+    pub final_avg_reward: String,
+    pub iterations_activation: String,
+    pub iterations_highest: String,
+    pub mean_control: String,
     pub spread: String,
     pub paper: String,
 }
@@ -118,10 +131,30 @@ impl Definitions {
                  (its behavior's control level in its plane was > 0 when the rewarded action was taken)."
             ),
             null_q: "Null Q values: `{p}_null_q` at the end of the episode, the share of the learner's \
-                     Q-table entries never updated, in %."
+                     Q-table entries never updated, in %. (The other reading, entries with Q = 0 at \
+                     the end as Figure 12's caption puts it, also counts entries updated but still \
+                     exactly 0; `study/examples/table3_readings` counts both.)"
                 .to_string(),
             iterations: "Number of iter.: `{p}_active_share` at the end of the episode, the share of \
-                         the episode's iterations in which the learner was active, in %."
+                         the episode's iterations in which the learner was active (its control level \
+                         > 0: each such iteration is followed by an update of its table), in %."
+                .to_string(),
+            final_avg_reward: format!(
+                "Average reward, end of Fig. 10–11: `{{p}}_avg_reward` at the end of the episode, the \
+                 mean of the learner's last {REWARD_WINDOW} rewarded active iterations wherever they \
+                 were (the last point of the Figure 10–11 curve); n/a for a learner never active."
+            ),
+            iterations_activation: "Number of iter., by activation: the share of the episode's \
+                                    iterations with the behavior's activation > 0, whatever the \
+                                    coordinator gave it, in %."
+                .to_string(),
+            iterations_highest: "Number of iter., by highest control level: the share of the \
+                                 episode's iterations in which the behavior's control level was > 0 \
+                                 and no lower than any other behavior's in its plane, in %."
+                .to_string(),
+            mean_control: "Mean control level: the mean over the episode of the behavior's \
+                           control level in its plane, in % (its share of the plane's control; \
+                           the update of its table is weighted by it)."
                 .to_string(),
             spread: "Each of our values is the mean ± sample standard deviation over the episodes."
                 .to_string(),
@@ -169,6 +202,14 @@ pub fn table3(metrics: &[EpisodeMetrics], window: usize, step_s: f64) -> Table3 
                         avg_reward: pick(&|m| m.learners[j].avg_reward),
                         null_q_pct: pick(&|m| Some(m.learners[j].null_q_pct)),
                         iterations_pct: pick(&|m| Some(m.learners[j].iterations_pct)),
+                        final_avg_reward: pick(&|m| m.learners[j].final_avg_reward),
+                        iterations_activation_pct: pick(&|m| {
+                            Some(m.learners[j].iterations_activation_pct)
+                        }),
+                        iterations_highest_pct: pick(&|m| {
+                            Some(m.learners[j].iterations_highest_pct)
+                        }),
+                        mean_control_pct: pick(&|m| Some(m.learners[j].mean_control_pct)),
                     }
                 })
                 .collect();
@@ -272,41 +313,72 @@ impl Table3 {
         let header: Vec<&str> = self.learners.iter().map(|l| l.label).collect();
         s.push_str(&format!("| Index | Source | {} |\n", header.join(" | ")));
         s.push_str(&format!("|---|---|{}\n", "---|".repeat(header.len())));
-        // (row name, the paper's value, ours, decimals, unit)
+        // (row name, the paper's value (none for another reading of the row above), ours,
+        // decimals, unit)
         type Row = (
             &'static str,
-            fn(&PaperColumn) -> f64,
+            Option<fn(&PaperColumn) -> f64>,
             fn(&Indexes) -> &Option<MeanSd>,
             usize,
             &'static str,
         );
-        let rows: [Row; 3] = [
-            ("Average reward", |p| p.avg_reward, |i| &i.avg_reward, 2, ""),
+        let rows: [Row; 7] = [
+            (
+                "Average reward",
+                Some(|p| p.avg_reward),
+                |i| &i.avg_reward,
+                2,
+                "",
+            ),
+            (
+                "Average reward, end of Fig. 10–11",
+                None,
+                |i| &i.final_avg_reward,
+                2,
+                "",
+            ),
             (
                 "Null Q values",
-                |p| p.null_q_pct,
+                Some(|p| p.null_q_pct),
                 |i| &i.null_q_pct,
                 0,
                 " %",
             ),
             (
                 "Number of iter.",
-                |p| p.iterations_pct,
+                Some(|p| p.iterations_pct),
                 |i| &i.iterations_pct,
                 0,
                 " %",
             ),
+            (
+                "Number of iter., by activation",
+                None,
+                |i| &i.iterations_activation_pct,
+                0,
+                " %",
+            ),
+            (
+                "Number of iter., by highest control level",
+                None,
+                |i| &i.iterations_highest_pct,
+                0,
+                " %",
+            ),
+            ("Mean control level", None, |i| &i.mean_control_pct, 0, " %"),
         ];
         for (name, paper, ours, decimals, unit) in rows {
-            let cells: Vec<String> = self
-                .learners
-                .iter()
-                .map(|l| fmt_paper(paper(&l.paper), decimals, unit))
-                .collect();
-            s.push_str(&format!(
-                "| {name} | paper (hybrid) | {} |\n",
-                cells.join(" | ")
-            ));
+            if let Some(paper) = paper {
+                let cells: Vec<String> = self
+                    .learners
+                    .iter()
+                    .map(|l| fmt_paper(paper(&l.paper), decimals, unit))
+                    .collect();
+                s.push_str(&format!(
+                    "| {name} | paper (hybrid) | {} |\n",
+                    cells.join(" | ")
+                ));
+            }
             for (k, run) in self.coordinators.iter().enumerate() {
                 let d = decimals + 1;
                 let cells: Vec<String> = self
@@ -314,8 +386,14 @@ impl Table3 {
                     .iter()
                     .map(|l| fmt_ms_of(ours(&l.ours[k]), run.episodes, d, unit))
                     .collect();
+                // Another reading's first line carries its name (it has no paper line).
+                let first = if paper.is_none() && k == 0 {
+                    format!("| {name} ")
+                } else {
+                    "| ".to_string()
+                };
                 s.push_str(&format!(
-                    "| | ours, {} | {} |\n",
+                    "{first}| ours, {} | {} |\n",
                     run.coordinator.name(),
                     cells.join(" | ")
                 ));
@@ -357,6 +435,10 @@ impl Table3 {
             &self.definitions.avg_reward,
             &self.definitions.null_q,
             &self.definitions.iterations,
+            &self.definitions.final_avg_reward,
+            &self.definitions.iterations_activation,
+            &self.definitions.iterations_highest,
+            &self.definitions.mean_control,
             &self.definitions.spread,
             &self.definitions.paper,
         ] {
@@ -408,6 +490,10 @@ mod tests {
                     null_q_pct: null_q,
                     iterations_pct: iters,
                     active_in_window: 5,
+                    iterations_activation_pct: iters + 10.0,
+                    iterations_highest_pct: iters - 10.0,
+                    mean_control_pct: iters - 15.0,
+                    final_avg_reward: Some(2.0 * reward),
                 })
                 .collect(),
             blocks: vec![block.clone()],
@@ -469,18 +555,56 @@ mod tests {
             lines[header + 4],
             "| | ours, competitive | -1.000 ± 0.000 | -2.000 ± 0.000 | -3.000 ± 0.000 | n/a |"
         );
+        // Another reading: no paper line, its name on its first line of ours.
         assert_eq!(
             lines[header + 5],
-            "| Null Q values | paper (hybrid) | 32 % | 17 % | 27 % | 22 % |"
+            "| Average reward, end of Fig. 10–11 | ours, hybrid | -0.800 ± 0.283 | -0.800 ± 0.283 | -0.800 ± 0.283 | -0.800 ± 0.283 |"
         );
         assert_eq!(
             lines[header + 6],
-            "| | ours, hybrid | 32.0 ± 2.8 % | 32.0 ± 2.8 % | 32.0 ± 2.8 % | 32.0 ± 2.8 % |"
+            "| | ours, competitive | -2.000 ± 0.000 | -2.000 ± 0.000 | -2.000 ± 0.000 | -2.000 ± 0.000 |"
+        );
+        assert_eq!(
+            lines[header + 7],
+            "| Null Q values | paper (hybrid) | 32 % | 17 % | 27 % | 22 % |"
         );
         assert_eq!(
             lines[header + 8],
+            "| | ours, hybrid | 32.0 ± 2.8 % | 32.0 ± 2.8 % | 32.0 ± 2.8 % | 32.0 ± 2.8 % |"
+        );
+        assert_eq!(
+            lines[header + 10],
             "| Number of iter. | paper (hybrid) | 42 % | 36 % | 31 % | 31 % |"
         );
+        assert_eq!(
+            lines[header + 13],
+            "| Number of iter., by activation | ours, hybrid | 52.0 ± 2.8 % | 52.0 ± 2.8 % | 52.0 ± 2.8 % | 52.0 ± 2.8 % |"
+        );
+        assert_eq!(
+            lines[header + 15],
+            "| Number of iter., by highest control level | ours, hybrid | 32.0 ± 2.8 % | 32.0 ± 2.8 % | 32.0 ± 2.8 % | 32.0 ± 2.8 % |"
+        );
+        assert_eq!(
+            lines[header + 18],
+            "| | ours, competitive | 6.0 ± 1.4 % | 6.0 ± 1.4 % | 6.0 ± 1.4 % | 6.0 ± 1.4 % |"
+        );
+        assert!(
+            lines[header + 17].starts_with("| Mean control level | ours, hybrid | 27.0 ± 2.8 %")
+        );
+        assert_eq!(lines[header + 19], "");
+        for d in [
+            "end of Fig. 10–11",
+            "by activation:",
+            "by highest control level:",
+            "Mean control level:",
+        ] {
+            assert!(
+                md.contains(&format!("- Number of iter., {d}"))
+                    || md.contains(&format!("- {d}"))
+                    || md.contains(&format!("- Average reward, {d}")),
+                "{d}"
+            );
+        }
         assert!(md.contains("last 10000 of the episode"));
         assert!(md.contains("Parameters: the FMUs' defaults (Table 3"));
         assert_eq!(fmt_ms_of(&mean_sd(&[-3.04]), 4, 3, ""), "-3.040 (n = 1)");
