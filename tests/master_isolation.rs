@@ -133,3 +133,55 @@ fn without_isolation_exit_in_the_fmu_is_an_error_not_a_silent_success() {
         "{stderr}"
     );
 }
+
+/// An FMU that segfaults in `fmi2FreeInstance` after a whole run: the results and summary.json
+/// are written and flushed before any instance is freed; under `--isolate` the crashed worker
+/// is reported and the run still succeeds.
+fn crash_in_free(isolate: bool) -> (std::process::Output, std::path::PathBuf, tempfile::TempDir) {
+    let d = scratch("free-crash");
+    let sys = demo_pair(d.path(), "sys.ssd", "bad", &[("fail_status", "Integer", "104")]);
+    let out = d.path().join("out");
+    let mut args = vec![
+        "run",
+        sys.to_str().unwrap(),
+        "--step",
+        "0.5",
+        "--stop-time",
+        "5",
+        "-o",
+        out.to_str().unwrap(),
+    ];
+    if isolate {
+        args.push("--isolate");
+    }
+    let r = uris(&args);
+    (r, out, d)
+}
+
+fn assert_whole(out: &std::path::Path) {
+    let csv = std::fs::read_to_string(out.join("episode_1.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 11, "{csv}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["episodes"].as_array().unwrap().len(), 1);
+}
+
+#[test]
+fn a_crash_in_free_instance_loses_no_result() {
+    let (r, out, _d) = crash_in_free(false);
+    // The process dies in fmi2FreeInstance (SIGSEGV), after everything was written.
+    assert!(!r.status.success());
+    assert_whole(&out);
+}
+
+#[test]
+fn an_isolated_crash_in_free_instance_is_reported() {
+    let (r, out, _d) = crash_in_free(true);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("fmi2FreeInstance") && stderr.contains("SIGSEGV"),
+        "{stderr}"
+    );
+    assert_whole(&out);
+}

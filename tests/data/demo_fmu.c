@@ -13,8 +13,11 @@
  * use it) and then one with the right one.
  * fail_status 100..103 misbehave instead of returning, in episodes whose seed is a multiple of
  * 3 only: 100 writes through a NULL pointer (SIGSEGV), 101 calls abort(), 102 calls exit(0),
- * 103 never returns. An instance named "exit_now" calls exit(0) in fmi2Instantiate.
- * Build with -DOMIT_DO_STEP to leave fmi2DoStep out (the "missing symbol" test).
+ * 103 never returns. fail_status 104 writes through a NULL pointer in fmi2FreeInstance (every
+ * episode; the steps before are all fine). An instance named "exit_now" calls exit(0) in
+ * fmi2Instantiate.
+ * Build with -DOMIT_DO_STEP to leave fmi2DoStep out (the "missing symbol" test), with
+ * -DBAD_VERSION to have fmi2GetVersion say "1.0" and fmi2GetTypesPlatform "bogus".
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -66,8 +69,13 @@ typedef struct {
 #define FAIL_STATUS i[3]
 #define TERMINATE_AFTER i[4]
 
+#ifdef BAD_VERSION
+EXPORT const char *fmi2GetTypesPlatform(void) { return "bogus"; }
+EXPORT const char *fmi2GetVersion(void) { return "1.0"; }
+#else
 EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
 EXPORT const char *fmi2GetVersion(void) { return "2.0"; }
+#endif
 EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String cats[]) {
     (void)c; (void)on; (void)n; (void)cats;
     return fmi2OK;
@@ -93,7 +101,10 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String 
     return d;
 }
 
-EXPORT void fmi2FreeInstance(fmi2Component c) { free(c); }
+EXPORT void fmi2FreeInstance(fmi2Component c) {
+    if (c != NULL && ((Demo *)c)->FAIL_STATUS == 104) *(volatile int *)0 = 1;
+    free(c);
+}
 EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tol_defined, fmi2Real tol, fmi2Real start,
                                       fmi2Boolean stop_defined, fmi2Real stop) {
     (void)tol_defined; (void)tol; (void)stop_defined; (void)stop;

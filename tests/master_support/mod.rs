@@ -78,6 +78,8 @@ pub struct Binaries {
     pub full: PathBuf,
     /// The same without `fmi2DoStep`.
     pub no_do_step: PathBuf,
+    /// `fmi2GetVersion` "1.0", `fmi2GetTypesPlatform` "bogus".
+    pub bad_version: PathBuf,
 }
 
 /// The demo binaries, compiled once per test process.
@@ -89,10 +91,13 @@ pub fn binaries() -> &'static Binaries {
         let no_do_step = dir.path().join("demo_no_step.so");
         compile(&full, &[]);
         compile(&no_do_step, &["-DOMIT_DO_STEP"]);
+        let bad_version = dir.path().join("demo_bad_version.so");
+        compile(&bad_version, &["-DBAD_VERSION"]);
         Binaries {
             _dir: dir,
             full,
             no_do_step,
+            bad_version,
         }
     })
 }

@@ -205,6 +205,43 @@ pub(super) struct Engine<'a> {
     pub fmu_log: Option<FmuLogSink>,
     /// Inputs fed from `--input`.
     pub file_inputs: Option<&'a BoundInputs>,
+    /// Where finished episodes leave their terminated instances until they are freed.
+    pub graveyard: &'a Graveyard,
+}
+
+/// Terminated instances of finished episodes, freed later: a finished episode's results are
+/// on disk and the run's `summary.json` is written before its instances are freed, so an FMU
+/// that crashes in `fmi2FreeInstance` loses nothing it computed.
+///
+/// At most `keep` episodes' instances wait (one per worker thread, so memory stays bounded);
+/// when another arrives the oldest are freed. An FMU that can be instantiated only once per
+/// process keeps none (its instance must be gone before the next episode instantiates).
+pub(super) struct Graveyard {
+    keep: usize,
+    sets: Mutex<std::collections::VecDeque<Vec<Instance>>>,
+}
+
+impl Graveyard {
+    pub fn new(keep: usize) -> Self {
+        Self {
+            keep,
+            sets: Mutex::new(std::collections::VecDeque::new()),
+        }
+    }
+
+    /// Keeps `insts` for later, freeing the oldest sets beyond `keep` (outside the lock).
+    fn bury(&self, insts: Vec<Instance>) {
+        let mut to_free = Vec::new();
+        if let Ok(mut sets) = self.sets.lock() {
+            sets.push_back(insts);
+            while sets.len() > self.keep {
+                to_free.extend(sets.pop_front());
+            }
+        } else {
+            to_free.push(insts);
+        }
+        drop(to_free);
+    }
 }
 
 /// How an episode reports its progress and learns that it is to stop.
@@ -216,16 +253,52 @@ pub(super) struct Progress<'a> {
     pub bar: Option<&'a indicatif::ProgressBar>,
 }
 
-/// A `Write` shared by the instances of one episode (the `--log-fmi-calls` file).
+/// A `Write` shared by the instances of one episode (the `--log-fmi-calls` file). The
+/// instances ignore what their log writes return, so the first error is kept here and the
+/// episode fails with it.
 #[derive(Clone)]
-struct SharedWriter(Arc<Mutex<Box<dyn Write + Send>>>);
+struct SharedWriter(Arc<Mutex<(Box<dyn Write + Send>, Option<std::io::Error>)>>);
+
+impl SharedWriter {
+    fn new(w: Box<dyn Write + Send>) -> Self {
+        Self(Arc::new(Mutex::new((w, None))))
+    }
+
+    /// Flushes, and returns the first error any write or flush met.
+    fn finish(&self) -> std::io::Result<()> {
+        let Ok(mut g) = self.0.lock() else {
+            return Ok(());
+        };
+        let (w, err) = &mut *g;
+        if let Some(e) = err.take() {
+            return Err(e);
+        }
+        w.flush()
+    }
+}
 
 impl Write for SharedWriter {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.0.lock().map_or(Ok(buf.len()), |mut w| w.write(buf))
+        let Ok(mut g) = self.0.lock() else {
+            return Ok(buf.len());
+        };
+        let (w, err) = &mut *g;
+        let r = w.write(buf);
+        if let Err(e) = &r {
+            err.get_or_insert_with(|| std::io::Error::new(e.kind(), e.to_string()));
+        }
+        r
     }
     fn flush(&mut self) -> std::io::Result<()> {
-        self.0.lock().map_or(Ok(()), |mut w| w.flush())
+        let Ok(mut g) = self.0.lock() else {
+            return Ok(());
+        };
+        let (w, err) = &mut *g;
+        let r = w.flush();
+        if let Err(e) = &r {
+            err.get_or_insert_with(|| std::io::Error::new(e.kind(), e.to_string()));
+        }
+        r
     }
 }
 
@@ -299,18 +372,30 @@ impl Engine<'_> {
         // Episodes are numbered from 1, as in `uris experiment`; seeds are base + index.
         let number = episode + 1;
         let call_log = if self.log_fmi_calls {
-            let w: Box<dyn Write + Send> = match &self.output {
+            let (w, path): (Box<dyn Write + Send>, PathBuf) = match &self.output {
                 Some(dir) => {
                     let path = dir.join(format!("fmi_calls_{number}.log"));
-                    Box::new(BufWriter::new(
-                        fs::File::create(&path).map_err(|e| Error::io(&path, e))?,
-                    ))
+                    (
+                        Box::new(BufWriter::new(
+                            fs::File::create(&path).map_err(|e| Error::io(&path, e))?,
+                        )),
+                        path,
+                    )
                 }
-                None => Box::new(std::io::stderr()),
+                None => (Box::new(std::io::stderr()), PathBuf::from("stderr")),
             };
-            Some(SharedWriter(Arc::new(Mutex::new(w))))
+            Some((SharedWriter::new(w), path))
         } else {
             None
+        };
+        // The call log's first write error fails the episode (checked at its end).
+        let log_result = |call_log: &Option<(SharedWriter, PathBuf)>| -> Result<()> {
+            match call_log {
+                Some((w, path)) => w
+                    .finish()
+                    .map_err(|e| Error::io(path, e)),
+                None => Ok(()),
+            }
         };
         let mut csv = match &self.output {
             Some(dir) => {
@@ -331,8 +416,8 @@ impl Engine<'_> {
             let options = InstanceOptions {
                 verbosity: self.verbosity,
                 call_log: call_log
-                    .clone()
-                    .map(|w| Box::new(w) as Box<dyn Write + Send>),
+                    .as_ref()
+                    .map(|(w, _)| Box::new(w.clone()) as Box<dyn Write + Send>),
                 model_exchange: self.solvers[ci],
                 log_sink: self.fmu_log.clone(),
             };
@@ -437,13 +522,16 @@ impl Engine<'_> {
                 first_err.get_or_insert(e);
             }
         }
-        drop(insts);
         if let Some(e) = first_err {
+            drop(insts);
             return Err(e.into());
         }
+        // The results are whole on disk before any instance is freed.
         if let Some((path, w)) = csv.take() {
             w.finish().map_err(|e| Error::io(path, e))?;
         }
+        log_result(&call_log)?;
+        self.graveyard.bury(insts);
         Ok(EpisodeResult {
             episode: number,
             seed,

@@ -69,6 +69,12 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
         setup::remove_earlier_results(dir)?;
     }
     let column_names = layout.column_names.clone();
+    // Finished episodes' instances are freed after summary.json is written (see Graveyard).
+    let graveyard = engine::Graveyard::new(if runner::once_per_process(&plan) {
+        0
+    } else {
+        runner::jobs(cfg)
+    });
     let engine = engine::Engine {
         plan: &plan,
         solvers: solvers.clone(),
@@ -92,6 +98,7 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
         diagnostics: cfg.diagnostics.clone(),
         fmu_log: cfg.fmu_log.clone(),
         file_inputs: file_inputs.as_ref(),
+        graveyard: &graveyard,
     };
     let (episodes, failures) = runner::run_episodes(&engine, cfg);
 
@@ -157,6 +164,9 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
             .map_err(|e| Error::Other(format!("summary.json: {e}")))?;
         fs::write(&path, text + "\n").map_err(|e| Error::io(&path, e))?;
     }
+    // Now that everything is written, the last instances are freed.
+    drop(engine);
+    drop(graveyard);
     // The first failure is the run's error; what the others computed is written above.
     if let Some((episode, err)) = failures.into_iter().next() {
         if cfg.episodes > 1 {

@@ -12,22 +12,31 @@ use crate::error::Error;
 /// because another failed is in neither.
 pub(super) type Outcome = (Vec<EpisodeResult>, Vec<(usize, Error)>);
 
-/// Runs `cfg.episodes` episodes of `engine` on up to `cfg.jobs` threads (one at a time when an
-/// FMU can be instantiated only once per process).
-pub(super) fn run_episodes(engine: &Engine<'_>, cfg: &RunConfig) -> Outcome {
-    let schedule = engine.schedule;
-    let once_per_process = engine.plan.components.iter().any(|c| {
+/// Whether an FMU of the plan can be instantiated only once per process.
+pub(super) fn once_per_process(plan: &crate::system::Plan) -> bool {
+    plan.components.iter().any(|c| {
         c.fmu
             .model_description()
             .co_simulation
             .as_ref()
             .is_some_and(|cs| cs.can_be_instantiated_only_once_per_process)
-    });
-    let mut jobs = cfg
-        .jobs
+    })
+}
+
+/// The worker threads asked for, at most one per episode.
+pub(super) fn jobs(cfg: &RunConfig) -> usize {
+    cfg.jobs
         .unwrap_or_else(crate::pool::cores)
         .min(cfg.episodes)
-        .max(1);
+        .max(1)
+}
+
+/// Runs `cfg.episodes` episodes of `engine` on up to `cfg.jobs` threads (one at a time when an
+/// FMU can be instantiated only once per process).
+pub(super) fn run_episodes(engine: &Engine<'_>, cfg: &RunConfig) -> Outcome {
+    let schedule = engine.schedule;
+    let once_per_process = once_per_process(engine.plan);
+    let mut jobs = jobs(cfg);
     if once_per_process && jobs > 1 {
         cfg.diagnostics.report(Diagnostic::OncePerProcess);
         jobs = 1;

@@ -442,8 +442,17 @@ unsafe extern "C" fn t_free(c: fmi2Component) {
         // SAFETY: made by `t_instantiate` with `Box::into_raw`, freed once.
         let mut r = unsafe { Box::from_raw(c.cast::<Remote>()) };
         if r.dead.is_none() {
-            let _ = write_frame(&mut r.to, &[op::FREE]);
-            let _ = read_frame(&mut r.from);
+            // A worker that dies in the FMU's fmi2FreeInstance is reported: the master's
+            // results are whole (they are written before instances are freed), but the FMU
+            // crashed.
+            if let Err(why) = r.exchange(&[op::FREE]) {
+                r.log(
+                    fmi2Status::fmi2Error as c_int,
+                    "logStatusError",
+                    &format!("fmi2FreeInstance: {why}"),
+                );
+                return;
+            }
         }
         let _ = r.child.kill();
         let _ = r.child.wait();
