@@ -534,3 +534,32 @@ fn invalid_command_line_values() {
         &["stop time 0 must be after the start time 0"],
     );
 }
+
+#[test]
+fn a_call_log_that_cannot_be_written_is_an_error() {
+    let d = scratch("calllog");
+    let sys = demo_pair(d.path(), "sys.ssd", "b", &[]);
+    let out = d.path().join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    // The episode's call log lands on a full disk.
+    std::os::unix::fs::symlink("/dev/full", out.join("fmi_calls_1.log")).unwrap();
+    let r = uris(&[
+        "run",
+        p(&sys),
+        "--log-fmi-calls",
+        "--stop-time",
+        "1",
+        "--step",
+        "0.5",
+        "-o",
+        p(&out),
+    ]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(1), "{stderr}");
+    let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("uris: error")).collect();
+    assert_eq!(errors.len(), 1, "{stderr}");
+    assert!(
+        errors[0].contains("fmi_calls_1.log") && errors[0].contains("No space left"),
+        "{stderr}"
+    );
+}

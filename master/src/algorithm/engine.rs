@@ -257,7 +257,10 @@ pub(super) struct Progress<'a> {
 /// instances ignore what their log writes return, so the first error is kept here and the
 /// episode fails with it.
 #[derive(Clone)]
-struct SharedWriter(Arc<Mutex<(Box<dyn Write + Send>, Option<std::io::Error>)>>);
+struct SharedWriter(Arc<Mutex<LogState>>);
+
+/// The call log's writer and the first error it met.
+type LogState = (Box<dyn Write + Send>, Option<std::io::Error>);
 
 impl SharedWriter {
     fn new(w: Box<dyn Write + Send>) -> Self {
