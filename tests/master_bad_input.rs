@@ -556,7 +556,10 @@ fn a_call_log_that_cannot_be_written_is_an_error() {
     ]);
     let stderr = String::from_utf8_lossy(&r.stderr);
     assert_eq!(r.status.code(), Some(1), "{stderr}");
-    let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("uris: error")).collect();
+    let errors: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("uris: error"))
+        .collect();
     assert_eq!(errors.len(), 1, "{stderr}");
     assert!(
         errors[0].contains("fmi_calls_1.log") && errors[0].contains("No space left"),

@@ -139,7 +139,12 @@ fn without_isolation_exit_in_the_fmu_is_an_error_not_a_silent_success() {
 /// is reported and the run still succeeds.
 fn crash_in_free(isolate: bool) -> (std::process::Output, std::path::PathBuf, tempfile::TempDir) {
     let d = scratch("free-crash");
-    let sys = demo_pair(d.path(), "sys.ssd", "bad", &[("fail_status", "Integer", "104")]);
+    let sys = demo_pair(
+        d.path(),
+        "sys.ssd",
+        "bad",
+        &[("fail_status", "Integer", "104")],
+    );
     let out = d.path().join("out");
     let mut args = vec![
         "run",

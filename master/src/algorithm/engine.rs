@@ -394,9 +394,7 @@ impl Engine<'_> {
         // The call log's first write error fails the episode (checked at its end).
         let log_result = |call_log: &Option<(SharedWriter, PathBuf)>| -> Result<()> {
             match call_log {
-                Some((w, path)) => w
-                    .finish()
-                    .map_err(|e| Error::io(path, e)),
+                Some((w, path)) => w.finish().map_err(|e| Error::io(path, e)),
                 None => Ok(()),
             }
         };

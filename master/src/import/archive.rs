@@ -1,7 +1,7 @@
 //! Safe extraction of an FMU (or SSP) zip archive into a private temporary directory.
 
 use std::fs;
-use std::io;
+use std::io::{self, Read as _};
 use std::path::{Component, Path, PathBuf};
 
 use tempfile::TempDir;
@@ -83,6 +83,26 @@ pub const MAX_ENTRIES: usize = 10_000;
 /// declares.
 pub const MAX_UNPACKED_BYTES: u64 = 512 << 20;
 
+/// Most bytes of `modelDescription.xml` read into memory, whichever way it is read (from the
+/// archive directly or from the extracted file).
+pub const MAX_DESCRIPTION_BYTES: u64 = 128 << 20;
+
+/// Reads all of `r`, at most `limit` bytes: more is an error (the reader stops at `limit + 1`
+/// bytes, so a zip bomb never gets into memory).
+pub fn read_limited(r: impl io::Read, limit: u64) -> Result<Vec<u8>, String> {
+    let mut buf = Vec::new();
+    io::Read::take(r, limit + 1)
+        .read_to_end(&mut buf)
+        .map_err(|e| e.to_string())?;
+    if buf.len() as u64 > limit {
+        return Err(format!(
+            "larger than {} MiB: not an FMU this master opens",
+            limit >> 20
+        ));
+    }
+    Ok(buf)
+}
+
 /// Extracts `archive` into a new temporary directory (removed when the returned value drops),
 /// at most [`MAX_ENTRIES`] entries and [`MAX_UNPACKED_BYTES`] bytes.
 pub fn extract(archive: &Path) -> Result<TempDir, ImportError> {
@@ -163,6 +183,18 @@ fn extract_within(
 #[cfg(test)]
 mod tests {
     use super::{checked_entry_path, extract_within};
+
+    #[test]
+    fn reads_are_limited() {
+        assert_eq!(
+            super::read_limited(&[1u8, 2, 3][..], 3).unwrap(),
+            vec![1, 2, 3]
+        );
+        let e = super::read_limited(&[0u8; 4][..], 3).unwrap_err();
+        assert!(e.contains("larger than"), "{e}");
+        // An endless reader stops at the limit.
+        assert!(super::read_limited(std::io::repeat(7), 1 << 20).is_err());
+    }
 
     /// A zip of `entries` files, each `size` zero bytes (they compress to almost nothing).
     fn zip_of(dir: &std::path::Path, entries: usize, size: usize) -> std::path::PathBuf {

@@ -218,15 +218,12 @@ impl Fmu {
                 path: path.to_owned(),
             });
         }
-        let text = std::fs::read(&md_path).map_err(|e| ImportError::Io {
+        let file = std::fs::File::open(&md_path).map_err(|e| ImportError::Io {
             path: md_path.clone(),
             source: e,
         })?;
-        let text = String::from_utf8(text).map_err(|_| ImportError::BadModelDescription {
-            path: path.to_owned(),
-            reason: "not UTF-8".into(),
-        })?;
-        parse_model_description(path, &text)
+        description_text(path, file, archive::MAX_DESCRIPTION_BYTES)
+            .and_then(|text| parse_model_description(path, &text))
     }
 
     /// As [`Fmu::open`], but every Co-Simulation instance runs in a worker process of its own
@@ -1052,9 +1049,13 @@ impl Drop for Instance {
 }
 
 /// Reads only `modelDescription.xml` out of the archive at `path`, without extracting anything
-/// else (a bare `.fmu` given as a system is named by it before it is opened).
+/// else (a bare `.fmu` given as a system is named by it before it is opened), at most
+/// [`archive::MAX_DESCRIPTION_BYTES`].
 pub fn read_model_description(path: &Path) -> Result<ModelDescription, ImportError> {
-    use std::io::Read;
+    read_model_description_within(path, archive::MAX_DESCRIPTION_BYTES)
+}
+
+fn read_model_description_within(path: &Path, limit: u64) -> Result<ModelDescription, ImportError> {
     let file = std::fs::File::open(path).map_err(|e| ImportError::Io {
         path: path.to_owned(),
         source: e,
@@ -1064,19 +1065,23 @@ pub fn read_model_description(path: &Path) -> Result<ModelDescription, ImportErr
             path: path.to_owned(),
             reason: e.to_string(),
         })?;
-    let mut entry =
+    let entry =
         zip.by_name("modelDescription.xml")
             .map_err(|_| ImportError::NoModelDescription {
                 path: path.to_owned(),
             })?;
-    let mut text = String::new();
-    entry
-        .read_to_string(&mut text)
-        .map_err(|e| ImportError::BadModelDescription {
-            path: path.to_owned(),
-            reason: e.to_string(),
-        })?;
+    let text = description_text(path, entry, limit)?;
     parse_model_description(path, &text)
+}
+
+/// The text of a modelDescription from `r`: at most `limit` bytes, UTF-8.
+fn description_text(path: &Path, r: impl std::io::Read, limit: u64) -> Result<String, ImportError> {
+    let bad = |reason: String| ImportError::BadModelDescription {
+        path: path.to_owned(),
+        reason,
+    };
+    let bytes = archive::read_limited(r, limit).map_err(bad)?;
+    String::from_utf8(bytes).map_err(|_| bad("not UTF-8".into()))
 }
 
 /// Parses the text of the modelDescription of the archive at `path`.
@@ -1085,4 +1090,36 @@ fn parse_model_description(path: &Path, text: &str) -> Result<ModelDescription, 
         path: path.to_owned(),
         reason,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use std::io::Write as _;
+
+    use super::{read_model_description_within, ImportError};
+
+    #[test]
+    fn the_description_read_from_the_archive_is_bounded() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("big.fmu");
+        let mut z = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
+        let opts = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Deflated);
+        z.start_file("modelDescription.xml", opts).unwrap();
+        z.write_all(&vec![b' '; 5000]).unwrap();
+        z.finish().unwrap();
+        match read_model_description_within(&path, 4096) {
+            Err(ImportError::BadModelDescription { reason, .. }) => {
+                assert!(reason.contains("larger than"), "{reason}");
+            }
+            other => panic!("{other:?}"),
+        }
+        // Within the limit it is read (and then found not to be a modelDescription).
+        match read_model_description_within(&path, 5000) {
+            Err(ImportError::BadModelDescription { reason, .. }) => {
+                assert!(!reason.contains("larger than"), "{reason}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
 }
