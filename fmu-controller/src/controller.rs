@@ -187,7 +187,7 @@ fn linear_schedule(start: f64, end: f64, length: u64, k: u64) -> f64 {
 
 /// A configuration value outside its range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("parameter {name} = {value} is outside {range}")]
+#[error("parameter {name} = {} is outside {range}", state_codec::Short(*.value))]
 pub struct ConfigError {
     pub name: String,
     pub value: f64,

@@ -87,14 +87,14 @@ pub enum ParamError {
         value: i32,
     },
     /// A Real outside its domain.
-    #[error("parameter {name} = {value} is outside {domain}")]
+    #[error("parameter {name} = {} is outside {domain}", state_codec::Short(*.value))]
     Domain {
         name: String,
         value: f64,
         domain: &'static str,
     },
     /// A value for an Integer parameter that is not a whole number in its range.
-    #[error("parameter {name} = {value} is not a whole number in [{min}, {max}]")]
+    #[error("parameter {name} = {} is not a whole number in [{min}, {max}]", state_codec::Short(*.value))]
     NotWhole {
         name: String,
         value: f64,

@@ -144,12 +144,12 @@ impl Default for VehicleParams {
 /// message the FMU face logs).
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum ParamError {
-    #[error("parameter {name} must be positive and finite, got {value}")]
+    #[error("parameter {name} must be positive and finite, got {}", state_codec::Short(*.value))]
     NotPositive { name: &'static str, value: f64 },
-    #[error("parameter {name} must be non-negative and finite, got {value}")]
+    #[error("parameter {name} must be non-negative and finite, got {}", state_codec::Short(*.value))]
     Negative { name: &'static str, value: f64 },
     /// At or above its bound (`limit`, with its unit).
-    #[error("parameter {name} must be below {limit}, got {value}")]
+    #[error("parameter {name} must be below {limit}, got {}", state_codec::Short(*.value))]
     TooLarge {
         name: &'static str,
         limit: &'static str,

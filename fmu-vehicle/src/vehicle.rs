@@ -1,5 +1,6 @@
 //! The vehicle simulator: state, parameters, scenario, time, sensors and contacts.
 
+use state_codec::Short;
 use std::cell::Cell;
 use std::sync::Arc;
 
@@ -34,13 +35,14 @@ pub const MAX_WORK_PER_STEP: f64 = 1e7;
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum StepError {
     /// The start time is not finite or the step size is not a positive finite number.
-    #[error("step from t = {t} with h = {h}: need finite t and h > 0")]
+    #[error("step from t = {} with h = {}: need finite t and h > 0", Short(*.t), Short(*.h))]
     Interval { t: f64, h: f64 },
     /// The step takes more than [`MAX_WORK_PER_STEP`] sub-steps and sensor samples.
     #[error(
-        "a step of {h} s takes {work:.3e} RK4 sub-steps and sensor samples (internal_step \
+        "a step of {} s takes {work:.3e} RK4 sub-steps and sensor samples (internal_step \
          {internal_step} s, sensor_period {sensor_period} s), more than the {max:.0e} \
          allowed per step: use shorter communication steps",
+        Short(*.h),
         max = MAX_WORK_PER_STEP
     )]
     TooMuchWork {
@@ -51,8 +53,9 @@ pub enum StepError {
     },
     /// The elapsed time at the end of the step is too large to resolve the internal step.
     #[error(
-        "{elapsed} s after the start the time no longer resolves internal_step \
-         {internal_step} s and sensor_period {sensor_period} s"
+        "{} s after the start the time no longer resolves internal_step \
+         {internal_step} s and sensor_period {sensor_period} s",
+        Short(*.elapsed)
     )]
     Unresolved {
         elapsed: f64,
@@ -104,9 +107,9 @@ pub enum ConfigError {
     #[error(transparent)]
     Param(#[from] ParamError),
     /// `internal_step` or `sensor_period` below [`MIN_PERIOD`] or not finite.
-    #[error("{name} must be at least {min} s and finite, got {value}", min = MIN_PERIOD)]
+    #[error("{name} must be at least {min} s and finite, got {}", Short(*.value), min = MIN_PERIOD)]
     Period { name: &'static str, value: f64 },
-    #[error("start time must be finite, got {0}")]
+    #[error("start time must be finite, got {}", Short(*.0))]
     StartTime(f64),
 }
 

@@ -16,6 +16,7 @@
 // The kernels index several arrays (stages, states, tolerances) with one state index.
 #![allow(clippy::needless_range_loop)]
 
+use state_codec::Short;
 use std::fmt;
 
 /// The integration method.
@@ -81,11 +82,11 @@ impl Default for SolverConfig {
 /// A number of a [`SolverConfig`] out of its range (named by its command-line option).
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 pub enum SolverError {
-    #[error("--rtol {0} must be a number between 0 and 1 (exclusive)")]
+    #[error("--rtol {} must be a number between 0 and 1 (exclusive)", Short(*.0))]
     Rtol(f64),
-    #[error("--atol {0} must be a positive number")]
+    #[error("--atol {} must be a positive number", Short(*.0))]
     Atol(f64),
-    #[error("--solver-step {0} must be positive")]
+    #[error("--solver-step {} must be positive", Short(*.0))]
     Step(f64),
 }
 

@@ -11,9 +11,31 @@
 //! a sequence ([`Writer::f64s`], [`Writer::bools`], [`Writer::str`], [`Writer::raw`]) as its
 //! length (`u64`) followed by its items; [`Writer::fixed`] writes bytes without a length.
 
+//!
+//! It also holds [`Short`], the form every crate of the workspace gives a number in a message
+//! (the bottom crate, so that the models, the FMI glue and the master print numbers alike).
+
 #![forbid(unsafe_code)]
 
 use std::fmt;
+
+/// A number as a message shows it: Rust's shortest round-trip form, in scientific notation when
+/// it is very large or very small (`1e300`, `-1.5e-300`, not 300 digits), as is for the rest
+/// (`0.25`, `-7`, `NaN`, `inf`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Short(pub f64);
+
+impl fmt::Display for Short {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let v = self.0;
+        let a = v.abs();
+        if v.is_finite() && v != 0.0 && !(1e-4..1e9).contains(&a) {
+            write!(f, "{v:e}")
+        } else {
+            write!(f, "{v}")
+        }
+    }
+}
 
 /// Appends values to a byte buffer.
 #[derive(Default, Debug)]
@@ -248,6 +270,25 @@ impl<'a> Reader<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn short_numbers() {
+        for (v, want) in [
+            (1e300, "1e300"),
+            (-1e308, "-1e308"),
+            (1e-300, "1e-300"),
+            (0.25, "0.25"),
+            (-7.0, "-7"),
+            (0.0, "0"),
+            (123_456_789.0, "123456789"),
+            (1.5e9, "1.5e9"),
+            (0.00005, "5e-5"),
+            (f64::NAN, "NaN"),
+            (f64::INFINITY, "inf"),
+        ] {
+            assert_eq!(Short(v).to_string(), want);
+        }
+    }
 
     #[test]
     fn round_trip_and_layout() {

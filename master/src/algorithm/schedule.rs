@@ -1,17 +1,19 @@
 //! Communication points: `t_n = t0 + n·h`, the last step ending exactly on the stop time, and
 //! fmpy's default step where nothing gives one.
 
+use state_codec::Short;
+
 /// Why times do not make a [`Schedule`].
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 pub enum ScheduleError {
-    #[error("start time {t0}, step {h} and stop time {stop} must be finite")]
+    #[error("start time {}, step {} and stop time {} must be finite", Short(*.t0), Short(*.h), Short(*.stop))]
     NotFinite { t0: f64, h: f64, stop: f64 },
-    #[error("step size {0} must be positive")]
+    #[error("step size {} must be positive", Short(*.0))]
     Step(f64),
-    #[error("stop time {stop} must be after the start time {t0}")]
+    #[error("stop time {} must be after the start time {}", Short(*.stop), Short(*.t0))]
     StopBeforeStart { t0: f64, stop: f64 },
     /// More than 10^15 steps (the count, not rounded).
-    #[error("{0} steps are too many")]
+    #[error("{} steps are too many", Short(*.0))]
     TooMany(f64),
 }
 
