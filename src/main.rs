@@ -263,6 +263,10 @@ struct ExperimentArgs {
     /// Iterations per episode of the ablation (default: --iterations)
     #[arg(long)]
     ablation_iterations: Option<usize>,
+    /// Run even if the experiment (or its ablation) would hold more than 4 GB of recorded
+    /// series in memory or make more than 1e11 FMU steps
+    #[arg(long)]
+    force: bool,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -303,6 +307,10 @@ struct SweepArgs {
     /// Print the episodes of the sweep as JSON and run nothing
     #[arg(long)]
     list_episodes: bool,
+    /// Run even if the sweep would hold more than 4 GB of recorded series in memory at once or
+    /// make more than 1e11 FMU steps
+    #[arg(long)]
+    force: bool,
 }
 
 #[derive(clap::Args)]
@@ -472,12 +480,12 @@ fn sweep(a: SweepArgs) -> uris::Result<()> {
     if a.retries > 100 {
         return Err(config(format!("--retries {} is more than 100", a.retries)));
     }
-    // the file first: a bad one is reported before anything is built
-    sweep::Sweep::from_file(&a.file).map_err(|e| config(format!("sweep {e}")))?;
-    let fmu_dir = fmus::prepare_dir(a.fmu_dir, a.no_pack, &mut |p| {
-        println!("wrote {}", p.display());
-        Ok(())
-    })?;
+    // the file first: a bad one is reported before anything is unpacked
+    let file = sweep::Sweep::from_file(&a.file).map_err(|e| config(format!("sweep {e}")))?;
+    sweep::size(&file, file.episodes().len(), a.jobs)
+        .check(a.force)
+        .map_err(|e| config(format!("sweep {}: {e}", a.file.display())))?;
+    let (fmu_dir, _unpacked) = fmus::study_dir(a.fmu_dir, a.no_pack)?;
     let cfg = SweepConfig {
         file: a.file,
         output: a.output,
@@ -490,6 +498,7 @@ fn sweep(a: SweepArgs) -> uris::Result<()> {
             python: a.python,
         },
         verbose: true,
+        force: a.force,
     };
     let o = sweep::run(&cfg).map_err(|e| uris::Error::Other(e.to_string()))?;
     println!(
@@ -522,21 +531,11 @@ fn experiment(a: ExperimentArgs) -> uris::Result<()> {
     cfg.coordinators.dedup();
     cfg.report.metrics.window = a.window;
     cfg.report.metrics.block = a.window;
+    cfg.force = a.force;
     cfg.validate()
         .map_err(|e| uris::Error::Config(e.to_string()))?;
-    cfg.fmu_dir = fmus::prepare_dir(a.fmu_dir, a.no_pack, &mut |p| {
-        sayln!("wrote {}", p.display());
-        Ok(())
-    })?;
-    let started = std::time::Instant::now();
-    let summary = experiment::run(&cfg).map_err(|e| uris::Error::Other(e.to_string()))?;
-    say!(
-        "{}",
-        experiment::summary_text(&summary, started.elapsed().as_secs_f64())
-    );
-    if a.ablation {
-        use uris_study::experiment::ablation;
-        let ab = ablation::AblationConfig {
+    let ablation = if a.ablation {
+        let ab = experiment::ablation::AblationConfig {
             preset: preset::named("mission").map_err(uris::Error::Other)?,
             episodes: a.ablation_episodes.max(1),
             iterations: a.ablation_iterations.unwrap_or(cfg.iterations).max(1),
@@ -548,6 +547,27 @@ fn experiment(a: ExperimentArgs) -> uris::Result<()> {
             metrics: cfg.report.metrics,
             verbose: true,
         };
+        ab.size()
+            .check(a.force)
+            .map_err(|e| uris::Error::Config(e.to_string()))?;
+        Some(ab)
+    } else {
+        None
+    };
+    let (fmu_dir, unpacked) = fmus::study_dir(a.fmu_dir, a.no_pack)?;
+    cfg.fmus_built_in = unpacked.is_some();
+    cfg.fmu_dir = fmu_dir;
+    // the scenario and the start values against the FMUs, before anything is written
+    experiment::check_inputs(&cfg).map_err(|e| uris::Error::Config(e.to_string()))?;
+    let started = std::time::Instant::now();
+    let summary = experiment::run(&cfg).map_err(|e| uris::Error::Other(e.to_string()))?;
+    say!(
+        "{}",
+        experiment::summary_text(&summary, started.elapsed().as_secs_f64())
+    );
+    if let Some(mut ab) = ablation {
+        use uris_study::experiment::ablation;
+        ab.fmu_dir = cfg.fmu_dir.clone();
         let t = std::time::Instant::now();
         let results = ablation::run(&ab).map_err(|e| uris::Error::Other(e.to_string()))?;
         let pilot = ablation::pilot_reference(&ab).map_err(uris::Error::Other)?;

@@ -297,8 +297,12 @@ fn the_mission_experiment_and_bench_commands_run_anywhere() {
         "hybrid",
     ]);
     assert!(stdout.contains("results in results/experiment"), "{stdout}");
+    assert!(!stdout.contains("wrote target/fmu"), "{stdout}");
     let summary = std::fs::read_to_string(work.join("results/experiment/summary.json")).unwrap();
-    assert!(summary.contains("\"fmu_dir\": \"target/fmu\""), "{summary}");
+    assert!(
+        summary.contains("\"fmu_dir\": \"built into uris\""),
+        "{summary}"
+    );
     assert!(work.join("results/experiment/table3.md").is_file());
 
     let stdout = run(&[

@@ -248,7 +248,9 @@ fn episode(a: &Args, seed: i32) -> Result<Figures, String> {
             if k >= from && (k - from) % every == 0 && f.log.len() < 3000 {
                 let p = vehicle.state();
                 let t = vehicle.target_position();
-                let tfa = controller.learners()[2].chosen().map(|(_, a)| tf_def.action(a));
+                let tfa = controller.learners()[2]
+                    .chosen()
+                    .map(|(_, a)| tf_def.action(a));
                 f.log.push(format!(
                     "  it {k}: visible {} target body ({:.1}, {:.1}, {:.1}) at ({:.1}, {:.1}) vehicle ({:.1}, {:.1}) ψ {:.0}° u {:.2}; out u {:.2} r {:.2} w {:.2} TF's own {:?} cl_h {:?} reflex {:.2}",
                     sensors.target_visible, sensors.target[0], sensors.target[1], sensors.target[2],

@@ -1,6 +1,7 @@
 //! The two URIS FMUs, built and packed from the workspace's sources by `build.rs` and embedded
-//! in the program: `uris pack` writes them out, `uris mission`, `uris experiment` and
-//! `uris sweep` write them to the default directory before they run, and the tests use them,
+//! in the program: `uris pack` writes them out, `uris mission` writes them to the default
+//! directory before it runs, `uris experiment` and `uris sweep` unpack them into a private
+//! temporary directory ([`study_dir`]), and the tests use them,
 //! so nothing runs FMUs older than the sources it was compiled with, and no command needs the
 //! repository or `cargo` at run time.
 
@@ -101,6 +102,21 @@ pub fn prepare_dir(
         }
     }
     Ok(out)
+}
+
+/// The FMU directory of `uris experiment` and `uris sweep`: `fmu_dir` when given; with
+/// `no_pack` the default directory as it is; else the built-in FMUs unpacked into a private
+/// temporary directory ([`Unpacked`], returned to be kept while they run), so nothing is
+/// written where the user is. The flag says the FMUs are the built-in ones, unpacked.
+pub fn study_dir(fmu_dir: Option<PathBuf>, no_pack: bool) -> Result<(PathBuf, Option<Unpacked>)> {
+    match fmu_dir {
+        Some(d) => Ok((d, None)),
+        None if no_pack => Ok((default_out_dir(), None)),
+        None => {
+            let u = Unpacked::new()?;
+            Ok((u.dir().to_path_buf(), Some(u)))
+        }
+    }
 }
 
 #[cfg(test)]

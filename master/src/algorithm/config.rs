@@ -146,12 +146,82 @@ impl InterfaceChoice {
     }
 }
 
-/// Above this estimate of the CSV bytes a run writes, it needs [`RunConfig::force`] (a step of
-/// 1e-6 s over 100,000 s once wrote 40 GB unasked).
+/// Above this estimate of the bytes a job writes (or holds in memory), it needs
+/// [`RunConfig::force`] (a step of 1e-6 s over 100,000 s once wrote 40 GB unasked).
 pub const MAX_OUTPUT_BYTES: f64 = 4e9;
-/// Above this many FMU steps (steps × components × episodes: days at a few µs each), a run needs
+/// Above this many FMU steps (steps × components × episodes: days at a few µs each), a job needs
 /// [`RunConfig::force`].
 pub const MAX_FMU_STEPS: f64 = 1e11;
+
+/// What a job of episodes of fixed steps costs, for the one size guard ([`JobSize::check`]) of
+/// `uris run`, `uris experiment` and `uris sweep`.
+#[derive(Clone, Debug)]
+pub struct JobSize<'a> {
+    /// The job as the message names it: "this run", "this experiment", "this sweep".
+    pub what: &'a str,
+    /// Communication steps per episode.
+    pub steps: f64,
+    /// FMUs stepped at each communication step.
+    pub components: usize,
+    pub episodes: f64,
+    /// What makes fewer steps, e.g. "use a longer --step or a shorter --stop-time".
+    pub fewer_steps: &'a str,
+    /// The bytes the job writes or holds, if it is bounded by them.
+    pub bytes: Option<JobBytes<'a>>,
+}
+
+/// The bytes of a [`JobSize`] and how they come about.
+#[derive(Clone, Debug)]
+pub struct JobBytes<'a> {
+    pub bytes: f64,
+    /// "write about N GB of CSV" or "hold about N GB of recorded series in memory": the verb
+    /// ("write", "hold") and what follows the figure ("of CSV").
+    pub verb: &'a str,
+    pub of: &'a str,
+    /// The factors, e.g. "1001 rows x 63 columns x 4 episodes".
+    pub factors: String,
+    /// What makes it smaller, e.g. "record fewer points (--decimate), fewer variables
+    /// (--variables)".
+    pub smaller: &'a str,
+}
+
+impl JobSize<'_> {
+    /// FMU steps in all: steps × components × episodes.
+    #[must_use]
+    pub fn fmu_steps(&self) -> f64 {
+        self.steps * self.components as f64 * self.episodes
+    }
+
+    /// Refuses (unless `force`) a job of more than [`MAX_FMU_STEPS`] FMU steps or
+    /// [`MAX_OUTPUT_BYTES`] bytes, with the figures and what to change, in one line.
+    pub fn check(&self, force: bool) -> Result<()> {
+        if force {
+            return Ok(());
+        }
+        let fmu_steps = self.fmu_steps();
+        if fmu_steps > MAX_FMU_STEPS {
+            return Err(Error::Config(format!(
+                "{} makes {fmu_steps:.2e} FMU steps ({:.0} steps x {} components x {} episodes), \
+                 which takes days: {}, or --force",
+                self.what, self.steps, self.components, self.episodes, self.fewer_steps
+            )));
+        }
+        if let Some(b) = &self.bytes {
+            if b.bytes > MAX_OUTPUT_BYTES {
+                return Err(Error::Config(format!(
+                    "{} would {} about {:.0} GB {} ({}): {}, or give --force",
+                    self.what,
+                    b.verb,
+                    b.bytes / 1e9,
+                    b.of,
+                    b.factors,
+                    b.smaller
+                )));
+            }
+        }
+        Ok(())
+    }
+}
 
 impl RunConfig {
     /// One episode of `system` with every other setting at its default.
@@ -257,5 +327,48 @@ impl RunConfig {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn job(steps: f64, bytes: Option<f64>) -> JobSize<'static> {
+        JobSize {
+            what: "this job",
+            steps,
+            components: 2,
+            episodes: 4.0,
+            fewer_steps: "fewer --iterations",
+            bytes: bytes.map(|bytes| JobBytes {
+                bytes,
+                verb: "hold",
+                of: "in memory",
+                factors: "a x b".into(),
+                smaller: "fewer --episodes",
+            }),
+        }
+    }
+
+    #[test]
+    fn the_size_guard_refuses_with_the_figures_unless_forced() {
+        // 1e10 steps x 2 components x 4 episodes = 8e10: below the limit
+        assert!(job(1e10, Some(MAX_OUTPUT_BYTES)).check(false).is_ok());
+        let e = job(2e10, None).check(false).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "this job makes 1.60e11 FMU steps (20000000000 steps x 2 components x 4 episodes), \
+             which takes days: fewer --iterations, or --force"
+        );
+        let e = job(10.0, Some(2.0 * MAX_OUTPUT_BYTES))
+            .check(false)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "this job would hold about 8 GB in memory (a x b): fewer --episodes, or give --force"
+        );
+        assert!(job(2e10, Some(1e12)).check(true).is_ok());
     }
 }

@@ -31,8 +31,8 @@ use std::fs;
 use std::time::Instant;
 
 pub use config::{
-    Algorithm, InterfaceArgError, InterfaceChoice, RunConfig, SystemSource, MAX_FMU_STEPS,
-    MAX_OUTPUT_BYTES,
+    Algorithm, InterfaceArgError, InterfaceChoice, JobBytes, JobSize, RunConfig, SystemSource,
+    MAX_FMU_STEPS, MAX_OUTPUT_BYTES,
 };
 pub use diagnostic::{Diagnostic, DiagnosticSink, Severity};
 pub use result::{

@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use super::{
-    auto_interval, Algorithm, Diagnostic, InterfaceChoice, RunConfig, Schedule, SystemSource,
-    MAX_FMU_STEPS, MAX_OUTPUT_BYTES,
+    auto_interval, Algorithm, Diagnostic, InterfaceChoice, JobBytes, JobSize, RunConfig, Schedule,
+    SystemSource,
 };
 use crate::error::{Error, Result, SystemError};
 use crate::import::{Fmu, Interface, Verbosity};
@@ -62,42 +62,39 @@ pub fn check_params(
     Ok(())
 }
 
-/// Refuses (unless `cfg.force`) a run that would write more than [`MAX_OUTPUT_BYTES`] of CSV
-/// (about 16 bytes per value) or make more than [`MAX_FMU_STEPS`] FMU steps, naming the figures
-/// and what to change.
+/// Refuses (unless `cfg.force`) a run that would write more than [`super::MAX_OUTPUT_BYTES`] of CSV
+/// (about 16 bytes per value) or make more than [`super::MAX_FMU_STEPS`] FMU steps, naming the figures
+/// and what to change ([`JobSize::check`], the guard of every study command too).
 pub(super) fn check_size(
     cfg: &RunConfig,
     schedule: &Schedule,
     components: usize,
     columns: usize,
 ) -> Result<()> {
-    if cfg.force {
-        return Ok(());
-    }
     let episodes = cfg.episodes.max(1) as f64;
     let steps = schedule.len() as f64;
-    let fmu_steps = steps * components as f64 * episodes;
-    if fmu_steps > MAX_FMU_STEPS {
-        return Err(Error::Config(format!(
-            "this run makes {fmu_steps:.2e} FMU steps ({steps:.0} steps x {components} components x \
-             {episodes} episodes), which takes days: use a longer --step or a shorter --stop-time, \
-             or --force"
-        )));
-    }
-    if cfg.output.is_some() {
+    let bytes = cfg.output.is_some().then(|| {
         let rows = (steps / cfg.decimate.max(1) as f64).ceil() + 1.0;
-        let bytes = rows * (columns as f64 + 1.0) * 16.0 * episodes;
-        if bytes > MAX_OUTPUT_BYTES {
-            return Err(Error::Config(format!(
-                "this run would write about {:.0} GB of CSV ({rows:.0} rows x {} columns x \
-                 {episodes} episodes): record fewer points (--decimate), fewer variables \
-                 (--variables), or give --force",
-                bytes / 1e9,
+        JobBytes {
+            bytes: rows * (columns as f64 + 1.0) * 16.0 * episodes,
+            verb: "write",
+            of: "of CSV",
+            factors: format!(
+                "{rows:.0} rows x {} columns x {episodes} episodes",
                 columns + 1
-            )));
+            ),
+            smaller: "record fewer points (--decimate), fewer variables (--variables)",
         }
+    });
+    JobSize {
+        what: "this run",
+        steps,
+        components,
+        episodes,
+        fewer_steps: "use a longer --step or a shorter --stop-time",
+        bytes,
     }
-    Ok(())
+    .check(cfg.force)
 }
 
 /// Removes what an earlier run wrote into `dir` (`episode_<k>.csv`, `fmi_calls_<k>.log`,

@@ -128,6 +128,22 @@ pub struct AblationConfig {
     pub verbose: bool,
 }
 
+impl AblationConfig {
+    /// What the ablation costs, for the size guard: every variant's episodes and the pilot's,
+    /// one per core at a time.
+    #[must_use]
+    pub fn size(&self) -> uris::algorithm::JobSize<'static> {
+        let episodes = ((variants(self.preset).len() + 1) * self.episodes) as f64;
+        super::job_size(
+            "this ablation",
+            self.iterations,
+            episodes,
+            (crate::pool::cores() as f64).min(episodes),
+            "use fewer --ablation-episodes or --ablation-iterations",
+        )
+    }
+}
+
 fn summarize(variant: Variant, episodes: Vec<EpisodeMetrics>) -> VariantResult {
     let col = |f: &dyn Fn(&EpisodeMetrics) -> Option<f64>| -> Option<MeanSd> {
         let v: Vec<f64> = episodes.iter().filter_map(f).collect();

@@ -53,6 +53,10 @@ pub struct ExperimentConfig {
     /// paths).
     #[serde(serialize_with = "path_in_current_dir")]
     pub fmu_dir: PathBuf,
+    /// `fmu_dir` is a private directory the FMUs built into the program were unpacked into:
+    /// `summary.json` says "built into uris" (its path differs from run to run).
+    #[serde(skip)]
+    pub fmus_built_in: bool,
     /// Seed of the first episode; episode k of the run (over all coordinators) gets `seed + k`.
     pub seed: i32,
     pub coordinators: Vec<Coordinator>,
@@ -66,6 +70,9 @@ pub struct ExperimentConfig {
     #[serde(serialize_with = "params_as_text")]
     pub params: Vec<uris::system::ParamOverride>,
     pub report: ReportConfig,
+    /// Run even when [`ExperimentConfig::size`] is over the size guard's limits.
+    #[serde(skip)]
+    pub force: bool,
 }
 
 fn path_in_current_dir<S: serde::Serializer>(p: &Path, s: S) -> Result<S::Ok, S::Error> {
@@ -94,13 +101,29 @@ impl ExperimentConfig {
             iterations: 100_000,
             step: 1.0,
             fmu_dir: PathBuf::from("target/fmu"),
+            fmus_built_in: false,
             seed: 1,
             coordinators: vec![Coordinator::Hybrid, Coordinator::Competitive],
             scenario: None,
             preset: "paper".into(),
             params: Vec::new(),
             report: ReportConfig::default(),
+            force: false,
         }
+    }
+
+    /// What the experiment costs, for the size guard: every episode of every coordinator at
+    /// once, each holding its recorded series in memory until the report is written.
+    #[must_use]
+    pub fn size(&self) -> uris::algorithm::JobSize<'static> {
+        let episodes = (self.episodes * self.coordinators.len()) as f64;
+        job_size(
+            "this experiment",
+            self.iterations,
+            episodes,
+            episodes,
+            "use fewer --episodes or --iterations",
+        )
     }
 
     /// Checks the values before anything runs.
@@ -137,7 +160,9 @@ impl ExperimentConfig {
         {
             return bad("window, block and curve stride must be positive".into());
         }
-        Ok(())
+        self.size()
+            .check(self.force)
+            .map_err(|e| ExperimentError::TooBig(e.to_string()))
     }
 
     /// The episodes to run, coordinator by coordinator, each with its own seed and table file.
@@ -173,11 +198,45 @@ impl ExperimentConfig {
     }
 }
 
+/// The size guard's figures of `episodes` episodes of the URIS system (two FMUs) of
+/// `iterations` steps, `held` of them holding their recorded series
+/// ([`episode_record::recorded_variables`], 8 bytes a value) in memory at once: the one guard
+/// of `uris run` ([`uris::algorithm::JobSize`]) for the experiment, its ablation and the sweep.
+#[must_use]
+pub fn job_size(
+    what: &'static str,
+    iterations: usize,
+    episodes: f64,
+    held: f64,
+    fewer: &'static str,
+) -> uris::algorithm::JobSize<'static> {
+    let columns = episode_record::recorded_variables().len();
+    uris::algorithm::JobSize {
+        what,
+        steps: iterations as f64,
+        components: 2,
+        episodes,
+        fewer_steps: fewer,
+        bytes: Some(uris::algorithm::JobBytes {
+            bytes: iterations as f64 * columns as f64 * 8.0 * held,
+            verb: "hold",
+            of: "of recorded series in memory",
+            factors: format!(
+                "{iterations} iterations x {columns} variables x 8 bytes x {held} episodes at once"
+            ),
+            smaller: fewer,
+        }),
+    }
+}
+
 /// Why the experiment stopped.
 #[derive(Debug, thiserror::Error)]
 pub enum ExperimentError {
     #[error("experiment: {0}")]
     Config(String),
+    /// Refused by the size guard (the message names the job).
+    #[error("{0}")]
+    TooBig(String),
     #[error("experiment, {coordinator} episode {episode} (seed {seed}): {message}")]
     Episode {
         coordinator: &'static str,
@@ -263,12 +322,12 @@ pub fn run_with(
             message: e.to_string(),
         }
     };
-    let tables_dir = cfg.output.join("q_tables");
-    std::fs::create_dir_all(&tables_dir).map_err(io(&tables_dir))?;
     let scenario = match &cfg.scenario {
         Some(p) => Scenario::from_file(p)?,
         None => (*Scenario::default_shared()).clone(),
     };
+    let tables_dir = cfg.output.join("q_tables");
+    std::fs::create_dir_all(&tables_dir).map_err(io(&tables_dir))?;
     let mut specs = cfg.episodes();
     // On a terminal: one line per episode with its iterations.
     let bars = std::io::stderr()
@@ -371,8 +430,12 @@ pub fn run_with(
     let mut files: Vec<String> = rep.files.iter().map(|p| p.display().to_string()).collect();
     let summary_path = cfg.output.join("summary.json");
     files.push(summary_path.display().to_string());
+    let mut config = cfg.clone();
+    if config.fmus_built_in {
+        config.fmu_dir = PathBuf::from("built into uris");
+    }
     let summary = Summary {
-        config: cfg.clone(),
+        config,
         wall_time_s: run_time,
         episodes_run: records.len(),
         iterations_total: records.iter().map(EpisodeRecord::len).sum(),
@@ -389,8 +452,28 @@ pub fn run_with(
     Ok(summary)
 }
 
-/// Runs the experiment through the packed FMUs.
+/// Checks what needs the FMUs before anything is written: the scenario file reads, and every
+/// start value (the preset's and `cfg.params`) names a variable of the URIS system's FMUs in
+/// `cfg.fmu_dir` that can be set to it.
+pub fn check_inputs(cfg: &ExperimentConfig) -> Result<(), ExperimentError> {
+    if let Some(p) = &cfg.scenario {
+        Scenario::from_file(p)?;
+    }
+    let params =
+        preset::with_preset(Some(&cfg.preset), &cfg.params).map_err(ExperimentError::Config)?;
+    uris::algorithm::check_params(
+        &crate::system::uris_system(),
+        std::slice::from_ref(&cfg.fmu_dir),
+        &[params],
+    )
+    .map_err(|e| ExperimentError::Config(e.to_string()))
+}
+
+/// Runs the experiment through the packed FMUs, after [`ExperimentConfig::validate`] and
+/// [`check_inputs`].
 pub fn run(cfg: &ExperimentConfig) -> Result<Summary, ExperimentError> {
+    cfg.validate()?;
+    check_inputs(cfg)?;
     run_with(cfg, &episode::run_episode)
 }
 
@@ -500,6 +583,28 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("distinct seeds"));
+    }
+
+    #[test]
+    fn an_experiment_of_days_or_terabytes_is_refused_unless_forced() {
+        let mut cfg = small(Path::new("out"));
+        cfg.episodes = 1_000_000;
+        cfg.iterations = 100_000;
+        let e = cfg.validate().unwrap_err().to_string();
+        assert!(
+            e.starts_with("this experiment makes 4.00e11 FMU steps (100000 steps x 2 components x 2000000 episodes)"),
+            "{e}"
+        );
+        assert!(e.contains("--episodes or --iterations, or --force"), "{e}");
+        // few steps, but every series held at once
+        cfg.episodes = 20_000;
+        let e = cfg.validate().unwrap_err().to_string();
+        assert!(e.contains("would hold about"), "{e}");
+        assert!(e.contains("GB of recorded series in memory"), "{e}");
+        cfg.force = true;
+        assert!(cfg.validate().is_ok());
+        // the paper's experiment passes
+        assert!(ExperimentConfig::new("out".into()).validate().is_ok());
     }
 
     #[test]

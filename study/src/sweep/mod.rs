@@ -54,6 +54,26 @@ pub struct SweepConfig {
     pub ray: ray::RayOptions,
     /// One line per finished episode on stderr when there is no terminal for the progress bar.
     pub verbose: bool,
+    /// Run even when [`size`] is over the size guard's limits.
+    pub force: bool,
+}
+
+/// What the episodes of a sweep cost, for the size guard: all of them, `jobs` (default: every
+/// core) at a time.
+#[must_use]
+pub fn size(
+    sweep: &Sweep,
+    episodes: usize,
+    jobs: Option<usize>,
+) -> uris::algorithm::JobSize<'static> {
+    let n = episodes as f64;
+    crate::experiment::job_size(
+        "this sweep",
+        sweep.iterations,
+        n,
+        (jobs.unwrap_or_else(crate::pool::cores) as f64).min(n),
+        "use fewer seeds, grid values or iterations in the sweep file",
+    )
 }
 
 /// Why a sweep stopped or is incomplete.
@@ -123,6 +143,12 @@ pub fn check(sweep_file: &Path, episodes: &[Episode], fmu_dir: &Path) -> Result<
 pub fn run(cfg: &SweepConfig) -> Result<Outcome, SweepError> {
     let sweep = Sweep::from_file(&cfg.file)?;
     let episodes = sweep.episodes();
+    size(&sweep, episodes.len(), cfg.jobs)
+        .check(cfg.force)
+        .map_err(|e| SweepError::Check {
+            file: cfg.file.display().to_string(),
+            message: e.to_string(),
+        })?;
     check(&cfg.file, &episodes, &cfg.fmu_dir)?;
     let dir = &cfg.output;
     let rows_dir = dir.join("episodes");
@@ -317,6 +343,7 @@ mod tests {
             fmu_dir: "fmus".into(),
             ray: ray::RayOptions::default(),
             verbose: false,
+            force: false,
         }
     }
 

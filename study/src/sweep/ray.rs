@@ -151,6 +151,7 @@ mod tests {
                 python: Some("py".into()),
             },
             verbose: false,
+            force: false,
         };
         assert_eq!(python(&cfg.ray), Path::new("py"));
         let cmd = driver_command(
