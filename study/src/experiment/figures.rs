@@ -56,6 +56,9 @@ pub struct Curve {
     pub band: Option<Vec<f64>>,
     /// Draw a marker at every point (for sparse curves such as per-block indexes).
     pub markers: bool,
+    /// Markers only, the band as a whisker at each point, no line between points (for values
+    /// of a parameter: nothing is measured between them).
+    pub points_only: bool,
 }
 
 impl Curve {
@@ -68,7 +71,14 @@ impl Curve {
             y,
             band: None,
             markers: false,
+            points_only: false,
         }
+    }
+    #[must_use]
+    pub fn points_only(mut self) -> Self {
+        self.points_only = true;
+        self.markers = true;
+        self
     }
     #[must_use]
     pub fn with_band(mut self, band: Vec<f64>) -> Self {
@@ -80,6 +90,19 @@ impl Curve {
         self.markers = true;
         self
     }
+}
+
+/// The plan view's legend entry of the target's whole loop (dashed), told apart from the
+/// tracks of the window ("target's track").
+pub const LOOP_LABEL: &str = "target's whole loop (dashed)";
+
+/// Right margin of a panel in pixels: room for half of the last x tick label, which plotters
+/// centres on the axis's end (a fixed 12 px clipped "100000" to "10000").
+#[must_use]
+pub fn right_margin(x_end: f64, decimals: usize) -> u32 {
+    let chars = format_tick(x_end, decimals).chars().count() as f64;
+    // about 0.6 em per digit at the 15 px tick font, half of it beyond the end, and 8 px more
+    ((chars * 0.6 * 15.0 / 2.0).ceil() as u32 + 8).max(12)
 }
 
 /// One chart with axes.
@@ -346,6 +369,7 @@ fn draw_panel<DB: DrawingBackend>(
     let mut chart = ChartBuilder::on(area)
         .caption(&panel.title, (FONT, 22))
         .margin(12)
+        .margin_right(right_margin(x1, xd))
         .x_label_area_size(45)
         .y_label_area_size(70)
         .build_cartesian_2d(x0..x1, ya..yb)
@@ -375,6 +399,42 @@ fn draw_panel<DB: DrawingBackend>(
             .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], fill));
     }
     for c in &panel.curves {
+        if c.points_only {
+            let color = c.color;
+            let mut labelled = c.label.is_empty();
+            for (i, (x, y)) in c.x.iter().zip(&c.y).enumerate() {
+                if !(x.is_finite() && y.is_finite()) {
+                    continue;
+                }
+                if let Some(b) = c
+                    .band
+                    .as_ref()
+                    .and_then(|b| b.get(i))
+                    .filter(|b| b.is_finite())
+                {
+                    let (a, z) = (sign * clip(y - b), sign * clip(y + b));
+                    chart
+                        .draw_series(std::iter::once(PathElement::new(
+                            vec![(*x, a), (*x, z)],
+                            color.stroke_width(2),
+                        )))
+                        .map_err(&e)?;
+                }
+                let s = chart
+                    .draw_series(std::iter::once(Circle::new(
+                        (*x, sign * clip(*y)),
+                        5,
+                        color.filled(),
+                    )))
+                    .map_err(&e)?;
+                if !labelled {
+                    s.label(c.label.clone())
+                        .legend(move |(x, y)| Circle::new((x + 10, y), 5, color.filled()));
+                    labelled = true;
+                }
+            }
+            continue;
+        }
         if let Some(band) = &c.band {
             let up: Vec<f64> =
                 c.y.iter()
@@ -862,18 +922,33 @@ pub fn plan_view(
     if !scene.loop_path.is_empty() {
         let mut pts: Vec<(f64, f64)> = scene.loop_path.iter().map(|(x, y)| (*y, *x)).collect();
         pts.push(pts[0]);
-        let c = RED.mix(0.35);
+        let c = RED.mix(0.45);
         chart
-            .draw_series(std::iter::once(PathElement::new(pts, c.stroke_width(1))))
+            .draw_series(std::iter::once(plotters::element::DashedPathElement::new(
+                pts,
+                5,
+                5,
+                c.stroke_width(1),
+            )))
             .map_err(&e)?
-            .label("target's path")
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(1)));
+            .label(LOOP_LABEL)
+            .legend(move |(x, y)| {
+                plotters::element::DashedPathElement::new(
+                    vec![(x, y), (x + 20, y)],
+                    5,
+                    5,
+                    c.stroke_width(1),
+                )
+            });
     }
-    for t in tracks {
+    // The first track (the vehicle) is drawn last and widest: it follows the target closely,
+    // and drawn first it was hidden under the target's.
+    for (k, t) in tracks.iter().enumerate().rev() {
         let pts: Vec<(f64, f64)> = t.y.iter().zip(&t.x).map(|(y, x)| (*y, *x)).collect();
         let color = t.color;
+        let width = if k == 0 { 3 } else { 2 };
         chart
-            .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
+            .draw_series(LineSeries::new(pts.clone(), color.stroke_width(width)))
             .map_err(&e)?
             .label(t.label.clone())
             .legend(move |(x, y)| {
@@ -1172,6 +1247,17 @@ pub(crate) mod tests {
         let path = dir.path().join("gap.png");
         panels(&path, "Gap", &[p], 1, 1, (600, 400)).unwrap();
         assert_eq!(png_size(&std::fs::read(&path).unwrap()), (600, 400));
+    }
+
+    #[test]
+    fn the_last_x_tick_label_fits_in_the_right_margin() {
+        // depth_time.png: time 99,400 to 100,000 s, ticks without decimals
+        let d = tick_decimals(600.0);
+        assert_eq!(format_tick(100_000.0, d), "100000");
+        // half of six digits at 0.6 em of 15 px is 27 px: more than the old 12
+        assert!(right_margin(100_000.0, d) >= 27 + 8);
+        assert_eq!(right_margin(1.0, 0), 13);
+        assert!(right_margin(100.0, 1) > right_margin(100.0, 0));
     }
 
     #[test]

@@ -267,6 +267,9 @@ pub struct GoalCheck {
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
     pub config: ExperimentConfig,
+    /// Wall time of the episodes, s: printed, not written (`summary.json` holds only what the
+    /// inputs determine, so a rerun of a committed experiment leaves its files unchanged).
+    #[serde(skip)]
     pub wall_time_s: f64,
     pub episodes_run: usize,
     pub iterations_total: usize,
@@ -655,6 +658,53 @@ mod tests {
         let text = summary_text(&s, 1.0);
         assert!(text.contains("hybrid       oa_h"));
         assert!(text.contains("NOT met"));
+    }
+
+    /// A rerun writes the same bytes: nothing that varies from run to run (the wall time, a
+    /// temporary FMU directory) is in the files.
+    #[test]
+    fn a_rerun_rewrites_every_file_byte_for_byte() {
+        let fake = |spec: &episode::EpisodeSpec| -> Result<EpisodeRecord, EpisodeError> {
+            std::thread::sleep(std::time::Duration::from_millis(u64::from(
+                spec.id.seed.unsigned_abs() % 3,
+            )));
+            let mut r = episode_record::tests::synthetic(
+                spec.id.coordinator,
+                spec.id.index,
+                spec.iterations,
+            );
+            r.id = spec.id.clone();
+            Ok(r)
+        };
+        let files = |dir: &Path| -> Vec<(PathBuf, Vec<u8>)> {
+            let mut out = Vec::new();
+            for sub in [dir.to_path_buf(), dir.join("q_tables")] {
+                for e in std::fs::read_dir(&sub).unwrap() {
+                    let p = e.unwrap().path();
+                    if p.is_file() {
+                        out.push((p.clone(), std::fs::read(&p).unwrap()));
+                    }
+                }
+            }
+            out.sort();
+            out
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let mut cfg = small(&dir.path().join("out"));
+        cfg.fmus_built_in = true;
+        cfg.fmu_dir = dir.path().join("uris-fmus-1");
+        run_with(&cfg, &fake).unwrap();
+        let first = files(&cfg.output);
+        cfg.fmu_dir = dir.path().join("uris-fmus-2");
+        run_with(&cfg, &fake).unwrap();
+        assert!(first.len() > 5);
+        assert!(first == files(&cfg.output), "a file changed");
+        let summary = std::fs::read_to_string(cfg.output.join("summary.json")).unwrap();
+        assert!(!summary.contains("wall"), "{summary}");
+        assert!(
+            summary.contains("\"fmu_dir\": \"built into uris\""),
+            "{summary}"
+        );
     }
 
     #[test]

@@ -4,7 +4,7 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use fmu_controller::learners::OA_H;
+use fmu_controller::learners::{OaCoding, OA_H};
 use fmu_controller::stats::REWARD_WINDOW;
 use fmu_controller::QTable;
 use serde::Serialize;
@@ -13,7 +13,7 @@ use super::episode_record::{
     episode_metrics, reward_mask, EpisodeMetrics, EpisodeRecord, Learner, MetricsConfig, LEARNERS,
 };
 use super::figures::{self, Curve, Grid, Panel, PlanScene, Track, BLUE, GREEN, ORANGE, RED};
-use super::stats::{decimate, mean_curve, mean_sd};
+use super::stats::{mean_curve, mean_sd};
 use super::table::{table3, Table3};
 use crate::coordination::Coordinator;
 
@@ -85,15 +85,21 @@ fn coordinators(records: &[EpisodeRecord]) -> Vec<Coordinator> {
     out
 }
 
+/// The mission figure draws at least this many blocks: the block length is at most this
+/// share of the episode.
+pub const MIN_BLOCKS: usize = 10;
+
 /// The metrics configuration actually used for episodes of `iterations` iterations: the
-/// convergence window and the block length clipped to the episode (a quick run of 5000 iterations
-/// with the default window of 10,000 has a window and a single block of 5000). At least 1.
+/// convergence window clipped to the episode, and the block length clipped to a
+/// [`MIN_BLOCKS`]-th of it (a quick run of 5000 iterations with the default window of 10,000 has
+/// a window of 5000 and blocks of 500: ten points per panel of the mission figure, not one).
+/// At least 1.
 #[must_use]
 pub fn effective_metrics(cfg: &MetricsConfig, iterations: usize) -> MetricsConfig {
     let n = iterations.max(1);
     MetricsConfig {
         window: cfg.window.clamp(1, n),
-        block: cfg.block.clamp(1, n),
+        block: cfg.block.clamp(1, n.div_ceil(MIN_BLOCKS)),
     }
 }
 
@@ -154,10 +160,36 @@ pub fn avg_reward_series(rec: &EpisodeRecord, l: &Learner) -> Result<Vec<f64>, R
         .collect())
 }
 
+/// The points of one episode's curve in Figures 10–11: point k is [`avg_reward_series`] at row
+/// `(k + 1)·stride − 1`, defined only when the learner earned a reward in the `stride` rows
+/// ending there. Without new rewards the controller's average keeps its last value, which is
+/// no longer the learner's current performance (Table 3 says n/a for a learner with no active
+/// iteration in the window); the curve is drawn only where it is defined.
+pub fn avg_reward_points(
+    rec: &EpisodeRecord,
+    l: &Learner,
+    stride: usize,
+) -> Result<Vec<f64>, ReportError> {
+    let stride = stride.max(1);
+    let series = avg_reward_series(rec, l)?;
+    let mask = reward_mask(rec.column(l.control_level)?);
+    Ok((0..series.len() / stride)
+        .map(|k| {
+            let rows = k * stride..(k + 1) * stride;
+            if mask[rows.clone()].iter().any(|m| *m) {
+                series[rows.end - 1]
+            } else {
+                f64::NAN
+            }
+        })
+        .collect())
+}
+
 /// The panels of Figures 10–11 for two learners (indexes into [`LEARNERS`]): per coordinator the
 /// average reward of the learner's last 500 active iterations, one point every `stride`
-/// iterations, mean ± sd over the episodes (the value alone for one episode). Points before a
-/// learner's first activity are left out; the reward axis ends at 0.
+/// iterations, mean ± sd over the episodes (the value alone for one episode). Points where the
+/// learner earned no reward in the last `stride` iterations ([`avg_reward_points`]) are left
+/// out; the reward axis ends at 0.
 pub fn avg_reward_panels(
     records: &[EpisodeRecord],
     learners: [usize; 2],
@@ -191,7 +223,7 @@ pub fn avg_reward_panels(
                 records.iter().filter(|r| r.id.coordinator == c).collect();
             let mut curves = Vec::new();
             for r in &eps {
-                curves.push(decimate(&avg_reward_series(r, &l)?, stride));
+                curves.push(avg_reward_points(r, &l, stride)?);
             }
             let (mean, sd) = mean_and_band(&curves);
             // Point k is the value after iteration (k + 1)·stride.
@@ -231,7 +263,7 @@ pub fn avg_reward_figure(
 /// share of the state's actions never updated (mean over the episodes), on the X (forward) ×
 /// Y (starboard) grid of the learner's state coding.
 #[must_use]
-pub fn oa_h_grids(tables: &[QTable]) -> [Grid; 2] {
+pub fn oa_h_grids(tables: &[QTable], coding: OaCoding) -> [Grid; 2] {
     let (xb, yb) = (OA_H.vars[0].bins, OA_H.vars[1].bins);
     let mut value = vec![None; xb.n * yb.n];
     let mut null = vec![None; xb.n * yb.n];
@@ -253,9 +285,10 @@ pub fn oa_h_grids(tables: &[QTable]) -> [Grid; 2] {
             null[ix * yb.n + iy] = mean_sd(&n).map(|s| s.mean);
         }
     }
+    let (h_label, v_label) = oa_h_axis_labels(coding);
     let grid = |values, value_label: &str, title: &str| Grid {
-        h_label: "Y, starboard (m) of the nearest echo".into(),
-        v_label: "X, forward (m) of the nearest echo".into(),
+        h_label: h_label.into(),
+        v_label: v_label.into(),
         h_range: (yb.lo, yb.hi),
         v_range: (xb.lo, xb.hi),
         h_bins: yb.n,
@@ -278,8 +311,38 @@ pub fn oa_h_grids(tables: &[QTable]) -> [Grid; 2] {
     ]
 }
 
-/// Figure 12: the learned OA-horizontal table of `tables` (the hybrid episodes).
-pub fn q_table_figure(path: &Path, tables: &[QTable]) -> Result<(), ReportError> {
+/// The (horizontal, vertical) axis labels of Figure 12 for obstacle avoidance's state coding
+/// (`fmu_controller::learners::OaCoding`).
+#[must_use]
+pub fn oa_h_axis_labels(coding: OaCoding) -> (&'static str, &'static str) {
+    match coding {
+        OaCoding::Split => (
+            "Y, starboard (m): nearest echo of the lateral sonars (±40°, ±90°)",
+            "X, forward (m): nearest echo of the fore/aft sonars (0°, ±40°, 180°)",
+        ),
+        OaCoding::Nearest => (
+            "Y, starboard (m) of the nearest echo",
+            "X, forward (m) of the nearest echo",
+        ),
+    }
+}
+
+/// Obstacle avoidance's state coding in force with the start values `settings`
+/// (`component.variable=value`, the last one wins): `controller.oa_h_coding`, else the default.
+#[must_use]
+pub fn oa_h_coding_of(settings: &[String]) -> OaCoding {
+    settings
+        .iter()
+        .rev()
+        .find_map(|s| s.strip_prefix("controller.oa_h_coding="))
+        .and_then(|v| v.trim().parse::<f64>().ok())
+        .and_then(|v| OaCoding::from_code(v as i32).ok())
+        .unwrap_or_default()
+}
+
+/// Figure 12: the learned OA-horizontal table of `tables` (the hybrid episodes), on the axes of
+/// obstacle avoidance's state coding `coding`.
+pub fn q_table_figure(path: &Path, tables: &[QTable], coding: OaCoding) -> Result<(), ReportError> {
     let title = if tables.len() == 1 {
         "Figure 12: learned obstacle-avoidance table (horizontal), 1 hybrid episode".to_string()
     } else {
@@ -288,7 +351,7 @@ pub fn q_table_figure(path: &Path, tables: &[QTable]) -> Result<(), ReportError>
             tables.len()
         )
     };
-    figures::heat_maps(path, &title, &oa_h_grids(tables), (1500, 720))?;
+    figures::heat_maps(path, &title, &oa_h_grids(tables, coding), (1500, 720))?;
     Ok(())
 }
 
@@ -311,14 +374,14 @@ pub fn plan_tracks(rec: &EpisodeRecord, window: usize) -> Result<Vec<Track>, Rep
             z: col(z)?,
         };
         if let Some((a, b)) = figures::track_depths(std::slice::from_ref(&t)) {
-            t.label = format!("{label} (z {a:.1} to {b:.1} m)");
+            t.label = format!("{label}, z {a:.1} to {b:.1} m");
         }
         Ok(t)
     };
     Ok(vec![
-        track("vehicle", BLUE, "x", "y", "z")?,
+        track("vehicle's track", BLUE, "x", "y", "z")?,
         track(
-            "target",
+            "target's track",
             RED,
             "target_world_x",
             "target_world_y",
@@ -535,7 +598,11 @@ pub fn write_report(
         cfg.curve_stride,
     )?;
     if !oa_tables.is_empty() {
-        q_table_figure(&out("fig12_oa_h_table.png"), oa_tables)?;
+        q_table_figure(
+            &out("fig12_oa_h_table.png"),
+            oa_tables,
+            oa_h_coding_of(settings),
+        )?;
     }
     let last = records
         .iter()
@@ -588,7 +655,7 @@ mod tests {
         (qa[(s + 1) * 25], ua[(s + 1) * 25]) = (-2.0, true);
         let a = QTable::from_parts(143, 25, qa, ua).unwrap();
         let b = QTable::from_parts(143, 25, qb, ub).unwrap();
-        let [v, null] = oa_h_grids(&[a, b]);
+        let [v, null] = oa_h_grids(&[a, b], OaCoding::Split);
         // a: all 25 updated, max -1. b: one updated at -3 and 24 never updated (Q = 0): max 0.
         assert_eq!(v.values[s], Some((-1.0 + 0.0) / 2.0));
         assert_eq!(v.values[s + 1], Some(0.0));
@@ -599,6 +666,29 @@ mod tests {
             (v.h_bins, v.v_bins, v.h_range, v.v_range),
             (11, 13, (-5.0, 5.0), (-6.0, 6.0))
         );
+        // the axes name the coding's sonars
+        assert!(v.v_label.contains("fore/aft sonars") && v.h_label.contains("lateral sonars"));
+    }
+
+    #[test]
+    fn figure_12_names_the_coding_in_force() {
+        assert_eq!(oa_h_coding_of(&[]), OaCoding::Split);
+        let s = |v: &[&str]| v.iter().map(|s| (*s).to_string()).collect::<Vec<_>>();
+        assert_eq!(
+            oa_h_coding_of(&s(&["controller.oa_h_coding=1"])),
+            OaCoding::Nearest
+        );
+        assert_eq!(
+            oa_h_coding_of(&s(&[
+                "controller.oa_h_coding=1",
+                "controller.oa_h_coding=0"
+            ])),
+            OaCoding::Split
+        );
+        let [g, _] = oa_h_grids(&[], OaCoding::Nearest);
+        assert_eq!(g.v_label, "X, forward (m) of the nearest echo");
+        let [g, _] = oa_h_grids(&[], OaCoding::Split);
+        assert!(!g.v_label.contains("of the nearest echo"), "{}", g.v_label);
     }
 
     /// A synthetic episode in which the TF-horizontal learner is inactive (control level 0) in
@@ -655,6 +745,36 @@ mod tests {
         // A learner active from the start keeps (almost) every point.
         let panels = avg_reward_panels(&records, [0, 1], 10).unwrap();
         assert!(panels[0].curves[0].y.iter().all(|y| y.is_finite()));
+    }
+
+    /// A learner that stops being active (as competitive target following does early in an
+    /// episode) keeps its last average in the controller's output; the curve ends where its
+    /// rewards end instead of drawing that stale value on.
+    #[test]
+    fn reward_curves_end_where_the_learner_stops_earning_rewards() {
+        let mut rec = synthetic(Coordinator::Competitive, 0, 3000);
+        for i in 1000..3000 {
+            rec.columns.get_mut("cl_tf_h").unwrap()[i] = 0.0;
+        }
+        let stale = rec.column("tf_h_avg_reward").unwrap()[999];
+        for v in &mut rec.columns.get_mut("tf_h_avg_reward").unwrap()[1000..] {
+            *v = stale;
+        }
+        let points = avg_reward_points(&rec, &LEARNERS[2], 100).unwrap();
+        assert_eq!(points.len(), 30);
+        // the synthetic control level is 0 every third row (999 among them): the last reward
+        // is at row 999, for the action of row 998, in point 9's rows 900-999
+        assert!(points[..10].iter().all(|v| v.is_finite()), "{points:?}");
+        assert!(points[10..].iter().all(|v| v.is_nan()), "{points:?}");
+        let panels = avg_reward_panels(std::slice::from_ref(&rec), [2, 3], 100).unwrap();
+        let c = &panels[0].curves[0];
+        let last_x =
+            c.x.iter()
+                .zip(&c.y)
+                .filter(|(_, y)| y.is_finite())
+                .map(|(x, _)| *x)
+                .fold(f64::NAN, f64::max);
+        assert_eq!(last_x, 1.0, "the curve ends at iteration 1000");
     }
 
     #[test]
@@ -728,21 +848,26 @@ mod tests {
             effective_metrics(&MetricsConfig::default(), 5000),
             MetricsConfig {
                 window: 5000,
-                block: 5000
+                block: 500
             }
         );
         assert_eq!(
             effective_metrics(
                 &MetricsConfig {
                     window: 2000,
-                    block: 1000
+                    block: 400
                 },
                 5000
             ),
             MetricsConfig {
                 window: 2000,
-                block: 1000
+                block: 400
             }
+        );
+        // the paper's episodes keep their blocks of 10,000
+        assert_eq!(
+            effective_metrics(&MetricsConfig::default(), 100_000).block,
+            10_000
         );
         let dir = tempfile::tempdir().unwrap();
         let records: Vec<EpisodeRecord> = (0..2)
@@ -762,12 +887,17 @@ mod tests {
         let md = fs::read_to_string(dir.path().join("table3.md")).unwrap();
         assert!(md.contains("last 3000 iterations"), "{md}");
         assert!(!md.contains("10000") && !md.contains("10,000"), "{md}");
-        // One block of the whole episode, and the mission figure names it.
-        assert_eq!(rep.metrics[0].blocks.len(), 1);
-        assert_eq!(rep.metrics[0].blocks[0].iterations, 3000);
-        let (title, panels) = mission_panels(&rep.metrics, 3000);
-        assert_eq!(title, "Mission indexes per block of 3000 iterations");
-        assert_eq!(panels[0].curves[0].x, vec![1.5]);
+        // Ten blocks of 300 iterations, and the mission figure names them: ten points a panel.
+        assert_eq!(rep.metrics[0].blocks.len(), 10);
+        assert_eq!(rep.metrics[0].blocks[0].iterations, 300);
+        let (title, panels) = mission_panels(&rep.metrics, 300);
+        assert_eq!(title, "Mission indexes per block of 300 iterations");
+        let x = &panels[0].curves[0].x;
+        assert_eq!(x.len(), 10);
+        assert_eq!((x[0], x[9]), (0.15, 2.85));
+        for p in &panels {
+            assert!(p.curves[0].y.iter().all(|y| y.is_finite()) || p.title.starts_with("Distance"));
+        }
     }
 
     #[test]
@@ -792,10 +922,14 @@ mod tests {
         let rec = synthetic(Coordinator::Hybrid, 0, 3000);
         let tracks = plan_tracks(&rec, 600).unwrap();
         assert!(
-            tracks[0].label.starts_with("vehicle (z "),
+            tracks[0].label.starts_with("vehicle's track, z "),
             "{}",
             tracks[0].label
         );
+        // every legend entry of the target is told apart: its track of the window and its loop
+        assert!(tracks[1].label.starts_with("target's track, z "));
+        assert_ne!(tracks[1].label, figures::LOOP_LABEL);
+        assert!(!figures::LOOP_LABEL.contains("track"));
         let depths = figures::track_depths(&tracks).unwrap();
         assert!(depths.0 >= 3.0 && depths.1 <= 5.0, "{depths:?}");
         let (kind, legend) = figures::obstacle_depth("box, z 6.0 to 8.0 m", Some(depths));
@@ -865,7 +999,8 @@ mod tests {
             }
         }
         assert_eq!(rep.metrics.len(), 4);
-        assert_eq!(rep.metrics[0].blocks.len(), 3);
+        // blocks of at most a tenth of the 3000 iterations, though 1000 were asked
+        assert_eq!(rep.metrics[0].blocks.len(), MIN_BLOCKS);
         assert_eq!(rep.table.coordinators.len(), 2);
     }
 }

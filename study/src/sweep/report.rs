@@ -2,6 +2,7 @@
 //! `summary.csv` and `summary.md` (mean ± sd per parameter point) and one figure per swept
 //! parameter (`fig_<parameter>.png`).
 
+use std::collections::BTreeSet;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -293,6 +294,27 @@ pub fn figure_name(name: &str) -> String {
     format!("fig_{safe}.png")
 }
 
+/// The unit of a swept start value `component.variable` as the URIS FMUs declare it
+/// ("dimensionless" for a Real without one; `None`: not a Real of theirs).
+#[must_use]
+pub fn unit_of(name: &str) -> Option<String> {
+    let (component, variable) = name.split_once('.')?;
+    let xml = match component {
+        "vehicle" => include_str!("../../../modelDescription/uris_vehicle.xml"),
+        "controller" => include_str!("../../../modelDescription/uris_controller.xml"),
+        _ => return None,
+    };
+    let md = fmi2::model_description::FmiModelDescription::from_xml(xml).ok()?;
+    md.model_variables
+        .variables
+        .into_iter()
+        .find(|v| v.name == variable)?
+        .real?
+        .unit
+        .filter(|u| !u.is_empty() && u != "1")
+        .or_else(|| Some("dimensionless".into()))
+}
+
 /// One figure per swept parameter: four indexes against its values, one curve per (preset,
 /// coordinator), mean ± sd over every episode with that value (the other swept parameters and
 /// the seeds pooled). Non-numeric values are drawn at positions 0, 1, 2, … in file order.
@@ -302,6 +324,22 @@ pub fn figures(
     episodes: &[Episode],
     rows: &[Option<RowFile>],
 ) -> Result<Vec<PathBuf>, figures::FigureError> {
+    let mut out = Vec::new();
+    for (name, title, panels) in figure_panels(sweep, episodes, rows) {
+        let path = dir.join(name);
+        figures::panels(&path, &title, &panels, 2, 2, (1400, 1000))?;
+        out.push(path);
+    }
+    Ok(out)
+}
+
+/// What [`figures`] draws: per swept parameter its file name, title and four panels.
+#[must_use]
+pub fn figure_panels(
+    sweep: &Sweep,
+    episodes: &[Episode],
+    rows: &[Option<RowFile>],
+) -> Vec<(String, String, Vec<Panel>)> {
     let shown = [
         ("target_in_view_pct", "target in view, window (%)"),
         ("collisions", "collisions, episode"),
@@ -320,7 +358,10 @@ pub fn figures(
         let numeric: Option<Vec<f64>> = axis.values.iter().map(|v| v.parse().ok()).collect();
         let xs: Vec<f64> =
             numeric.unwrap_or_else(|| (0..axis.values.len()).map(|i| i as f64).collect());
-        let mut x_label = axis.name.clone();
+        let mut x_label = match unit_of(&axis.name) {
+            Some(u) => format!("{} ({u})", axis.name),
+            None => axis.name.clone(),
+        };
         if xs
             .iter()
             .zip(&axis.values)
@@ -332,7 +373,7 @@ pub fn figures(
                 .enumerate()
                 .map(|(i, v)| format!("{i} = {v}"))
                 .collect();
-            x_label = format!("{} ({})", axis.name, m.join(", "));
+            x_label = format!("{x_label} ({})", m.join(", "));
         }
         let mut series: Vec<(String, usize)> = Vec::new();
         for ep in episodes {
@@ -341,6 +382,26 @@ pub fn figures(
                 series.push((label, series.len()));
             }
         }
+        // Episodes pooled in each point (every seed of every value of the other axes).
+        let per_point: BTreeSet<usize> = series
+            .iter()
+            .flat_map(|(label, _)| {
+                axis.values.iter().map(move |value| {
+                    episodes
+                        .iter()
+                        .filter(|ep| {
+                            format!("{} {}", ep.preset, ep.coordinator.name()) == *label
+                                && ep.point[ai] == *value
+                        })
+                        .count()
+                })
+            })
+            .collect();
+        let pooled = match (per_point.first(), per_point.last()) {
+            (Some(a), Some(b)) if a == b => format!("{a} episodes per point"),
+            (Some(a), Some(b)) => format!("{a}-{b} episodes per point"),
+            _ => "no episodes".to_string(),
+        };
         let mut panels = Vec::new();
         for (metric, title) in shown {
             let mut panel = Panel::new(title, x_label.clone(), title);
@@ -366,7 +427,7 @@ pub fn figures(
                 panel.curves.push(
                     Curve::new(label.clone(), colors[ci % colors.len()], xs.clone(), y)
                         .with_band(band)
-                        .with_markers(),
+                        .points_only(),
                 );
             }
             if metric == "target_in_view_pct" {
@@ -376,22 +437,17 @@ pub fn figures(
             }
             panels.push(panel);
         }
-        let path = dir.join(figure_name(&axis.name));
-        figures::panels(
-            &path,
-            &format!(
-                "{} ({} seeds per point, mean ± sd, the other parameters pooled)",
+        out.push((
+            figure_name(&axis.name),
+            format!(
+                "{} ({pooled}: {} seeds x the other parameters' values; mean, bars ± sd)",
                 axis.name,
                 sweep.seeds.len()
             ),
-            &panels,
-            2,
-            2,
-            (1400, 1000),
-        )?;
-        out.push(path);
+            panels,
+        ));
     }
-    Ok(out)
+    out
 }
 
 #[cfg(test)]
@@ -492,6 +548,24 @@ mod tests {
         let figs = figures(dir.path(), &sweep, &eps, &rows).unwrap();
         assert_eq!(figs, [dir.path().join("fig_controller_tf_h_gamma.png")]);
         assert!(std::fs::metadata(&figs[0]).unwrap().len() > 10_000);
+        // what the figure draws: 2 episodes pooled per point (2 seeds), the parameter's unit,
+        // and points with whiskers, no line between the two values
+        let drawn = figure_panels(&sweep, &eps, &rows);
+        let (_, title, panels) = &drawn[0];
+        assert!(
+            title.starts_with("controller.tf_h_gamma (2 episodes per point: 2 seeds"),
+            "{title}"
+        );
+        assert_eq!(panels[0].x_label, "controller.tf_h_gamma (dimensionless)");
+        let c = &panels[0].curves[0];
+        assert!(c.points_only && c.markers);
+        assert_eq!(c.x, vec![0.3, 0.7]);
+        assert_eq!(c.y[0], 60.0);
+        assert!(c.y[1].is_nan(), "no ok episode at 0.7");
+        assert!((c.band.as_ref().unwrap()[0] - 200f64.sqrt()).abs() < 1e-12);
+        assert_eq!(unit_of("controller.guard_side_range").as_deref(), Some("m"));
+        assert_eq!(unit_of("vehicle.mass").as_deref(), Some("kg"));
+        assert_eq!(unit_of("controller.no_such"), None);
         assert_eq!(seed_text(&[1, 5]), "seeds 1, 5");
         assert_eq!(csv_field("a\"b"), "\"a\"\"b\"");
     }
