@@ -98,7 +98,7 @@ def main(argv=None):
     try:
         import ray
     except ImportError as e:
-        sys.exit(f"uris sweep --backend ray: cannot import ray ({e}): pip install -r requirements.txt")
+        sys.exit(f"uris sweep --backend ray: cannot import ray ({e}): pip install ray (the version pinned in the repository's requirements.txt)")
 
     with open(a.episodes) as f:
         episodes = json.load(f)

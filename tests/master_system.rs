@@ -131,6 +131,13 @@ fn episodes_run_in_parallel_with_distinct_seeds_and_write_results() {
         std::fs::write(out.join(stale), "stale").unwrap();
     }
     std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    std::fs::write(out.join("episode_2.csv"), "rewritten").unwrap();
+    // ... and said, in one line naming the files this run does not write again
+    let said = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    let to = said.clone();
+    cfg.diagnostics = uris::algorithm::DiagnosticSink::new(move |d| {
+        to.lock().unwrap().push((d.severity(), d.to_string()));
+    });
     cfg.stop_time = Some(10.0);
     cfg.decimate = 4;
     cfg.variables = Some(vec!["a.seed_out".into(), "b.seed_out".into(), "b.z".into()]);
@@ -168,6 +175,20 @@ fn episodes_run_in_parallel_with_distinct_seeds_and_write_results() {
         assert_eq!(lines[6], format!("10,{s},{s},17", s = 41 + k));
     }
     assert!(!out.join("episode_9.csv").exists() && !out.join("fmi_calls_9.log").exists());
+    let said = said.lock().unwrap();
+    let removed: Vec<&(uris::algorithm::Severity, String)> = said
+        .iter()
+        .filter(|(_, m)| m.starts_with("removed"))
+        .collect();
+    assert_eq!(removed.len(), 1, "{said:?}");
+    assert_eq!(removed[0].0, uris::algorithm::Severity::Note);
+    assert_eq!(
+        removed[0].1,
+        format!(
+            "removed 2 files of an earlier run in {} that this run does not rewrite (episode_9.csv, fmi_calls_9.log)",
+            out.display()
+        )
+    );
     assert_eq!(
         std::fs::read_to_string(out.join("notes.txt")).unwrap(),
         "mine"

@@ -46,13 +46,17 @@ pub enum Diagnostic {
         value: f64,
         time: f64,
     },
+    /// Files an earlier run wrote into the output directory that this run does not rewrite
+    /// (episodes beyond its own, FMI call logs it does not make) were removed (a
+    /// [`Severity::Note`]).
+    RemovedEarlier { dir: String, files: Vec<String> },
 }
 
 impl Diagnostic {
     #[must_use]
     pub fn severity(&self) -> Severity {
         match self {
-            Self::Default(_) => Severity::Note,
+            Self::Default(_) | Self::RemovedEarlier { .. } => Severity::Note,
             _ => Severity::Warning,
         }
     }
@@ -62,6 +66,17 @@ impl fmt::Display for Diagnostic {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::System(m) | Self::Default(m) => f.write_str(m),
+            Self::RemovedEarlier { dir, files } => {
+                let shown: Vec<&str> = files.iter().take(3).map(String::as_str).collect();
+                write!(
+                    f,
+                    "removed {} file{} of an earlier run in {dir} that this run does not rewrite ({}{})",
+                    files.len(),
+                    if files.len() == 1 { "" } else { "s" },
+                    shown.join(", "),
+                    if files.len() > 3 { ", ..." } else { "" }
+                )
+            }
             Self::OncePerProcess => f.write_str(
                 "an FMU can be instantiated only once per process: episodes run one after another",
             ),

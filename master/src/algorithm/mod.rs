@@ -66,7 +66,7 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
     )?;
     if let Some(dir) = &cfg.output {
         fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-        setup::remove_earlier_results(dir)?;
+        setup::remove_earlier_results(dir, cfg)?;
     }
     let column_names = layout.column_names.clone();
     let engine = engine::Engine {

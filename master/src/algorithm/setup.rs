@@ -99,8 +99,21 @@ pub(super) fn check_size(
 
 /// Removes what an earlier run wrote into `dir` (`episode_<k>.csv`, `fmi_calls_<k>.log`,
 /// `summary.json`), so that a run with fewer episodes leaves no stale files beside its own.
-/// Nothing else in the directory is touched.
-pub(super) fn remove_earlier_results(dir: &Path) -> Result<()> {
+/// Nothing else in the directory is touched. The files this run does not write again are
+/// reported, in one line ([`Diagnostic::RemovedEarlier`]).
+pub(super) fn remove_earlier_results(dir: &Path, cfg: &RunConfig) -> Result<()> {
+    let rewritten = |name: &str| {
+        let k = |prefix: &str, suffix: &str| {
+            name.strip_prefix(prefix)
+                .and_then(|r| r.strip_suffix(suffix))
+                .and_then(|k| k.parse::<usize>().ok())
+        };
+        name == "summary.json"
+            || k("episode_", ".csv").is_some_and(|k| (1..=cfg.episodes).contains(&k))
+            || (cfg.log_fmi_calls
+                && k("fmi_calls_", ".log").is_some_and(|k| (1..=cfg.episodes).contains(&k)))
+    };
+    let mut gone = Vec::new();
     let ours = |name: &str| {
         let numbered = |prefix: &str, suffix: &str| {
             name.strip_prefix(prefix)
@@ -114,7 +127,19 @@ pub(super) fn remove_earlier_results(dir: &Path) -> Result<()> {
         let name = entry.file_name();
         if name.to_str().is_some_and(ours) && entry.path().is_file() {
             fs::remove_file(entry.path()).map_err(|e| Error::io(entry.path(), e))?;
+            let name = name.to_string_lossy();
+            if !rewritten(&name) {
+                gone.push(name.into_owned());
+            }
         }
+    }
+    if !gone.is_empty() {
+        // episode_10.csv after episode_9.csv
+        gone.sort_by_key(|n| (n.len(), n.clone()));
+        cfg.diagnostics.report(Diagnostic::RemovedEarlier {
+            dir: dir.display().to_string(),
+            files: gone,
+        });
     }
     Ok(())
 }

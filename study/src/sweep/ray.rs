@@ -49,8 +49,9 @@ pub fn check_python(opts: &RayOptions) -> Result<(), SweepError> {
         .output()
         .map_err(|e| {
             SweepError::Backend(format!(
-                "cannot run {} for the Ray backend: {e} (--python names an interpreter with ray: pip install -r requirements.txt)",
-                python.display()
+                "cannot run {} for the Ray backend: {e} (--python names an interpreter with ray: pip install '{}')",
+                python.display(),
+                ray_requirement()
             ))
         })?;
     if out.status.success() {
@@ -63,10 +64,22 @@ pub fn check_python(opts: &RayOptions) -> Result<(), SweepError> {
         .find(|l| !l.trim().is_empty())
         .unwrap_or("");
     Err(SweepError::Backend(format!(
-        "{} cannot import ray ({}): pip install -r requirements.txt, or --python",
+        "{} cannot import ray ({}): pip install '{}' (the repository's requirements.txt pins it), or --python",
         python.display(),
-        last.trim()
+        last.trim(),
+        ray_requirement()
     )))
+}
+
+/// The `ray` requirement pinned in the repository's `requirements.txt`, compiled in, so that an
+/// installed `uris` names it without the repository (e.g. `ray==2.60.0`).
+#[must_use]
+pub fn ray_requirement() -> &'static str {
+    include_str!("../../../requirements.txt")
+        .lines()
+        .map(str::trim)
+        .find(|l| l.starts_with("ray==") || l.starts_with("ray["))
+        .unwrap_or("ray")
 }
 
 fn driver_command(
@@ -118,8 +131,9 @@ pub fn run(pending: &[&Episode], cfg: &SweepConfig) -> Result<(), SweepError> {
         .status()
         .map_err(|e| {
             backend(format!(
-                "cannot run {} for the Ray backend: {e} (--python names an interpreter with ray: pip install -r requirements.txt)",
-                python.display()
+                "cannot run {} for the Ray backend: {e} (--python names an interpreter with ray: pip install '{}')",
+                python.display(),
+                ray_requirement()
             ))
         })?;
     if status.success() {
@@ -136,6 +150,20 @@ pub fn run(pending: &[&Episode], cfg: &SweepConfig) -> Result<(), SweepError> {
 mod tests {
     use super::*;
     use crate::sweep::Backend;
+
+    #[test]
+    fn the_message_names_the_pinned_ray_without_the_repository() {
+        let pin = ray_requirement();
+        assert!(pin.starts_with("ray==") && pin.len() > 5, "{pin}");
+        let e = check_python(&RayOptions {
+            address: None,
+            python: Some("/nonexistent/python".into()),
+        })
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains(&format!("pip install '{pin}'")), "{e}");
+        assert!(!e.contains("-r requirements.txt"), "{e}");
+    }
 
     #[test]
     fn the_driver_gets_the_binary_the_fmus_the_episodes_and_the_options() {
