@@ -31,8 +31,8 @@ use std::fs;
 use std::time::Instant;
 
 pub use config::{
-    Algorithm, InterfaceArgError, InterfaceChoice, RunConfig, SystemSource, MAX_FMU_STEPS,
-    MAX_OUTPUT_BYTES,
+    Algorithm, InterfaceArgError, InterfaceChoice, JobBytes, JobSize, RunConfig, SystemSource,
+    MAX_FMU_STEPS, MAX_OUTPUT_BYTES,
 };
 pub use diagnostic::{Diagnostic, DiagnosticSink, Severity};
 pub use result::{
@@ -66,7 +66,7 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
     )?;
     if let Some(dir) = &cfg.output {
         fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-        setup::remove_earlier_results(dir)?;
+        setup::remove_earlier_results(dir, cfg)?;
     }
     let column_names = layout.column_names.clone();
     // Finished episodes' instances are freed after summary.json is written (see Graveyard).
