@@ -893,7 +893,8 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
             let options = uris::fuzz::FuzzOptions {
                 calls,
                 seed,
-                call_timeout: std::time::Duration::from_secs_f64(call_timeout),
+                call_timeout: std::time::Duration::try_from_secs_f64(call_timeout)
+                    .unwrap_or(std::time::Duration::MAX),
                 hostile_pointers: !no_hostile_pointers,
             };
             let report = uris::fuzz::fuzz(&fmu, &options).map_err(uris::Error::Other)?;
@@ -943,7 +944,7 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
-            let line = e.to_string().replace('\n', " ");
+            let line = uris::error::cut_long_words(&e.to_string().replace('\n', " "));
             eprintln!("uris: error: {line}");
             ExitCode::FAILURE
         }

@@ -479,7 +479,7 @@ fn invalid_command_line_values() {
             "-o",
             p(&out),
         ],
-        &["--param a.offset", "\"abc\" is not a Real"],
+        &["--param a.offset", "\"abc\" is not a finite Real"],
     );
     check_fails(
         &[
@@ -565,4 +565,82 @@ fn a_call_log_that_cannot_be_written_is_an_error() {
         errors[0].contains("fmi_calls_1.log") && errors[0].contains("No space left"),
         "{stderr}"
     );
+}
+
+/// `uris run ARGS -o OUT` on the built-in URIS system: the one error line, and whether OUT exists.
+fn uris_error(args: &[&str]) -> (String, bool) {
+    let d = scratch("param");
+    let out = d.path().join("out");
+    let mut all = vec!["run", "-o", p(&out)];
+    if !args.contains(&"--stop-time") {
+        all.extend(["--stop-time", "2"]);
+    }
+    all.extend_from_slice(args);
+    let r = uris(&all);
+    let stderr = String::from_utf8_lossy(&r.stderr).into_owned();
+    assert_eq!(r.status.code(), Some(1), "{args:?}: {stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    (stderr, out.exists())
+}
+
+#[test]
+fn params_are_checked_before_anything_is_written() {
+    for (param, needle) in [
+        ("controller.epsilon=5", "above the maximum 1"),
+        ("controller.epsilon=-1", "below the minimum 0"),
+        ("controller.epsilon=1e400", "not a finite Real"),
+        ("controller.epsilon=nan", "not a finite Real"),
+        ("vehicle.sonar_noise_sd=inf", "not a finite Real"),
+        ("controller.nosuch=1", "no variable named \"nosuch\""),
+    ] {
+        let (line, wrote) = uris_error(&["--param", param]);
+        assert!(
+            line.contains("--param controller") || line.contains("--param vehicle"),
+            "{line}"
+        );
+        assert!(line.contains(needle), "{param}: {line}");
+        // In the user's terms: no temporary path of the master's.
+        assert!(
+            !line.contains("/tmp") && !line.contains("uris-fmus-"),
+            "{line}"
+        );
+        assert!(!wrote, "{param}: the output directory was made");
+    }
+}
+
+#[test]
+fn numbers_of_any_size_are_short_in_messages() {
+    for args in [&["--step", "1e-300"][..], &["--stop-time", "1e300"][..]] {
+        let (line, _) = uris_error(args);
+        assert!(line.len() < 200, "{args:?}: {line}");
+        assert!(
+            line.contains("e300") || line.contains("e-300") || line.contains("e3"),
+            "{line}"
+        );
+    }
+    // A long path is cut, not echoed whole.
+    let long = format!("/{}/x.fmu", "d".repeat(5000));
+    let r = uris(&["info", &long]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(1), "{stderr}");
+    assert!(stderr.len() < 400, "{stderr}");
+}
+
+#[test]
+fn a_huge_fmu_timeout_is_no_timeout() {
+    let d = scratch("timeout");
+    let sys = demo_pair(d.path(), "sys.ssd", "b", &[]);
+    let r = uris(&[
+        "run",
+        p(&sys),
+        "--isolate",
+        "--fmu-timeout",
+        "1e300",
+        "--stop-time",
+        "1",
+        "--step",
+        "0.5",
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
 }

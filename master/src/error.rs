@@ -93,3 +93,47 @@ impl Error {
 }
 
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Words (paths, names, numbers) longer than this are cut in a one-line message.
+pub const MAX_WORD: usize = 160;
+
+/// `line` with every word longer than [`MAX_WORD`] characters cut to its head and tail joined by
+/// "…" (a 5,000-character path stays readable, and the line one line).
+#[must_use]
+pub fn cut_long_words(line: &str) -> String {
+    let mut out = String::with_capacity(line.len().min(4096));
+    for (i, word) in line.split(' ').enumerate() {
+        if i > 0 {
+            out.push(' ');
+        }
+        let n = word.chars().count();
+        if n > MAX_WORD {
+            let head: String = word.chars().take(MAX_WORD / 2).collect();
+            let tail: String = word.chars().skip(n - MAX_WORD / 2 + 10).collect();
+            out.push_str(&head);
+            out.push_str(&format!(
+                "…({} characters)…",
+                n - head.chars().count() - tail.chars().count()
+            ));
+            out.push_str(&tail);
+        } else {
+            out.push_str(word);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod cut_tests {
+    use super::cut_long_words;
+
+    #[test]
+    fn long_words_are_cut_short_ones_kept() {
+        assert_eq!(cut_long_words("a short line"), "a short line");
+        let path = format!("/{}/x.fmu", "d".repeat(5000));
+        let line = cut_long_words(&format!("{path}: No such file or directory"));
+        assert!(line.len() < 300, "{line}");
+        assert!(line.starts_with("/ddd") && line.ends_with("d/x.fmu: No such file or directory"));
+        assert!(line.contains("characters)"), "{line}");
+    }
+}

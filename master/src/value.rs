@@ -15,7 +15,7 @@ pub enum Value {
 /// Text that is not a value of the type asked for.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 #[error("{text:?} is not {}", match .ty {
-    VarType::Real => "a Real",
+    VarType::Real => "a finite Real",
     VarType::Integer => "an Integer",
     _ => "a Boolean (true/false)",
 })]
@@ -43,7 +43,14 @@ impl Value {
             text: text.to_owned(),
         };
         match ty {
-            VarType::Real => t.parse::<f64>().map(Self::Real).map_err(|_| bad()),
+            // inf and NaN parse, but no FMU parameter wants them: refused here, before a run
+            // starts, as the CSV input reader refuses them.
+            VarType::Real => t
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .map(Self::Real)
+                .ok_or_else(bad),
             VarType::Integer => t.parse::<i32>().map(Self::Integer).map_err(|_| bad()),
             VarType::Boolean => match t {
                 "true" | "1" => Ok(Self::Boolean(true)),
@@ -69,7 +76,7 @@ impl Value {
 impl fmt::Display for Value {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::Real(v) => write!(f, "{v}"),
+            Self::Real(v) => write!(f, "{}", state_codec::Short(*v)),
             Self::Integer(v) => write!(f, "{v}"),
             Self::Boolean(v) => write!(f, "{v}"),
             Self::String(v) => write!(f, "{v:?}"),

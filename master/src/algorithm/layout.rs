@@ -101,7 +101,7 @@ pub(super) fn build(plan: &Plan, origin: &str, cfg: &RunConfig) -> Result<Layout
                     .position(|v| v.name == var)
                     .ok_or_else(|| SystemError::UnknownVariable {
                         component: comp.to_owned(),
-                        fmu: plan.components[ci].fmu.path().display().to_string(),
+                        fmu: crate::system::file_name(plan.components[ci].fmu.path()),
                         variable: var.to_owned(),
                         context: "--variables".into(),
                     })?;

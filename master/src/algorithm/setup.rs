@@ -32,7 +32,10 @@ fn open_fmus(
             Some(f) => Arc::clone(f),
             None => {
                 let f = Arc::new(if isolation.isolate {
-                    let timeout = isolation.timeout.map(std::time::Duration::from_secs_f64);
+                    // A timeout too long for a Duration is no timeout at all.
+                    let timeout = isolation
+                        .timeout
+                        .and_then(|t| std::time::Duration::try_from_secs_f64(t).ok());
                     Fmu::open_isolated(&path, timeout)?
                 } else {
                     Fmu::open(&path)?

@@ -74,13 +74,14 @@ impl<'a> Fuzzer<'a> {
     /// Runs `call` under the watchdog and records its duration (under `name`).
     pub(super) fn timed<T>(&mut self, name: &'static str, call: impl FnOnce() -> T) -> T {
         let now = self.started.elapsed();
-        let limit = now + self.options.call_timeout * 3;
+        let limit = now.saturating_add(self.options.call_timeout.saturating_mul(3));
         if let Ok(mut g) = self.watch.call.lock() {
             name.clone_into(&mut g);
         }
-        self.watch
-            .deadline_ms
-            .store(limit.as_millis() as u64 + 1, Ordering::SeqCst);
+        self.watch.deadline_ms.store(
+            u64::try_from(limit.as_millis()).map_or(u64::MAX, |ms| ms.saturating_add(1)),
+            Ordering::SeqCst,
+        );
         let t = Instant::now();
         let out = call();
         let took = t.elapsed();

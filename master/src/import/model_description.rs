@@ -58,6 +58,9 @@ pub struct ScalarVariable {
     pub is_enumeration: bool,
     pub start: Option<Value>,
     pub unit: Option<String>,
+    /// The declared `min` and `max` of a Real or Integer (the variable's own attributes).
+    pub min: Option<f64>,
+    pub max: Option<f64>,
 }
 
 /// One `<Unknown>` of `<ModelStructure><Outputs>`.
@@ -234,6 +237,11 @@ fn scalar_variable(position: usize, sv: md::ScalarVariable) -> Result<ScalarVari
     let value_reference = sv
         .value_reference
         .ok_or_else(|| format!("{what} has no valueReference"))?;
+    let (min, max) = match sv.type_elements()[..] {
+        [TypeElement::Real(r)] => (r.min, r.max),
+        [TypeElement::Integer(i)] => (i.min.map(f64::from), i.max.map(f64::from)),
+        _ => (None, None),
+    };
     let (ty, is_enumeration, start, unit) = match sv.type_elements()[..] {
         [] => {
             return Err(format!(
@@ -277,6 +285,8 @@ fn scalar_variable(position: usize, sv: md::ScalarVariable) -> Result<ScalarVari
         is_enumeration,
         start,
         unit,
+        min,
+        max,
     })
 }
 
@@ -581,6 +591,8 @@ mod tests {
                 is_enumeration: false,
                 start,
                 unit: v.unit.map(String::from),
+                min: v.min,
+                max: v.max,
             };
             assert_eq!(*read, expected);
         }

@@ -144,6 +144,39 @@ impl LoadedSystem {
     }
 }
 
+/// An FMU's file name for a message (the component's name says which one; the directory may
+/// be a temporary one of the master's).
+#[must_use]
+pub fn file_name(path: &std::path::Path) -> String {
+    path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
+/// Whether `value` lies within the `min` and `max` the modelDescription declares for `var`
+/// (the FMU would refuse it, after the run had started); the message says which bound.
+fn check_bounds(var: &crate::import::ScalarVariable, value: &Value) -> Result<(), String> {
+    let Some(v) = value.as_f64() else {
+        return Ok(());
+    };
+    if let Some(min) = var.min.filter(|&m| v < m) {
+        return Err(format!(
+            "below the minimum {} that the FMU declares for {}",
+            state_codec::Short(min),
+            var.name
+        ));
+    }
+    if let Some(max) = var.max.filter(|&m| v > m) {
+        return Err(format!(
+            "above the maximum {} that the FMU declares for {}",
+            state_codec::Short(max),
+            var.name
+        ));
+    }
+    Ok(())
+}
+
 /// A `--param comp.var=value` given on the command line (parsed against the FMU's type).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParamOverride {
@@ -275,7 +308,7 @@ pub fn bind(
         .iter()
         .map(|f| f.model_description().index_by_name())
         .collect();
-    let fmu_name = |i: usize| fmus[i].path().display().to_string();
+    let fmu_name = |i: usize| file_name(fmus[i].path());
     let lookup = |c: usize, var: &str, context: &str| -> Result<usize, SystemError> {
         var_maps[c]
             .get(var)
@@ -413,6 +446,12 @@ pub fn bind(
             what: e.to_string(),
         })?;
         check_settable(ci, vi, &value, &context)?;
+        check_bounds(&fmus[ci].model_description().variables[vi], &value).map_err(|what| {
+            SystemError::BadConnection {
+                context: format!("{context}={}", o.value.trim()),
+                what,
+            }
+        })?;
         set_param(&mut params[ci], vi, value);
     }
 

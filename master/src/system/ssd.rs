@@ -516,7 +516,7 @@ mod tests {
         );
         check_err(
             "<SystemStructureDescription><System><Elements><Component name=\"a\" source=\"a.fmu\"><ParameterBindings><ParameterBinding><ParameterValues><ParameterSet><Parameters><Parameter name=\"k\"><Real value=\"x\"/></Parameter></Parameters></ParameterSet></ParameterValues></ParameterBinding></ParameterBindings></Component></Elements></System></SystemStructureDescription>",
-            "not a Real",
+            "not a finite Real",
         );
     }
 
