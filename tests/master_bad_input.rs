@@ -644,3 +644,34 @@ fn a_huge_fmu_timeout_is_no_timeout() {
     ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
 }
+
+#[test]
+fn a_binary_of_another_version_or_platform_is_refused() {
+    let d = scratch("version");
+    let fmu = d.path().join("old.fmu");
+    write_zip(
+        &fmu,
+        &[
+            Entry::File("modelDescription.xml", model_description(None).into_bytes()),
+            Entry::File(
+                "binaries/linux64/demo.so",
+                std::fs::read(&binaries().bad_version).unwrap(),
+            ),
+        ],
+    );
+    for args in [
+        vec!["run", p(&fmu), "--stop-time", "1", "--step", "0.5"],
+        vec!["info", "--check-binary", p(&fmu)],
+    ] {
+        let r = uris(&args);
+        let stderr = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(1), "{args:?}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{stderr}");
+        assert!(
+            stderr.contains("\"1.0\"") && stderr.contains("\"bogus\""),
+            "{stderr}"
+        );
+    }
+    // Without --check-binary, info reads the description only and succeeds.
+    assert!(uris(&["info", p(&fmu)]).status.success());
+}

@@ -39,6 +39,17 @@ pub enum ImportError {
         binary: String,
         reason: String,
     },
+    #[error(
+        "{}: {binary} says fmi2GetVersion \"{version}\" and fmi2GetTypesPlatform \"{platform}\" \
+         (an FMI 2.0 binary says \"2.0\" and \"default\"): not an FMI 2.0 binary this master can call",
+        path.display()
+    )]
+    WrongBinary {
+        path: PathBuf,
+        binary: String,
+        version: String,
+        platform: String,
+    },
     #[error("{}: {binary} does not export the required function {symbol}", path.display())]
     MissingSymbol {
         path: PathBuf,

@@ -145,6 +145,17 @@ impl Fmu {
             return Err(ImportError::NoInterface { path });
         };
         let lib = Arc::new(load(&path, dir.path(), &primary, &md.generation_tool)?);
+        // A binary of another FMI version or types platform has other C types behind the same
+        // names: calling it is undefined behaviour, so it is refused before any call.
+        let (version, platform) = version_and_platform(&lib);
+        if !binary_matches(&version, &platform) {
+            return Err(ImportError::WrongBinary {
+                path,
+                binary: binary_name(&primary),
+                version,
+                platform,
+            });
+        }
         if cs_id.is_some() {
             if let Some(symbol) = lib.cs_missing {
                 return Err(ImportError::MissingSymbol {
@@ -307,18 +318,7 @@ impl Fmu {
     /// `fmi2GetVersion` and `fmi2GetTypesPlatform` of the binary.
     #[must_use]
     pub fn version_and_platform(&self) -> (String, String) {
-        let f = &self.lib.functions;
-        // SAFETY: both functions take no argument and return a static string (or null).
-        unsafe {
-            let s = |p: *const std::os::raw::c_char| {
-                if p.is_null() {
-                    String::new()
-                } else {
-                    CStr::from_ptr(p).to_string_lossy().into_owned()
-                }
-            };
-            (s((f.get_version)()), s((f.get_types_platform)()))
-        }
+        version_and_platform(&self.lib)
     }
 
     /// `fmi2Instantiate` with our logger and the resource URI: as Co-Simulation, or as Model
@@ -424,6 +424,29 @@ fn binary_name(id: &str) -> String {
 }
 
 /// Checks a model identifier and loads `binaries/linux64/<id>.so` of the extracted archive.
+/// `fmi2GetVersion` and `fmi2GetTypesPlatform` of a loaded binary.
+fn version_and_platform(lib: &Library) -> (String, String) {
+    let f = &lib.functions;
+    // SAFETY: both functions take no argument and return a static string (or null).
+    unsafe {
+        let s = |p: *const std::os::raw::c_char| {
+            if p.is_null() {
+                String::new()
+            } else {
+                CStr::from_ptr(p).to_string_lossy().into_owned()
+            }
+        };
+        (s((f.get_version)()), s((f.get_types_platform)()))
+    }
+}
+
+/// Whether a binary's `fmi2GetVersion` and `fmi2GetTypesPlatform` are FMI 2.0's ("2.0", a
+/// patch version "2.0.x" accepted, and "default").
+#[must_use]
+pub fn binary_matches(version: &str, platform: &str) -> bool {
+    (version == "2.0" || version.starts_with("2.0.")) && platform == "default"
+}
+
 fn load(path: &Path, dir: &Path, id: &str, generation_tool: &str) -> Result<Library, ImportError> {
     let plain = !id.is_empty() && id != "." && id != ".." && !id.contains(['/', '\\', '\0']);
     if !plain {
