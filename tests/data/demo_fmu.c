@@ -14,7 +14,9 @@
  * fail_status 100..103 misbehave instead of returning, in episodes whose seed is a multiple of
  * 3 only: 100 writes through a NULL pointer (SIGSEGV), 101 calls abort(), 102 calls exit(0),
  * 103 never returns. fail_status 104 writes through a NULL pointer in fmi2FreeInstance (every
- * episode; the steps before are all fine). An instance named "exit_now" calls exit(0) in
+ * episode; the steps before are all fine). With terminate_after, fail_status 105 ends the
+ * simulation in the middle of the discarded step (fmi2LastSuccessfulTime t + h/2, the count
+ * one further). An instance named "exit_now" calls exit(0) in
  * fmi2Instantiate.
  * Build with -DOMIT_DO_STEP to leave fmi2DoStep out (the "missing symbol" test), with
  * -DBAD_VERSION to have fmi2GetVersion say "1.0" and fmi2GetTypesPlatform "bogus".
@@ -246,6 +248,13 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
     (void)no_prior;
     if (d->TERMINATE_AFTER > 0 && d->COUNT >= d->TERMINATE_AFTER) {
         d->terminated = 1;
+        if (d->FAIL_STATUS == 105) {
+            /* ends in the middle of the step, the count one further */
+            d->time = t + h / 2;
+            d->Y = d->time;
+            d->COUNT += 1;
+            d->odd = d->COUNT % 2;
+        }
         d->cb.logger(d->cb.componentEnvironment, d->name, fmi2Discard, "logAll",
                      "done after %d steps: the simulation ends here", d->COUNT);
         return fmi2Discard;

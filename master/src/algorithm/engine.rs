@@ -170,8 +170,20 @@ impl Inputs {
     }
 }
 
-/// Called at t0 (`after_step` false) and after every step `k` with the current samples.
-type RecordFn<'a> = dyn FnMut(f64, &[Sample], bool, u64) -> Result<()> + 'a;
+/// Which communication point a recorded row is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Point {
+    /// t0, after initialization.
+    Start,
+    /// After step `k` (0-based).
+    Step(u64),
+    /// In step `k`, an FMU ended the simulation: the row at its `fmi2LastSuccessfulTime`, with
+    /// the values it gives then, always recorded (as fmpy's `simulate_fmu` records it).
+    Ended(u64),
+}
+
+/// Called at every [`Point`] with the current samples.
+type RecordFn<'a> = dyn FnMut(f64, &[Sample], Point) -> Result<()> + 'a;
 
 /// Everything shared (read-only) by the episode threads.
 pub(super) struct Engine<'a> {
@@ -455,15 +467,19 @@ impl Engine<'_> {
             &mut initialized,
             seed,
             progress,
-            &mut |t, samples: &[Sample], after_step: bool, k: u64| -> Result<()> {
-                if after_step {
-                    acc.step(|p| samples[p.component].value(p.slot));
-                } else {
-                    acc.initial(|p| samples[p.component].value(p.slot));
-                }
-                let last = after_step && k + 1 == self.schedule.len();
-                let index = if after_step { k + 1 } else { 0 };
-                if index % self.decimate == 0 || last {
+            &mut |t, samples: &[Sample], point: Point| -> Result<()> {
+                let (index, always) = match point {
+                    Point::Start => {
+                        acc.initial(|p| samples[p.component].value(p.slot));
+                        (0, false)
+                    }
+                    Point::Step(k) => {
+                        acc.step(|p| samples[p.component].value(p.slot));
+                        (k + 1, k + 1 == self.schedule.len())
+                    }
+                    Point::Ended(k) => (k + 1, true),
+                };
+                if index % self.decimate == 0 || always {
                     row.clear();
                     row.extend(
                         self.columns
@@ -588,7 +604,7 @@ impl Engine<'_> {
         for (s, inst) in samples.iter_mut().zip(insts.iter_mut()) {
             s.read(inst)?;
         }
-        record(sch.t0, &samples, false, 0)?;
+        record(sch.t0, &samples, Point::Start)?;
         let n = sch.len();
         for k in 0..n {
             let (t, h) = sch.step(k);
@@ -604,6 +620,8 @@ impl Engine<'_> {
                         inputs[ci].apply(&mut insts[ci])?;
                         self.apply_file_inputs(ci, t, &mut insts[ci])?;
                         if let Some(at) = step(&mut insts[ci], t, h)? {
+                            samples[ci].read(&mut insts[ci])?;
+                            record(at, &samples, Point::Ended(k))?;
                             return Ok((samples, Some(ended(ci, at))));
                         }
                         samples[ci].read(&mut insts[ci])?;
@@ -617,6 +635,8 @@ impl Engine<'_> {
                         inputs[ci].apply(&mut insts[ci])?;
                         self.apply_file_inputs(ci, t, &mut insts[ci])?;
                         if let Some(at) = step(&mut insts[ci], t, h)? {
+                            samples[ci].read(&mut insts[ci])?;
+                            record(at, &samples, Point::Ended(k))?;
                             return Ok((samples, Some(ended(ci, at))));
                         }
                     }
@@ -625,7 +645,7 @@ impl Engine<'_> {
                     }
                 }
             }
-            record(sch.end(k), &samples, true, k)?;
+            record(sch.end(k), &samples, Point::Step(k))?;
             if k % 256 == 255 {
                 if let Some(p) = progress {
                     p.inc(256);

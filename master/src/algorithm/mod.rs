@@ -10,8 +10,10 @@
 //!
 //! An FMU that ends the simulation itself (`fmi2DoStep` returns `fmi2Discard` and
 //! `fmi2GetBooleanStatus(fmi2Terminated)` is true) ends its episode normally: the results up to
-//! the last complete communication point are kept and [`EpisodeResult::ended_by`] says who ended
-//! it and when (`fmi2LastSuccessfulTime`).
+//! the last complete communication point are kept, one more row is recorded at its
+//! `fmi2LastSuccessfulTime` with the values the FMUs give then (as fmpy's `simulate_fmu` does,
+//! even when that time is the last communication point's), and [`EpisodeResult::ended_by`] says
+//! who ended it and when.
 //!
 //! Failures: the first `fmi2Discard` (without `fmi2Terminated`), `fmi2Error` or `fmi2Fatal` stops
 //! the episode with an error naming instance, call and time. The other instances are terminated and freed; the failing one
