@@ -58,6 +58,14 @@ extern "C" fn exit_guard() {
     }
 }
 
+/// SIGINT/SIGTERM: ask the run to stop at its next step (it writes what was done and exits
+/// 130); a second signal ends the process at once.
+extern "C" fn on_interrupt(sig: libc::c_int) {
+    uris::interrupt::request();
+    // SAFETY: signal() is async-signal-safe; the next signal gets the default action.
+    unsafe { libc::signal(sig, libc::SIG_DFL) };
+}
+
 fn finish(code: ExitCode) -> ExitCode {
     FINISHING.store(true, std::sync::atomic::Ordering::SeqCst);
     code
@@ -861,6 +869,12 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
         Cmd::Worker { binary } => {
             // In the worker an FMU's exit() is reported by the master, which sees the process end.
             IN_WORKER.store(true, std::sync::atomic::Ordering::SeqCst);
+            // Ctrl-C reaches the whole process group: the master decides how its workers end.
+            // SAFETY: sets the disposition of two signals to "ignore"; no handler runs.
+            unsafe {
+                libc::signal(libc::SIGINT, libc::SIG_IGN);
+                libc::signal(libc::SIGTERM, libc::SIG_IGN);
+            }
             let code = uris::import::remote::serve(&binary);
             FINISHING.store(true, std::sync::atomic::Ordering::SeqCst);
             std::process::exit(code)
@@ -934,6 +948,12 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     // SAFETY: registers a plain function without arguments.
     unsafe { libc::atexit(exit_guard) };
+    // SAFETY: installs a handler that only stores to an atomic and resets the disposition.
+    unsafe {
+        let handler = on_interrupt as extern "C" fn(libc::c_int) as libc::sighandler_t;
+        libc::signal(libc::SIGINT, handler);
+        libc::signal(libc::SIGTERM, handler);
+    }
     // A panic of the master itself ends the process through exit() as well: not an FMU's.
     let default_hook = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
@@ -943,6 +963,16 @@ fn main() -> ExitCode {
     finish(match main_inner(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
+        // Whatever a command returns after Ctrl-C or SIGTERM (its own account of what was done,
+        // or the error an interrupted step became) is reported as the interruption.
+        Err(e) if uris::interrupt::requested() => {
+            let text = uris::error::cut_long_words(&e.to_string().replace('\n', " "));
+            match text.find("interrupted: ") {
+                Some(i) => eprintln!("uris: {}", &text[i..]),
+                None => eprintln!("uris: interrupted: {text}"),
+            }
+            ExitCode::from(uris::interrupt::EXIT_STATUS)
+        }
         Err(e) => {
             let line = uris::error::cut_long_words(&e.to_string().replace('\n', " "));
             eprintln!("uris: error: {line}");

@@ -81,6 +81,9 @@ pub enum Error {
     /// An episode stopped because another one failed (the runner reports only the failure).
     #[error("cancelled because another episode failed")]
     Cancelled,
+    /// The run was interrupted (Ctrl-C, SIGTERM); what was done is written (the text says what).
+    #[error("interrupted: {0}")]
+    Interrupted(String),
 }
 
 impl Error {

@@ -35,6 +35,7 @@ pub mod import;
 pub mod info;
 pub mod input;
 pub mod integrator;
+pub mod interrupt;
 pub mod pool;
 pub mod record;
 pub mod section;

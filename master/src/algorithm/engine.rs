@@ -500,7 +500,7 @@ impl Engine<'_> {
             },
         );
 
-        let (summary_samples, ended_by) = match outcome {
+        let (summary_samples, ended_by, interrupted_after) = match outcome {
             Ok(done) => done,
             Err(e) => {
                 let failing = match &e {
@@ -554,6 +554,7 @@ impl Engine<'_> {
             seed,
             wall_seconds: started.elapsed().as_secs_f64(),
             ended_by,
+            interrupted_after,
             model_exchange,
             summary,
             times,
@@ -570,7 +571,7 @@ impl Engine<'_> {
         seed: Option<i32>,
         progress: &Progress<'_>,
         record: &mut RecordFn<'_>,
-    ) -> Result<(Vec<Sample>, Option<EndedBy>)> {
+    ) -> Result<(Vec<Sample>, Option<EndedBy>, Option<u64>)> {
         let Progress {
             cancel,
             bar: progress,
@@ -622,7 +623,7 @@ impl Engine<'_> {
                         if let Some(at) = step(&mut insts[ci], t, h)? {
                             samples[ci].read(&mut insts[ci])?;
                             record(at, &samples, Point::Ended(k))?;
-                            return Ok((samples, Some(ended(ci, at))));
+                            return Ok((samples, Some(ended(ci, at)), None));
                         }
                         samples[ci].read(&mut insts[ci])?;
                     }
@@ -637,7 +638,7 @@ impl Engine<'_> {
                         if let Some(at) = step(&mut insts[ci], t, h)? {
                             samples[ci].read(&mut insts[ci])?;
                             record(at, &samples, Point::Ended(k))?;
-                            return Ok((samples, Some(ended(ci, at))));
+                            return Ok((samples, Some(ended(ci, at)), None));
                         }
                     }
                     for (s, inst) in samples.iter_mut().zip(insts.iter_mut()) {
@@ -646,6 +647,9 @@ impl Engine<'_> {
                 }
             }
             record(sch.end(k), &samples, Point::Step(k))?;
+            if crate::interrupt::requested() {
+                return Ok((samples, None, Some(k + 1)));
+            }
             if k % 256 == 255 {
                 if let Some(p) = progress {
                     p.inc(256);
@@ -658,7 +662,7 @@ impl Engine<'_> {
         if let Some(p) = progress {
             p.inc(n % 256);
         }
-        Ok((samples, None))
+        Ok((samples, None, None))
     }
 
     fn apply_file_inputs(&self, ci: usize, t: f64, inst: &mut Instance) -> Result<(), FmiError> {

@@ -104,8 +104,10 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
     };
     let (episodes, failures) = runner::run_episodes(&engine, cfg);
 
+    let interrupted = crate::interrupt::requested();
     let result = RunResult {
         system: loaded.description.name.clone(),
+        interrupted,
         algorithm: cfg.algorithm,
         start_time: schedule.t0,
         stop_time: schedule.stop,
@@ -169,6 +171,26 @@ pub fn run_system(cfg: &RunConfig) -> Result<RunResult> {
     // Now that everything is written, the last instances are freed.
     drop(engine);
     drop(graveyard);
+    if interrupted {
+        return Err(Error::Interrupted(format!(
+            "{} of {} episodes completed, {} stopped early{}",
+            result
+                .episodes
+                .iter()
+                .filter(|e| e.interrupted_after.is_none())
+                .count(),
+            cfg.episodes,
+            result
+                .episodes
+                .iter()
+                .filter(|e| e.interrupted_after.is_some())
+                .count(),
+            cfg.output.as_ref().map_or(String::new(), |d| format!(
+                "; what was done is in {} (summary.json says interrupted)",
+                d.display()
+            ))
+        )));
+    }
     // The first failure is the run's error; what the others computed is written above.
     if let Some((episode, err)) = failures.into_iter().next() {
         if cfg.episodes > 1 {

@@ -46,6 +46,10 @@ pub struct EpisodeResult {
     pub wall_seconds: f64,
     /// Set when an FMU ended the simulation itself (`fmi2Terminated`) before the stop time.
     pub ended_by: Option<EndedBy>,
+    /// Set when the run was interrupted (Ctrl-C, SIGTERM) during this episode: the steps it
+    /// completed (its CSV has whole rows up to there).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub interrupted_after: Option<u64>,
     /// Steps and events of each Model Exchange component (absent in a Co-Simulation run).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub model_exchange: Vec<MeEpisodeStats>,
@@ -62,6 +66,9 @@ pub struct EpisodeResult {
 #[derive(Clone, Debug, Serialize)]
 pub struct RunResult {
     pub system: String,
+    /// The run was interrupted (Ctrl-C, SIGTERM): the episodes listed are what was done.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub interrupted: bool,
     pub algorithm: Algorithm,
     pub start_time: f64,
     pub stop_time: f64,

@@ -67,6 +67,10 @@ pub(super) fn run_episodes(engine: &Engine<'_>, cfg: &RunConfig) -> Outcome {
         if r.is_err() && !cfg.isolate {
             cancel.store(true, Ordering::Relaxed);
         }
+        // After an interrupt no further episode starts.
+        if crate::interrupt::requested() {
+            cancel.store(true, Ordering::Relaxed);
+        }
         r
     });
     if let Some(p) = progress.as_ref().filter(|_| own_progress) {

@@ -250,6 +250,9 @@ pub enum ExperimentError {
     Scenario(#[from] fmu_vehicle::ScenarioError),
     #[error("experiment: {path}: {message}")]
     Io { path: String, message: String },
+    /// Ctrl-C or SIGTERM: the episodes stopped at their next step.
+    #[error("interrupted: {done} of {total} episodes completed; the report was not written (nothing of an earlier report was changed but its Q tables)")]
+    Interrupted { done: usize, total: usize },
 }
 
 /// The result of the goal check of one hybrid episode.
@@ -330,6 +333,7 @@ pub fn run_with(
         None => (*Scenario::default_shared()).clone(),
     };
     let tables_dir = cfg.output.join("q_tables");
+    let made_tables_dir = !tables_dir.exists();
     std::fs::create_dir_all(&tables_dir).map_err(io(&tables_dir))?;
     let mut specs = cfg.episodes();
     // On a terminal: one line per episode with its iterations.
@@ -376,6 +380,16 @@ pub fn run_with(
             r
         });
     let run_time = started.elapsed().as_secs_f64();
+    if uris::interrupt::requested() {
+        if made_tables_dir {
+            // Only if empty: what the interrupted controllers saved stays.
+            let _ = std::fs::remove_dir(&tables_dir);
+        }
+        return Err(ExperimentError::Interrupted {
+            done: results.iter().filter(|r| r.is_ok()).count(),
+            total: results.len(),
+        });
+    }
     let mut records = Vec::with_capacity(results.len());
     for (spec, r) in specs.iter().zip(results) {
         records.push(r.map_err(|e| ExperimentError::Episode {
