@@ -612,6 +612,7 @@ fn experiment(a: ExperimentArgs) -> uris::Result<()> {
 #[derive(Subcommand)]
 enum Cmd {
     /// Run a system of FMUs
+    #[command(allow_negative_numbers = true)]
     Run(Box<RunArgs>),
     /// Show what an FMU declares: identity, capabilities, variables
     Info {
@@ -630,6 +631,7 @@ enum Cmd {
     /// Pack, then run the URIS mission through the packed FMUs: one episode of 100,000 s (the
     /// paper's) with the `mission` preset, learning from empty tables; the summary shows the
     /// last 10,000 s
+    #[command(allow_negative_numbers = true)]
     Mission {
         #[arg(long, short, default_value = "results/mission")]
         output: PathBuf,
@@ -657,18 +659,22 @@ enum Cmd {
         params: Vec<ParamOverride>,
     },
     /// The paper's experiment: episodes of every coordinator in parallel, Table 3 and the figures
+    #[command(allow_negative_numbers = true)]
     Experiment(ExperimentArgs),
     /// (internal) the worker process of `run --isolate`: serves one FMU instance over stdin/stdout
     #[command(name = "__worker", hide = true)]
     Worker { binary: PathBuf },
     /// A study: the episodes of a sweep file (presets, coordinators, seeds, parameter grids) on
     /// local threads or on a Ray cluster, one results table, a summary per parameter point
+    #[command(allow_negative_numbers = true)]
     Sweep(SweepArgs),
     /// Write a generated world (pool, pillars, blocks, target path, start) as scenario JSON;
     /// the vehicle FMU's `scenario` parameter also takes it as world:SEED
+    #[command(allow_negative_numbers = true)]
     World(WorldArgs),
     /// The mission on many worlds and seeds, the fixed pilot beside the learned system: goals
     /// met (with Wilson intervals), time in view, collisions, each behavior's share of control
+    #[command(allow_negative_numbers = true)]
     Evaluate(EvaluateArgs),
     /// One episode of a sweep (its JSON on stdin, as `sweep --list-episodes` prints them): prints
     /// its row as one line of JSON. What the Ray backend runs on the workers
@@ -680,6 +686,7 @@ enum Cmd {
     },
     /// Drive an FMU with random FMI 2.0 call sequences and check every answer against the
     /// standard's state machines; exits 1 when something is found
+    #[command(allow_negative_numbers = true)]
     Fuzz {
         fmu: PathBuf,
         /// Number of FMI calls
@@ -696,6 +703,7 @@ enum Cmd {
         no_hostile_pointers: bool,
     },
     /// Time the URIS system through the .fmu archives and in-process against the Rust libraries
+    #[command(allow_negative_numbers = true)]
     Bench {
         /// Steps per episode
         #[arg(long, default_value_t = 100_000)]

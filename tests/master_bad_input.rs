@@ -675,3 +675,48 @@ fn a_binary_of_another_version_or_platform_is_refused() {
     // Without --check-binary, info reads the description only and succeeds.
     assert!(uris(&["info", p(&fmu)]).status.success());
 }
+
+#[test]
+fn first_hour_errors_are_one_line_in_the_users_terms() {
+    let d = scratch("first-hour");
+    let file = d.path().join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let w = d.path().join("w");
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["run", "--episodes", "-1"],
+            "invalid value '-1' for '--episodes",
+        ),
+        (vec!["run", "--stop-time", "2", "-o", p(&file)], "--output"),
+        (
+            vec!["experiment", "--iterations", "100", "--output", p(&file)],
+            "exists and is not a directory",
+        ),
+        (
+            vec![
+                "experiment",
+                "--window",
+                "0",
+                "--iterations",
+                "100",
+                "--output",
+                p(&w),
+            ],
+            "--window must be at least 1",
+        ),
+        (
+            vec!["info", p(d.path())],
+            "is a directory; an FMU is a .fmu file",
+        ),
+    ];
+    for (args, needle) in cases {
+        let r = uris(&args);
+        let stderr = String::from_utf8_lossy(&r.stderr);
+        assert!(!r.status.success(), "{args:?}");
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+        assert!(!stderr.contains("os error"), "{args:?}: {stderr}");
+    }
+    // The file named as --output is untouched, and nothing was made for the bad window.
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "x");
+    assert!(!w.exists());
+}

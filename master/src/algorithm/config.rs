@@ -267,6 +267,9 @@ impl RunConfig {
     /// Checks what can be checked without opening anything.
     pub fn validate(&self) -> Result<()> {
         let bad = |m: String| Err(Error::Config(m));
+        if let Some(dir) = &self.output {
+            check_output_dir("--output", dir).map_err(Error::Config)?;
+        }
         if self.episodes == 0 {
             return bad("--episodes must be at least 1".into());
         }
@@ -370,5 +373,17 @@ mod tests {
             "this job would hold about 8 GB in memory (a x b): fewer --episodes, or give --force"
         );
         assert!(job(2e10, Some(1e12)).check(true).is_ok());
+    }
+}
+
+/// An output directory named by `flag`: one that exists must be a directory (a file there is
+/// refused before anything runs, in the user's terms).
+pub fn check_output_dir(flag: &str, dir: &std::path::Path) -> std::result::Result<(), String> {
+    match std::fs::metadata(dir) {
+        Ok(m) if !m.is_dir() => Err(format!(
+            "{flag} {}: exists and is not a directory",
+            dir.display()
+        )),
+        _ => Ok(()),
     }
 }

@@ -33,8 +33,8 @@ use std::fs;
 use std::time::Instant;
 
 pub use config::{
-    Algorithm, InterfaceArgError, InterfaceChoice, JobBytes, JobSize, RunConfig, SystemSource,
-    MAX_FMU_STEPS, MAX_OUTPUT_BYTES,
+    check_output_dir, Algorithm, InterfaceArgError, InterfaceChoice, JobBytes, JobSize, RunConfig,
+    SystemSource, MAX_FMU_STEPS, MAX_OUTPUT_BYTES,
 };
 pub use diagnostic::{Diagnostic, DiagnosticSink, Severity};
 pub use result::{

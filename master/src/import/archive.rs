@@ -114,6 +114,11 @@ fn extract_within(
     max_entries: usize,
     max_bytes: u64,
 ) -> Result<TempDir, ImportError> {
+    if archive.is_dir() {
+        return Err(ImportError::Directory {
+            path: archive.to_owned(),
+        });
+    }
     let file = fs::File::open(archive).map_err(|e| ImportError::Io {
         path: archive.to_owned(),
         source: e,

@@ -21,6 +21,8 @@ pub enum ImportError {
         #[source]
         source: std::io::Error,
     },
+    #[error("{}: is a directory; an FMU is a .fmu file (a zip archive)", path.display())]
+    Directory { path: PathBuf },
     #[error("{}: not a zip archive ({reason})", path.display())]
     NotZip { path: PathBuf, reason: String },
     #[error("{}: unsafe or broken archive: {reason}", path.display())]

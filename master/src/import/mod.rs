@@ -1079,6 +1079,11 @@ pub fn read_model_description(path: &Path) -> Result<ModelDescription, ImportErr
 }
 
 fn read_model_description_within(path: &Path, limit: u64) -> Result<ModelDescription, ImportError> {
+    if path.is_dir() {
+        return Err(ImportError::Directory {
+            path: path.to_owned(),
+        });
+    }
     let file = std::fs::File::open(path).map_err(|e| ImportError::Io {
         path: path.to_owned(),
         source: e,

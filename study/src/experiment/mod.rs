@@ -154,11 +154,15 @@ impl ExperimentConfig {
                 self.seed
             ));
         }
-        if self.report.metrics.window == 0
-            || self.report.metrics.block == 0
-            || self.report.curve_stride == 0
-        {
-            return bad("window, block and curve stride must be positive".into());
+        // --window sets both the window and the block of the mission indexes.
+        if self.report.metrics.window == 0 || self.report.metrics.block == 0 {
+            return bad("--window must be at least 1 iteration".into());
+        }
+        if self.report.curve_stride == 0 {
+            return bad("the reward curves' stride must be at least 1 iteration".into());
+        }
+        if let Err(e) = uris::algorithm::check_output_dir("--output", &self.output) {
+            return bad(e);
         }
         self.size()
             .check(self.force)

@@ -150,6 +150,12 @@ pub fn run(cfg: &SweepConfig) -> Result<Outcome, SweepError> {
             message: e.to_string(),
         })?;
     check(&cfg.file, &episodes, &cfg.fmu_dir)?;
+    uris::algorithm::check_output_dir("--output", &cfg.output).map_err(|message| {
+        SweepError::Check {
+            file: cfg.file.display().to_string(),
+            message,
+        }
+    })?;
     let dir = &cfg.output;
     let rows_dir = dir.join("episodes");
     std::fs::create_dir_all(&rows_dir).map_err(io(&rows_dir))?;
