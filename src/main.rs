@@ -683,9 +683,36 @@ enum Cmd {
         /// A call taking longer (s) is a finding; three times this ends the run as a hang
         #[arg(long, default_value_t = 10.0)]
         call_timeout: f64,
-        /// Never pass NULL, freed or stray pointers (for FMUs that would crash on them)
+        /// Also pass NULL, freed and stray pointers (undefined behaviour the standard does not
+        /// ask an FMU to survive: a crash is then reported as a finding)
         #[arg(long)]
+        hostile_pointers: bool,
+        /// The default since hostile pointers are opt-in (kept for older scripts)
+        #[arg(long, hide = true)]
         no_hostile_pointers: bool,
+        /// Run the sequences in this process (faster; a crash or a hang ends the run)
+        #[arg(long)]
+        in_process: bool,
+    },
+    /// (internal) a worker of `fuzz`: runs sequences and reports each call on stdout
+    #[command(name = "__fuzz-worker", hide = true)]
+    FuzzWorker {
+        fmu: PathBuf,
+        #[arg(long)]
+        seed: u64,
+        #[arg(long)]
+        call_timeout: f64,
+        #[arg(long)]
+        hostile_pointers: bool,
+        #[arg(long, default_value_t = 0)]
+        first: u64,
+        #[arg(long, default_value_t = 0)]
+        calls: u64,
+        #[arg(long)]
+        bad_instantiations: bool,
+        /// Replay only these calls of sequence --first
+        #[arg(long, value_delimiter = ',')]
+        keep: Option<Vec<u64>>,
     },
     /// Time the URIS system through the .fmu archives and in-process against the Rust libraries
     Bench {
@@ -882,7 +909,9 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
             calls,
             seed,
             call_timeout,
+            hostile_pointers,
             no_hostile_pointers,
+            in_process,
         } => {
             if !(call_timeout > 0.0 && call_timeout.is_finite()) {
                 return Err(uris::Error::Config(format!(
@@ -894,7 +923,8 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
                 calls,
                 seed,
                 call_timeout: std::time::Duration::from_secs_f64(call_timeout),
-                hostile_pointers: !no_hostile_pointers,
+                hostile_pointers: hostile_pointers && !no_hostile_pointers,
+                isolate: !in_process,
             };
             let report = uris::fuzz::fuzz(&fmu, &options).map_err(uris::Error::Other)?;
             say!("{}", report.text());
@@ -907,6 +937,39 @@ fn main_inner(cli: Cli) -> uris::Result<()> {
                     fmu.path().display()
                 )))
             }
+        }
+        Cmd::FuzzWorker {
+            fmu,
+            seed,
+            call_timeout,
+            hostile_pointers,
+            first,
+            calls,
+            bad_instantiations,
+            keep,
+        } => {
+            // An FMU's exit() is reported by the campaign, which sees the worker end.
+            IN_WORKER.store(true, std::sync::atomic::Ordering::SeqCst);
+            let options = uris::fuzz::FuzzOptions {
+                calls,
+                seed,
+                call_timeout: std::time::Duration::from_secs_f64(call_timeout.max(1e-3)),
+                hostile_pointers,
+                isolate: false,
+            };
+            let part = match keep {
+                Some(keep) => uris::fuzz::WorkerPart::Replay {
+                    sequence: first,
+                    keep,
+                },
+                None => uris::fuzz::WorkerPart::From {
+                    first,
+                    bad: bad_instantiations,
+                },
+            };
+            let code = uris::fuzz::worker(&fmu, &options, part);
+            FINISHING.store(true, std::sync::atomic::Ordering::SeqCst);
+            std::process::exit(code)
         }
         Cmd::Bench {
             steps,

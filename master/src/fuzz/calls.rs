@@ -51,6 +51,7 @@ impl<'a> Fuzzer<'a> {
                 )
             }
         });
+        self.count_status(if c.is_null() { 3 } else { 0 });
         if c.is_null() {
             return None;
         }
@@ -60,7 +61,7 @@ impl<'a> Fuzzer<'a> {
             cs_f: lib.cs_functions.as_ref()?,
             me_f: lib.me_functions.as_ref(),
             c,
-            oracle: Oracle::new(me),
+            oracle: Oracle::new(me, self.facts.nx == 0),
             held: Vec::new(),
             stale: Vec::new(),
             blobs: Vec::new(),
@@ -78,6 +79,11 @@ impl<'a> Fuzzer<'a> {
         if let Ok(mut g) = self.watch.call.lock() {
             name.clone_into(&mut g);
         }
+        self.last_name = name;
+        self.report.calls += 1;
+        self.report.per_function.entry(name.to_owned()).or_default().calls += 1;
+        let i = self.index;
+        self.emit(&format!("B {i} {name}"));
         self.watch
             .deadline_ms
             .store(limit.as_millis() as u64 + 1, Ordering::SeqCst);
@@ -85,15 +91,20 @@ impl<'a> Fuzzer<'a> {
         let out = call();
         let took = t.elapsed();
         self.watch.deadline_ms.store(0, Ordering::SeqCst);
-        let st = self.report.per_function.entry(name).or_default();
+        let st = self.report.per_function.entry(name.to_owned()).or_default();
         st.slowest = st.slowest.max(took);
-        if took > self.options.call_timeout {
+        if took > self.options.call_timeout && self.report.findings.len() < 1000 {
             self.report.findings.push(Finding {
                 kind: FindingKind::Slow,
-                function: name,
+                function: name.to_owned(),
                 state: String::new(),
-                detail: format!("took {:.1} s", took.as_secs_f64()),
+                detail: format!(
+                    "took {:.1} s, more than --call-timeout",
+                    took.as_secs_f64()
+                ),
+                clause: String::new(),
                 call: self.report.calls,
+                sequence: self.sequence,
                 recent: Vec::new(),
             });
         }
@@ -107,16 +118,55 @@ impl<'a> Fuzzer<'a> {
         f: F,
         before: St,
         detail: String,
+        clause: &str,
     ) {
         if self.report.findings.len() < 1000 {
             self.report.findings.push(Finding {
                 kind,
-                function: f.name(),
+                function: f.name().to_owned(),
                 state: format!("{before:?}"),
                 detail,
+                clause: clause.to_owned(),
                 call: self.report.calls,
+                sequence: self.sequence,
                 recent: s.recent.clone(),
             });
+        }
+    }
+
+    /// Counts status `raw` of the last timed call in its function's row.
+    pub(super) fn count_status(&mut self, raw: c_int) {
+        let e = self
+            .report
+            .per_function
+            .entry(self.last_name.to_owned())
+            .or_default();
+        match raw {
+            0 => e.ok += 1,
+            1 => e.warning += 1,
+            2 => e.discard += 1,
+            3 => e.error += 1,
+            4 => e.fatal += 1,
+            _ => e.invalid += 1,
+        }
+    }
+
+    /// Notes a caller's error the FMU accepted, which the standard leaves open.
+    pub(super) fn note_open(&mut self, function: &str, what: &str) {
+        let calls = self.report.calls;
+        match self
+            .report
+            .open
+            .iter_mut()
+            .find(|n| n.function == function && n.what == what)
+        {
+            Some(n) => n.count += 1,
+            None => self.report.open.push(OpenNote {
+                function: function.to_owned(),
+                what: what.to_owned(),
+                count: 1,
+                first_call: calls,
+            }),
         }
     }
 
@@ -135,14 +185,15 @@ impl<'a> Fuzzer<'a> {
             args,
             discard_ok,
         } = call;
-        self.report.calls += 1;
-        let legal = f.allowed(before, s.oracle.me);
-        let entry = self.report.per_function.entry(f.name()).or_default();
-        entry.calls += 1;
-        s.recent.push(format!("{} {what} -> {raw}", f.name()));
+        let (me, no_states) = (s.oracle.me, s.oracle.no_states);
+        let legal = f.allowed(before, me, no_states);
+        let line = format!("{} {what} -> {}", f.name(), status_name(raw));
+        self.emit(&format!("R {line}"));
+        s.recent.push(line);
         if s.recent.len() > 12 {
             s.recent.remove(0);
         }
+        self.count_status(raw);
         let status = match raw {
             0 => fmi2Status::fmi2OK,
             1 => fmi2Status::fmi2Warning,
@@ -151,72 +202,107 @@ impl<'a> Fuzzer<'a> {
             4 => fmi2Status::fmi2Fatal,
             5 => fmi2Status::fmi2Pending,
             other => {
-                entry.other += 1;
                 self.finding(
                     s,
                     FindingKind::BadStatus,
                     f,
                     before,
                     format!("status {other}"),
+                    "FMI 2.0.5 §2.1.3: the values of fmi2Status",
                 );
                 s.oracle.st = St::Error;
                 return false;
             }
         };
-        match status {
-            fmi2Status::fmi2OK => entry.ok += 1,
-            fmi2Status::fmi2Error => entry.error += 1,
-            _ => entry.other += 1,
-        }
-        let expect_error = !legal || args == Args::Bad;
         let success = matches!(status, fmi2Status::fmi2OK | fmi2Status::fmi2Warning)
             || (status == fmi2Status::fmi2Discard && discard_ok);
-        match status {
-            fmi2Status::fmi2Fatal => {
-                let msg = s._log.take_last_error().unwrap_or_default();
-                self.finding(
-                    s,
-                    FindingKind::Fatal,
-                    f,
-                    before,
-                    format!("fmi2Fatal: {msg}"),
-                );
+        // Refused: fmi2Error, or the Discard of a status getter that cannot give the status.
+        let refused = status == fmi2Status::fmi2Error
+            || (status == fmi2Status::fmi2Discard && discard_ok && !legal);
+        if s.oracle.lost {
+            // The oracle no longer knows the state: nothing is judged.
+        } else {
+            match (status, args) {
+                (fmi2Status::fmi2Fatal, Args::Sane | Args::Wild) if legal => {
+                    let msg = s._log.take_last_error().unwrap_or_default();
+                    self.finding(
+                        s,
+                        FindingKind::Fatal,
+                        f,
+                        before,
+                        format!("{what}: fmi2Fatal ({msg})"),
+                        "FMI 2.0.5 §2.1.3: fmi2Fatal, the model computations are \
+                         irreparably corrupted",
+                    );
+                }
+                (fmi2Status::fmi2Pending, _) => {
+                    self.finding(
+                        s,
+                        FindingKind::BadStatus,
+                        f,
+                        before,
+                        "fmi2Pending".into(),
+                        "FMI 2.0.5 §4.2.3: fmi2Pending only for an asynchronous fmi2DoStep",
+                    );
+                }
+                _ if !legal && !refused && status != fmi2Status::fmi2Fatal => {
+                    self.finding(
+                        s,
+                        FindingKind::IllegalAccepted,
+                        f,
+                        before,
+                        format!(
+                            "not allowed in this state ({what}), answered {}",
+                            status.as_str()
+                        ),
+                        f.table(me),
+                    );
+                    if f.moves() {
+                        s.oracle.lost = true;
+                    }
+                }
+                (_, Args::Bad(clause))
+                    if legal && !refused && status != fmi2Status::fmi2Fatal =>
+                {
+                    self.finding(
+                        s,
+                        FindingKind::IllegalAccepted,
+                        f,
+                        before,
+                        format!("bad arguments ({what}), answered {}", status.as_str()),
+                        clause,
+                    );
+                    s.oracle.tainted = true;
+                }
+                (_, Args::Open(what_open)) if legal && success => {
+                    self.note_open(f.name(), what_open);
+                }
+                (_, Args::Sane) if legal && !success && !s.oracle.tainted => {
+                    // fmi2Discard where §2.1.3 allows it is a failure the FMU may have.
+                    if !(status == fmi2Status::fmi2Discard && may_discard(f)) {
+                        let msg = s._log.take_last_error().unwrap_or_default();
+                        self.finding(
+                            s,
+                            FindingKind::LegalRefused,
+                            f,
+                            before,
+                            format!("{what}: {} ({msg})", status.as_str()),
+                            f.table(me),
+                        );
+                    }
+                }
+                _ => {}
             }
-            fmi2Status::fmi2Pending => {
-                self.finding(s, FindingKind::BadStatus, f, before, "fmi2Pending".into());
-            }
-            _ if expect_error && status != fmi2Status::fmi2Error => {
-                let why = if legal {
-                    "bad arguments"
-                } else {
-                    "not allowed in this state"
-                };
-                self.finding(
-                    s,
-                    FindingKind::IllegalAccepted,
-                    f,
-                    before,
-                    format!("{why} ({what}), answered {}", status.as_str()),
-                );
-            }
-            _ if !expect_error && args == Args::Sane && !success && !s.oracle.tainted => {
-                let msg = s._log.take_last_error().unwrap_or_default();
-                self.finding(
-                    s,
-                    FindingKind::LegalRefused,
-                    f,
-                    before,
-                    format!("{what}: {} ({msg})", status.as_str()),
-                );
-            }
-            _ => {}
         }
         if status == fmi2Status::fmi2Error || status == fmi2Status::fmi2Fatal {
             s.oracle.st = St::Error;
-        } else if args == Args::Wild && success {
+        } else if success && matches!(args, Args::Wild | Args::Open(_)) {
             s.oracle.tainted = true;
         }
-        legal && args != Args::Bad && success
+        if f == F::DoStep && status == fmi2Status::fmi2Discard && legal {
+            s.oracle.st = St::StepFailed;
+        }
+        legal && !matches!(args, Args::Bad(_)) && success
     }
 
     /// Picks and makes one call on `s`; `false` when the instance was freed.
@@ -240,7 +326,7 @@ impl<'a> Fuzzer<'a> {
                 if rare && !self.rng.chance(0.05) {
                     continue;
                 }
-                if f.allowed(st, me) || self.rng.chance(0.15) {
+                if f.allowed(st, me, s.oracle.no_states) || self.rng.chance(0.15) {
                     break f;
                 }
             }
@@ -285,9 +371,9 @@ impl<'a> Fuzzer<'a> {
                 let start = *self.rng.pick(&[0.0, 0.0, 10.0, 1e6, 1e9]);
                 let (stop_defined, stop, args) = match self.arm(6) {
                     0 => (fmi2True, start + 5.0, Args::Sane),
-                    1 => (fmi2True, start - 1.0, Args::Bad),
+                    1 => (fmi2True, start - 1.0, Args::Open("a stopTime before startTime")),
                     2 => (fmi2False, 0.0, Args::Sane),
-                    3 if self.rng.chance(0.3) => (fmi2True, f64::NAN, Args::Bad),
+                    3 if self.rng.chance(0.3) => (fmi2True, f64::NAN, Args::Open(OPEN_NAN)),
                     _ => (fmi2False, 0.0, Args::Sane),
                 };
                 // SAFETY: plain values.
@@ -304,14 +390,15 @@ impl<'a> Fuzzer<'a> {
                     o.setup = true;
                     o.time = start;
                     o.committed = start;
-                    o.stop = (stop_defined == fmi2True).then_some(stop);
+                    // An odd stop time the FMU took: what it does with it is its own.
+                    o.stop = (stop_defined == fmi2True && args == Args::Sane).then_some(stop);
                 }
             }
             F::EnterInit => {
                 let args = if s.oracle.setup {
                     Args::Sane
                 } else {
-                    Args::Bad
+                    Args::Open("fmi2EnterInitializationMode without fmi2SetupExperiment")
                 };
                 // SAFETY: `c` is a live instance.
                 let r = self.timed(f.name(), || unsafe { (fns.enter_initialization_mode)(c) });
@@ -337,12 +424,10 @@ impl<'a> Fuzzer<'a> {
                 // SAFETY: `c` is a live instance.
                 let r = self.timed(f.name(), || unsafe { (fns.reset)(c) });
                 if self.judge(s, Call::new(f, before, Args::Sane, false), r, "") {
-                    s.oracle = Oracle::new(me);
+                    s.oracle = Oracle::new(me, self.facts.nx == 0);
                 }
             }
             F::FreeInstance => {
-                self.report.calls += 1;
-                self.report.per_function.entry(f.name()).or_default().calls += 1;
                 // SAFETY: `c` is live and freed once; the states it made die with it.
                 self.timed(f.name(), || unsafe { (fns.free_instance)(c) });
                 return false;
@@ -356,7 +441,7 @@ impl<'a> Fuzzer<'a> {
                 let args = if self.facts.directional {
                     Args::Sane
                 } else {
-                    Args::Bad
+                    Args::Open(OPEN_UNSUPPORTED)
                 };
                 let (unknown, known, seed) = (0u32, 0u32, 1.0f64);
                 let mut out = [0.0; 1 + CANARY];
@@ -380,7 +465,7 @@ impl<'a> Fuzzer<'a> {
                 let args = if self.facts.interpolate {
                     Args::Wild
                 } else {
-                    Args::Bad
+                    Args::Open(OPEN_UNSUPPORTED)
                 };
                 let (vr, order, v) = (0u32, 1, 1.0);
                 // SAFETY: one element each.
@@ -393,7 +478,7 @@ impl<'a> Fuzzer<'a> {
                 let args = if self.facts.output_derivatives {
                     Args::Wild
                 } else {
-                    Args::Bad
+                    Args::Open(OPEN_UNSUPPORTED)
                 };
                 let (vr, order) = (0u32, 1);
                 let mut out = [0.0; 1 + CANARY];
@@ -409,17 +494,24 @@ impl<'a> Fuzzer<'a> {
                 let o = &s.oracle;
                 let now = o.time;
                 let h = *self.rng.pick(&[1.0, 1.0, 0.5, 0.25, 2.0, 0.1]);
+                // The steps asked for are bounded by what the fuzzer can afford (at most
+                // BIG_STEP): without a stop time the standard allows any step, and an FMU
+                // that integrates in fixed internal steps would take for ever over 1e300.
+                // Only past a stop time, which the FMU must refuse, is a huge step asked.
                 let (t, h, args) = match self.arm(12) {
-                    0 => (now + 1.0, h, Args::Bad),
-                    1 => (now, 0.0, Args::Bad),
-                    2 => (now, -1.0, Args::Bad),
-                    3 => (now, f64::NAN, Args::Bad),
-                    4 => (now, 1e300, Args::Wild),
+                    0 => (now + 1.0, h, Args::Open(OPEN_POINT)),
+                    1 => (now, 0.0, Args::Open("a communicationStepSize of zero")),
+                    2 => (now, -1.0, Args::Open("a negative communicationStepSize")),
+                    3 => (now, f64::NAN, Args::Open(OPEN_NAN)),
+                    4 if o.stop.is_some() => (now, 1e300, Args::Sane),
+                    4 => (now, BIG_STEP, Args::Wild),
                     _ => (now, h, Args::Sane),
                 };
                 // Clearly past the stop time: an error; within rounding of it: either answer.
                 let args = match o.stop {
-                    Some(stop) if args == Args::Sane && t + h > stop + 1e-6 * h => Args::Bad,
+                    Some(stop) if args == Args::Sane && t + h > stop + 1e-6 * h => {
+                        Args::Bad(STOP_CLAUSE)
+                    }
                     Some(stop) if args == Args::Sane && t + h > stop => Args::Wild,
                     _ => args,
                 };
@@ -445,7 +537,7 @@ impl<'a> Fuzzer<'a> {
             | F::GetBooleanStatus
             | F::GetStringStatus => {
                 let (kind, args) = if self.odd(0.15) {
-                    (7, Args::Bad)
+                    (7, Args::Open("an fmi2StatusKind outside the enumeration"))
                 } else {
                     (self.rng.below(4) as c_int, Args::Sane)
                 };
@@ -511,7 +603,7 @@ impl<'a> Fuzzer<'a> {
                 F::EnterEventMode,
             ]),
             St::Terminated => F::Reset,
-            St::Error => *self.rng.pick(&[F::Reset, F::SetState]),
+            St::StepFailed | St::Error => *self.rng.pick(&[F::Reset, F::SetState]),
         }
     }
 
@@ -523,7 +615,50 @@ impl<'a> Fuzzer<'a> {
                 f,
                 before,
                 "wrote past the given length".into(),
+                "FMI 2.0.5 §2.1.7: the caller provides the output arrays, of the given length",
             );
         }
     }
+}
+
+/// The largest communication step the fuzzer asks for without a stop time: ten seconds of
+/// fixed internal steps of a microsecond are ten million, which an FMU does in a moment.
+pub(super) const BIG_STEP: f64 = 10.0;
+
+pub(super) const OPEN_POINT: &str =
+    "a currentCommunicationPoint that is not the end of the last step";
+
+/// The name of status `raw`.
+pub(super) fn status_name(raw: c_int) -> String {
+    match raw {
+        0 => "fmi2OK".into(),
+        1 => "fmi2Warning".into(),
+        2 => "fmi2Discard".into(),
+        3 => "fmi2Error".into(),
+        4 => "fmi2Fatal".into(),
+        5 => "fmi2Pending".into(),
+        other => format!("status {other}"),
+    }
+}
+
+/// May `f` return fmi2Discard (FMI 2.0.5 §2.1.3)?
+pub(super) fn may_discard(f: F) -> bool {
+    matches!(
+        f,
+        F::SetReal
+            | F::SetInteger
+            | F::SetBoolean
+            | F::SetString
+            | F::SetStates
+            | F::GetReal
+            | F::GetDerivatives
+            | F::GetStates
+            | F::GetIndicators
+            | F::DoStep
+            | F::GetStatus
+            | F::GetRealStatus
+            | F::GetIntegerStatus
+            | F::GetBooleanStatus
+            | F::GetStringStatus
+    )
 }

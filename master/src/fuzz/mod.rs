@@ -9,21 +9,34 @@
 //! - a legal call with sane arguments that fails on an instance in a known, sane state,
 //! - a status outside the standard's values, and any `fmi2Fatal` (for a Rust FMU: a panic),
 //! - a write past the length given to a getter or to `fmi2SerializeFMUstate`,
-//! - a call that takes longer than the per-call bound (a watchdog ends the process when a call
-//!   never returns, naming it).
+//! - a call that takes longer than the per-call bound,
+//! - a crash (a signal, or the FMU ending the process) or a call that never returns.
 //!
-//! "Wild" arguments (huge or odd values the model may reject later, corrupted serialized states
-//! an FMU without a checksum may take for real) may be accepted or refused; once one is
-//! accepted the instance is *tainted* and failures of later legal calls are no longer judged,
-//! until `fmi2Reset` or a restored FMU state. After `fmi2Error` the oracle puts the instance in
-//! the Error state of the standard (only getters, FMU-state functions, `fmi2Reset`,
-//! `fmi2FreeInstance` and `fmi2SetDebugLogging` allowed).
+//! Each finding names the clause of FMI 2.0.5 it breaks. The caller's errors for which the
+//! standard does not require `fmi2Error` (a blank instance name, a stop time before the start,
+//! a NaN step, …) are not findings: an FMU that accepts one is noted under "the standard leaves
+//! this open", the oracle follows the FMU and the instance is *tainted*.
 //!
-//! The fuzzer passes freed FMU states, other instances' states and stray pointers: an FMU that
-//! reads them instead of refusing them may crash the process, which is itself a finding.
+//! "Wild" arguments (large but affordable values, corrupted serialized states an FMU without a
+//! checksum may take for real) may be accepted or refused; once one is accepted the instance is
+//! tainted too: failures of later legal calls are no longer judged, until `fmi2Reset` or a
+//! restored FMU state. After `fmi2Error` the oracle puts the instance in the Error state of the
+//! standard. A call the standard forbids that the FMU took and that changes the state makes
+//! the oracle *lost*: nothing more is judged on that instance until it is reset or restored.
+//!
+//! The campaign is a run of *sequences*, each one instance from `fmi2Instantiate` to
+//! `fmi2FreeInstance`, seeded by the run's seed and its number (each call by the sequence's
+//! seed and its index, so that a subset of a sequence's calls can be replayed). With
+//! `isolate` (the command line's default) the sequences run in a worker process
+//! (`isolate.rs`, `uris __fuzz-worker`): a crash or a hang is a finding with the calls that led
+//! to it, minimized by replaying subsets, and the campaign goes on in a new worker.
+//!
+//! Hostile pointers (NULL, freed FMU states, stray addresses) are opt-in: passing them is
+//! undefined behaviour the standard does not ask an FMU to survive.
 
 mod calls;
 mod generator;
+mod isolate;
 mod oracle;
 mod subject;
 mod values;
@@ -32,6 +45,8 @@ use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
+
+use serde::{Deserialize, Serialize};
 
 use crate::import::Fmu;
 
@@ -45,10 +60,13 @@ pub struct FuzzOptions {
     pub calls: u64,
     /// Seed of the call generator: the same seed gives the same sequence of calls.
     pub seed: u64,
-    /// A call taking longer is a finding; one that never returns ends the process.
+    /// A call taking longer is a finding; one that takes three times as long is a hang.
     pub call_timeout: Duration,
-    /// Also pass NULL, freed and stray pointers (an FMU that reads them may crash the process).
+    /// Also pass NULL, freed and stray pointers (undefined behaviour: opt-in).
     pub hostile_pointers: bool,
+    /// Run the sequences in worker processes (`uris __fuzz-worker`), so that a crash or a hang
+    /// is a finding and the campaign goes on; in-process a hang ends the process.
+    pub isolate: bool,
 }
 
 impl Default for FuzzOptions {
@@ -57,15 +75,17 @@ impl Default for FuzzOptions {
             calls: 20_000,
             seed: 1,
             call_timeout: Duration::from_secs(10),
-            hostile_pointers: true,
+            hostile_pointers: false,
+            isolate: false,
         }
     }
 }
 
 /// What kind of defect a finding is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum FindingKind {
-    /// A forbidden call, or bad arguments, answered with something other than `fmi2Error`.
+    /// A forbidden call, or arguments the standard says the FMU refuses, not answered with
+    /// `fmi2Error`.
     IllegalAccepted,
     /// A legal call with sane arguments failed on a sane instance.
     LegalRefused,
@@ -77,47 +97,107 @@ pub enum FindingKind {
     WritePastEnd,
     /// A call took longer than the per-call bound.
     Slow,
-    /// `fmi2Instantiate` with bad arguments returned an instance, or with good ones none.
+    /// `fmi2Instantiate` with sane arguments returned no instance.
     Instantiate,
+    /// The process died inside a call (a signal, or the FMU called `exit`).
+    Crash,
+    /// A call did not return within three times the per-call bound.
+    Hang,
 }
 
 /// One defect, with the calls that led to it.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Finding {
     pub kind: FindingKind,
-    pub function: &'static str,
+    pub function: String,
     /// The oracle's state of the instance before the call.
     pub state: String,
     pub detail: String,
+    /// The clause of FMI 2.0.5 the answer breaks (empty for crashes, hangs and slow calls).
+    pub clause: String,
     /// Index of the call in the whole run.
     pub call: u64,
-    /// The last calls on this instance, oldest first.
+    /// The sequence (instance) it happened in.
+    pub sequence: u64,
+    /// The last calls on this instance, oldest first (for a crash or a hang: the minimized
+    /// sequence that still ends that way).
     pub recent: Vec<String>,
 }
 
+/// A caller's error the FMU accepted, for which the standard does not require `fmi2Error`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct OpenNote {
+    pub function: String,
+    pub what: String,
+    pub count: u64,
+    pub first_call: u64,
+}
+
 /// Calls and answers of one function.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
 pub struct FunctionStats {
+    /// Calls made.
     pub calls: u64,
+    /// Answers per status (`fmi2Instantiate`: an instance counts as OK, NULL as Error;
+    /// `fmi2FreeInstance` returns nothing and has calls only).
     pub ok: u64,
+    pub warning: u64,
+    pub discard: u64,
     pub error: u64,
-    pub other: u64,
+    pub fatal: u64,
+    /// A value that is not an `fmi2Status`.
+    pub invalid: u64,
     pub slowest: Duration,
 }
 
 /// The outcome of a run.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct FuzzReport {
     pub calls: u64,
     pub instances: u64,
-    pub interfaces: Vec<&'static str>,
-    pub per_function: BTreeMap<&'static str, FunctionStats>,
+    pub interfaces: Vec<String>,
+    pub per_function: BTreeMap<String, FunctionStats>,
     pub findings: Vec<Finding>,
+    /// Caller's errors the FMU accepted: not findings.
+    pub open: Vec<OpenNote>,
     pub wall: Duration,
 }
 
 impl FuzzReport {
-    /// A short text: totals, the slowest call, and each finding with its recent calls.
+    /// Adds the counts, findings and notes of `other` (a later part of the same run).
+    pub(crate) fn merge(&mut self, other: FuzzReport) {
+        self.calls += other.calls;
+        self.instances += other.instances;
+        for (name, o) in other.per_function {
+            let e = self.per_function.entry(name).or_default();
+            e.calls += o.calls;
+            e.ok += o.ok;
+            e.warning += o.warning;
+            e.discard += o.discard;
+            e.error += o.error;
+            e.fatal += o.fatal;
+            e.invalid += o.invalid;
+            e.slowest = e.slowest.max(o.slowest);
+        }
+        for f in other.findings {
+            if self.findings.len() < 1000 {
+                self.findings.push(f);
+            }
+        }
+        for n in other.open {
+            match self
+                .open
+                .iter_mut()
+                .find(|m| m.function == n.function && m.what == n.what)
+            {
+                Some(m) => m.count += n.count,
+                None => self.open.push(n),
+            }
+        }
+    }
+
+    /// A short text: totals, the calls per function and status, each finding with its clause
+    /// and recent calls, and what the standard leaves open.
     #[must_use]
     pub fn text(&self) -> String {
         use std::fmt::Write as _;
@@ -139,14 +219,20 @@ impl FuzzReport {
         );
         let _ = writeln!(
             s,
-            "{:<36} {:>8} {:>8} {:>8} {:>8}",
-            "function", "calls", "OK", "Error", "other"
+            "calls per function and the status each answered (fmi2Instantiate: OK = an \
+             instance, Error = NULL; fmi2FreeInstance returns nothing; invalid: not an \
+             fmi2Status):"
+        );
+        let _ = writeln!(
+            s,
+            "{:<36} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}",
+            "function", "calls", "OK", "Warning", "Discard", "Error", "Fatal", "invalid"
         );
         for (name, f) in &self.per_function {
             let _ = writeln!(
                 s,
-                "{name:<36} {:>8} {:>8} {:>8} {:>8}",
-                f.calls, f.ok, f.error, f.other
+                "{name:<36} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}",
+                f.calls, f.ok, f.warning, f.discard, f.error, f.fatal, f.invalid
             );
         }
         if self.findings.is_empty() {
@@ -154,14 +240,36 @@ impl FuzzReport {
         } else {
             let _ = writeln!(s, "{} findings:", self.findings.len());
             for f in self.findings.iter().take(20) {
+                let state = if f.state.is_empty() {
+                    String::new()
+                } else {
+                    format!(" (state {})", f.state)
+                };
                 let _ = writeln!(
                     s,
-                    "  call {}: {:?} in {} (state {}): {}",
-                    f.call, f.kind, f.function, f.state, f.detail
+                    "  call {} (sequence {}): {:?} in {}{state}: {}",
+                    f.call, f.sequence, f.kind, f.function, f.detail
                 );
+                if !f.clause.is_empty() {
+                    let _ = writeln!(s, "      breaks {}", f.clause);
+                }
                 for r in &f.recent {
                     let _ = writeln!(s, "      {r}");
                 }
+            }
+        }
+        if !self.open.is_empty() {
+            let _ = writeln!(
+                s,
+                "accepted, and the standard leaves this open (the caller's errors, for which \
+                 FMI 2.0.5 does not require fmi2Error; not findings):"
+            );
+            for n in &self.open {
+                let _ = writeln!(
+                    s,
+                    "  {} with {}: {} times (first at call {})",
+                    n.function, n.what, n.count, n.first_call
+                );
             }
         }
         s
@@ -176,16 +284,50 @@ pub fn fuzz(fmu: &Fmu, options: &FuzzOptions) -> Result<FuzzReport, String> {
             fmu.path().display()
         ));
     }
-    let facts = Facts::of(fmu)?;
+    if options.isolate {
+        return isolate::campaign(fmu, options);
+    }
+    run(fmu, options, &Part::Whole)
+}
+
+/// What part of a run a process runs.
+pub(crate) enum Part {
+    /// Everything, in this process, with the watchdog.
+    Whole,
+    /// In a worker: sequences from `first` on until `calls` calls, reported on stdout
+    /// (`bad` runs the bad instantiations first).
+    From { first: u64, bad: bool },
+    /// In a worker: the calls `keep` of sequence `sequence` only.
+    Replay { sequence: u64, keep: Vec<u64> },
+}
+
+/// The interfaces the fuzzer drives on `fmu`.
+fn interfaces(fmu: &Fmu) -> (bool, Vec<String>) {
     let me_ok =
         fmu.model_description().model_exchange.is_some() && fmu.library().me_functions.is_some();
+    let mut v = vec!["Co-Simulation".to_owned()];
+    if me_ok {
+        v.push("Model Exchange".to_owned());
+    }
+    (me_ok, v)
+}
+
+/// SplitMix64's mixing of `a` and `b`: the seed of a sequence, of a call.
+fn mix(a: u64, b: u64) -> u64 {
+    Rng(a ^ b.wrapping_mul(0x9e37_79b9_7f4a_7c15)).next()
+}
+
+fn run(fmu: &Fmu, options: &FuzzOptions, part: &Part) -> Result<FuzzReport, String> {
+    let facts = Facts::of(fmu)?;
+    let (me_ok, interfaces) = interfaces(fmu);
     let watch = Arc::new(Watch {
         deadline_ms: AtomicU64::new(0),
         call: Mutex::new(String::new()),
         done: AtomicBool::new(false),
     });
     let started = Instant::now();
-    let dog = {
+    // In a worker the campaign's process watches the time; here a hung call cannot be unwound.
+    let dog = matches!(part, Part::Whole).then(|| {
         let watch = Arc::clone(&watch);
         std::thread::spawn(move || {
             while !watch.done.load(Ordering::SeqCst) {
@@ -193,13 +335,20 @@ pub fn fuzz(fmu: &Fmu, options: &FuzzOptions) -> Result<FuzzReport, String> {
                 let deadline = watch.deadline_ms.load(Ordering::SeqCst);
                 if deadline != 0 && started.elapsed().as_millis() as u64 > deadline {
                     let call = watch.call.lock().map(|g| g.clone()).unwrap_or_default();
-                    eprintln!("uris fuzz: {call} has not returned; the FMU hangs (finding: Hang)");
+                    eprintln!(
+                        "uris fuzz: {call} has not returned; the FMU hangs (finding: Hang; \
+                         without --in-process the campaign would go on)"
+                    );
                     // The hung call cannot be unwound: end the process at once, status 3.
                     // SAFETY: `_exit` ends the process without running anything else.
                     unsafe { libc::_exit(3) };
                 }
             }
         })
+    });
+    let out: Option<Box<dyn std::io::Write>> = match part {
+        Part::Whole => None,
+        _ => Some(Box::new(std::io::stdout())),
     };
     let mut fz = Fuzzer {
         fmu,
@@ -207,53 +356,75 @@ pub fn fuzz(fmu: &Fmu, options: &FuzzOptions) -> Result<FuzzReport, String> {
         rng: Rng(options.seed ^ 0x5eed_f00d),
         options: options.clone(),
         report: FuzzReport {
-            interfaces: if me_ok {
-                vec!["Co-Simulation", "Model Exchange"]
-            } else {
-                vec!["Co-Simulation"]
-            },
+            interfaces,
             ..FuzzReport::default()
         },
         started,
         watch: Arc::clone(&watch),
         clean: true,
+        last_name: "",
+        sequence: 0,
+        index: 0,
+        out,
+        reported_calls: 0,
+        me_ok,
     };
-    fz.bad_instantiations();
-    let mut k = 0u64;
-    while fz.report.calls < options.calls {
-        let me = me_ok && k % 2 == 1;
-        k += 1;
-        let name = format!("fuzz{k}");
-        let Some(mut s) = fz.instantiate(me, &name, None) else {
-            return Err(format!("fmi2Instantiate of {name} returned NULL"));
-        };
-        let budget = 50 + fz.rng.below(400) as u64;
-        let mut alive = true;
-        for _ in 0..budget {
-            if fz.report.calls >= options.calls {
-                break;
+    match part {
+        Part::Whole | Part::From { .. } => {
+            let (mut k, bad) = match part {
+                Part::From { first, bad } => (*first, *bad),
+                _ => (0, true),
+            };
+            if bad {
+                fz.bad_instantiations();
+                fz.flush_part();
             }
-            if !fz.one_call(&mut s) {
-                alive = false;
-                break;
-            }
-            if fz
-                .report
-                .findings
-                .last()
-                .is_some_and(|f| f.kind == FindingKind::Fatal)
-            {
-                break;
+            while fz.total_calls() < options.calls {
+                fz.sequence(k, None);
+                fz.flush_part();
+                k += 1;
             }
         }
-        if alive {
-            let (free, c) = (s.f.free_instance, s.c);
-            // SAFETY: a live instance, freed once (its FMU states die with it).
-            fz.timed("fmi2FreeInstance", || unsafe { free(c) });
+        Part::Replay { sequence, keep } => {
+            fz.sequence(*sequence, Some(keep));
+            fz.flush_part();
         }
     }
+    fz.emit("D");
     watch.done.store(true, Ordering::SeqCst);
-    let _ = dog.join();
+    if let Some(dog) = dog {
+        let _ = dog.join();
+    }
     fz.report.wall = started.elapsed();
     Ok(fz.report)
+}
+
+/// `uris __fuzz-worker`: runs `part` of the run on `path` and reports on stdout (lines the
+/// campaign reads: `Q` a sequence begins, `B` a call begins, `R` a call's answer, `S` a
+/// sequence's report as JSON, `D` done). Returns the exit status.
+pub fn worker(path: &std::path::Path, options: &FuzzOptions, part_args: WorkerPart) -> i32 {
+    let part = match part_args {
+        WorkerPart::From { first, bad } => Part::From { first, bad },
+        WorkerPart::Replay { sequence, keep } => Part::Replay { sequence, keep },
+    };
+    let fmu = match Fmu::open(path) {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("{e}");
+            return 2;
+        }
+    };
+    match run(&fmu, options, &part) {
+        Ok(_) => 0,
+        Err(e) => {
+            eprintln!("{e}");
+            2
+        }
+    }
+}
+
+/// The part a worker runs (the command line's form of [`Part`]).
+pub enum WorkerPart {
+    From { first: u64, bad: bool },
+    Replay { sequence: u64, keep: Vec<u64> },
 }

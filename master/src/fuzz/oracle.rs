@@ -7,6 +7,8 @@ pub(super) enum St {
     Instantiated,
     Initialization,
     StepComplete,
+    /// Co-Simulation: `fmi2DoStep` returned `fmi2Discard`.
+    StepFailed,
     Event,
     Continuous,
     Terminated,
@@ -25,13 +27,20 @@ pub(super) struct Oracle {
     pub(super) committed: f64,
     /// A wild argument was accepted: failures of legal calls are no longer judged.
     pub(super) tainted: bool,
+    /// A call the standard forbids changed the FMU's state as it liked: the oracle no longer
+    /// knows the state, and nothing is judged until `fmi2Reset` or a restored FMU state.
+    pub(super) lost: bool,
+    /// The FMU has no continuous states (`fmi2SetTime` is then allowed in Event Mode too).
+    pub(super) no_states: bool,
 }
 
 impl Oracle {
-    pub(super) fn new(me: bool) -> Self {
+    pub(super) fn new(me: bool, no_states: bool) -> Self {
         Self {
             st: St::Instantiated,
             me,
+            no_states,
+            lost: false,
             setup: false,
             time: 0.0,
             stop: None,
@@ -181,18 +190,49 @@ impl F {
         }
     }
 
+    /// Does a successful call of `self` move the instance to another state or time?
+    pub(super) fn moves(self) -> bool {
+        matches!(
+            self,
+            F::SetupExperiment
+                | F::EnterInit
+                | F::ExitInit
+                | F::Terminate
+                | F::DoStep
+                | F::EnterEventMode
+                | F::NewDiscreteStates
+                | F::EnterContinuous
+                | F::CompletedStep
+                | F::SetTime
+                | F::SetStates
+                | F::SetState
+                | F::DeserializeState
+        )
+    }
+
+    /// The clause of FMI 2.0.5 that says in which states `self` may be called.
+    pub(super) fn table(self, me: bool) -> &'static str {
+        if me {
+            "FMI 2.0.5 §3.2.3, the Model Exchange table of allowed calls per state"
+        } else {
+            "FMI 2.0.5 §4.2.4, the Co-Simulation table of allowed calls per state"
+        }
+    }
+
     /// May `self` be called in state `st` (the standard's tables; CS and ME instances)?
-    pub(super) fn allowed(self, st: St, me: bool) -> bool {
+    /// `no_states`: the FMU has no continuous states (ME table, condition 8: `fmi2SetTime`
+    /// in Event Mode).
+    pub(super) fn allowed(self, st: St, me: bool, no_states: bool) -> bool {
         use St::*;
         let get = matches!(
             st,
-            Initialization | StepComplete | Event | Continuous | Terminated | Error
+            Initialization | StepComplete | StepFailed | Event | Continuous | Terminated | Error
         );
         match self {
             F::SetDebugLogging | F::Reset | F::FreeInstance => true,
             F::SetupExperiment | F::EnterInit => st == Instantiated,
             F::ExitInit => st == Initialization,
-            F::Terminate => matches!(st, StepComplete | Event | Continuous),
+            F::Terminate => matches!(st, StepComplete | StepFailed | Event | Continuous),
             F::GetReal | F::GetInteger | F::GetBoolean | F::GetString => get,
             F::DirectionalDerivative => get,
             F::SetReal => matches!(
@@ -208,19 +248,22 @@ impl F {
             // Co-Simulation
             _ if CS_ONLY.contains(&self) && me => false,
             F::SetInputDerivatives => matches!(st, Instantiated | Initialization | StepComplete),
-            F::GetOutputDerivatives => matches!(st, StepComplete | Terminated | Error),
+            F::GetOutputDerivatives => {
+                matches!(st, StepComplete | StepFailed | Terminated | Error)
+            }
             F::DoStep => st == StepComplete,
             F::CancelStep => false, // only while an asynchronous step is in progress
             F::GetStatus
             | F::GetRealStatus
             | F::GetIntegerStatus
             | F::GetBooleanStatus
-            | F::GetStringStatus => matches!(st, StepComplete | Terminated),
+            | F::GetStringStatus => matches!(st, StepComplete | StepFailed | Terminated),
             // Model Exchange
             _ if ME_ONLY.contains(&self) && !me => false,
             F::EnterEventMode => matches!(st, Event | Continuous),
             F::NewDiscreteStates | F::EnterContinuous => st == Event,
-            F::CompletedStep | F::SetTime | F::SetStates => st == Continuous,
+            F::SetTime => st == Continuous || (st == Event && no_states),
+            F::CompletedStep | F::SetStates => st == Continuous,
             F::GetDerivatives | F::GetIndicators | F::GetStates => {
                 matches!(st, Initialization | Event | Continuous | Terminated | Error)
             }
@@ -259,8 +302,27 @@ impl Call {
 pub(super) enum Args {
     /// Sane: a legal call must succeed.
     Sane,
-    /// Forbidden by the standard or self-contradictory: the answer must be `fmi2Error`.
-    Bad,
+    /// Forbidden by the standard, which also says the FMU refuses it (the clause): the answer
+    /// must be `fmi2Error`.
+    Bad(&'static str),
+    /// The caller's error, for which the standard does not require `fmi2Error` (what it is):
+    /// either answer is fine; an acceptance is noted as "the standard leaves this open", the
+    /// oracle follows the FMU and the instance is tainted.
+    Open(&'static str),
     /// Allowed but odd: either answer is fine; acceptance taints the instance.
     Wild,
 }
+
+/// Setting a variable the state does not allow: the tables' conditions on `fmi2SetXXX`.
+pub(super) const SET_CLAUSE: &str = "FMI 2.0.5 §3.2.3/§4.2.4, the fmi2SetXXX conditions of the \
+     state tables, and §2.2.7 (which causality and variability may be set when)";
+/// Computing past the stop time.
+pub(super) const STOP_CLAUSE: &str =
+    "FMI 2.0.5 §2.1.6, fmi2SetupExperiment: past stopTime the FMU has to return fmi2Error";
+pub(super) const OPEN_VR: &str = "a value reference that is not one of the function's type";
+pub(super) const OPEN_POINTER: &str = "a NULL, freed or stray pointer (--hostile-pointers)";
+pub(super) const OPEN_NAN: &str = "a NaN argument";
+pub(super) const OPEN_UNSUPPORTED: &str =
+    "a function whose capability flag the modelDescription.xml leaves false";
+pub(super) const OPEN_SHORT: &str = "a serialized FMU state of the wrong size";
+pub(super) const OPEN_LENGTH: &str = "an nx or nz that is not the FMU's";

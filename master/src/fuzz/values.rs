@@ -10,7 +10,6 @@ use fmi2::VarType;
 use super::generator::*;
 use super::oracle::*;
 use super::subject::*;
-use super::*;
 use crate::import::logger::{uris_fmi2_logger, LogEnv};
 use crate::import::Verbosity;
 use crate::value::Value;
@@ -34,9 +33,9 @@ impl Fuzzer<'_> {
                 .map(|v| v.vr)
                 .collect();
             if !wrong_type.is_empty() && self.rng.chance(0.5) {
-                return (vec![*self.rng.pick(&wrong_type)], Args::Bad);
+                return (vec![*self.rng.pick(&wrong_type)], Args::Open(OPEN_VR));
             }
-            return (vec![self.facts.max_vr.saturating_add(1000)], Args::Bad);
+            return (vec![self.facts.max_vr.saturating_add(1000)], Args::Open(OPEN_VR));
         }
         let n = 1 + self.rng.below(of.len().min(40));
         ((0..n).map(|_| *self.rng.pick(&of)).collect(), Args::Sane)
@@ -54,7 +53,7 @@ impl Fuzzer<'_> {
         let n = vrs.len();
         let null_out = self.hostile(0.03);
         if null_out {
-            args = Args::Bad;
+            args = Args::Open(OPEN_POINTER);
         }
         let mut buf = vec![0x5a5a_5a5a_5a5a_5a5au64; n + CANARY];
         let p = if null_out {
@@ -101,11 +100,11 @@ impl Fuzzer<'_> {
         let choice = self.arm(10);
         let (vr, value, args) = match choice {
             0 => match unsettable(&mut self.rng, &self.facts, ty, st) {
-                Some(vr) => (vr, None, Args::Bad),
-                None => (self.facts.max_vr.saturating_add(1000), None, Args::Bad),
+                Some(vr) => (vr, None, Args::Bad(SET_CLAUSE)),
+                None => (self.facts.max_vr.saturating_add(1000), None, Args::Open(OPEN_VR)),
             },
             1 if ty == VarType::Real => match sane_set(&mut self.rng, &self.facts, ty, st) {
-                Some((vr, _)) => (vr, Some(Value::Real(f64::NAN)), Args::Bad),
+                Some((vr, _)) => (vr, Some(Value::Real(f64::NAN)), Args::Open(OPEN_NAN)),
                 None => return,
             },
             2 => match sane_set(&mut self.rng, &self.facts, ty, st) {
@@ -170,7 +169,11 @@ impl Fuzzer<'_> {
         } else {
             self.facts.states
         };
-        let unsupported = if supported { Args::Sane } else { Args::Bad };
+        let unsupported = if supported {
+            Args::Sane
+        } else {
+            Args::Open(OPEN_UNSUPPORTED)
+        };
         match f {
             F::GetState => {
                 let overwrite = !s.held.is_empty() && self.rng.chance(0.3);
@@ -180,7 +183,11 @@ impl Fuzzer<'_> {
                     null_mut()
                 };
                 let null_slot = self.hostile(0.05);
-                let args = if null_slot { Args::Bad } else { unsupported };
+                let args = if null_slot {
+                    Args::Open(OPEN_POINTER)
+                } else {
+                    unsupported
+                };
                 let p: *mut fmi2FMUstate = if null_slot { null_mut() } else { &mut slot };
                 // SAFETY: a pointer to a slot holding NULL or a live state, or NULL (refused).
                 let r = self.timed(f.name(), || unsafe { (fns.get_fmu_state)(c, p) });
@@ -266,7 +273,11 @@ impl Fuzzer<'_> {
                     (fns.serialize_fmu_state)(c, ptr, bp.cast(), n)
                 });
                 self.check_canary(s, f, before2, buf[n..].iter().all(|&b| b == 0xa5));
-                let args = if short { Args::Bad } else { Args::Sane };
+                let args = if short {
+                    Args::Open(OPEN_SHORT)
+                } else {
+                    Args::Sane
+                };
                 if self.judge(
                     s,
                     Call::new(f, before2, args, false),
@@ -295,7 +306,7 @@ impl Fuzzer<'_> {
                 let args = match self.arm(8) {
                     0 => {
                         bytes.truncate(self.rng.below(bytes.len()));
-                        Args::Bad
+                        Args::Open(OPEN_SHORT)
                     }
                     1 => {
                         let i = self.rng.below(bytes.len());
@@ -337,20 +348,20 @@ impl Fuzzer<'_> {
             .collect();
         if !self.options.hostile_pointers {
             return match live.is_empty() {
-                true => (null_mut(), Args::Bad, "none"),
+                true => (null_mut(), Args::Open(OPEN_POINTER), "none"),
                 false => (*self.rng.pick(&live), Args::Sane, "live"),
             };
         }
         match self.arm(10) {
-            0 => (null_mut(), Args::Bad, "NULL"),
-            1 if !stale.is_empty() => (*self.rng.pick(&stale), Args::Bad, "freed"),
+            0 => (null_mut(), Args::Open(OPEN_POINTER), "NULL"),
+            1 if !stale.is_empty() => (*self.rng.pick(&stale), Args::Open(OPEN_POINTER), "freed"),
             2 => (
                 std::ptr::from_ref(&self.facts).cast_mut().cast(),
-                Args::Bad,
+                Args::Open(OPEN_POINTER),
                 "stray",
             ),
             _ if !live.is_empty() => (*self.rng.pick(&live), Args::Sane, "live"),
-            _ => (null_mut(), Args::Bad, "NULL"),
+            _ => (null_mut(), Args::Open(OPEN_POINTER), "NULL"),
         }
     }
 
@@ -380,7 +391,7 @@ impl Fuzzer<'_> {
                 let p: *mut fmi2EventInfo = if bad { null_mut() } else { &mut info };
                 // SAFETY: a valid out pointer, or NULL (refused).
                 let r = self.timed(f.name(), || unsafe { (me.new_discrete_states)(c, p) });
-                let args = if bad { Args::Bad } else { Args::Sane };
+                let args = if bad { Args::Open(OPEN_POINTER) } else { Args::Sane };
                 if self.judge(s, Call::new(f, before, args, false), r, "")
                     && info.valuesOfContinuousStatesChanged == fmi2True
                 {
@@ -395,7 +406,7 @@ impl Fuzzer<'_> {
                 let r = self.timed(f.name(), || unsafe {
                     (me.completed_integrator_step)(c, fmi2True, p, &mut term)
                 });
-                let args = if bad { Args::Bad } else { Args::Sane };
+                let args = if bad { Args::Open(OPEN_POINTER) } else { Args::Sane };
                 if self.judge(s, Call::new(f, before, args, false), r, "") {
                     s.oracle.committed = s.oracle.time;
                 }
@@ -404,9 +415,12 @@ impl Fuzzer<'_> {
                 let o = &s.oracle;
                 let (t, args) = match self.arm(8) {
                     0 if o.committed != 0.0 => {
-                        (o.committed - o.committed.abs().max(1.0) * 0.5, Args::Bad)
+                        (
+                        o.committed - o.committed.abs().max(1.0) * 0.5,
+                        Args::Open("fmi2SetTime before the last completed step or event"),
+                    )
                     }
-                    1 => (f64::NAN, Args::Bad),
+                    1 => (f64::NAN, Args::Open(OPEN_NAN)),
                     _ => (o.committed + 0.5 * (self.rng.unit() + 1.0), Args::Sane),
                 };
                 // SAFETY: a plain value.
@@ -417,11 +431,11 @@ impl Fuzzer<'_> {
             }
             F::SetStates => {
                 let (x, args) = match (&s.last_states, self.arm(6)) {
-                    (_, 0) => (vec![0.0; nx + 1], Args::Bad),
+                    (_, 0) => (vec![0.0; nx + 1], Args::Open(OPEN_LENGTH)),
                     (Some(x), 1) if nx > 0 => {
                         let mut x = x.clone();
                         x[0] = f64::NAN;
-                        (x, Args::Bad)
+                        (x, Args::Open(OPEN_NAN))
                     }
                     (Some(x), _) => (x.clone(), Args::Sane),
                     (None, _) => return,
@@ -440,7 +454,7 @@ impl Fuzzer<'_> {
             F::GetDerivatives | F::GetIndicators | F::GetStates | F::GetNominals => {
                 let n = if f == F::GetIndicators { nz } else { nx };
                 let (len, args) = if self.odd(0.1) {
-                    (n + 1, Args::Bad)
+                    (n + 1, Args::Open(OPEN_LENGTH))
                 } else {
                     (n, Args::Sane)
                 };
@@ -467,17 +481,22 @@ impl Fuzzer<'_> {
         }
     }
 
-    /// Bad calls of `fmi2Instantiate`: each must return NULL.
+    /// Calls of `fmi2Instantiate` with the caller's errors: the standard does not say the FMU
+    /// returns NULL for them, so an instance is noted as open, not a finding.
     pub(super) fn bad_instantiations(&mut self) {
         let lib = self.fmu.library();
         let wrong_guid = c"{00000000-0000-0000-0000-000000000000}";
-        for (name, kind, guid, what) in [
-            ("", 1, None, "blank name"),
-            ("  ", 1, None, "blank name"),
-            ("\t\n", 1, None, "blank name"),
-            ("x", 7, None, "fmuType 7"),
-            ("x", 1, Some(wrong_guid), "wrong GUID"),
-        ] {
+        let mut cases = vec![
+            ("", 1, None, "a blank instanceName", false),
+            ("  ", 1, None, "a blank instanceName", false),
+            ("\t\n", 1, None, "a blank instanceName", false),
+            ("x", 7, None, "an fmuType outside fmi2Type", false),
+            ("x", 1, Some(wrong_guid), "a GUID not the modelDescription.xml's", false),
+        ];
+        if self.options.hostile_pointers {
+            cases.push(("x", 1, None, "NULL callback functions", true));
+        }
+        for (name, kind, guid, what, null_functions) in cases {
             let name = CString::new(name).unwrap_or_default();
             let guid = guid.unwrap_or(self.facts.guid.as_c_str()).as_ptr();
             let resources = self.facts.resources.as_ptr();
@@ -489,59 +508,32 @@ impl Fuzzer<'_> {
                 stepFinished: None,
                 componentEnvironment: std::ptr::from_ref::<LogEnv>(&log).cast_mut().cast(),
             };
-            self.report.calls += 1;
-            // SAFETY: NUL-terminated strings and a callback struct that outlive the call.
+            let functions: *const fmi2CallbackFunctions = if null_functions {
+                null()
+            } else {
+                &callbacks
+            };
+            // SAFETY: NUL-terminated strings and a callback struct that outlive the call (or
+            // NULL callbacks, with --hostile-pointers only).
             let c = self.timed("fmi2Instantiate", || unsafe {
                 (lib.functions.instantiate)(
                     name.as_ptr(),
                     kind,
                     guid,
                     resources,
-                    &callbacks,
+                    functions,
                     fmi2False,
                     fmi2False,
                 )
             });
+            self.count_status(if c.is_null() { 3 } else { 0 });
             if !c.is_null() {
-                self.report.findings.push(Finding {
-                    kind: FindingKind::Instantiate,
-                    function: "fmi2Instantiate",
-                    state: String::new(),
-                    detail: format!("{what} accepted"),
-                    call: self.report.calls,
-                    recent: Vec::new(),
-                });
+                self.note_open("fmi2Instantiate", what);
                 // SAFETY: a live instance, freed once.
-                unsafe { (lib.functions.free_instance)(c) };
+                self.timed("fmi2FreeInstance", || unsafe {
+                    (lib.functions.free_instance)(c);
+                });
             }
-        }
-        if !self.options.hostile_pointers {
-            return;
-        }
-        // NULL callback functions.
-        let name = c"x";
-        self.report.calls += 1;
-        // SAFETY: a NULL callback pointer, which the FMU must refuse.
-        let c = unsafe {
-            (lib.functions.instantiate)(
-                name.as_ptr(),
-                1,
-                self.facts.guid.as_ptr(),
-                null(),
-                null(),
-                fmi2False,
-                fmi2False,
-            )
-        };
-        if !c.is_null() {
-            self.report.findings.push(Finding {
-                kind: FindingKind::Instantiate,
-                function: "fmi2Instantiate",
-                state: String::new(),
-                detail: "NULL functions accepted".into(),
-                call: self.report.calls,
-                recent: Vec::new(),
-            });
         }
     }
 }

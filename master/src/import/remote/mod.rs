@@ -57,7 +57,7 @@ pub(crate) fn with_binary<T>(binary: &Path, timeout: Option<Duration>, f: impl F
 
 /// The executable that serves as worker: `URIS_WORKER_EXE`, else this program if it is `uris`,
 /// else `uris` beside or one directory above it (test binaries live in `target/*/deps`).
-fn worker_exe() -> Result<PathBuf, String> {
+pub(crate) fn worker_exe() -> Result<PathBuf, String> {
     if let Some(p) = std::env::var_os("URIS_WORKER_EXE") {
         return Ok(PathBuf::from(p));
     }
