@@ -55,7 +55,8 @@ fn compile(out: &Path, extra: &[&str]) {
     compile_source("demo_fmu.c", out, extra);
 }
 
-fn compile_source(file: &str, out: &Path, extra: &[&str]) {
+/// Compiles `tests/data/<file>` to the shared library `out` with the extra flags.
+pub fn compile_source(file: &str, out: &Path, extra: &[&str]) {
     let src = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/data")
         .join(file);

@@ -245,6 +245,11 @@ impl<'a> Fuzzer<'a> {
                         "FMI 2.0.5 §4.2.3: fmi2Pending only for an asynchronous fmi2DoStep",
                     );
                 }
+                // After fmi2Error the caller may not go on (§2.1.3); the FMU need not refuse.
+                _ if !legal && !refused && before == St::Error => {
+                    self.note_open(f.name(), "a call the Error state does not allow");
+                    s.oracle.lost = true;
+                }
                 _ if !legal && !refused && status != fmi2Status::fmi2Fatal => {
                     self.finding(
                         s,

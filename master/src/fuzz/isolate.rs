@@ -106,7 +106,7 @@ fn run_worker(exe: &Path, path: &Path, options: &FuzzOptions, job: &Job<'_>) -> 
             }
         }
     });
-    let silence = options.call_timeout * 3 + Duration::from_secs(2);
+    let silence = options.call_timeout * 3 + Duration::from_millis(500);
     let mut report = FuzzReport::default();
     let (mut sequence, mut index, mut function) = (None::<u64>, 0u64, String::new());
     let mut calls: Vec<String> = Vec::new();
@@ -213,8 +213,8 @@ fn minimize(
     hang: bool,
 ) -> Option<(Vec<u64>, Vec<String>)> {
     let started = Instant::now();
-    let budget = Duration::from_secs(30);
-    // A hang costs three bounds per try: minimize only if that is cheap.
+    // A hang costs three bounds per try: minimize only if that is cheap, and for less long.
+    let budget = Duration::from_secs(if hang { 10 } else { 30 });
     if hang && options.call_timeout * 3 > Duration::from_secs(5) {
         return None;
     }

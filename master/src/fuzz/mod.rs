@@ -267,7 +267,7 @@ impl FuzzReport {
             for n in &self.open {
                 let _ = writeln!(
                     s,
-                    "  {} with {}: {} times (first at call {})",
+                    "  {}: {} ({} times, first at call {})",
                     n.function, n.what, n.count, n.first_call
                 );
             }
