@@ -127,10 +127,7 @@ fn fuzz_fmu(dir: &std::path::Path, name: &str, defines: &[&str]) -> PathBuf {
         &path,
         &[
             master_support::Entry::File("modelDescription.xml", FUZZ_MD.as_bytes().to_vec()),
-            master_support::Entry::File(
-                "binaries/linux64/fuzzme.so",
-                std::fs::read(&so).unwrap(),
-            ),
+            master_support::Entry::File("binaries/linux64/fuzzme.so", std::fs::read(&so).unwrap()),
         ],
     );
     path
@@ -157,7 +154,10 @@ fn a_correct_fmu_without_states_gives_no_findings_and_the_open_cases_apart() {
     assert_eq!(code, Some(0), "{stdout}\n{stderr}");
     assert!(stdout.contains("no findings"), "{stdout}");
     assert!(stdout.contains("the standard leaves this open"), "{stdout}");
-    assert!(stdout.contains("fmi2Instantiate: a blank instanceName"), "{stdout}");
+    assert!(
+        stdout.contains("fmi2Instantiate: a blank instanceName"),
+        "{stdout}"
+    );
     // fmi2Instantiate is counted: one per instance and the five bad calls.
     let fmu = Fmu::open(&path).unwrap();
     let report = fuzz(
@@ -173,8 +173,16 @@ fn a_correct_fmu_without_states_gives_no_findings_and_the_open_cases_apart() {
     assert_eq!(inst.calls, report.instances + 5, "{}", report.text());
     // OK: the instances, and the blank names this FMU takes (open, not findings).
     assert!(inst.ok >= report.instances, "{}", report.text());
-    assert!(report.per_function["fmi2SetTime"].ok > 20, "{}", report.text());
-    assert!(report.per_function["fmi2GetStatus"].discard > 0, "{}", report.text());
+    assert!(
+        report.per_function["fmi2SetTime"].ok > 20,
+        "{}",
+        report.text()
+    );
+    assert!(
+        report.per_function["fmi2GetStatus"].discard > 0,
+        "{}",
+        report.text()
+    );
 }
 
 #[test]

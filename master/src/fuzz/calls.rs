@@ -81,7 +81,11 @@ impl<'a> Fuzzer<'a> {
         }
         self.last_name = name;
         self.report.calls += 1;
-        self.report.per_function.entry(name.to_owned()).or_default().calls += 1;
+        self.report
+            .per_function
+            .entry(name.to_owned())
+            .or_default()
+            .calls += 1;
         let i = self.index;
         self.emit(&format!("B {i} {name}"));
         self.watch
@@ -98,10 +102,7 @@ impl<'a> Fuzzer<'a> {
                 kind: FindingKind::Slow,
                 function: name.to_owned(),
                 state: String::new(),
-                detail: format!(
-                    "took {:.1} s, more than --call-timeout",
-                    took.as_secs_f64()
-                ),
+                detail: format!("took {:.1} s, more than --call-timeout", took.as_secs_f64()),
                 clause: String::new(),
                 call: self.report.calls,
                 sequence: self.sequence,
@@ -219,6 +220,7 @@ impl<'a> Fuzzer<'a> {
         // Refused: fmi2Error, or the Discard of a status getter that cannot give the status.
         let refused = status == fmi2Status::fmi2Error
             || (status == fmi2Status::fmi2Discard && discard_ok && !legal);
+        let discard_allowed = status == fmi2Status::fmi2Discard && may_discard(f);
         if s.oracle.lost {
             // The oracle no longer knows the state: nothing is judged.
         } else {
@@ -266,9 +268,7 @@ impl<'a> Fuzzer<'a> {
                         s.oracle.lost = true;
                     }
                 }
-                (_, Args::Bad(clause))
-                    if legal && !refused && status != fmi2Status::fmi2Fatal =>
-                {
+                (_, Args::Bad(clause)) if legal && !refused && status != fmi2Status::fmi2Fatal => {
                     self.finding(
                         s,
                         FindingKind::IllegalAccepted,
@@ -282,19 +282,17 @@ impl<'a> Fuzzer<'a> {
                 (_, Args::Open(what_open)) if legal && success => {
                     self.note_open(f.name(), what_open);
                 }
-                (_, Args::Sane) if legal && !success && !s.oracle.tainted => {
-                    // fmi2Discard where §2.1.3 allows it is a failure the FMU may have.
-                    if !(status == fmi2Status::fmi2Discard && may_discard(f)) {
-                        let msg = s._log.take_last_error().unwrap_or_default();
-                        self.finding(
-                            s,
-                            FindingKind::LegalRefused,
-                            f,
-                            before,
-                            format!("{what}: {} ({msg})", status.as_str()),
-                            f.table(me),
-                        );
-                    }
+                // fmi2Discard where §2.1.3 allows it is a failure the FMU may have.
+                (_, Args::Sane) if legal && !success && !s.oracle.tainted && !discard_allowed => {
+                    let msg = s._log.take_last_error().unwrap_or_default();
+                    self.finding(
+                        s,
+                        FindingKind::LegalRefused,
+                        f,
+                        before,
+                        format!("{what}: {} ({msg})", status.as_str()),
+                        f.table(me),
+                    );
                 }
                 _ => {}
             }
@@ -376,7 +374,11 @@ impl<'a> Fuzzer<'a> {
                 let start = *self.rng.pick(&[0.0, 0.0, 10.0, 1e6, 1e9]);
                 let (stop_defined, stop, args) = match self.arm(6) {
                     0 => (fmi2True, start + 5.0, Args::Sane),
-                    1 => (fmi2True, start - 1.0, Args::Open("a stopTime before startTime")),
+                    1 => (
+                        fmi2True,
+                        start - 1.0,
+                        Args::Open("a stopTime before startTime"),
+                    ),
                     2 => (fmi2False, 0.0, Args::Sane),
                     3 if self.rng.chance(0.3) => (fmi2True, f64::NAN, Args::Open(OPEN_NAN)),
                     _ => (fmi2False, 0.0, Args::Sane),

@@ -59,7 +59,12 @@ fn signal_name(sig: i32) -> String {
 }
 
 /// Runs one worker on `path` to its end.
-fn run_worker(exe: &Path, path: &Path, options: &FuzzOptions, job: &Job<'_>) -> Result<Outcome, String> {
+fn run_worker(
+    exe: &Path,
+    path: &Path,
+    options: &FuzzOptions,
+    job: &Job<'_>,
+) -> Result<Outcome, String> {
     let mut cmd = Command::new(exe);
     cmd.arg("__fuzz-worker")
         .arg(path)
@@ -180,7 +185,10 @@ fn run_worker(exe: &Path, path: &Path, options: &FuzzOptions, job: &Job<'_>) -> 
             silence.as_secs_f64()
         )
     } else if let Some(sig) = status.signal() {
-        format!("the process was killed by {} inside this call", signal_name(sig))
+        format!(
+            "the process was killed by {} inside this call",
+            signal_name(sig)
+        )
     } else {
         format!(
             "the FMU ended the process inside this call (exit status {})",
@@ -306,7 +314,10 @@ pub(super) fn campaign(fmu: &Fmu, options: &FuzzOptions) -> Result<FuzzReport, S
                              calls {})",
                             keep.len(),
                             index + 1,
-                            keep.iter().map(u64::to_string).collect::<Vec<_>>().join(",")
+                            keep.iter()
+                                .map(u64::to_string)
+                                .collect::<Vec<_>>()
+                                .join(",")
                         ));
                         recent = calls;
                     }

@@ -35,7 +35,10 @@ impl Fuzzer<'_> {
             if !wrong_type.is_empty() && self.rng.chance(0.5) {
                 return (vec![*self.rng.pick(&wrong_type)], Args::Open(OPEN_VR));
             }
-            return (vec![self.facts.max_vr.saturating_add(1000)], Args::Open(OPEN_VR));
+            return (
+                vec![self.facts.max_vr.saturating_add(1000)],
+                Args::Open(OPEN_VR),
+            );
         }
         let n = 1 + self.rng.below(of.len().min(40));
         ((0..n).map(|_| *self.rng.pick(&of)).collect(), Args::Sane)
@@ -101,7 +104,11 @@ impl Fuzzer<'_> {
         let (vr, value, args) = match choice {
             0 => match unsettable(&mut self.rng, &self.facts, ty, st) {
                 Some(vr) => (vr, None, Args::Bad(SET_CLAUSE)),
-                None => (self.facts.max_vr.saturating_add(1000), None, Args::Open(OPEN_VR)),
+                None => (
+                    self.facts.max_vr.saturating_add(1000),
+                    None,
+                    Args::Open(OPEN_VR),
+                ),
             },
             1 if ty == VarType::Real => match sane_set(&mut self.rng, &self.facts, ty, st) {
                 Some((vr, _)) => (vr, Some(Value::Real(f64::NAN)), Args::Open(OPEN_NAN)),
@@ -391,7 +398,11 @@ impl Fuzzer<'_> {
                 let p: *mut fmi2EventInfo = if bad { null_mut() } else { &mut info };
                 // SAFETY: a valid out pointer, or NULL (refused).
                 let r = self.timed(f.name(), || unsafe { (me.new_discrete_states)(c, p) });
-                let args = if bad { Args::Open(OPEN_POINTER) } else { Args::Sane };
+                let args = if bad {
+                    Args::Open(OPEN_POINTER)
+                } else {
+                    Args::Sane
+                };
                 if self.judge(s, Call::new(f, before, args, false), r, "")
                     && info.valuesOfContinuousStatesChanged == fmi2True
                 {
@@ -406,7 +417,11 @@ impl Fuzzer<'_> {
                 let r = self.timed(f.name(), || unsafe {
                     (me.completed_integrator_step)(c, fmi2True, p, &mut term)
                 });
-                let args = if bad { Args::Open(OPEN_POINTER) } else { Args::Sane };
+                let args = if bad {
+                    Args::Open(OPEN_POINTER)
+                } else {
+                    Args::Sane
+                };
                 if self.judge(s, Call::new(f, before, args, false), r, "") {
                     s.oracle.committed = s.oracle.time;
                 }
@@ -414,12 +429,10 @@ impl Fuzzer<'_> {
             F::SetTime => {
                 let o = &s.oracle;
                 let (t, args) = match self.arm(8) {
-                    0 if o.committed != 0.0 => {
-                        (
+                    0 if o.committed != 0.0 => (
                         o.committed - o.committed.abs().max(1.0) * 0.5,
                         Args::Open("fmi2SetTime before the last completed step or event"),
-                    )
-                    }
+                    ),
                     1 => (f64::NAN, Args::Open(OPEN_NAN)),
                     _ => (o.committed + 0.5 * (self.rng.unit() + 1.0), Args::Sane),
                 };
@@ -491,7 +504,13 @@ impl Fuzzer<'_> {
             ("  ", 1, None, "a blank instanceName", false),
             ("\t\n", 1, None, "a blank instanceName", false),
             ("x", 7, None, "an fmuType outside fmi2Type", false),
-            ("x", 1, Some(wrong_guid), "a GUID not the modelDescription.xml's", false),
+            (
+                "x",
+                1,
+                Some(wrong_guid),
+                "a GUID not the modelDescription.xml's",
+                false,
+            ),
         ];
         if self.options.hostile_pointers {
             cases.push(("x", 1, None, "NULL callback functions", true));
@@ -508,11 +527,8 @@ impl Fuzzer<'_> {
                 stepFinished: None,
                 componentEnvironment: std::ptr::from_ref::<LogEnv>(&log).cast_mut().cast(),
             };
-            let functions: *const fmi2CallbackFunctions = if null_functions {
-                null()
-            } else {
-                &callbacks
-            };
+            let functions: *const fmi2CallbackFunctions =
+                if null_functions { null() } else { &callbacks };
             // SAFETY: NUL-terminated strings and a callback struct that outlive the call (or
             // NULL callbacks, with --hostile-pointers only).
             let c = self.timed("fmi2Instantiate", || unsafe {
