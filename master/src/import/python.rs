@@ -7,7 +7,17 @@
 //! interpreter's `sys.path` on `PYTHONPATH`, so that the embedded interpreter finds the same
 //! packages (`pythonfmu` itself among them) as the interpreter does, a virtual environment's
 //! included. It is done once per process; the library stays loaded (CPython cannot be unloaded).
+//!
+//! The master also *initializes* that interpreter itself, at once, and never finalizes it.
+//! pythonfmu's binary initializes CPython at its first `fmi2Instantiate` only when
+//! `Py_IsInitialized()` is false, and only then finalizes it (`Py_Finalize`, on its own thread)
+//! when the library is unloaded — at the latest by its destructor at process exit. Extension
+//! modules such as numpy's and scipy's do not survive the finalization of an embedded
+//! interpreter (a known limitation of both), so a model that imports them wrote its results
+//! and then died with SIGSEGV at exit. An interpreter that is already initialized when the FMU
+//! is loaded is one pythonfmu leaves alone (`initialize` below says why this way).
 
+use std::os::raw::{c_int, c_void};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::{Mutex, OnceLock};
@@ -24,6 +34,16 @@ pub fn set_interpreter(python: &Path) {
     if let Ok(mut g) = INTERPRETER.lock() {
         *g = Some(python.to_owned());
     }
+}
+
+/// The variable by which the master hands the interpreter [`set_interpreter`] named to its
+/// `--isolate` workers, so that a worker loads the same runtime as the master (and not
+/// `python3` on `PATH`, perhaps another version, with the master's `PYTHONPATH`).
+pub(crate) const WORKER_PYTHON: &str = "URIS_WORKER_PYTHON";
+
+/// The interpreter [`set_interpreter`] named, if any.
+pub(crate) fn interpreter() -> Option<PathBuf> {
+    INTERPRETER.lock().ok().and_then(|g| g.clone())
 }
 
 /// Whether a modelDescription's `generationTool` says pythonfmu made the FMU.
@@ -128,20 +148,82 @@ fn load() -> Result<String, String> {
     // SAFETY: loading the interpreter's own shared library runs its initializers only.
     let dl = unsafe { Dl::open(Some(&lib), RTLD_NOW | RTLD_GLOBAL) }
         .map_err(|e| format!("cannot load {}: {e}", lib.display()))?;
-    // CPython cannot be unloaded: keep it for the life of the process.
-    std::mem::forget(dl);
     let mut joined: Vec<String> = std::env::var("PYTHONPATH")
         .ok()
         .filter(|s| !s.is_empty())
         .into_iter()
         .collect();
     joined.extend(paths);
-    // Read by the embedded interpreter when the FMU initializes it. Set before any FMU of the
-    // run is loaded or stepped (FMUs are opened before the episode threads start).
+    // Read by `Py_InitializeEx` below. Set before any FMU of the run is loaded or stepped
+    // (FMUs are opened before the episode threads start).
     std::env::set_var("PYTHONPATH", joined.join(":"));
+    initialize(&dl).map_err(|e| format!("{}: {e}", lib.display()))?;
+    // CPython cannot be unloaded: keep it for the life of the process.
+    std::mem::forget(dl);
     Ok(format!(
         "Python {} ({})",
         info["version"].as_str().unwrap_or("?"),
         lib.display()
     ))
+}
+
+/// Initializes the interpreter of the loaded `libpython` unless it already is, then releases
+/// the GIL.
+///
+/// Why the master owns the interpreter: pythonfmu (0.7.0, and the releases with a `PyState`
+/// before it) initializes CPython at its first `fmi2Instantiate` when `Py_IsInitialized()` is
+/// false, and then finalizes it from its library destructor (at `dlclose`, or at `exit()` for a
+/// library still loaded). numpy's and scipy's extension modules crash in `Py_FinalizeEx`, so a
+/// run whose results were whole ended with SIGSEGV, in the worker of `--isolate` as well.
+/// With the interpreter initialized here, before the FMU's library is loaded, pythonfmu sees
+/// `Py_IsInitialized()` true and neither initializes nor finalizes it; nothing here finalizes
+/// it either: the process ends with the interpreter alive, and the OS reclaims it. The alternatives are weaker: keeping the FMU's
+/// library loaded does not help (its destructor still runs at `exit()`), and leaving with
+/// `_exit` would skip the master's own exit path (flushing, the exit guard) for every FMU.
+///
+/// `Py_InitializeEx(0)` installs no Python signal handlers (pythonfmu's `Py_Initialize()`
+/// did), so Ctrl-C still stops the master. The GIL is released at once (`PyEval_SaveThread`):
+/// pythonfmu takes it with `PyGILState_Ensure` in every call, from whichever thread the master
+/// calls it on (episodes run on threads of their own). The main thread's saved state is never
+/// restored: it lives as long as the interpreter, that is, the process.
+fn initialize(dl: &Dl) -> Result<(), String> {
+    type IsInitialized = unsafe extern "C" fn() -> c_int;
+    type InitializeEx = unsafe extern "C" fn(c_int);
+    type SaveThread = unsafe extern "C" fn() -> *mut c_void;
+    // SAFETY: symbols of CPython's stable C API, with these signatures since Python 3.2; the
+    // copies do not outlive the library, which is never unloaded.
+    let (is_initialized, initialize_ex, save_thread) = unsafe {
+        (
+            symbol::<IsInitialized>(dl, "Py_IsInitialized")?,
+            symbol::<InitializeEx>(dl, "Py_InitializeEx")?,
+            symbol::<SaveThread>(dl, "PyEval_SaveThread")?,
+        )
+    };
+    // SAFETY: called once per process (`LOADED`), before any FMU of this runtime is loaded, on
+    // the thread that holds the GIL after `Py_InitializeEx` and releases it; an interpreter
+    // that is already initialized (a host that embeds one) is left as it is.
+    unsafe {
+        if is_initialized() != 0 {
+            return Ok(());
+        }
+        initialize_ex(0);
+        if is_initialized() == 0 {
+            return Err("Py_InitializeEx did not initialize the interpreter".into());
+        }
+        let _main_thread = save_thread();
+    }
+    Ok(())
+}
+
+/// The function `name` of `dl`, copied out of its `Symbol`.
+///
+/// # Safety
+/// `T` must be the symbol's true type, and the copy must not be used after `dl` is unloaded.
+unsafe fn symbol<T: Copy>(dl: &Dl, name: &str) -> Result<T, String> {
+    let mut c = name.as_bytes().to_vec();
+    c.push(0);
+    // SAFETY: as the caller promises.
+    unsafe { dl.get::<T>(&c) }
+        .map(|s| *s)
+        .map_err(|e| format!("no {name}: {e}"))
 }

@@ -360,13 +360,16 @@ unsafe extern "C" fn t_instantiate(
     let callbacks = unsafe { *functions };
     let name_c = CString::new(text(name)).unwrap_or_default();
     let spawned = worker_exe().and_then(|exe| {
-        Command::new(exe)
-            .arg("__worker")
+        let mut cmd = Command::new(exe);
+        cmd.arg("__worker")
             .arg(&next.binary)
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
-            .stderr(Stdio::inherit())
-            .spawn()
+            .stderr(Stdio::inherit());
+        if let Some(python) = crate::import::python::interpreter() {
+            cmd.env(crate::import::python::WORKER_PYTHON, python);
+        }
+        cmd.spawn()
             .map_err(|e| format!("cannot start the worker process: {e}"))
     });
     let mut child = match spawned {

@@ -31,6 +31,10 @@ pub fn serve(binary: &Path) -> i32 {
     // SAFETY: `proto` is a fresh descriptor owned from here on.
     let mut out = unsafe { <std::fs::File as std::os::fd::FromRawFd>::from_raw_fd(proto) };
     let mut input = std::io::stdin().lock();
+    // The interpreter the master was told to use (`--python`), for a pythonfmu FMU.
+    if let Some(python) = std::env::var_os(crate::import::python::WORKER_PYTHON) {
+        crate::import::python::set_interpreter(Path::new(&python));
+    }
     let lib = match crate::import::python::open_library(binary, false) {
         Ok(l) => l,
         Err(e) => {
