@@ -245,10 +245,16 @@ fn terminate_simulation_ends_the_run_normally_at_the_bounce() {
         stdout.contains("episode 1: ended by ball at t = "),
         "{stdout}"
     );
-    // rows up to the last complete communication point before the bounce
-    let last = *csv.col("time").last().unwrap();
-    assert!(last <= t5 && t5 - last < 0.1 + 1e-9, "last row {last}");
-    assert_eq!(*csv.col("ball.bounces").last().unwrap(), 4.0);
+    // rows up to the last complete communication point before the bounce, then the row at
+    // the termination time with the state there (as fmpy records it)
+    let times = csv.col("time");
+    let bounces = csv.col("ball.bounces");
+    let n = times.len();
+    assert_eq!(times[n - 1], at, "the last row is at the termination time");
+    assert_eq!(bounces[n - 1], 5.0);
+    let before = times[n - 2];
+    assert!(before <= t5 && t5 - before < 0.1 + 1e-9, "last full row {before}");
+    assert_eq!(bounces[n - 2], 4.0);
 }
 
 #[test]
@@ -352,7 +358,7 @@ fn bad_interface_solver_and_tolerances_are_one_line_errors() {
     );
     check_fails(&["run", me, "--rtol", "0", "-o", o], &["--rtol 0"]);
     check_fails(&["run", me, "--rtol", "2", "-o", o], &["--rtol 2"]);
-    check_fails(&["run", me, "--rtol=-1e-6", "-o", o], &["--rtol -0.000001"]);
+    check_fails(&["run", me, "--rtol=-1e-6", "-o", o], &["--rtol -1e-6"]);
     check_fails(&["run", me, "--atol", "0", "-o", o], &["--atol 0"]);
     check_fails(&["run", me, "--atol", "NaN", "-o", o], &["--atol NaN"]);
     check_fails(
