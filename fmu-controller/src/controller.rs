@@ -185,13 +185,23 @@ fn linear_schedule(start: f64, end: f64, length: u64, k: u64) -> f64 {
     }
 }
 
-/// A configuration value outside its range.
+/// Why a configuration does not make a controller.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("parameter {name} = {} is outside {range}", state_codec::Short(*.value))]
-pub struct ConfigError {
-    pub name: String,
-    pub value: f64,
-    pub range: &'static str,
+pub enum ConfigError {
+    /// A configuration value outside its range.
+    #[error("parameter {name} = {} is outside {range}", state_codec::Short(*.value))]
+    Value {
+        name: String,
+        value: f64,
+        range: &'static str,
+    },
+    /// A learner definition that is not of the learner it stands for: another kind of percept
+    /// than the paper's learner at its index, or an activation rule not its percept's.
+    #[error("learner {learner}: {problem}")]
+    Learner {
+        learner: &'static str,
+        problem: &'static str,
+    },
 }
 
 impl Config {
@@ -278,12 +288,13 @@ impl Config {
     /// Every value in its domain (what a setter checks; the orderings between values are
     /// checked at initialization, since a user sets them one at a time).
     pub fn validate_values(&self) -> Result<(), ConfigError> {
+        self.validate_learners()?;
         for (name, n) in [
             ("alpha_iterations", self.alpha_iterations),
             ("epsilon_iterations", self.epsilon_iterations),
         ] {
             if i32::try_from(n).is_err() {
-                return Err(ConfigError {
+                return Err(ConfigError::Value {
                     name: name.into(),
                     value: n as f64,
                     range: "[0, 2147483647]",
@@ -293,10 +304,38 @@ impl Config {
         for p in &REAL_PARAMS {
             let v = (p.get)(self);
             if !p.domain.contains(v) {
-                return Err(ConfigError {
+                return Err(ConfigError::Value {
                     name: p.name.to_string(),
                     value: v,
                     range: p.domain.text(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Each learner definition of the kind of the paper's at its index (the parameters address
+    /// them by index), its activation rule its percept's: a sonar percept a proximity, a target
+    /// percept the visibility rule.
+    fn validate_learners(&self) -> Result<(), ConfigError> {
+        for (def, paper) in self.defs.iter().zip(&PAPER) {
+            let problem = if std::mem::discriminant(&def.percept)
+                != std::mem::discriminant(&paper.percept)
+            {
+                Some("its percept is not the one of the learner at its place")
+            } else if def.percept.is_sonar() != def.activation.proximity().is_some() {
+                Some(if def.percept.is_sonar() {
+                    "a sonar percept needs a proximity activation"
+                } else {
+                    "a target percept is activated by the target's visibility"
+                })
+            } else {
+                None
+            };
+            if let Some(problem) = problem {
+                return Err(ConfigError::Learner {
+                    learner: paper.name,
+                    problem,
                 });
             }
         }
@@ -308,7 +347,7 @@ impl Config {
         for def in &self.defs {
             let steps = def.critic.steps();
             if let Some(w) = steps.windows(2).find(|w| w[0].0 < w[1].0) {
-                return Err(ConfigError {
+                return Err(ConfigError::Value {
                     name: format!("{} critic thresholds", def.name),
                     value: w[1].0,
                     range: "the thresholds from far to near (each at most the one before)",
@@ -316,7 +355,7 @@ impl Config {
             }
             for var in def.state() {
                 if var.bins.lo >= var.bins.hi {
-                    return Err(ConfigError {
+                    return Err(ConfigError::Value {
                         name: format!("{} range of {}", def.name, var.name),
                         value: var.bins.lo,
                         range: "values below the upper end of the range",
@@ -1244,11 +1283,51 @@ pub(crate) mod tests {
         let mut cfg = Config::default();
         cfg.learners[TF_V].gamma = -0.1;
         let e = Controller::new(cfg).unwrap_err();
-        assert_eq!(e.name, "tf_v_gamma");
+        assert!(matches!(e, ConfigError::Value { ref name, .. } if name == "tf_v_gamma"));
         assert!(Controller::new(Config {
             trace_cutoff: 1.0,
             ..Config::default()
         })
         .is_err());
+    }
+
+    /// Obstacle avoidance activated by the target's visibility (it used to reach an
+    /// `unreachable!` in the parameter getters while validating), target following by a
+    /// proximity, and a definition of another learner at an index: errors, not panics.
+    #[test]
+    fn mismatched_learner_definitions_are_config_errors() {
+        use crate::learners::{Activation, Proximity};
+        let mut c = Config::default();
+        c.defs[OA_H].activation = Activation::TargetVisible;
+        assert_eq!(
+            c.validate(),
+            Err(ConfigError::Learner {
+                learner: "oa_h",
+                problem: "a sonar percept needs a proximity activation",
+            })
+        );
+        assert!(Controller::new(c).is_err());
+        // The parameters of a missing proximity: no panic, no value.
+        assert!(crate::params::REAL_PARAMS
+            .iter()
+            .filter(|p| p.name.starts_with("oa_h_act_"))
+            .all(|p| (p.get)(&c).is_nan()));
+
+        let mut c = Config::default();
+        c.defs[TF_V].activation = Activation::Proximity(Proximity {
+            range: 1.0,
+            span: 1.0,
+        });
+        assert!(matches!(
+            c.validate(),
+            Err(ConfigError::Learner { learner: "tf_v", .. })
+        ));
+
+        let mut c = Config::default();
+        c.defs[OA_V] = crate::learners::TF_V;
+        assert!(matches!(
+            c.validate(),
+            Err(ConfigError::Learner { learner: "oa_v", .. })
+        ));
     }
 }

@@ -188,13 +188,65 @@ impl Critic {
     }
 }
 
-/// Activation rule.
+/// A proximity activation, obstacle avoidance's: `clamp((range − quantity)/span, 0, 1)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Proximity {
+    /// The range (m) below which the activation is above 0.
+    pub range: f64,
+    /// The activation reaches 1 at `range − span` (m).
+    pub span: f64,
+}
+
+impl Proximity {
+    /// The activation at `quantity` (0 for no reading, an infinite one).
+    #[must_use]
+    pub fn level(self, quantity: f64) -> f64 {
+        if quantity.is_finite() {
+            ((self.range - quantity) / self.span).clamp(0.0, 1.0)
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Activation rule: a sonar percept ([`Percept::Echoes`], [`Percept::DownSonar`]) has a
+/// [`Proximity`], a target percept the visibility rule ([`Config::validate`] refuses a
+/// definition whose rule is not its percept's).
+///
+/// [`Config::validate`]: crate::Config::validate
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Activation {
-    /// `clamp((range − quantity)/span, 0, 1)`: proportional to the proximity of obstacles.
-    Proximity { range: f64, span: f64 },
+    /// Proportional to the proximity of obstacles.
+    Proximity(Proximity),
     /// 1 when the target is visible, else 0.
     TargetVisible,
+}
+
+impl Activation {
+    /// The proximity rule, if this is one.
+    #[must_use]
+    pub fn proximity(self) -> Option<Proximity> {
+        match self {
+            Self::Proximity(p) => Some(p),
+            Self::TargetVisible => None,
+        }
+    }
+
+    /// The proximity rule to edit, if this is one.
+    pub fn proximity_mut(&mut self) -> Option<&mut Proximity> {
+        match self {
+            Self::Proximity(p) => Some(p),
+            Self::TargetVisible => None,
+        }
+    }
+}
+
+impl Percept {
+    /// Whether the percept is a sonar's (its activation a [`Proximity`]), not the target's.
+    #[must_use]
+    pub fn is_sonar(self) -> bool {
+        matches!(self, Self::Echoes(_) | Self::DownSonar)
+    }
 }
 
 /// One learned behavior in one plane.
@@ -246,10 +298,10 @@ const TF_HEAVE: &[f64] = &[-1.0, -0.8, -0.6, -0.4, -0.2, 0.0, 0.2, 0.4, 0.6, 0.8
 
 const OA_CRITIC: Critic = Critic::new(&[(4.0, 0.0), (2.5, -1.0)], -3.0);
 const TF_CRITIC: Critic = Critic::new(&[(9.0, -7.0), (5.0, -5.0), (1.0, -3.0)], 0.0);
-const OA_ACTIVATION: Activation = Activation::Proximity {
+const OA_ACTIVATION: Activation = Activation::Proximity(Proximity {
     range: SONAR_MAX_RANGE,
     span: 3.0,
-};
+});
 const UNUSED: StateVar = StateVar {
     name: "",
     unit: "",
@@ -472,13 +524,7 @@ impl LearnerDef {
             }
         };
         let activation = match self.activation {
-            Activation::Proximity { range, span } => {
-                if quantity.is_finite() {
-                    ((range - quantity) / span).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                }
-            }
+            Activation::Proximity(p) => p.level(quantity),
             Activation::TargetVisible => f64::from(u8::from(s.target_visible)),
         };
         (state, quantity, activation)

@@ -7,7 +7,7 @@
 
 use crate::controller::Config;
 use crate::coordination::Coordination;
-use crate::learners::{Activation, OaCoding, Percept};
+use crate::learners::{OaCoding, Percept, Proximity};
 
 /// The values a Real parameter may take.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -143,18 +143,20 @@ macro_rules! threshold {
     };
 }
 
-/// The range and span of a proximity activation.
-fn proximity(c: &mut Config, i: usize) -> (&mut f64, &mut f64) {
-    match &mut c.defs[i].activation {
-        Activation::Proximity { range, span } => (range, span),
-        Activation::TargetVisible => unreachable!("obstacle avoidance has a proximity activation"),
-    }
+/// The proximity activation of learner `i`; a definition with another rule has none (NaN, which
+/// no domain holds: [`Config::validate`] refuses the definition first).
+fn proximity_of(c: &Config, i: usize) -> Proximity {
+    c.defs[i].activation.proximity().unwrap_or(Proximity {
+        range: f64::NAN,
+        span: f64::NAN,
+    })
 }
 
-fn proximity_of(c: &Config, i: usize) -> (f64, f64) {
-    match c.defs[i].activation {
-        Activation::Proximity { range, span } => (range, span),
-        Activation::TargetVisible => unreachable!("obstacle avoidance has a proximity activation"),
+/// Set a field of learner `i`'s proximity activation; a definition with another rule has none
+/// to set ([`Config::validate`] refuses it).
+fn set_proximity(c: &mut Config, i: usize, set: impl FnOnce(&mut Proximity)) {
+    if let Some(p) = c.defs[i].activation.proximity_mut() {
+        set(p);
     }
 }
 
@@ -226,8 +228,8 @@ macro_rules! oa_zone {
                     $q,
                     ") / span, 0, 1)"
                 ),
-                get: |c| proximity_of(c, $i).0,
-                set: |c, v| *proximity(c, $i).0 = v,
+                get: |c| proximity_of(c, $i).range,
+                set: |c, v| set_proximity(c, $i, |p| p.range = v),
             },
             RealParam {
                 name: concat!($p, "_act_span"),
@@ -237,8 +239,8 @@ macro_rules! oa_zone {
                     $what,
                     ": activation span: the activation reaches 1 at range − span"
                 ),
-                get: |c| proximity_of(c, $i).1,
-                set: |c, v| *proximity(c, $i).1 = v,
+                get: |c| proximity_of(c, $i).span,
+                set: |c, v| set_proximity(c, $i, |p| p.span = v),
             },
             threshold!(
                 $i,
