@@ -36,10 +36,10 @@ pub enum StateError {
     },
     /// A table's entries that do not make a table.
     #[error("{0}")]
-    Table(crate::qlambda::TableError),
+    Table(crate::error::TableError),
     /// The decoded configuration does not make a controller.
     #[error("controller state corrupt: {0}")]
-    Controller(crate::controller::ConfigError),
+    Controller(crate::error::ConfigError),
     /// A configuration value out of its domain, or what the configuration's bytes are not.
     #[error("configuration state corrupt: {0}")]
     Config(String),

@@ -23,7 +23,7 @@
 //! dominant input, `a_nd (1 − a_d)^k / a` for the other. Over active behaviors they sum to 1
 //! (when any behavior is active).
 
-use crate::params::ParamError;
+use crate::error::ParamError;
 
 /// Which coordinator combines the behaviors (FMI parameter `coordination`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]

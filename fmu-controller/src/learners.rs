@@ -38,7 +38,7 @@
 //!   r), a state index likewise over the state variables (X before Y / yaw).
 
 use crate::coding::{mixed_index, Bins};
-use crate::params::ParamError;
+use crate::error::ParamError;
 use crate::sensors::{Sensors, SONAR_MAX_RANGE};
 
 /// The desired position of the target in the body frame (m), Table 2.

@@ -25,8 +25,10 @@
 
 pub mod codec;
 pub mod coding;
+pub mod config;
 pub mod controller;
 pub mod coordination;
+pub mod error;
 pub mod guard;
 pub mod learners;
 pub mod params;

@@ -5,8 +5,10 @@
 //! validated by walking the tables, and the presets ([`crate::presets`]) name entries of them.
 //! The paper's value of a parameter is its value in `Config::default()`.
 
-use crate::controller::Config;
+use crate::codec::{reader, Reader, StateError, Writer};
+use crate::config::Config;
 use crate::coordination::Coordination;
+pub use crate::error::{ConfigError, ParamError};
 use crate::learners::{OaCoding, Percept, Proximity};
 
 /// The values a Real parameter may take.
@@ -69,41 +71,6 @@ pub struct RealParam {
     pub set: fn(&mut Config, f64),
 }
 
-/// Why a value is refused for a controller parameter; the text is the message the FMU face logs.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum ParamError {
-    /// An Integer that is none of the parameter's codes (`expected` lists them).
-    #[error("{name} must be {expected}, not {value}")]
-    Code {
-        name: &'static str,
-        expected: &'static str,
-        value: i32,
-    },
-    /// An Integer outside `0..=max`.
-    #[error("{name} must be 0 to {max}, not {value}")]
-    Range {
-        name: &'static str,
-        max: u32,
-        value: i32,
-    },
-    /// A Real outside its domain.
-    #[error("parameter {name} = {} is outside {domain}", state_codec::Short(*.value))]
-    Domain {
-        name: String,
-        value: f64,
-        domain: &'static str,
-    },
-    /// A value for an Integer parameter that is not a whole number in its range.
-    #[error("parameter {name} = {} is not a whole number in [{min}, {max}]", state_codec::Short(*.value))]
-    NotWhole {
-        name: String,
-        value: f64,
-        min: i32,
-        max: i32,
-    },
-    #[error("the controller has no parameter '{0}'")]
-    Unknown(String),
-}
 
 /// One Integer parameter; `set` checks the value.
 #[derive(Clone, Copy, Debug)]
@@ -751,6 +718,98 @@ pub fn set(c: &mut Config, name: &str, value: f64) -> Result<(), ParamError> {
         (p.set)(c, value as i32)
     } else {
         Err(ParamError::Unknown(name.to_owned()))
+    }
+}
+
+/// Walking the configuration by its parameters: bytes and validation.
+impl Config {
+    /// The configuration as bytes (for FMU state serialization).
+    #[must_use]
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut e = Writer::default();
+        self.encode(&mut e);
+        e.bytes
+    }
+
+    /// The configuration of bytes made by [`Config::to_bytes`], each value checked as a setter
+    /// checks it (the orderings are checked when a controller is made of it).
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, StateError> {
+        let mut d = reader(bytes);
+        let c = Self::decode(&mut d)?;
+        if !d.is_empty() {
+            return Err(StateError::Config("trailing bytes".into()));
+        }
+        Ok(c)
+    }
+
+    /// Seed, learning and every parameter of [`crate::params`], in table order.
+    pub(crate) fn encode(&self, e: &mut Writer) {
+        e.u64(self.seed);
+        e.bool(self.learning);
+        for p in &INT_PARAMS {
+            e.u64(i64::from((p.get)(self)) as u64);
+        }
+        for p in &REAL_PARAMS {
+            e.f64((p.get)(self));
+        }
+    }
+
+    /// The configuration written by [`Config::encode`], each value checked as a setter checks
+    /// it (a configuration being edited before initialization may be out of order for a while;
+    /// [`crate::Controller::new`] checks the orderings).
+    pub(crate) fn decode(d: &mut Reader<'_>) -> Result<Self, StateError> {
+        let mut c = Config {
+            seed: d.u64()?,
+            learning: d.bool()?,
+            ..Config::default()
+        };
+        for p in &INT_PARAMS {
+            let v =
+                i32::try_from(d.u64()? as i64).map_err(|_| StateError::Config(p.name.into()))?;
+            (p.set)(&mut c, v).map_err(|e| StateError::Config(e.to_string()))?;
+        }
+        for p in &REAL_PARAMS {
+            (p.set)(&mut c, d.f64()?);
+        }
+        c.validate_values()
+            .map_err(|e| StateError::Config(e.to_string()))?;
+        Ok(c)
+    }
+
+    /// Check every value against its domain, and the orderings: critic thresholds decrease,
+    /// binned ranges are not empty.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.validate_values()?;
+        self.validate_orderings()
+    }
+
+    /// Every value in its domain (what a setter checks; the orderings between values are
+    /// checked at initialization, since a user sets them one at a time).
+    pub fn validate_values(&self) -> Result<(), ConfigError> {
+        self.validate_learners()?;
+        for (name, n) in [
+            ("alpha_iterations", self.alpha_iterations),
+            ("epsilon_iterations", self.epsilon_iterations),
+        ] {
+            if i32::try_from(n).is_err() {
+                return Err(ConfigError::Value {
+                    name: name.into(),
+                    value: n as f64,
+                    range: "[0, 2147483647]",
+                });
+            }
+        }
+        for p in &REAL_PARAMS {
+            let v = (p.get)(self);
+            if !p.domain.contains(v) {
+                return Err(ConfigError::Value {
+                    name: p.name.to_string(),
+                    value: v,
+                    range: p.domain.text(),
+                });
+            }
+        }
+        Ok(())
     }
 }
 

@@ -10,8 +10,9 @@
 //! parameter of [`crate::params`]; masters apply it as ordinary parameter values, so an FMU user
 //! can apply the same list by hand.
 
-use crate::controller::{Config, ConfigError};
-use crate::params::{self, ParamError};
+use crate::config::Config;
+use crate::error::{ConfigError, ParamError};
+use crate::params;
 
 /// Why a preset does not make a configuration: a change the parameter refuses, or values that
 /// do not fit together.

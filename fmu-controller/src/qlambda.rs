@@ -25,6 +25,7 @@
 //! `⌈ln κ / ln γλ⌉ + 1` pairs (≈ 17 for OA, 9 for TF at the default 1e-4).
 
 use crate::codec::{Reader, StateError, Writer};
+pub use crate::error::TableError;
 use crate::rng::{self, Rng};
 
 /// λ, γ, α of one learner (Table 3).
@@ -66,32 +67,6 @@ pub struct QTable {
     n_updated: usize,
 }
 
-/// Why values and flags do not make a [`QTable`]; the text is the message logged.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum TableError {
-    #[error("table of {n_states}×{n_actions} entries is too large")]
-    TooLarge { n_states: usize, n_actions: usize },
-    #[error(
-        "table of {n_states}×{n_actions} needs {} entries, got {values} values and {flags} flags",
-        .n_states * .n_actions
-    )]
-    Size {
-        n_states: usize,
-        n_actions: usize,
-        values: usize,
-        flags: usize,
-    },
-    /// An entry that is not finite, or not 0 though never updated.
-    #[error(
-        "entry {index} is {value} but {}",
-        if *.updated { "not finite" } else { "marked never updated" }
-    )]
-    Entry {
-        index: usize,
-        value: f64,
-        updated: bool,
-    },
-}
 
 impl QTable {
     /// All zero, nothing updated.
