@@ -7,10 +7,12 @@
 //! No `unsafe`, no FMI types. The only file I/O is in [`tables`], which reads and writes the Q
 //! tables at a path it is handed.
 //!
-//! Code map:
+//! Code map (no module circle; `tests/module_graph.rs` checks it):
+//! - [`error`]: the bottom layer, the shared errors, importing nothing of the crate;
 //! - [`sensors`]: the sensor vector the controller reads and the sonar geometry;
 //! - [`coding`]: equal-width bins with edge saturation;
 //! - [`learners`]: the four learned behaviors as data ([`learners::LearnerDef`], Tables 1–2);
+//! - [`config`]: [`Config`], the configuration as plain data;
 //! - [`params`]: every configuration number as a named parameter, declared once;
 //! - [`presets`]: the `paper` and `mission` parameter sets;
 //! - [`recovery`]: the preprogrammed target-recovery behavior;
