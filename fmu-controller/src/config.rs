@@ -122,8 +122,8 @@ impl Default for Config {
     }
 }
 
-/// The yaw authority at surge set-point `u` (clamped to [−1, 1]): linear through (−1, a[0]),
-/// (−0.5, a[1]), (0, 1), (0.5, a[2]), (1, a[3]).
+/// The yaw authority at surge set-point `u` (clamped to \[−1, 1\]): linear through
+/// (−1, `a[0]`), (−0.5, `a[1]`), (0, 1), (0.5, `a[2]`), (1, `a[3]`).
 #[must_use]
 pub fn yaw_authority_at(a: &[f64; 4], u: f64) -> f64 {
     let u = u.clamp(-1.0, 1.0);

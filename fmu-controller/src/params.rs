@@ -574,7 +574,9 @@ pub static INT_PARAMS: [IntParam; 8] = [
         description: "Obstacle avoidance (h) state coding: 0 X of the nearest fore/aft echo (0°, ±40°, 180°) and Y of the nearest lateral one (±40°, ±90°); 1 both of the single nearest echo",
         get: |c| match c.defs[0].percept {
             Percept::Echoes(coding) => coding.code(),
-            _ => unreachable!("obstacle avoidance (h) perceives echoes"),
+            // Not a code: `Config::validate` refuses such a definition (ConfigError::Learner),
+            // and reading it back as a code fails too.
+            _ => -1,
         },
         set: |c, v| {
             c.defs[0].percept = Percept::Echoes(OaCoding::from_code(v)?);
