@@ -2,11 +2,11 @@
 
 use std::path::PathBuf;
 
-pub use crate::algorithm::{InterfaceArgError, ScheduleError};
+use state_codec::Short;
+
 use crate::import::FmiError;
 pub use crate::import::{ImportError, InterfaceError};
 pub use crate::integrator::SolverError;
-pub use crate::system::{OrderError, ParamSyntaxError};
 pub use crate::value::ValueError;
 
 /// Errors in a system description or in how it fits the FMUs it names.
@@ -39,6 +39,46 @@ pub enum SystemError {
         source_name: String,
         looked: String,
     },
+}
+
+/// Why times do not make a [`Schedule`](crate::algorithm::Schedule).
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum ScheduleError {
+    #[error("start time {}, step {} and stop time {} must be finite", Short(*.t0), Short(*.h), Short(*.stop))]
+    NotFinite { t0: f64, h: f64, stop: f64 },
+    #[error("step size {} must be positive", Short(*.0))]
+    Step(f64),
+    #[error("stop time {} must be after the start time {}", Short(*.stop), Short(*.t0))]
+    StopBeforeStart { t0: f64, stop: f64 },
+    /// More than 10^15 steps (the count, not rounded).
+    #[error("{} steps are too many", Short(*.0))]
+    TooMany(f64),
+}
+
+/// An `--interface` value that is not `cs`, `me`, `COMPONENT=cs` or `COMPONENT=me`.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum InterfaceArgError {
+    #[error("--interface {0:?}: expected cs, me, COMPONENT=cs or COMPONENT=me")]
+    Expected(String),
+    #[error("--interface {0:?}: no component name before =")]
+    NoComponent(String),
+}
+
+/// A `--param` that is not `component.variable=value`.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("--param {0:?}: expected component.variable=value")]
+pub struct ParamSyntaxError(pub String);
+
+/// Why names are not a Gauss-Seidel order of a [`Plan`](crate::system::Plan) (`--order`).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum OrderError {
+    #[error("--order: unknown component {0:?}")]
+    Unknown(String),
+    #[error("--order: {0:?} is named twice")]
+    Twice(String),
+    /// The components not named, comma-separated.
+    #[error("--order must name every component; missing {0}")]
+    Missing(String),
 }
 
 /// Any error of the library.

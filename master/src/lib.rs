@@ -37,6 +37,7 @@ pub mod input;
 pub mod integrator;
 pub mod interrupt;
 pub mod pool;
+mod probe;
 pub mod record;
 pub mod section;
 pub mod system;

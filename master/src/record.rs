@@ -6,14 +6,8 @@ use std::io::Write;
 
 use serde::Serialize;
 
+pub use crate::probe::Probe;
 use crate::section::{SectionAccumulator, SectionLayout, Sections};
-
-/// Where a recorded or summarised value lives: component and position in its sample buffer.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Probe {
-    pub component: usize,
-    pub slot: usize,
-}
 
 /// Appends `v` to `line` as the shortest text that parses back to the same double.
 pub fn push_f64(line: &mut String, v: f64) {

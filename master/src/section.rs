@@ -13,7 +13,7 @@ use std::fmt::{self, Write as _};
 use serde::ser::{Serialize, SerializeMap, Serializer};
 
 use crate::import::ModelDescription;
-use crate::record::Probe;
+use crate::probe::Probe;
 use crate::system::ParamOverride;
 
 /// A component of the bound system, as a hook sees it.

@@ -7,6 +7,7 @@ use std::sync::Arc;
 use serde::Serialize;
 
 use super::DiagnosticSink;
+pub use crate::error::InterfaceArgError;
 use crate::error::{Error, Result};
 use crate::import::{FmuLogSink, Interface, Verbosity};
 use crate::integrator::{Method, SolverConfig};
@@ -118,15 +119,6 @@ pub struct InterfaceChoice {
     /// `cs`: every component uses Co-Simulation; `None`: CS when the FMU has it, else ME.
     pub all: Option<Interface>,
     pub components: Vec<(String, Interface)>,
-}
-
-/// An `--interface` value that is not `cs`, `me`, `COMPONENT=cs` or `COMPONENT=me`.
-#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-pub enum InterfaceArgError {
-    #[error("--interface {0:?}: expected cs, me, COMPONENT=cs or COMPONENT=me")]
-    Expected(String),
-    #[error("--interface {0:?}: no component name before =")]
-    NoComponent(String),
 }
 
 impl InterfaceChoice {
@@ -333,6 +325,18 @@ impl RunConfig {
     }
 }
 
+/// An output directory named by `flag`: one that exists must be a directory (a file there is
+/// refused before anything runs, in the user's terms).
+pub fn check_output_dir(flag: &str, dir: &std::path::Path) -> std::result::Result<(), String> {
+    match std::fs::metadata(dir) {
+        Ok(m) if !m.is_dir() => Err(format!(
+            "{flag} {}: exists and is not a directory",
+            dir.display()
+        )),
+        _ => Ok(()),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -373,17 +377,5 @@ mod tests {
             "this job would hold about 8 GB in memory (a x b): fewer --episodes, or give --force"
         );
         assert!(job(2e10, Some(1e12)).check(true).is_ok());
-    }
-}
-
-/// An output directory named by `flag`: one that exists must be a directory (a file there is
-/// refused before anything runs, in the user's terms).
-pub fn check_output_dir(flag: &str, dir: &std::path::Path) -> std::result::Result<(), String> {
-    match std::fs::metadata(dir) {
-        Ok(m) if !m.is_dir() => Err(format!(
-            "{flag} {}: exists and is not a directory",
-            dir.display()
-        )),
-        _ => Ok(()),
     }
 }

@@ -1,21 +1,7 @@
 //! Communication points: `t_n = t0 + n·h`, the last step ending exactly on the stop time, and
 //! fmpy's default step where nothing gives one.
 
-use state_codec::Short;
-
-/// Why times do not make a [`Schedule`].
-#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
-pub enum ScheduleError {
-    #[error("start time {}, step {} and stop time {} must be finite", Short(*.t0), Short(*.h), Short(*.stop))]
-    NotFinite { t0: f64, h: f64, stop: f64 },
-    #[error("step size {} must be positive", Short(*.0))]
-    Step(f64),
-    #[error("stop time {} must be after the start time {}", Short(*.stop), Short(*.t0))]
-    StopBeforeStart { t0: f64, stop: f64 },
-    /// More than 10^15 steps (the count, not rounded).
-    #[error("{} steps are too many", Short(*.0))]
-    TooMany(f64),
-}
+pub use crate::error::ScheduleError;
 
 /// Communication points `t_n = t0 + n·h`; the last step ends exactly at `stop` (shorter when
 /// `stop − t0` is not a multiple of `h`).

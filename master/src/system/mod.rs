@@ -13,6 +13,7 @@ use fmi2::{Causality, VarType, Variability};
 use tempfile::TempDir;
 
 use crate::error::{Error, SystemError};
+pub use crate::error::{OrderError, ParamSyntaxError};
 use crate::import::Fmu;
 use crate::value::Value;
 pub use single_fmu::single_fmu_system;
@@ -185,11 +186,6 @@ pub struct ParamOverride {
     pub value: String,
 }
 
-/// A `--param` that is not `component.variable=value`.
-#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("--param {0:?}: expected component.variable=value")]
-pub struct ParamSyntaxError(pub String);
-
 impl std::str::FromStr for ParamOverride {
     type Err = ParamSyntaxError;
     fn from_str(s: &str) -> Result<Self, ParamSyntaxError> {
@@ -205,18 +201,6 @@ impl std::str::FromStr for ParamOverride {
             value: value.to_owned(),
         })
     }
-}
-
-/// Why names are not a Gauss-Seidel order of a [`Plan`] (`--order`).
-#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-pub enum OrderError {
-    #[error("--order: unknown component {0:?}")]
-    Unknown(String),
-    #[error("--order: {0:?} is named twice")]
-    Twice(String),
-    /// The components not named, comma-separated.
-    #[error("--order must name every component; missing {0}")]
-    Missing(String),
 }
 
 /// One component of a bound system.
