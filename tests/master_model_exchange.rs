@@ -253,7 +253,10 @@ fn terminate_simulation_ends_the_run_normally_at_the_bounce() {
     assert_eq!(times[n - 1], at, "the last row is at the termination time");
     assert_eq!(bounces[n - 1], 5.0);
     let before = times[n - 2];
-    assert!(before <= t5 && t5 - before < 0.1 + 1e-9, "last full row {before}");
+    assert!(
+        before <= t5 && t5 - before < 0.1 + 1e-9,
+        "last full row {before}"
+    );
     assert_eq!(bounces[n - 2], 4.0);
 }
 

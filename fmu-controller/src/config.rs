@@ -181,19 +181,18 @@ impl Config {
     /// percept the visibility rule.
     pub(crate) fn validate_learners(&self) -> Result<(), ConfigError> {
         for (def, paper) in self.defs.iter().zip(&PAPER) {
-            let problem = if std::mem::discriminant(&def.percept)
-                != std::mem::discriminant(&paper.percept)
-            {
-                Some("its percept is not the one of the learner at its place")
-            } else if def.percept.is_sonar() != def.activation.proximity().is_some() {
-                Some(if def.percept.is_sonar() {
-                    "a sonar percept needs a proximity activation"
+            let problem =
+                if std::mem::discriminant(&def.percept) != std::mem::discriminant(&paper.percept) {
+                    Some("its percept is not the one of the learner at its place")
+                } else if def.percept.is_sonar() != def.activation.proximity().is_some() {
+                    Some(if def.percept.is_sonar() {
+                        "a sonar percept needs a proximity activation"
+                    } else {
+                        "a target percept is activated by the target's visibility"
+                    })
                 } else {
-                    "a target percept is activated by the target's visibility"
-                })
-            } else {
-                None
-            };
+                    None
+                };
             if let Some(problem) = problem {
                 return Err(ConfigError::Learner {
                     learner: paper.name,

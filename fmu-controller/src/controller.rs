@@ -995,14 +995,20 @@ pub(crate) mod tests {
         });
         assert!(matches!(
             c.validate(),
-            Err(ConfigError::Learner { learner: "tf_v", .. })
+            Err(ConfigError::Learner {
+                learner: "tf_v",
+                ..
+            })
         ));
 
         let mut c = Config::default();
         c.defs[OA_V] = crate::learners::TF_V;
         assert!(matches!(
             c.validate(),
-            Err(ConfigError::Learner { learner: "oa_v", .. })
+            Err(ConfigError::Learner {
+                learner: "oa_v",
+                ..
+            })
         ));
     }
 }

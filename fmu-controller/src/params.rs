@@ -71,7 +71,6 @@ pub struct RealParam {
     pub set: fn(&mut Config, f64),
 }
 
-
 /// One Integer parameter; `set` checks the value.
 #[derive(Clone, Copy, Debug)]
 pub struct IntParam {

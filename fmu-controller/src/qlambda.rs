@@ -67,7 +67,6 @@ pub struct QTable {
     n_updated: usize,
 }
 
-
 impl QTable {
     /// All zero, nothing updated.
     #[must_use]
