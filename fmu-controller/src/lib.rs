@@ -7,7 +7,7 @@
 //! No `unsafe`, no FMI types. The only file I/O is in [`tables`], which reads and writes the Q
 //! tables at a path it is handed.
 //!
-//! Code map (no module circle; `tests/module_graph.rs` checks it):
+//! Code map (no module circle; the workspace's `tests/module_graph.rs` checks it):
 //! - [`error`]: the bottom layer, the shared errors, importing nothing of the crate;
 //! - [`sensors`]: the sensor vector the controller reads and the sonar geometry;
 //! - [`coding`]: equal-width bins with edge saturation;
