@@ -1,7 +1,7 @@
 //! A request to stop (Ctrl-C, SIGTERM), set by the program's signal handler and read by the
-//! episode engine at every step: the episodes in progress stop at their next communication
-//! point with whole rows, the ones not started are not started, and the run writes what was
-//! done (with `interrupted`) before it reports the interruption.
+//! episode engine every 256 steps, with its cancel flag: the episodes in progress stop at that
+//! communication point with whole rows, the ones not started are not started, and the run
+//! writes what was done (with `interrupted`) before it reports the interruption.
 //!
 //! [`request`] only stores to an atomic, so a signal handler may call it.
 

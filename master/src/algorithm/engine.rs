@@ -647,15 +647,15 @@ impl Engine<'_> {
                 }
             }
             record(sch.end(k), &samples, Point::Step(k))?;
-            if crate::interrupt::requested() {
-                return Ok((samples, None, Some(k + 1)));
-            }
             if k % 256 == 255 {
                 if let Some(p) = progress {
                     p.inc(256);
                 }
                 if cancel.load(Ordering::Relaxed) {
                     return Err(Error::Cancelled);
+                }
+                if crate::interrupt::requested() {
+                    return Ok((samples, None, Some(k + 1)));
                 }
             }
         }
